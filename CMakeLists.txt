@@ -1,0 +1,30 @@
+cmake_minimum_required(VERSION 3.25)
+project(fixel CXX)
+
+# Fixel: a fixed-point, allocation-free 3D renderer for small devices.
+#   firmware_core/  the device pipeline (freestanding C++20, no dependencies)
+#   platform/       the hosted Linux layer (scene files, displays, GPIO, fixel-run)
+#   host_sim/       simulator, float reference, comparison, mesh tools (fixel-sim)
+#   tests/          Catch2 suites, run through CTest
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+option(FIXEL_SANITIZE "Build everything with -fsanitize=address,undefined" OFF)
+if(FIXEL_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+set(FIXEL_WARNINGS -Wall -Wextra -Wconversion -Wshadow -Werror)
+
+enable_testing()
+add_subdirectory(firmware_core)
+add_subdirectory(platform)
+add_subdirectory(host_sim)
+add_subdirectory(tests)

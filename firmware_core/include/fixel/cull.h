@@ -1,0 +1,52 @@
+// Cull: reject what cannot be seen before it costs anything.
+//   - a whole mesh, by its bounding sphere against the six frustum planes (eye space);
+//   - a triangle, when all three vertices are outside the same clip plane (outcodes, clip space);
+//   - a triangle facing away (or toward) the camera, by the sign of its screen-space area.
+#pragma once
+#include <cstdint>
+
+#include "fixel/fixed.h"
+#include "fixel/linalg.h"
+#include "fixel/transform.h"
+
+namespace fixel {
+
+enum class Culling : uint8_t { back, front, none };  // which faces are dropped; counter-clockwise is front
+
+// Outcode bits of a clip-space vertex.
+enum Outcode : uint16_t {
+  outside_near = 1u << 0,    // w < near
+  outside_far = 1u << 1,     // w > far
+  outside_left = 1u << 2,    // x < -w
+  outside_right = 1u << 3,   // x > w
+  outside_bottom = 1u << 4,  // y < -w
+  outside_top = 1u << 5,     // y > w
+  outside_guard = 1u << 6,   // beyond the guard band in x or y (clip.h)
+};
+inline constexpr uint16_t outcodes_frustum = outside_near | outside_far | outside_left | outside_right |
+                                             outside_bottom | outside_top;
+inline constexpr uint16_t outcodes_clip = outside_near | outside_guard;  // what forces geometric clipping
+
+// The guard band: screen x in [-g, width + g] and y in [-g, height + g] pixels with g = min(8·size, 4096), so that
+// screen coordinates stay within ±8192 pixels (2^21 in 1/256 pixel) for targets up to 4096 pixels: raster.cpp's
+// products are bounded by it. In clip space: |x| <= kx·w, |y| <= ky·w, kx = 1 + 2g/width, ky likewise (Q15.16).
+struct GuardBand {
+  q16 kx, ky;
+};
+GuardBand make_guard_band(int32_t width, int32_t height);
+
+uint16_t outcode(const Projection& p, const GuardBand& g, ClipPos c);
+
+// True when a sphere (eye-space centre, radius) is entirely outside the frustum.
+bool sphere_outside_frustum(const Projection& p, vec3 center, q16 radius);
+
+// Twice the signed area of a screen triangle (1/256 pixel units): negative for counter-clockwise in NDC (front).
+inline int64_t screen_area2(int32_t x0, int32_t y0, int32_t x1, int32_t y1, int32_t x2, int32_t y2) {
+  return (int64_t{x1} - x0) * (int64_t{y2} - y0) - (int64_t{x2} - x0) * (int64_t{y1} - y0);
+}
+
+inline bool culled(Culling mode, int64_t area2) {
+  return (mode == Culling::back && area2 > 0) || (mode == Culling::front && area2 < 0);
+}
+
+}  // namespace fixel

@@ -1,0 +1,91 @@
+// Baked meshes: the compact, read-only form firmware_core draws from.
+//
+// A baked mesh is one contiguous little-endian blob, used in place (a const array compiled into firmware, or an
+// mmap'ed file): nothing is parsed into new memory. validate_mesh() checks every size, offset and index before a
+// MeshView is handed out, so a renderer never trusts unchecked data.
+//
+// Layout (all offsets from the start of the blob, every section 4-byte aligned):
+//   MeshHeader                        72 bytes
+//   positions  int16[vertex_count][3] model position = center + q * 2^position_exponent (model units)
+//   normals    int16[vertex_count][3] unit normal in Q1.14 (16384 = 1.0); renormalized after transform
+//   colors     uint8[vertex_count][4] optional (flag has_colors): RGBA8, multiplies the material's ambient and
+//                                     diffuse colours; A is ignored
+//   indices    uint16 or uint32 [triangle_count][3] (flag wide_indices), counter-clockwise = front
+//
+// Why int16 with a power-of-two step: positions cost 6 bytes a vertex and dequantizing is a shift, not a multiply,
+// so no precision is lost folding it into the model-view transform. The step is chosen by the baker so the largest
+// |q| is in 16384..32767: the quantization error is at most half a step, under 2^-15 of the mesh's extent.
+#pragma once
+#include <cstddef>
+#include <cstdint>
+
+namespace fixel {
+
+inline constexpr uint32_t mesh_magic = 0x314D5846;  // "FXM1" read as little-endian bytes
+inline constexpr uint16_t mesh_version = 1;
+inline constexpr uint32_t mesh_max_vertices = 1u << 24;   // bounds every size computation below 2^31 bytes
+inline constexpr uint32_t mesh_max_triangles = 1u << 24;
+
+enum MeshFlags : uint16_t {
+  mesh_has_colors = 1u << 0,
+  mesh_wide_indices = 1u << 1,  // uint32 indices; otherwise uint16
+};
+
+struct MeshHeader {
+  uint32_t magic;
+  uint16_t version;
+  uint16_t flags;
+  uint32_t vertex_count;
+  uint32_t triangle_count;
+  int32_t center[3];          // Q16.16 model units: the origin of the quantized positions
+  int32_t position_exponent;  // quantization step = 2^position_exponent model units, in -30..15
+  int32_t bound_center[3];    // Q16.16 model units: bounding sphere of the dequantized positions
+  int32_t bound_radius;       // Q16.16 model units, >= 0
+  uint32_t positions_offset;
+  uint32_t normals_offset;
+  uint32_t colors_offset;     // 0 when there are no colours
+  uint32_t indices_offset;
+  uint32_t total_bytes;       // size of the whole blob
+  uint32_t reserved;          // 0
+};
+static_assert(sizeof(MeshHeader) == 72, "MeshHeader is part of the file format");
+
+// A validated mesh: pointers into the blob it was checked from. Cheap to copy.
+struct MeshView {
+  const MeshHeader* header = nullptr;
+  const int16_t* positions = nullptr;
+  const int16_t* normals = nullptr;
+  const uint8_t* colors = nullptr;   // nullptr when the mesh has none
+  const uint16_t* indices16 = nullptr;
+  const uint32_t* indices32 = nullptr;
+
+  uint32_t vertex_count() const { return header->vertex_count; }
+  uint32_t triangle_count() const { return header->triangle_count; }
+  uint32_t index(uint32_t i) const { return indices32 ? indices32[i] : indices16[i]; }
+};
+
+enum class MeshError : uint8_t {
+  ok,
+  too_small,            // shorter than a header
+  misaligned,           // blob not 4-byte aligned in memory
+  bad_magic,
+  bad_version,
+  bad_flags,            // unknown flag bits
+  bad_counts,           // zero or above the maxima
+  bad_exponent,
+  bad_bounds,           // negative radius
+  bad_layout,           // a section overlaps another, is misaligned, or runs past total_bytes
+  size_mismatch,        // total_bytes differs from the size given
+  index_out_of_range,
+};
+
+// Human-readable name of an error, for host tools' messages.
+const char* mesh_error_text(MeshError error);
+
+// Checks header, sizes, section layout and every index. On ok, *out points into data.
+MeshError validate_mesh(const void* data, size_t size, MeshView* out);
+
+// Bytes a baked mesh with these counts occupies (the layout above); 0 when the counts exceed the maxima.
+size_t baked_mesh_size(uint32_t vertex_count, uint32_t triangle_count, bool has_colors, bool wide_indices);
+
+}  // namespace fixel

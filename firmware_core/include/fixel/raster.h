@@ -1,0 +1,83 @@
+// Raster: triangle setup and scanline span filling.
+//
+// Subpixel grid: screen positions are integers in 1/256 pixel (subpixel_bits = 8). Pixel (i, j) is sampled at its
+// centre, (256·i + 128, 256·j + 128).
+//
+// Fill rule (top-left): a row j is inside the triangle when top.y <= centre < bottom.y; on that row the pixels
+// covered are those whose centre x satisfies left(y) <= x < right(y), computed exactly: the first pixel is
+// ceil((x_edge − 128) / 256) with x_edge the exact rational intersection of the edge with the row's centre line.
+// A centre exactly on a left or top edge is inside, on a right or bottom edge outside, so triangles sharing an edge
+// cover each pixel along it once, and a mesh tiling a rectangle covers each of its pixels exactly once. The edges are
+// walked with an exact integer DDA (quotient and remainder), so there is no per-row division.
+//
+// Overflow bounds (all positions are inside the guard band, cull.h: |x|, |y| < 2^21 in 1/256 pixel):
+//   edge height D < 2^22, so the DDA's denominator 256·D < 2^30 and its per-row step < 2^30 fit int32;
+//   twice the area < 2^45; attribute gradient numerators |Δa|·|Δy| < 2^32 · 2^22, times 256 < 2^62 in int64.
+//   Span accumulators are uint32 and wrap (defined behaviour); for any pixel inside a triangle the exact value
+//   lies between the vertex values and the accumulated error is below 2^-8 of a colour level, so no wrap occurs in
+//   practice and the pack needs no clamp (raster.cpp has the derivation).
+//
+// Interpolation: s = near/w (depth) is linear in screen space and interpolated exactly. Gouraud colours are
+// interpolated linearly in screen space (README "exact rules"). Phong interpolates N·s and p/w, both linear in
+// screen space: normalizing them gives exactly the perspective-correct normal and view direction, with no division
+// per pixel. Attributes are set up once per triangle as gradients; each row's start is evaluated from the plane
+// equation (two multiplies an attribute), so the result does not depend on where a band starts.
+#pragma once
+#include <cstdint>
+
+#include "fixel/clip.h"
+#include "fixel/depth.h"
+#include "fixel/shade.h"
+#include "fixel/target.h"
+#include "fixel/transform.h"
+
+namespace fixel {
+
+inline constexpr int subpixel_bits = 8;
+inline constexpr int color_fraction_bits = 20;  // Gouraud colours: channel levels (0..max) in Q.20
+
+enum class Shading : uint8_t { flat, gouraud, phong };
+
+// A vertex as the frame holds it: clip-space position and attributes (clipping interpolates these), its screen
+// position once projected, and its outcode. Attributes by shading mode:
+//   flat     eye position (Q15.16) in 0..2, for the face normal and centroid
+//   gouraud  colour levels in Q.20 in 0..2 (once lit), eye position in 3..5
+//   phong    unit normal (Q1.30) in 0..2, eye position (Q15.16) in 3..5, vertex colour (0..255 in Q.20) in 6..8;
+//            before rasterization the renderer rewrites them as N·s in 0..2 and p/w (Q11.20) in 3..4.
+struct FrameVertex {
+  ClipVertex v;
+  ScreenPos screen;
+  uint16_t outcode;
+  uint16_t flags;  // renderer bookkeeping (lit, projected)
+};
+
+// One band of the frame: its rows of colour and depth.
+struct BandBuffers {
+  Target color;        // rows y_begin..y_end of the frame, row 0 = frame row y_begin
+  uint16_t* depth;     // color.width × (y_end − y_begin), same row order
+  int32_t y_begin, y_end;
+};
+
+// What is fixed while a draw's triangles rasterize.
+struct RasterState {
+  DepthParams depth;
+  const ShadeContext* shade = nullptr;  // Phong
+  int32_t frame_height = 0;
+};
+
+struct RasterCounters {
+  uint64_t tested = 0;   // pixels whose depth was tested
+  uint64_t written = 0;  // pixels that passed and were written
+};
+
+// Rasterizes one triangle into one band. flat_levels: the flat colour in Q.20 levels (flat shading only).
+using TriangleRasterizer = void (*)(const FrameVertex* const v[3], const int32_t flat_levels[3],
+                                    const RasterState& state, const BandBuffers& band, RasterCounters& counters);
+
+// The rasterizer specialized for a shading mode, pixel format, dithering and (Phong) vertex colours.
+TriangleRasterizer select_rasterizer(Shading shading, PixelFormat format, bool dither, bool vertex_colors);
+
+// 4×4 ordered dither threshold minus one half, in Q.20 levels: added to a colour before truncation.
+int32_t dither_offset(int32_t x, int32_t y);
+
+}  // namespace fixel

@@ -1,0 +1,136 @@
+// Renderer: a frame from begin_frame() to end_frame(), drawn in horizontal bands.
+//
+//   begin_frame(setup)      camera, lights, background for this frame
+//   draw(mesh, model, ...)  vertex stage (transform, light) and triangle stage (cull, clip, bin) for one mesh,
+//                           into the caller's scratch memory: each shared vertex is transformed and lit once
+//   end_frame(sink)         for each band of band_height rows: clear, rasterize the triangles that touch it (in
+//                           submission order), hand the band to the sink
+//
+// With band_height equal to the frame's height the band buffer is the whole frame (render straight into a
+// framebuffer); smaller bands let a board with little RAM, or an SPI panel with no framebuffer, be fed band by band.
+// The output is bit-identical for every band height (tests/test_core_band.cpp). All memory is the caller's; a
+// Renderer holds no pointer to anything static, so any number of them coexist. Errors are values.
+#pragma once
+#include <cstddef>
+#include <cstdint>
+
+#include "fixel/cull.h"
+#include "fixel/depth.h"
+#include "fixel/linalg.h"
+#include "fixel/mesh.h"
+#include "fixel/raster.h"
+#include "fixel/shade.h"
+#include "fixel/target.h"
+#include "fixel/transform.h"
+
+namespace fixel {
+
+inline constexpr int32_t max_target_size = 4096;  // width and height: bounds the guard band (cull.h)
+inline constexpr int max_draws_per_frame = 16;
+
+enum class Status : uint8_t {
+  ok,
+  bad_config,     // sizes, strides or buffers that cannot work (see Renderer::init)
+  bad_camera,     // eye == target, near/far out of order, field of view out of range
+  not_in_frame,   // draw() or end_frame() without begin_frame(), or begin_frame() twice
+  too_many_draws, // more than max_draws_per_frame draw() calls in one frame
+  scratch_full,   // the frame's geometry does not fit the scratch memory; see scratch_bytes()
+};
+const char* status_text(Status s);
+
+struct RendererConfig {
+  int32_t width = 0, height = 0;  // the frame, 1..max_target_size
+  PixelFormat format = PixelFormat::rgb565;
+  int32_t band_height = 0;     // rows per band, 1..height
+  uint8_t* color = nullptr;    // band_height rows of `color_stride` bytes
+  int32_t color_stride = 0;    // >= width · bytes_per_pixel(format)
+  uint16_t* depth = nullptr;   // width × band_height
+  void* scratch = nullptr;     // per-frame geometry, 8-byte aligned
+  size_t scratch_bytes = 0;
+};
+
+struct Camera {
+  vec3 eye, target, up;
+  Angle fovy;   // vertical field of view, 0 < fovy < 180 degrees
+  q16 near, far;  // 0 < near < far, far/near <= 2^20
+};
+
+struct FrameSetup {
+  Camera camera;
+  const Light* lights = nullptr;  // world space, at most max_lights
+  int light_count = 0;
+  Rgb background{};
+  bool dither = false;  // ordered dithering when the format is 565
+};
+
+struct FrameStats {
+  uint32_t triangles_submitted = 0;
+  uint32_t rejected_frustum = 0;    // whole meshes by bounding sphere, and triangles by outcodes or clipping away
+  uint32_t rejected_backface = 0;
+  uint32_t rejected_degenerate = 0; // zero area on the subpixel grid
+  uint32_t clipped = 0;             // triangles cut at the near plane or guard band (then rasterized or rejected)
+  uint32_t rasterized = 0;          // triangles handed to the rasterizer
+  uint64_t pixels_tested = 0;
+  uint64_t pixels_written = 0;
+  uint64_t pixels_depth_rejected = 0;  // tested and not written: behind what was there, or beyond the far plane
+  uint32_t bands = 0;
+};
+
+// One finished band: rows y_begin..y_end of the frame.
+struct Band {
+  const Target* color;
+  const uint16_t* depth;  // color->width × rows
+  int32_t y_begin, y_end;
+};
+using BandSink = void (*)(void* user, const Band& band);
+
+// Scratch bytes a frame needs for `vertices` and `triangles` in all its draws, of which up to `clipped_triangles`
+// cross the near plane or the guard band (each may add up to 10 vertices and 6 triangles).
+size_t scratch_bytes(uint32_t vertices, uint32_t triangles, uint32_t clipped_triangles);
+
+// Bytes of the band buffers: colour (width · bytes per pixel · band_height) and depth (2 · width · band_height).
+size_t band_bytes(int32_t width, int32_t band_height, PixelFormat format);
+
+class Renderer {
+ public:
+  Status init(const RendererConfig& config);
+  Status begin_frame(const FrameSetup& setup);
+  Status draw(const MeshView& mesh, const mat4& model, const Material& material, Shading shading, Culling culling);
+  Status end_frame(BandSink sink, void* user);
+  const FrameStats& stats() const { return stats_; }
+
+  struct Triangle;  // a triangle record in scratch memory (renderer.cpp)
+
+ private:
+  struct Draw {
+    MeshView mesh;
+    NormalMatrix normals;
+    ShadeContext shade;
+    RasterState raster;
+    TriangleRasterizer rasterizer;
+  };
+
+  FrameVertex* vertices() const;
+  Triangle* triangle(uint32_t i) const;
+  size_t free_bytes() const;
+  void light_vertex(const Draw& d, FrameVertex& v, uint32_t mesh_index) const;
+  void project_phong(FrameVertex& v) const;
+  bool add_triangle(uint32_t i0, uint32_t i1, uint32_t i2, const int32_t flat[3], uint16_t draw);
+
+  RendererConfig config_{};
+  bool ready_ = false;
+  bool in_frame_ = false;
+  FrameSetup setup_{};
+  mat4 view_{};
+  Projection projection_{};
+  GuardBand guard_{};
+  DepthParams depth_{};
+  Levels background_{};
+  FrameStats stats_{};
+  Draw draws_[max_draws_per_frame];
+  int draw_count_ = 0;
+  uint32_t vertex_count_ = 0;
+  uint32_t triangle_count_ = 0;
+};
+
+}  // namespace fixel

@@ -1,0 +1,72 @@
+// Transform: model space → world space (model matrix) → eye space (camera) → clip space (frustum) → screen.
+//
+// Conventions are OpenGL's (glm::lookAt, glm::perspective): eye space is right-handed and the camera looks down −Z;
+// clip space is −w..w; w = −z_eye; row 0 of the image is at the top.
+//
+// Formats: matrices and eye-space positions are Q15.16, so scenes live within ±32768 units of the camera with a step
+// of 2^-16. Screen positions are in 1/256 pixel (raster.h's subpixel grid).
+#pragma once
+#include <cstdint>
+
+#include "fixel/fixed.h"
+#include "fixel/linalg.h"
+#include "fixel/mesh.h"
+
+namespace fixel {
+
+// glm::lookAt(eye, target, up). eye != target and up not parallel to the view direction (else identity rotation).
+mat4 look_at(vec3 eye, vec3 target, vec3 up);
+
+// glm::perspective(fovy, width / height, near, far); 0 < fovy < 180 degrees, 0 < near < far.
+mat4 perspective(Angle fovy, int32_t width, int32_t height, q16 near, q16 far);
+
+// The transform for normals: the inverse-transpose of the upper 3×3 of a matrix, up to a positive scale (normals are
+// renormalized after it), kept in Q1.30 with its largest entry in [0.5, 1) so that no precision is lost to scale.
+struct NormalMatrix {
+  q30 m[3][3];
+};
+NormalMatrix normal_matrix(const mat4& model_view);
+
+// Model-view transform of a baked mesh's quantized positions, dequantization folded in:
+// eye = base + (linear · q) · 2^position_exponent, computed in 64 bits and rounded once per coordinate.
+struct MeshTransform {
+  int32_t linear[3][3];  // the model-view matrix's upper 3×3, Q15.16
+  int64_t base[3];       // model-view applied to the mesh's centre: eye position of q = 0, Q15.16
+  int exponent;          // the mesh's position exponent
+};
+MeshTransform mesh_transform(const mat4& model_view, const MeshHeader& mesh);
+
+inline vec3 transform_quantized(const MeshTransform& t, const int16_t* q) {
+  int32_t out[3];
+  for (int i = 0; i < 3; ++i) {
+    // |linear| < 2^31 and |q| < 2^15: each product < 2^46, the sum < 2^48.
+    const int64_t s = int64_t{t.linear[i][0]} * q[0] + int64_t{t.linear[i][1]} * q[1] + int64_t{t.linear[i][2]} * q[2];
+    const int64_t scaled = t.exponent < 0 ? round_shift(s, -t.exponent) : s * (int64_t{1} << t.exponent);
+    out[i] = saturate32(t.base[i] + scaled);
+  }
+  return make_vec3(out[0], out[1], out[2]);
+}
+
+// The perspective projection as the pipeline uses it: clip x = p00·x_eye, clip y = p11·y_eye, w = −z_eye (clip z is
+// not needed: depth comes from w, see depth.h), then the perspective divide and the viewport.
+struct Projection {
+  q16 p00, p11;
+  q16 near, far;
+  int32_t width, height;
+};
+Projection make_projection(Angle fovy, int32_t width, int32_t height, q16 near, q16 far);
+
+struct ClipPos {
+  q16 x, y, w;
+};
+inline ClipPos to_clip(const Projection& p, vec3 eye) { return {eye.x * p.p00, eye.y * p.p11, -eye.z}; }
+
+// Screen position in 1/256 pixel, plus s = near / w in Q1.31 (unsigned: 2^31 = 1.0 at the near plane).
+struct ScreenPos {
+  int32_t x, y;
+  uint32_t s;
+};
+// For w >= near and |x|, |y| <= w · (guard band factor): the clip stage guarantees both before it calls this.
+ScreenPos to_screen(const Projection& p, ClipPos c);
+
+}  // namespace fixel

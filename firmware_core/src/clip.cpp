@@ -1,0 +1,85 @@
+// Clip: Sutherland–Hodgman against the near plane and the four guard-band planes.
+#include "fixel/clip.h"
+
+#include <bit>
+
+namespace fixel {
+
+namespace {
+
+enum class Plane { near, left, right, bottom, top };
+
+// Signed distance inside the plane (>= 0 is kept), Q32.
+int64_t distance(Plane plane, const ClipVertex& v, const Projection& p, const GuardBand& g) {
+  const int64_t x = int64_t{v.clip.x.raw} << 16, y = int64_t{v.clip.y.raw} << 16, w = v.clip.w.raw;
+  switch (plane) {
+    case Plane::near: return (w - p.near.raw) << 16;
+    case Plane::left: return g.kx.raw * w + x;
+    case Plane::right: return g.kx.raw * w - x;
+    case Plane::bottom: return g.ky.raw * w + y;
+    case Plane::top: return g.ky.raw * w - y;
+  }
+  return 0;
+}
+
+int32_t lerp(int32_t a, int32_t b, int64_t t_q30) {
+  return saturate32(a + round_shift((int64_t{b} - a) * t_q30, 30));
+}
+
+// The point where the edge a→b crosses the plane: t = da / (da − db), with da >= 0 > db.
+ClipVertex intersect(const ClipVertex& a, const ClipVertex& b, int64_t da, int64_t db, int attr_count) {
+  int64_t num = da, den = da - db;  // 0 <= num < den
+  const int excess = 64 - std::countl_zero(uint64_t(den)) - 32;
+  if (excess > 0) {  // keep den below 2^32 so num << 30 cannot overflow
+    num >>= excess;
+    den >>= excess;
+    if (den == 0) den = 1;
+  }
+  const int64_t t = (num << 30) / den;
+  ClipVertex r;
+  r.clip = {q16::from_raw(lerp(a.clip.x.raw, b.clip.x.raw, t)), q16::from_raw(lerp(a.clip.y.raw, b.clip.y.raw, t)),
+            q16::from_raw(lerp(a.clip.w.raw, b.clip.w.raw, t))};
+  for (int i = 0; i < attr_count; ++i) r.attr[i] = lerp(a.attr[i], b.attr[i], t);
+  for (int i = attr_count; i < max_vertex_attributes; ++i) r.attr[i] = 0;
+  return r;
+}
+
+int clip_against(Plane plane, const ClipVertex* in, int n, ClipVertex* out, const Projection& p, const GuardBand& g,
+                 int attr_count) {
+  int count = 0;
+  for (int i = 0; i < n; ++i) {
+    const ClipVertex& a = in[i];
+    const ClipVertex& b = in[(i + 1) % n];
+    const int64_t da = distance(plane, a, p, g), db = distance(plane, b, p, g);
+    if (da >= 0) out[count++] = a;
+    if ((da >= 0) != (db >= 0)) {
+      ClipVertex v = da >= 0 ? intersect(a, b, da, db, attr_count) : intersect(b, a, db, da, attr_count);
+      if (plane == Plane::near && v.clip.w < p.near) v.clip.w = p.near;  // rounding must not put it behind
+      out[count++] = v;
+    }
+  }
+  return count;
+}
+
+}  // namespace
+
+int clip_triangle(const ClipVertex in[3], ClipVertex* out, uint16_t planes, const Projection& p, const GuardBand& g,
+                  int attr_count) {
+  ClipVertex buffer[2][max_clip_vertices];
+  int n = 3;
+  for (int i = 0; i < 3; ++i) buffer[0][i] = in[i];
+  int current = 0;
+  const Plane guard_planes[] = {Plane::left, Plane::right, Plane::bottom, Plane::top};
+  auto apply = [&](Plane plane) {
+    if (n == 0) return;
+    n = clip_against(plane, buffer[current], n, buffer[current ^ 1], p, g, attr_count);
+    current ^= 1;
+  };
+  if (planes & outside_near) apply(Plane::near);
+  if (planes & outside_guard)
+    for (Plane plane : guard_planes) apply(plane);
+  for (int i = 0; i < n; ++i) out[i] = buffer[current][i];
+  return n;
+}
+
+}  // namespace fixel

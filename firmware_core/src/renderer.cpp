@@ -1,0 +1,420 @@
+// Renderer: the pipeline's driver. Data flows one way:
+//   mesh → vertex stage (transform.h, shade.h) → triangle stage (cull.h, clip.h) → bins → bands (raster.h,
+//   depth.h, target.h) → the caller's sink.
+//
+// Scratch memory layout for a frame: frame vertices grow up from the start, triangle records grow down from the
+// end; end_frame() bins triangles in what is left between them.
+#include "fixel/renderer.h"
+
+namespace fixel {
+
+// A triangle after the triangle stage: indices of its frame vertices, its flat colour (flat shading), its draw
+// and the bands it touches.
+struct Renderer::Triangle {
+  uint32_t v[3];
+  int32_t flat[3];
+  uint16_t draw;
+  uint16_t first_band;
+  uint16_t last_band;
+  uint16_t empty;  // covers no pixel row: not binned
+};
+
+namespace {
+
+constexpr uint16_t vertex_lit = 1u << 0;        // Gouraud colour computed
+constexpr uint16_t vertex_projected = 1u << 1;  // screen position valid
+constexpr uint16_t vertex_phong_ready = 1u << 2;  // Phong attributes rewritten for the rasterizer
+
+constexpr size_t binning_bytes_per_triangle = 3 * sizeof(uint32_t);
+constexpr size_t binning_bytes_fixed = (max_target_size + 1) * sizeof(uint32_t);
+
+int attribute_count(Shading s, bool colors) {
+  switch (s) {
+    case Shading::flat: return 3;
+    case Shading::gouraud: return 6;
+    case Shading::phong: return colors ? 9 : 6;
+  }
+  return 0;
+}
+
+int32_t levels_q20(q30 v, int32_t max) { return saturate32(round_shift(int64_t{v.raw} * max, 30 - color_fraction_bits)); }
+
+uint32_t to_level(q30 v, int32_t max) { return uint32_t(round_shift(int64_t{v.raw} * max, 30)); }
+
+// ceil((y - 128) / 256): the first pixel row whose centre is at or below y (1/256 pixel).
+int32_t row_at_or_below(int32_t y) {
+  const int64_t n = int64_t{y} - 128;
+  return static_cast<int32_t>(n >= 0 ? (n + 255) / 256 : -((-n) / 256));
+}
+
+}  // namespace
+
+const char* status_text(Status s) {
+  switch (s) {
+    case Status::ok: return "ok";
+    case Status::bad_config: return "bad renderer configuration";
+    case Status::bad_camera: return "bad camera";
+    case Status::not_in_frame: return "call out of frame order";
+    case Status::too_many_draws: return "too many draws in one frame";
+    case Status::scratch_full: return "scratch memory full";
+  }
+  return "unknown status";
+}
+
+size_t scratch_bytes(uint32_t vertices, uint32_t triangles, uint32_t clipped_triangles) {
+  const size_t v = size_t{vertices} + size_t{clipped_triangles} * 10;
+  const size_t t = size_t{triangles} + size_t{clipped_triangles} * 5;
+  return v * sizeof(FrameVertex) + t * (sizeof(Renderer::Triangle) + binning_bytes_per_triangle) +
+         binning_bytes_fixed;
+}
+
+size_t band_bytes(int32_t width, int32_t band_height, PixelFormat format) {
+  return size_t(width) * size_t(band_height) * size_t(bytes_per_pixel(format) + 2);
+}
+
+Status Renderer::init(const RendererConfig& c) {
+  ready_ = false;
+  const int bpp = bytes_per_pixel(c.format);
+  if (c.width < 1 || c.height < 1 || c.width > max_target_size || c.height > max_target_size) return Status::bad_config;
+  if (c.band_height < 1 || c.band_height > c.height) return Status::bad_config;
+  if (c.color == nullptr || c.depth == nullptr || c.scratch == nullptr) return Status::bad_config;
+  if (c.color_stride < c.width * bpp) return Status::bad_config;
+  if ((reinterpret_cast<uintptr_t>(c.scratch) & 7u) != 0 || (reinterpret_cast<uintptr_t>(c.depth) & 1u) != 0)
+    return Status::bad_config;
+  if (c.scratch_bytes < binning_bytes_fixed) return Status::bad_config;
+  config_ = c;
+  ready_ = true;
+  in_frame_ = false;
+  return Status::ok;
+}
+
+FrameVertex* Renderer::vertices() const { return static_cast<FrameVertex*>(config_.scratch); }
+
+Renderer::Triangle* Renderer::triangle(uint32_t i) const {
+  auto* end = reinterpret_cast<Triangle*>(static_cast<uint8_t*>(config_.scratch) +
+                                          (config_.scratch_bytes / sizeof(Triangle)) * sizeof(Triangle));
+  return end - 1 - i;
+}
+
+size_t Renderer::free_bytes() const {
+  // What is held back for end_frame()'s binning counts as used: 3 words a triangle and one a band.
+  const size_t used = size_t{vertex_count_} * sizeof(FrameVertex) +
+                      size_t{triangle_count_} * (sizeof(Triangle) + binning_bytes_per_triangle) + binning_bytes_fixed;
+  const size_t usable = (config_.scratch_bytes / sizeof(Triangle)) * sizeof(Triangle);
+  return used > usable ? 0 : usable - used;
+}
+
+Status Renderer::begin_frame(const FrameSetup& s) {
+  if (!ready_ || in_frame_) return Status::not_in_frame;
+  const Camera& cam = s.camera;
+  const uint32_t half_turn = 1u << 31;
+  if (cam.fovy.turns == 0 || cam.fovy.turns >= half_turn || cam.near.raw <= 0 || cam.far <= cam.near ||
+      (int64_t{cam.far.raw} >> 20) > cam.near.raw || cam.eye == cam.target || s.light_count < 0 ||
+      s.light_count > max_lights)
+    return Status::bad_camera;
+  setup_ = s;
+  view_ = look_at(cam.eye, cam.target, cam.up);
+  projection_ = make_projection(cam.fovy, config_.width, config_.height, cam.near, cam.far);
+  guard_ = make_guard_band(config_.width, config_.height);
+  depth_ = make_depth_params(cam.near, cam.far);
+  const ChannelMax m = channel_max(config_.format);
+  background_ = {to_level(s.background.r, m.r), to_level(s.background.g, m.g), to_level(s.background.b, m.b)};
+  stats_ = FrameStats{};
+  draw_count_ = 0;
+  vertex_count_ = 0;
+  triangle_count_ = 0;
+  in_frame_ = true;
+  return Status::ok;
+}
+
+void Renderer::light_vertex(const Draw& d, FrameVertex& fv, uint32_t i) const {
+  const int16_t* n = d.mesh.normals + 3 * size_t{i};
+  int64_t t[3];
+  for (int r = 0; r < 3; ++r)  // Q1.30 matrix times Q1.14 normal, back to Q1.30: |sum| < sqrt(3) · 2^30
+    t[r] = round_shift(int64_t{d.normals.m[r][0].raw} * n[0] + int64_t{d.normals.m[r][1].raw} * n[1] +
+                           int64_t{d.normals.m[r][2].raw} * n[2],
+                       14);
+  const unit3 normal = normalize64(t[0], t[1], t[2]);
+  const ChannelMax m = channel_max(config_.format);
+  if (d.raster.shade == nullptr) {  // Gouraud: light now, keep the colour
+    const SurfacePoint p{{fv.v.attr[3], fv.v.attr[4], fv.v.attr[5]}, 0};
+    const Rgb c = shade(d.shade, normal, p, d.mesh.colors ? d.mesh.colors + 4 * size_t{i} : nullptr);
+    fv.v.attr[0] = levels_q20(c.r, m.r);
+    fv.v.attr[1] = levels_q20(c.g, m.g);
+    fv.v.attr[2] = levels_q20(c.b, m.b);
+  } else {  // Phong: keep the normal (and vertex colour) for the pixels
+    fv.v.attr[0] = normal.x.raw;
+    fv.v.attr[1] = normal.y.raw;
+    fv.v.attr[2] = normal.z.raw;
+    if (d.mesh.colors)
+      for (int c = 0; c < 3; ++c) fv.v.attr[6 + c] = int32_t{d.mesh.colors[4 * size_t{i} + c]} << color_fraction_bits;
+  }
+  fv.flags |= vertex_lit;
+}
+
+void Renderer::project_phong(FrameVertex& fv) const {
+  // N·s (Q1.30) and p/w (Q11.20): linear in screen space, see raster.h.
+  const uint32_t s = fv.screen.s;
+  for (int c = 0; c < 3; ++c) fv.v.attr[c] = saturate32(round_shift(int64_t{fv.v.attr[c]} * s, 31));
+  const int64_t w = fv.v.clip.w.raw;
+  fv.v.attr[3] = saturate32(round_div(int64_t{fv.v.attr[3]} * (int64_t{1} << phong_position_bits), w));
+  fv.v.attr[4] = saturate32(round_div(int64_t{fv.v.attr[4]} * (int64_t{1} << phong_position_bits), w));
+  fv.flags |= vertex_phong_ready;
+}
+
+bool Renderer::add_triangle(uint32_t i0, uint32_t i1, uint32_t i2, const int32_t flat[3], uint16_t draw) {
+  if (free_bytes() < sizeof(Triangle) + binning_bytes_per_triangle) return false;
+  Triangle* t = triangle(triangle_count_++);
+  t->v[0] = i0;
+  t->v[1] = i1;
+  t->v[2] = i2;
+  for (int c = 0; c < 3; ++c) t->flat[c] = flat[c];
+  t->draw = draw;
+  const FrameVertex* fv = vertices();
+  int32_t ymin = fv[i0].screen.y, ymax = ymin;
+  for (const uint32_t i : t->v) {
+    ymin = fv[i].screen.y < ymin ? fv[i].screen.y : ymin;
+    ymax = fv[i].screen.y > ymax ? fv[i].screen.y : ymax;
+  }
+  const int32_t first = row_at_or_below(ymin);
+  const int32_t last = row_at_or_below(ymax) - 1;
+  const int32_t lo = first < 0 ? 0 : first;
+  const int32_t hi = last >= config_.height ? config_.height - 1 : last;
+  t->empty = lo > hi;
+  t->first_band = static_cast<uint16_t>(t->empty ? 0 : lo / config_.band_height);
+  t->last_band = static_cast<uint16_t>(t->empty ? 0 : hi / config_.band_height);
+  return true;
+}
+
+Status Renderer::draw(const MeshView& mesh, const mat4& model, const Material& material, Shading shading,
+                      Culling culling) {
+  if (!in_frame_) return Status::not_in_frame;
+  if (draw_count_ == max_draws_per_frame) return Status::too_many_draws;
+  const MeshHeader& h = *mesh.header;
+  stats_.triangles_submitted += h.triangle_count;
+
+  const mat4 mv = view_ * model;
+  {  // Whole-mesh rejection: the bounding sphere, its radius scaled by the largest column of the model-view.
+    const vec3 c = transform_point(mv, make_vec3(h.bound_center[0], h.bound_center[1], h.bound_center[2]));
+    uint64_t largest = 0;
+    for (int j = 0; j < 3; ++j) {
+      uint64_t sum = 0;
+      for (int i = 0; i < 3; ++i) sum += uint64_t(int64_t{mv.m[i][j].raw} * mv.m[i][j].raw);
+      largest = sum > largest ? sum : largest;
+    }
+    const q16 radius = q16::from_raw(saturate32((int64_t{h.bound_radius} * isqrt64(largest) + 0xFFFF) >> 16));
+    if (sphere_outside_frustum(projection_, c, radius)) {
+      stats_.rejected_frustum += h.triangle_count;
+      return Status::ok;
+    }
+  }
+  if (free_bytes() < size_t{h.vertex_count} * sizeof(FrameVertex)) return Status::scratch_full;
+
+  const uint16_t draw_index = static_cast<uint16_t>(draw_count_++);
+  Draw& d = draws_[draw_index];
+  d.mesh = mesh;
+  d.normals = normal_matrix(mv);
+  d.shade = make_shade_context(setup_.lights, setup_.light_count, view_, material, setup_.camera.near);
+  d.raster.depth = depth_;
+  d.raster.shade = shading == Shading::phong ? &d.shade : nullptr;
+  d.raster.frame_height = config_.height;
+  const bool colors = mesh.colors != nullptr;
+  d.rasterizer = select_rasterizer(shading, config_.format, setup_.dither, colors);
+  const int attrs = attribute_count(shading, colors);
+  const int eye_attr = shading == Shading::flat ? 0 : 3;  // where the eye position is kept
+
+  // Vertex stage: every vertex of the mesh once.
+  const MeshTransform mt = mesh_transform(mv, h);
+  const uint32_t base = vertex_count_;
+  FrameVertex* fv = vertices() + base;
+  for (uint32_t i = 0; i < h.vertex_count; ++i) {
+    FrameVertex& v = fv[i];
+    const vec3 eye = transform_quantized(mt, mesh.positions + 3 * size_t{i});
+    v.v.clip = to_clip(projection_, eye);
+    v.outcode = outcode(projection_, guard_, v.v.clip);
+    v.flags = 0;
+    if ((v.outcode & outcodes_clip) == 0) {
+      v.screen = to_screen(projection_, v.v.clip);
+      v.flags = vertex_projected;
+    }
+    v.v.attr[eye_attr + 0] = eye.x.raw;
+    v.v.attr[eye_attr + 1] = eye.y.raw;
+    v.v.attr[eye_attr + 2] = eye.z.raw;
+  }
+  vertex_count_ += h.vertex_count;
+
+  // Triangle stage: cull, light what is seen (once per vertex), clip, record.
+  const ChannelMax m = channel_max(config_.format);
+  Status status = Status::ok;
+  for (uint32_t t = 0; t < h.triangle_count && status == Status::ok; ++t) {
+    const uint32_t idx[3] = {mesh.index(3 * t), mesh.index(3 * t + 1), mesh.index(3 * t + 2)};
+    FrameVertex* tv[3] = {&fv[idx[0]], &fv[idx[1]], &fv[idx[2]]};
+    const uint16_t all = tv[0]->outcode & tv[1]->outcode & tv[2]->outcode;
+    const uint16_t any = tv[0]->outcode | tv[1]->outcode | tv[2]->outcode;
+    if (all & outcodes_frustum) {
+      ++stats_.rejected_frustum;
+      continue;
+    }
+    const bool needs_clip = (any & outcodes_clip) != 0;
+    int64_t area2 = 0;
+    if (!needs_clip) {
+      area2 = screen_area2(tv[0]->screen.x, tv[0]->screen.y, tv[1]->screen.x, tv[1]->screen.y, tv[2]->screen.x,
+                           tv[2]->screen.y);
+      if (area2 == 0) {
+        ++stats_.rejected_degenerate;
+        continue;
+      }
+      if (culled(culling, area2)) {
+        ++stats_.rejected_backface;
+        continue;
+      }
+    }
+    int32_t flat[3] = {0, 0, 0};
+    if (shading == Shading::flat) {
+      int64_t p[3][3];
+      for (int k = 0; k < 3; ++k)
+        for (int c = 0; c < 3; ++c) p[k][c] = tv[k]->v.attr[c];
+      const int64_t e1[3] = {p[1][0] - p[0][0], p[1][1] - p[0][1], p[1][2] - p[0][2]};
+      const int64_t e2[3] = {p[2][0] - p[0][0], p[2][1] - p[0][1], p[2][2] - p[0][2]};
+      // Edges are below 2^32 (Q15.16 differences): two bits off each keeps every cross-product term below 2^61;
+      // only the direction matters.
+      const int64_t a[3] = {e1[0] >> 2, e1[1] >> 2, e1[2] >> 2}, b[3] = {e2[0] >> 2, e2[1] >> 2, e2[2] >> 2};
+      const unit3 normal = normalize64(a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]);
+      const SurfacePoint centroid{{(p[0][0] + p[1][0] + p[2][0]) / 3, (p[0][1] + p[1][1] + p[2][1]) / 3,
+                                   (p[0][2] + p[1][2] + p[2][2]) / 3},
+                                  0};
+      const Rgb c = shade(d.shade, normal, centroid, colors ? mesh.colors + 4 * size_t{idx[0]} : nullptr);
+      flat[0] = levels_q20(c.r, m.r);
+      flat[1] = levels_q20(c.g, m.g);
+      flat[2] = levels_q20(c.b, m.b);
+    } else {
+      for (int k = 0; k < 3; ++k)
+        if ((tv[k]->flags & vertex_lit) == 0) light_vertex(d, *tv[k], idx[k]);
+    }
+
+    if (!needs_clip) {
+      if (!add_triangle(base + idx[0], base + idx[1], base + idx[2], flat, draw_index))
+        status = Status::scratch_full;
+      else
+        ++stats_.rasterized;
+      continue;
+    }
+
+    ++stats_.clipped;
+    const ClipVertex in[3] = {tv[0]->v, tv[1]->v, tv[2]->v};
+    ClipVertex out[max_clip_vertices];
+    const int n = clip_triangle(in, out, any & outcodes_clip, projection_, guard_, attrs);
+    if (n < 3) {
+      ++stats_.rejected_frustum;
+      continue;
+    }
+    if (free_bytes() < size_t(n) * sizeof(FrameVertex) + size_t(n - 2) * (sizeof(Triangle) + binning_bytes_per_triangle)) {
+      status = Status::scratch_full;
+      break;
+    }
+    const uint32_t first = vertex_count_;
+    for (int k = 0; k < n; ++k) {
+      FrameVertex& v = vertices()[vertex_count_++];
+      v.v = out[k];
+      v.outcode = 0;
+      v.screen = to_screen(projection_, v.v.clip);
+      v.flags = vertex_projected | vertex_lit;
+    }
+    bool drawn = false, any_culled = false;
+    const FrameVertex* nv = vertices() + first;
+    for (int k = 1; k + 1 < n; ++k) {
+      const int64_t piece = screen_area2(nv[0].screen.x, nv[0].screen.y, nv[k].screen.x, nv[k].screen.y,
+                                         nv[k + 1].screen.x, nv[k + 1].screen.y);
+      if (piece == 0) continue;
+      if (culled(culling, piece)) {
+        any_culled = true;
+        continue;
+      }
+      if (!add_triangle(first, first + uint32_t(k), first + uint32_t(k) + 1, flat, draw_index)) {
+        status = Status::scratch_full;
+        break;
+      }
+      drawn = true;
+    }
+    if (drawn)
+      ++stats_.rasterized;
+    else if (any_culled)
+      ++stats_.rejected_backface;
+    else
+      ++stats_.rejected_degenerate;
+  }
+
+  if (shading == Shading::phong)
+    for (uint32_t i = base; i < vertex_count_; ++i) {
+      FrameVertex& v = vertices()[i];
+      if ((v.flags & (vertex_projected | vertex_lit)) == (vertex_projected | vertex_lit)) project_phong(v);
+    }
+  return status;
+}
+
+Status Renderer::end_frame(BandSink sink, void* user) {
+  if (!in_frame_) return Status::not_in_frame;
+  in_frame_ = false;
+  const int32_t band_h = config_.band_height;
+  const uint32_t bands = uint32_t((config_.height + band_h - 1) / band_h);
+  stats_.bands = bands;
+
+  // Bin, in the space every draw reserved for it (free_bytes() keeps it back): a stable counting sort of the
+  // triangles by first band, then a sweep keeping the active triangles sorted by index, so that every band draws
+  // in submission order, as a full frame does, and ties in depth resolve the same way at any band height.
+  uint32_t* bin_end = reinterpret_cast<uint32_t*>(vertices() + vertex_count_);  // bands entries
+  uint32_t* sorted = bin_end + bands;
+  uint32_t* active = sorted + triangle_count_;
+  uint32_t* merged = active + triangle_count_;
+  for (uint32_t b = 0; b < bands; ++b) bin_end[b] = 0;
+  for (uint32_t t = 0; t < triangle_count_; ++t)
+    if (!triangle(t)->empty) ++bin_end[triangle(t)->first_band];
+  for (uint32_t b = 0, sum = 0; b < bands; ++b) {  // bin_end[b] = first slot of bin b
+    const uint32_t count = bin_end[b];
+    bin_end[b] = sum;
+    sum += count;
+  }
+  for (uint32_t t = 0; t < triangle_count_; ++t)  // afterwards bin_end[b] is one past bin b's last slot
+    if (!triangle(t)->empty) sorted[bin_end[triangle(t)->first_band]++] = t;
+
+  RasterCounters counters;
+  uint32_t active_count = 0;
+  const FrameVertex* fv = vertices();
+  for (uint32_t b = 0; b < bands; ++b) {
+    uint32_t i = 0, j = b == 0 ? 0 : bin_end[b - 1], n = 0;
+    const uint32_t j_end = bin_end[b];
+    while (i < active_count || j < j_end) {
+      if (j == j_end || (i < active_count && active[i] < sorted[j])) {
+        const uint32_t t = active[i++];
+        if (triangle(t)->last_band >= b) merged[n++] = t;
+      } else {
+        merged[n++] = sorted[j++];
+      }
+    }
+    uint32_t* swap = active;
+    active = merged;
+    merged = swap;
+    active_count = n;
+
+    const int32_t y_begin = int32_t(b) * band_h;
+    const int32_t y_end = y_begin + band_h < config_.height ? y_begin + band_h : config_.height;
+    BandBuffers band{{config_.color, config_.width, y_end - y_begin, config_.color_stride, config_.format},
+                     config_.depth, y_begin, y_end};
+    fill_target(band.color, background_);
+    const size_t depth_count = size_t(config_.width) * size_t(y_end - y_begin);
+    for (size_t k = 0; k < depth_count; ++k) config_.depth[k] = depth_clear;
+    for (uint32_t k = 0; k < active_count; ++k) {
+      const Triangle& t = *triangle(active[k]);
+      const FrameVertex* const v[3] = {&fv[t.v[0]], &fv[t.v[1]], &fv[t.v[2]]};
+      const Draw& d = draws_[t.draw];
+      d.rasterizer(v, t.flat, d.raster, band, counters);
+    }
+    if (sink) sink(user, Band{&band.color, band.depth, y_begin, y_end});
+  }
+  stats_.pixels_tested = counters.tested;
+  stats_.pixels_written = counters.written;
+  stats_.pixels_depth_rejected = counters.tested - counters.written;
+  return Status::ok;
+}
+
+}  // namespace fixel

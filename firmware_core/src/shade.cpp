@@ -1,0 +1,98 @@
+// Shade: lights to eye space once per draw, then the lighting equation wherever a shading mode samples it.
+#include "fixel/shade.h"
+
+#include <bit>
+
+namespace fixel {
+
+namespace {
+
+int64_t mul30(int64_t a, int64_t b) { return round_shift(a * b, 30); }
+
+int64_t magnitude(int64_t v) { return v < 0 ? -v : v; }
+
+int64_t dot30(unit3 a, unit3 b) {
+  return round_shift(int64_t{a.x.raw} * b.x.raw + int64_t{a.y.raw} * b.y.raw + int64_t{a.z.raw} * b.z.raw, 30);
+}
+
+}  // namespace
+
+unit3 normalize64(int64_t x, int64_t y, int64_t z) {
+  const uint64_t largest = uint64_t(magnitude(x) | magnitude(y) | magnitude(z));
+  const int bits = 64 - std::countl_zero(largest);
+  const int shift = bits > 30 ? bits - 30 : 0;  // keep each component within 30 bits: the squares sum below 2^62
+  return normalize_raw(static_cast<int32_t>(x >> shift), static_cast<int32_t>(y >> shift),
+                       static_cast<int32_t>(z >> shift));
+}
+
+ShadeContext make_shade_context(const Light* lights, int light_count, const mat4& view, const Material& material,
+                                q16 near) {
+  ShadeContext ctx{};
+  ctx.light_count = light_count < 0 ? 0 : light_count > max_lights ? max_lights : light_count;
+  ctx.shininess = material.shininess;
+  const q30 ma[3] = {material.ambient.r, material.ambient.g, material.ambient.b};
+  const q30 md[3] = {material.diffuse.r, material.diffuse.g, material.diffuse.b};
+  const q30 ms[3] = {material.specular.r, material.specular.g, material.specular.b};
+  int64_t ambient_sum[3] = {0, 0, 0};
+  for (int i = 0; i < ctx.light_count; ++i) {
+    const Light& l = lights[i];
+    EyeLight& e = ctx.lights[i];
+    e.kind = l.kind;
+    if (l.kind == LightKind::directional) {
+      e.direction = normalize(transform_vector(view, l.vector));
+    } else {
+      const vec3 p = transform_point(view, l.vector);
+      const int32_t raw[3] = {p.x.raw, p.y.raw, p.z.raw};
+      for (int c = 0; c < 3; ++c) {
+        e.position[c] = raw[c];
+        e.position_over_near[c] = saturate32(round_div(int64_t{raw[c]} << 16, near.raw));
+      }
+    }
+    const q30 la[3] = {l.ambient.r, l.ambient.g, l.ambient.b};
+    const q30 ld[3] = {l.diffuse.r, l.diffuse.g, l.diffuse.b};
+    const q30 ls[3] = {l.specular.r, l.specular.g, l.specular.b};
+    for (int c = 0; c < 3; ++c) {
+      ambient_sum[c] += la[c].raw;
+      e.diffuse[c] = mul30(md[c].raw, ld[c].raw);
+      e.specular[c] = mul30(ms[c].raw, ls[c].raw);
+      if (e.specular[c] != 0) ctx.any_specular = true;
+    }
+  }
+  for (int c = 0; c < 3; ++c) ctx.ambient[c] = mul30(ma[c].raw, ambient_sum[c]);
+  return ctx;
+}
+
+Rgb shade(const ShadeContext& ctx, unit3 n, const SurfacePoint& point, const uint8_t* vertex_color) {
+  int64_t lit[3] = {ctx.ambient[0], ctx.ambient[1], ctx.ambient[2]};  // ambient + diffuse, before vertex colour
+  int64_t spec[3] = {0, 0, 0};
+  unit3 v{};
+  if (ctx.any_specular) v = normalize64(-point.p[0], -point.p[1], -point.p[2]);
+  for (int i = 0; i < ctx.light_count; ++i) {
+    const EyeLight& light = ctx.lights[i];
+    unit3 l = light.direction;
+    if (light.kind == LightKind::point) {
+      int64_t d[3];
+      for (int c = 0; c < 3; ++c)
+        d[c] = point.s == 0 ? light.position[c] - point.p[c]
+                            : round_shift(int64_t{light.position_over_near[c]} * point.s,
+                                          16 + 31 - phong_position_bits) - point.p[c];
+      l = normalize64(d[0], d[1], d[2]);
+    }
+    const int64_t n_dot_l = dot30(n, l);
+    if (n_dot_l <= 0) continue;
+    for (int c = 0; c < 3; ++c) lit[c] += mul30(light.diffuse[c], n_dot_l);
+    if (!ctx.any_specular) continue;
+    const int64_t r_dot_v = 2 * mul30(n_dot_l, dot30(n, v)) - dot30(l, v);
+    if (r_dot_v <= 0) continue;
+    const int64_t highlight = pow_q30(q30::from_raw(saturate32(r_dot_v)), ctx.shininess).raw;
+    for (int c = 0; c < 3; ++c) spec[c] += mul30(light.specular[c], highlight);
+  }
+  int32_t out[3];
+  for (int c = 0; c < 3; ++c) {
+    int64_t total = vertex_color ? lit[c] * vertex_color[c] / 255 + spec[c] : lit[c] + spec[c];
+    out[c] = static_cast<int32_t>(total < 0 ? 0 : total > (int64_t{1} << 30) ? (int64_t{1} << 30) : total);
+  }
+  return {q30::from_raw(out[0]), q30::from_raw(out[1]), q30::from_raw(out[2])};
+}
+
+}  // namespace fixel

@@ -1,0 +1,16 @@
+// fixel-sim's subcommands: each module registers its own on the one CLI11 app.
+#pragma once
+
+namespace CLI {
+class App;
+}
+
+namespace fixel::host {
+
+void add_render_command(CLI::App& app);     // render.cpp: firmware_core render of a scene to PNG
+void add_reference_command(CLI::App& app);  // reference_command.cpp: double-precision reference render
+void add_compare_command(CLI::App& app);    // compare.cpp: image and depth comparison
+void add_mesh_command(CLI::App& app);       // mesh_command.cpp: import, report, simplify, bake
+void add_generate_command(CLI::App& app);   // mesh_gen.cpp: the project's own procedural meshes
+
+}  // namespace fixel::host

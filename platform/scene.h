@@ -1,0 +1,74 @@
+// Scene files: what to draw and how, shared by fixel-run (on the board) and fixel-sim (on the host).
+//
+// A scene is one TOML file (read with toml++). Values here are the exact, real-valued scene; the conversion to
+// firmware_core's fixed-point setup is scene_setup.h's job, and the float reference renders these values directly.
+#pragma once
+#include <array>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace fixel::platform {
+
+using Vec3d = std::array<double, 3>;
+using Rgb = std::array<double, 3>;  // linear 0..1 per channel
+
+enum class Shading { flat, gouraud, phong };
+enum class Culling { back, front, none };  // which faces are dropped; counter-clockwise faces are front
+enum class LightKind { directional, point };
+
+struct Light {
+  LightKind kind = LightKind::directional;
+  Vec3d vector{0, 0, 1};  // directional: direction toward the light (normalized on use); point: position. World space.
+  Rgb ambient{0, 0, 0};
+  Rgb diffuse{1, 1, 1};
+  Rgb specular{0, 0, 0};
+};
+
+struct Material {
+  Rgb ambient{1, 1, 1};
+  Rgb diffuse{1, 1, 1};
+  Rgb specular{0, 0, 0};
+  int shininess = 16;  // Phong exponent, 0..1024
+};
+
+struct Camera {
+  Vec3d eye{0, 0, 0};
+  Vec3d target{0, 0, -1};
+  Vec3d up{0, 1, 0};
+  double fovy_degrees = 60;
+  double near = 1;
+  double far = 10;
+};
+
+// model matrix = translate(translation) * rotate_z * rotate_y * rotate_x * scale(scale)  (rotations in degrees)
+struct ModelTransform {
+  Vec3d scale{1, 1, 1};
+  Vec3d rotate_degrees{0, 0, 0};
+  Vec3d translate{0, 0, 0};
+};
+
+struct Scene {
+  std::string mesh;  // path, resolved against the scene file's folder
+  int width = 320;
+  int height = 240;
+  Rgb background{0, 0, 0};
+  Camera camera;
+  ModelTransform model;
+  std::vector<Light> lights;  // at most fixel::max_lights
+  Material material;
+  Shading shading = Shading::gouraud;
+  Culling culling = Culling::back;
+  std::string pixel_format = "rgb565";  // rgb565 rgb565_be bgr565 rgb888 bgr888 xrgb8888 xbgr8888
+  bool dither = false;                  // ordered dithering when reducing to 565
+  int band_height = 0;                  // 0: render the whole frame at once
+  int frames = 1;                       // animation length
+  double spin_y_degrees = 0;            // added to model.rotate_degrees[1] each frame
+};
+
+// "FILE: problem" for any scene that cannot be used.
+struct SceneError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+}  // namespace fixel::platform

@@ -1,0 +1,22 @@
+# Each tests/test_*.cpp is its own Catch2 executable, registered with CTest test by test.
+find_package(Catch2 REQUIRED)
+include(Catch)
+
+add_library(fixel_catch_main OBJECT catch_main.cpp)
+target_link_libraries(fixel_catch_main PUBLIC Catch2::Catch2)
+
+file(GLOB FIXEL_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+foreach(source ${FIXEL_TEST_SOURCES})
+  get_filename_component(name ${source} NAME_WE)
+  add_executable(${name} ${source})
+  # test_core_* see firmware_core alone, so the core's tests never depend on the host tools.
+  if(name MATCHES "^test_core_")
+    target_link_libraries(${name} PRIVATE fixel_catch_main fixel_core)
+  else()
+    target_link_libraries(${name} PRIVATE fixel_catch_main fixel_host)
+  endif()
+  target_compile_options(${name} PRIVATE ${FIXEL_WARNINGS})
+  target_compile_definitions(${name} PRIVATE FIXEL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                             FIXEL_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  catch_discover_tests(${name} TEST_PREFIX "${name}: ")
+endforeach()
