@@ -1,5 +1,6 @@
 # Each tests/test_*.cpp is its own Catch2 executable, registered with CTest test by test.
 find_package(Catch2 REQUIRED)
+find_package(glm REQUIRED)
 include(Catch)
 
 add_library(fixel_catch_main OBJECT catch_main.cpp)
@@ -11,7 +12,7 @@ foreach(source ${FIXEL_TEST_SOURCES})
   add_executable(${name} ${source})
   # test_core_* see firmware_core alone, so the core's tests never depend on the host tools.
   if(name MATCHES "^test_core_")
-    target_link_libraries(${name} PRIVATE fixel_catch_main fixel_core)
+    target_link_libraries(${name} PRIVATE fixel_catch_main fixel_core glm::glm)
   else()
     target_link_libraries(${name} PRIVATE fixel_catch_main fixel_host)
   endif()

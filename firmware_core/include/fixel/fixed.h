@@ -26,8 +26,9 @@ constexpr int64_t round_shift(int64_t v, int s) { return s == 0 ? v : (v + (int6
 
 // a / b rounded to nearest (ties away from zero), b != 0. Callers keep |a| + |b|/2 below 2^63.
 constexpr int64_t round_div(int64_t a, int64_t b) {
-  const int64_t half = (b < 0 ? -b : b) / 2;
-  return ((a < 0) == (b < 0)) ? (a + (a < 0 ? -half : half)) / b : (a - (a < 0 ? -half : half)) / b;
+  const int64_t ua = a < 0 ? -a : a, ub = b < 0 ? -b : b;
+  const int64_t q = (ua + ub / 2) / ub;
+  return (a < 0) != (b < 0) ? -q : q;
 }
 
 template <int F>

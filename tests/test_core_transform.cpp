@@ -1,0 +1,140 @@
+// Transforms against GLM in double precision: model matrices, lookAt, perspective, normal matrix, projection.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <random>
+
+#include <glm/glm.hpp>
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "fixel/linalg.h"
+#include "fixel/transform.h"
+
+using namespace fixel;
+
+namespace {
+q16 q(double v) { return q16::from_raw(int32_t(std::lround(v * 65536))); }
+vec3 v3(double x, double y, double z) { return {q(x), q(y), q(z)}; }
+Angle degrees(double d) { return Angle{uint32_t(uint64_t(std::llround(d / 360.0 * 4294967296.0)) & 0xFFFFFFFFu)}; }
+double value(q16 v) { return v.raw / 65536.0; }
+
+// Largest absolute difference between a fixel matrix and a GLM one (GLM is column-major: g[col][row]).
+double difference(const mat4& m, const glm::dmat4& g) {
+  double worst = 0;
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) worst = std::max(worst, std::abs(value(m.m[r][c]) - g[c][r]));
+  return worst;
+}
+}  // namespace
+
+TEST_CASE("rotate, scale, translate and their products match GLM") {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> angle(-720, 720), s(0.1, 4), t(-50, 50);
+  for (int i = 0; i < 2000; ++i) {
+    const double ax = angle(rng), ay = angle(rng), az = angle(rng);
+    const glm::dvec3 sc(s(rng), s(rng), s(rng)), tr(t(rng), t(rng), t(rng));
+    const mat4 m = translate(v3(tr.x, tr.y, tr.z)) * rotate_z(degrees(az)) * rotate_y(degrees(ay)) *
+                   rotate_x(degrees(ax)) * scale(v3(sc.x, sc.y, sc.z));
+    glm::dmat4 g = glm::translate(glm::dmat4(1), tr);
+    g = glm::rotate(g, glm::radians(az), glm::dvec3(0, 0, 1));
+    g = glm::rotate(g, glm::radians(ay), glm::dvec3(0, 1, 0));
+    g = glm::rotate(g, glm::radians(ax), glm::dvec3(1, 0, 0));
+    g = glm::scale(g, sc);
+    // Each rotation entry is within 1.5e-6 + 2^-17; the products add up a few such errors times the scale.
+    const double entry_bound = 4 * 4 * (1.5e-6 + 1.0 / 131072);
+    const double measured = difference(m, g);
+    REQUIRE(measured < entry_bound);
+    const glm::dvec4 p(t(rng), t(rng), t(rng), 1);
+    const vec3 fp = transform_point(m, v3(p.x, p.y, p.z));
+    const glm::dvec4 gp = g * p;
+    // Entry errors times the coordinates, the input's rounding through the matrix, and the output's rounding.
+    const double bound = measured * (std::abs(p.x) + std::abs(p.y) + std::abs(p.z) + 1) + 14 * 0.5 / 65536;
+    REQUIRE(std::abs(value(fp.x) - gp.x) < bound);
+    REQUIRE(std::abs(value(fp.y) - gp.y) < bound);
+    REQUIRE(std::abs(value(fp.z) - gp.z) < bound);
+    const vec3 fv = transform_vector(m, v3(p.x, p.y, p.z));
+    const glm::dvec4 gv = g * glm::dvec4(p.x, p.y, p.z, 0);
+    REQUIRE(std::abs(value(fv.x) - gv.x) < bound);
+    REQUIRE(std::abs(value(fv.y) - gv.y) < bound);
+  }
+}
+
+TEST_CASE("look_at and perspective match glm::lookAt and glm::perspective") {
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<double> pos(-20, 20), fov(5, 170), nearv(0.05, 2);
+  for (int i = 0; i < 2000; ++i) {
+    const glm::dvec3 eye(pos(rng), pos(rng), pos(rng)), target(pos(rng), pos(rng), pos(rng));
+    if (glm::length(target - eye) < 0.5) continue;
+    const glm::dvec3 up(0, 1, 0);
+    if (std::abs(glm::dot(glm::normalize(target - eye), up)) > 0.99) continue;
+    const glm::dmat4 g = glm::lookAt(eye, target, up);
+    const mat4 m = look_at(v3(eye.x, eye.y, eye.z), v3(target.x, target.y, target.z), v3(0, 1, 0));
+    // Rotation rows are unit vectors rounded from Q1.30 to Q15.16; the translation is their dot with the eye.
+    REQUIRE(difference(m, g) < 1e-4 * (1 + glm::length(eye)));
+
+    const double fovy = fov(rng), n = nearv(rng), f = n * (2 + 100 * (i % 7));
+    const int w = 64 + i % 500, h = 48 + i % 300;
+    const glm::dmat4 gp = glm::perspective(glm::radians(fovy), double(w) / h, n, f);
+    const mat4 p = perspective(degrees(fovy), w, h, q(n), q(f));
+    for (int r = 0; r < 4; ++r)
+      for (int c = 0; c < 4; ++c) REQUIRE(std::abs(value(p.m[r][c]) - gp[c][r]) < 2e-4 * (1 + std::abs(gp[c][r])));
+  }
+}
+
+TEST_CASE("normal matrix is the inverse-transpose under non-uniform scale, up to a positive factor") {
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> angle(-180, 180), s(0.05, 20), any(-1, 1);
+  for (int i = 0; i < 2000; ++i) {
+    const double ax = angle(rng), ay = angle(rng);
+    glm::dvec3 sc(s(rng), s(rng), s(rng));
+    if (i % 5 == 0) sc.x = -sc.x;  // a mirror flips the determinant: normals must still point outward
+    const mat4 m = rotate_y(degrees(ay)) * rotate_x(degrees(ax)) * scale(v3(sc.x, sc.y, sc.z));
+    glm::dmat4 g = glm::rotate(glm::dmat4(1), glm::radians(ay), glm::dvec3(0, 1, 0));
+    g = glm::rotate(g, glm::radians(ax), glm::dvec3(1, 0, 0));
+    g = glm::scale(g, sc);
+    const glm::dmat3 expected = glm::transpose(glm::inverse(glm::dmat3(g)));
+    const NormalMatrix nm = normal_matrix(m);
+    const glm::dvec3 n = glm::normalize(glm::dvec3(any(rng), any(rng), any(rng)));
+    const glm::dvec3 e = glm::normalize(expected * n);
+    glm::dvec3 got(0);
+    for (int r = 0; r < 3; ++r)
+      got[r] = (nm.m[r][0].raw * n.x + nm.m[r][1].raw * n.y + nm.m[r][2].raw * n.z) / 1073741824.0;
+    got = glm::normalize(got);
+    REQUIRE(glm::dot(got, e) > 1 - 1e-6);
+  }
+}
+
+TEST_CASE("mesh_transform dequantizes exactly into eye space") {
+  MeshHeader h{};
+  h.center[0] = 65536 * 2;
+  h.center[1] = -65536 / 2;
+  h.center[2] = 0;
+  h.position_exponent = -14;
+  const mat4 mv = translate(v3(0.25, 0, -3)) * rotate_y(degrees(30));
+  const MeshTransform t = mesh_transform(mv, h);
+  const glm::dmat4 g = glm::rotate(glm::translate(glm::dmat4(1), glm::dvec3(0.25, 0, -3)), glm::radians(30.0),
+                                   glm::dvec3(0, 1, 0));
+  const int16_t qs[3][3] = {{16384, -16384, 77}, {-32767, 0, 32767}, {1, 2, 3}};
+  for (const auto& qv : qs) {
+    const vec3 e = transform_quantized(t, qv);
+    const glm::dvec4 model(2 + qv[0] / 16384.0, -0.5 + qv[1] / 16384.0, qv[2] / 16384.0, 1);
+    const glm::dvec4 ge = g * model;
+    REQUIRE(std::abs(value(e.x) - ge.x) < 1e-4);
+    REQUIRE(std::abs(value(e.y) - ge.y) < 1e-4);
+    REQUIRE(std::abs(value(e.z) - ge.z) < 1e-4);
+  }
+}
+
+TEST_CASE("to_screen follows the viewport convention with row 0 at the top") {
+  const Projection p = make_projection(degrees(60), 320, 240, q(1), q(10));
+  // The centre of the view maps to the centre of the screen; up in clip space is up on the screen (smaller y).
+  const ScreenPos c = to_screen(p, ClipPos{q(0), q(0), q(2)});
+  REQUIRE(c.x == 160 * 256);
+  REQUIRE(c.y == 120 * 256);
+  const ScreenPos top_right = to_screen(p, ClipPos{q(2), q(2), q(2)});
+  REQUIRE(top_right.x == 320 * 256);
+  REQUIRE(top_right.y == 0);
+  REQUIRE(c.s == (1u << 30));  // s = near / w = 1/2 in Q1.31
+  const ScreenPos at_near = to_screen(p, ClipPos{q(0), q(0), q(1)});
+  REQUIRE(at_near.s == (1u << 31));
+}
