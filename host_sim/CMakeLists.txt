@@ -13,3 +13,7 @@ target_compile_options(fixel_host PRIVATE ${FIXEL_WARNINGS})
 add_executable(fixel-sim main.cpp)
 target_link_libraries(fixel-sim PRIVATE fixel_host)
 target_compile_options(fixel-sim PRIVATE ${FIXEL_WARNINGS})
+
+add_executable(fixel-bench fixel_bench.cpp)
+target_link_libraries(fixel-bench PRIVATE fixel_host)
+target_compile_options(fixel-bench PRIVATE ${FIXEL_WARNINGS})

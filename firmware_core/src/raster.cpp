@@ -6,6 +6,8 @@
 // (or the dither offset, at least 1/32 of a level from either end) keeps the truncated level within 0..max.
 #include "fixel/raster.h"
 
+#include <bit>
+
 namespace fixel {
 
 namespace {
@@ -16,14 +18,33 @@ constexpr int64_t floor_div(int64_t a, int64_t b) {  // b > 0
 }
 constexpr int64_t ceil_div(int64_t a, int64_t b) { return -floor_div(-a, b); }
 
-// Per-pixel gradient 256·num/area2, rounded, without forming 256·num (which could pass 2^63 for slivers).
-int32_t gradient(int64_t num, int64_t area2) {
-  int64_t q = num / area2;
-  const int64_t r = num % area2;
-  constexpr int64_t limit = int64_t{1} << 40;  // past it the result saturates anyway
-  if (q > limit) q = limit;
-  if (q < -limit) q = -limit;
-  return saturate32(q * 256 + round_div(r * 256, area2));
+// 256 / area2, set up once per triangle so that each gradient costs two multiplies instead of a 64-bit division:
+// with b the bit length of |area2|, inverse = floor(2^(b+30) / |area2|) lies in (2^30, 2^31], and
+//   256·num / area2 = num · inverse / 2^(b+22),
+// taken in two halves, num = high·2^24 + low, so that no product passes 2^62 (|num| < 2^55, raster.h). The result
+// is within 2 steps plus 2^-29 of the exact gradient. Triangles of under 1/256 pixel² take the exact division.
+struct InverseArea {
+  int64_t area2;
+  int64_t inverse;
+  int bits;
+};
+
+InverseArea inverse_area(int64_t area2) {
+  const uint64_t a = uint64_t(area2 < 0 ? -area2 : area2);
+  const int bits = 64 - std::countl_zero(a);
+  return {area2, a >= 256 ? int64_t((uint64_t{1} << (bits + 30)) / a) : 0, bits};
+}
+
+int32_t gradient(int64_t num, const InverseArea& ia) {
+  if (ia.inverse == 0) {  // tiny: exact division, the quotient clamped where the result saturates anyway
+    int64_t q = num / ia.area2;
+    constexpr int64_t limit = int64_t{1} << 40;
+    q = q > limit ? limit : q < -limit ? -limit : q;
+    return saturate32(q * 256 + (num % ia.area2) * 256 / ia.area2);
+  }
+  const int64_t high = num >> 24, low = num & ((int64_t{1} << 24) - 1);
+  const int64_t g = ((high * ia.inverse) >> (ia.bits - 2)) + ((low * ia.inverse) >> (ia.bits + 22));
+  return saturate32(ia.area2 < 0 ? -g : g);
 }
 
 // The first pixel whose centre is at or right of an edge, row by row: x = ceil((x_edge − 128) / 256) kept exact
@@ -67,7 +88,7 @@ struct Plane {
 };
 
 Plane make_plane(int64_t va, int64_t vb, int64_t vc, const ScreenPos& a, const ScreenPos& b, const ScreenPos& c,
-                 int64_t area2) {
+                 const InverseArea& area2) {
   const int64_t db = vb - va, dc = vc - va;
   Plane p;
   p.at_anchor = va;
@@ -91,12 +112,14 @@ struct Rounding {
 template <PixelFormat F, bool Dither>
 struct FlatSpan {
   static constexpr int attribute_count = 0;
-  static void fill(uint8_t* crow, uint16_t* zrow, int32_t x0, int32_t x1, int32_t row, uint32_t s, uint32_t ds,
-                   const uint32_t*, const int32_t*, const int32_t flat[3], const RasterState& st, uint64_t& written) {
+  static uint32_t fill(uint8_t* crow, uint16_t* zrow, int32_t x0, int32_t x1, int32_t row, uint32_t s, uint32_t ds,
+                       const uint32_t*, const int32_t*, const int32_t flat[3], const DepthParams depth,
+                       const ShadeContext*) {
     const uint32_t start = uint32_t(Rounding<Dither>::at_start());
+    uint32_t written = 0;
     for (int32_t x = x0; x < x1; ++x, s += ds) {
-      if (s < st.depth.s_far) continue;
-      const uint32_t code = depth_code(st.depth, s);
+      if (s < depth.s_far) continue;
+      const uint32_t code = depth_code(depth, s);
       if (code >= zrow[x]) continue;
       zrow[x] = static_cast<uint16_t>(code);
       const uint32_t o = start + Rounding<Dither>::at_pixel(x, row);
@@ -104,21 +127,23 @@ struct FlatSpan {
                      (uint32_t(flat[1]) + o) >> color_fraction_bits, (uint32_t(flat[2]) + o) >> color_fraction_bits);
       ++written;
     }
+    return written;
   }
 };
 
 template <PixelFormat F, bool Dither>
 struct GouraudSpan {
   static constexpr int attribute_count = 3;
-  static void fill(uint8_t* crow, uint16_t* zrow, int32_t x0, int32_t x1, int32_t row, uint32_t s, uint32_t ds,
-                   const uint32_t* start, const int32_t* step, const int32_t*, const RasterState& st,
-                   uint64_t& written) {
+  static uint32_t fill(uint8_t* crow, uint16_t* zrow, int32_t x0, int32_t x1, int32_t row, uint32_t s, uint32_t ds,
+                       const uint32_t* start, const int32_t* step, const int32_t*, const DepthParams depth,
+                       const ShadeContext*) {
     const uint32_t bias = uint32_t(Rounding<Dither>::at_start());
     uint32_t r = start[0] + bias, g = start[1] + bias, b = start[2] + bias;
     const uint32_t dr = uint32_t(step[0]), dg = uint32_t(step[1]), db = uint32_t(step[2]);
+    uint32_t written = 0;
     for (int32_t x = x0; x < x1; ++x, s += ds, r += dr, g += dg, b += db) {
-      if (s < st.depth.s_far) continue;
-      const uint32_t code = depth_code(st.depth, s);
+      if (s < depth.s_far) continue;
+      const uint32_t code = depth_code(depth, s);
       if (code >= zrow[x]) continue;
       zrow[x] = static_cast<uint16_t>(code);
       const uint32_t o = Rounding<Dither>::at_pixel(x, row);
@@ -126,6 +151,7 @@ struct GouraudSpan {
                      (b + o) >> color_fraction_bits);
       ++written;
     }
+    return written;
   }
 };
 
@@ -133,15 +159,16 @@ template <PixelFormat F, bool Dither, bool Colors>
 struct PhongSpan {
   // N·s (3), p/w in x and y (2), and with vertex colours their levels (3; kept at attributes 6..8).
   static constexpr int attribute_count = Colors ? 8 : 5;
-  static void fill(uint8_t* crow, uint16_t* zrow, int32_t x0, int32_t x1, int32_t row, uint32_t s, uint32_t ds,
-                   const uint32_t* start, const int32_t* step, const int32_t*, const RasterState& st,
-                   uint64_t& written) {
+  static uint32_t fill(uint8_t* crow, uint16_t* zrow, int32_t x0, int32_t x1, int32_t row, uint32_t s, uint32_t ds,
+                       const uint32_t* start, const int32_t* step, const int32_t*, const DepthParams depth,
+                       const ShadeContext* shade_context) {
     constexpr ChannelMax max = channel_max(F);
     uint32_t a[attribute_count];
     for (int i = 0; i < attribute_count; ++i) a[i] = start[i];
+    uint32_t written = 0;
     for (int32_t x = x0; x < x1; ++x, s += ds) {
-      if (s >= st.depth.s_far) {
-        const uint32_t code = depth_code(st.depth, s);
+      if (s >= depth.s_far) {
+        const uint32_t code = depth_code(depth, s);
         if (code < zrow[x]) {
           zrow[x] = static_cast<uint16_t>(code);
           const unit3 n = normalize_raw(int32_t(a[0]), int32_t(a[1]), int32_t(a[2]));
@@ -149,7 +176,7 @@ struct PhongSpan {
           uint8_t color[4] = {255, 255, 255, 255};
           if constexpr (Colors)
             for (int c = 0; c < 3; ++c) color[c] = static_cast<uint8_t>(a[5 + c] >> color_fraction_bits);
-          const Rgb lit = shade(*st.shade, n, point, Colors ? color : nullptr);
+          const Rgb lit = shade(*shade_context, n, point, Colors ? color : nullptr);
           const uint32_t o = uint32_t(Rounding<Dither>::at_start()) + Rounding<Dither>::at_pixel(x, row);
           auto level = [&](q30 v, int32_t m) {
             return (uint32_t(round_shift(int64_t{v.raw} * m, 30 - color_fraction_bits)) + o) >> color_fraction_bits;
@@ -160,6 +187,7 @@ struct PhongSpan {
       }
       for (int i = 0; i < attribute_count; ++i) a[i] += uint32_t(step[i]);
     }
+    return written;
   }
 };
 
@@ -194,11 +222,12 @@ void rasterize(const FrameVertex* const in[3], const int32_t flat[3], const Rast
   const int32_t row_end = end_row < band.y_end ? end_row : band.y_end;
   if (row_begin >= row_end) return;
 
-  const Plane depth = make_plane(a.s, b.s, c.s, a, b, c, area2);
+  const InverseArea inverse = inverse_area(area2);
+  const Plane depth = make_plane(a.s, b.s, c.s, a, b, c, inverse);
   Plane planes[Span::attribute_count > 0 ? Span::attribute_count : 1];
   for (int i = 0; i < Span::attribute_count; ++i) {
     const int k = source_attribute<Span>(i);
-    planes[i] = make_plane(va->v.attr[k], vb->v.attr[k], vc->v.attr[k], a, b, c, area2);
+    planes[i] = make_plane(va->v.attr[k], vb->v.attr[k], vc->v.attr[k], a, b, c, inverse);
   }
   int32_t steps[Span::attribute_count > 0 ? Span::attribute_count : 1];
   for (int i = 0; i < Span::attribute_count; ++i) steps[i] = planes[i].dx;
@@ -223,9 +252,9 @@ void rasterize(const FrameVertex* const in[3], const int32_t flat[3], const Rast
       uint32_t start[Span::attribute_count > 0 ? Span::attribute_count : 1];
       for (int i = 0; i < Span::attribute_count; ++i) start[i] = uint32_t(planes[i].at(x0, row, a.x, a.y));
       const int32_t local = row - band.y_begin;
-      Span::fill(band.color.pixels + local * band.color.stride, band.depth + local * width, x0, x1, row,
-                 uint32_t(depth.at(x0, row, a.x, a.y)), uint32_t(depth.dx), start, steps, flat, st,
-                 counters.written);
+      counters.written += Span::fill(band.color.pixels + local * band.color.stride, band.depth + local * width, x0,
+                                     x1, row, uint32_t(depth.at(x0, row, a.x, a.y)), uint32_t(depth.dx), start, steps,
+                                     flat, st.depth, st.shade);
       counters.tested += uint64_t(x1 - x0);
     }
     long_edge.next_row();

@@ -1,16 +1,18 @@
 // Target: loading and filling pixels in any of the supported formats.
 #include "fixel/target.h"
 
+#include <cstddef>
+
 namespace fixel {
 
 namespace {
 
+// The first row pixel by pixel, the others copied from it.
 template <PixelFormat F>
 void fill_rows(const Target& t, Levels c) {
-  for (int32_t y = 0; y < t.height; ++y) {
-    uint8_t* row = t.pixels + y * t.stride;
-    for (int32_t x = 0; x < t.width; ++x) store_pixel<F>(row, x, c.r, c.g, c.b);
-  }
+  for (int32_t x = 0; x < t.width; ++x) store_pixel<F>(t.pixels, x, c.r, c.g, c.b);
+  const size_t row_bytes = size_t(t.width) * size_t(bytes_per_pixel(F));
+  for (int32_t y = 1; y < t.height; ++y) __builtin_memcpy(t.pixels + y * t.stride, t.pixels, row_bytes);
 }
 
 }  // namespace

@@ -52,17 +52,16 @@ struct Levels {
   uint32_t r, g, b;
 };
 
-// Stores a pixel of levels at column x of a row, in format F. Byte stores only, so any alignment works and the
-// layout in memory is exactly what the format's name says, whatever the CPU's byte order.
+// Stores a pixel of levels at column x of a row, in format F. The layout in memory is exactly what the format's
+// name says, whatever the CPU's byte order; __builtin_memcpy of a word compiles to one (unaligned) store.
 template <PixelFormat F>
 inline void store_pixel(uint8_t* row, int32_t x, uint32_t r, uint32_t g, uint32_t b) {
-  if constexpr (F == PixelFormat::rgb565 || F == PixelFormat::rgb565_be || F == PixelFormat::bgr565) {
-    const uint32_t word = F == PixelFormat::bgr565 ? (b << 11) | (g << 5) | r : (r << 11) | (g << 5) | b;
-    uint8_t* p = row + 2 * x;
-    const bool big_endian = F == PixelFormat::rgb565_be ? true : std::endian::native == std::endian::big;
-    p[big_endian ? 0 : 1] = static_cast<uint8_t>(word >> 8);
-    p[big_endian ? 1 : 0] = static_cast<uint8_t>(word);
-  } else if constexpr (F == PixelFormat::rgb888 || F == PixelFormat::bgr888) {
+  if constexpr (bytes_per_pixel(F) == 2) {
+    uint16_t word = static_cast<uint16_t>(F == PixelFormat::bgr565 ? (b << 11) | (g << 5) | r : (r << 11) | (g << 5) | b);
+    if constexpr (F == PixelFormat::rgb565_be && std::endian::native == std::endian::little)
+      word = __builtin_bswap16(word);
+    __builtin_memcpy(row + 2 * x, &word, 2);
+  } else if constexpr (bytes_per_pixel(F) == 3) {
     uint8_t* p = row + 3 * x;
     p[0] = static_cast<uint8_t>(F == PixelFormat::rgb888 ? r : b);
     p[1] = static_cast<uint8_t>(g);
@@ -70,9 +69,7 @@ inline void store_pixel(uint8_t* row, int32_t x, uint32_t r, uint32_t g, uint32_
   } else {
     const uint32_t word = F == PixelFormat::xrgb8888 ? 0xFF000000u | (r << 16) | (g << 8) | b
                                                      : 0xFF000000u | (b << 16) | (g << 8) | r;
-    uint8_t* p = row + 4 * x;
-    const bool big_endian = std::endian::native == std::endian::big;
-    for (int i = 0; i < 4; ++i) p[big_endian ? 3 - i : i] = static_cast<uint8_t>(word >> (8 * i));
+    __builtin_memcpy(row + 4 * x, &word, 4);
   }
 }
 

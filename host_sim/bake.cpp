@@ -1,0 +1,232 @@
+// Baking a HostMesh into the blob layout of fixel/mesh.h, reading blobs back, and writing them as files.
+#include "bake.h"
+
+#include <algorithm>
+#include <bit>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <limits>
+
+#include "mesh_io.h"
+#include "tool_error.h"
+
+// The blob is assembled with memcpy of host integers, so the host must share the format's byte order.
+static_assert(std::endian::native == std::endian::little, "baked meshes are little-endian");
+
+namespace fixel::host {
+
+namespace {
+
+constexpr size_t align4(size_t n) { return (n + 3u) & ~size_t{3}; }
+constexpr double kQ16 = 65536.0;
+constexpr double kQ16Limit = 32768.0;  // |x| below this fits Q16.16
+
+int32_t to_q16_rounded(double x) {
+  return static_cast<int32_t>(std::clamp<long long>(std::llround(x * kQ16), std::numeric_limits<int32_t>::min(),
+                                                    std::numeric_limits<int32_t>::max()));
+}
+
+int16_t to_int16(double x) {
+  return static_cast<int16_t>(std::clamp<long long>(std::llround(x), -32768, 32767));
+}
+
+void check_bakeable(const HostMesh& mesh, const std::string& name) {
+  const size_t vertices = mesh.positions.size();
+  if (vertices == 0 || mesh.triangles.empty()) fail(name, "cannot bake a mesh without vertices and triangles");
+  if (vertices > mesh_max_vertices)
+    fail(name, std::to_string(vertices) + " vertices; a baked mesh holds at most " +
+                   std::to_string(mesh_max_vertices));
+  if (mesh.triangles.size() > mesh_max_triangles)
+    fail(name, std::to_string(mesh.triangles.size()) + " triangles; a baked mesh holds at most " +
+                   std::to_string(mesh_max_triangles));
+  if (mesh.normals.size() != vertices) fail(name, "needs exactly one normal per vertex");
+  if (!mesh.colors.empty() && mesh.colors.size() != vertices) fail(name, "needs one colour per vertex, or none");
+  for (size_t i = 0; i < vertices; ++i)
+    for (size_t k = 0; k < 3; ++k) {
+      const double x = mesh.positions[i][k];
+      if (!std::isfinite(x)) fail(name, "vertex " + std::to_string(i) + " has a non-finite coordinate");
+      if (std::fabs(x) >= kQ16Limit)
+        fail(name, "vertex " + std::to_string(i) + " has coordinate " + std::to_string(x) +
+                       ", outside the Q16.16 range (|x| < 32768); scale the mesh down");
+    }
+  for (size_t i = 0; i < vertices; ++i) {
+    const auto& n = mesh.normals[i];
+    const double length = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    if (!std::isfinite(length) || length == 0) fail(name, "vertex " + std::to_string(i) + " has no usable normal");
+  }
+  for (size_t t = 0; t < mesh.triangles.size(); ++t)
+    for (uint32_t v : mesh.triangles[t])
+      if (v >= vertices)
+        fail(name, "triangle " + std::to_string(t) + " refers to vertex " + std::to_string(v) + "; there are " +
+                       std::to_string(vertices));
+}
+
+template <typename T>
+void put(std::vector<uint8_t>& blob, size_t offset, const T* values, size_t count) {
+  std::memcpy(blob.data() + offset, values, count * sizeof(T));
+}
+
+}  // namespace
+
+std::vector<uint8_t> bake_mesh(const HostMesh& mesh, const std::string& name) {
+  check_bakeable(mesh, name);
+  const auto vertices = static_cast<uint32_t>(mesh.positions.size());
+  const auto triangles = static_cast<uint32_t>(mesh.triangles.size());
+  const bool has_colors = !mesh.colors.empty();
+  const bool wide = vertices > 65535;
+
+  MeshHeader h{};
+  h.magic = mesh_magic;
+  h.version = mesh_version;
+  h.flags = static_cast<uint16_t>((has_colors ? mesh_has_colors : 0) | (wide ? mesh_wide_indices : 0));
+  h.vertex_count = vertices;
+  h.triangle_count = triangles;
+
+  // Quantization origin: the bounding-box centre on the Q16.16 grid.
+  std::array<double, 3> lo = mesh.positions[0], hi = mesh.positions[0];
+  for (const auto& p : mesh.positions)
+    for (size_t k = 0; k < 3; ++k) {
+      lo[k] = std::min(lo[k], p[k]);
+      hi[k] = std::max(hi[k], p[k]);
+    }
+  std::array<double, 3> center{};
+  for (size_t k = 0; k < 3; ++k) {
+    h.center[k] = to_q16_rounded((lo[k] + hi[k]) / 2);
+    center[k] = h.center[k] / kQ16;
+  }
+  double deviation = 0;
+  for (const auto& p : mesh.positions)
+    for (size_t k = 0; k < 3; ++k) deviation = std::max(deviation, std::fabs(p[k] - center[k]));
+  // The smallest step 2^e with deviation / 2^e <= 32767, so the largest |q| lands in 16384..32767.
+  int e = -30;
+  while (e < 15 && deviation > std::ldexp(32767.0, e)) ++e;
+  h.position_exponent = e;
+
+  std::vector<int16_t> positions(size_t{vertices} * 3), normals(size_t{vertices} * 3);
+  double radius2 = 0;  // of the dequantized positions, around the same centre
+  for (size_t i = 0; i < vertices; ++i) {
+    double d2 = 0;
+    for (size_t k = 0; k < 3; ++k) {
+      const int16_t q = to_int16(std::ldexp(mesh.positions[i][k] - center[k], -e));
+      positions[3 * i + k] = q;
+      const double d = std::ldexp(static_cast<double>(q), e);
+      d2 += d * d;
+    }
+    radius2 = std::max(radius2, d2);
+    const auto& n = mesh.normals[i];
+    const double length = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    for (size_t k = 0; k < 3; ++k) normals[3 * i + k] = to_int16(n[k] / length * 16384.0);
+  }
+  for (size_t k = 0; k < 3; ++k) h.bound_center[k] = h.center[k];
+  // Rounded up, then nudged until it provably contains every dequantized vertex.
+  double radius_q = std::ceil(std::sqrt(radius2) * kQ16);
+  while ((radius_q / kQ16) * (radius_q / kQ16) < radius2) ++radius_q;
+  if (radius_q > std::numeric_limits<int32_t>::max())
+    fail(name, "bounding radius " + std::to_string(radius_q / kQ16) + " is beyond the Q16.16 range; scale the mesh down");
+  h.bound_radius = static_cast<int32_t>(radius_q);
+
+  const size_t vector_bytes = align4(size_t{vertices} * 6);
+  h.positions_offset = sizeof(MeshHeader);
+  h.normals_offset = static_cast<uint32_t>(h.positions_offset + vector_bytes);
+  h.colors_offset = has_colors ? static_cast<uint32_t>(h.normals_offset + vector_bytes) : 0;
+  h.indices_offset = static_cast<uint32_t>(has_colors ? h.colors_offset + size_t{vertices} * 4
+                                                      : h.normals_offset + vector_bytes);
+  const size_t total = baked_mesh_size(vertices, triangles, has_colors, wide);
+  h.total_bytes = static_cast<uint32_t>(total);
+  if (total != h.indices_offset + align4(size_t{triangles} * 3 * (wide ? 4 : 2)))
+    fail(name, "internal error: baked layout disagrees with fixel/mesh.h");
+
+  std::vector<uint8_t> blob(total, 0);
+  put(blob, 0, &h, 1);
+  put(blob, h.positions_offset, positions.data(), positions.size());
+  put(blob, h.normals_offset, normals.data(), normals.size());
+  if (has_colors) put(blob, h.colors_offset, mesh.colors.data()->data(), size_t{vertices} * 4);
+  if (wide) {
+    put(blob, h.indices_offset, mesh.triangles.data()->data(), size_t{triangles} * 3);
+  } else {
+    std::vector<uint16_t> indices;
+    indices.reserve(size_t{triangles} * 3);
+    for (const auto& t : mesh.triangles)
+      for (uint32_t v : t) indices.push_back(static_cast<uint16_t>(v));
+    put(blob, h.indices_offset, indices.data(), indices.size());
+  }
+  return blob;
+}
+
+double baked_position_step(const fixel::MeshView& view) { return std::ldexp(1.0, view.header->position_exponent); }
+
+HostMesh dequantize(const fixel::MeshView& view) {
+  const MeshHeader& h = *view.header;
+  HostMesh mesh;
+  bool zero_normal = false;
+  for (uint32_t i = 0; i < h.vertex_count; ++i) {
+    std::array<double, 3> p{}, n{};
+    for (size_t k = 0; k < 3; ++k) {
+      p[k] = h.center[k] / kQ16 + std::ldexp(static_cast<double>(view.positions[3 * i + k]), h.position_exponent);
+      n[k] = view.normals[3 * i + k] / 16384.0;
+    }
+    const double length = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    zero_normal = zero_normal || length == 0;
+    if (length > 0)
+      for (double& c : n) c /= length;
+    mesh.positions.push_back(p);
+    mesh.normals.push_back(n);
+    if (view.colors) {
+      const uint8_t* c = view.colors + 4 * size_t{i};
+      mesh.colors.push_back({c[0], c[1], c[2], c[3]});
+    }
+  }
+  for (uint32_t t = 0; t < h.triangle_count; ++t)
+    mesh.triangles.push_back({view.index(3 * t), view.index(3 * t + 1), view.index(3 * t + 2)});
+  if (zero_normal) {
+    // A zero vector has no direction to renormalize; the faces give one.
+    HostMesh computed = mesh;
+    compute_vertex_normals(computed);
+    for (size_t i = 0; i < mesh.normals.size(); ++i)
+      if (mesh.normals[i] == std::array<double, 3>{0, 0, 0}) mesh.normals[i] = computed.normals[i];
+  }
+  return mesh;
+}
+
+HostMesh unbake(const void* data, size_t size, const std::string& name) {
+  std::vector<uint32_t> aligned((size + 3) / 4);
+  if (size > 0) std::memcpy(aligned.data(), data, size);
+  MeshView view;
+  const MeshError error = validate_mesh(aligned.data(), size, &view);
+  if (error != MeshError::ok) fail(name, std::string("not a valid baked mesh: ") + mesh_error_text(error));
+  return dequantize(view);
+}
+
+void write_baked(const std::string& path, const std::vector<uint8_t>& blob) {
+  write_file_atomic(path, std::string(blob.begin(), blob.end()));
+}
+
+void write_baked_header(const std::string& path, const std::vector<uint8_t>& blob, const std::string& symbol) {
+  const bool identifier =
+      !symbol.empty() && !std::isdigit(static_cast<unsigned char>(symbol[0])) &&
+      std::all_of(symbol.begin(), symbol.end(), [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; });
+  if (!identifier) fail(path, "symbol '" + symbol + "' is not a C identifier");
+  const HostMesh mesh = unbake(blob.data(), blob.size(), path);  // refuse to embed a blob the device would reject
+
+  std::string text;
+  text += "// Baked Fixel mesh (layout: firmware_core/include/fixel/mesh.h): " +
+          std::to_string(mesh.positions.size()) + " vertices, " + std::to_string(mesh.triangles.size()) +
+          " triangles, " + std::to_string(blob.size()) + " bytes.\n";
+  text += "// Made by `fixel-sim mesh IN --header` (host_sim/bake.cpp); bake it again rather than editing it.\n";
+  text += "#pragma once\n\n";
+  text += "alignas(4) inline constexpr unsigned char " + symbol + "[] = {\n";
+  char byte[8];
+  for (size_t i = 0; i < blob.size(); ++i) {
+    if (i % 16 == 0) text += "   ";
+    std::snprintf(byte, sizeof byte, " 0x%02x,", blob[i]);
+    text += byte;
+    if (i % 16 == 15 || i + 1 == blob.size()) text += '\n';
+  }
+  text += "};\n";
+  text += "inline constexpr unsigned " + symbol + "_size = " + std::to_string(blob.size()) + ";\n";
+  write_file_atomic(path, text);
+}
+
+}  // namespace fixel::host

@@ -1,0 +1,38 @@
+// Baking: HostMesh → the blob firmware_core draws from (fixel/mesh.h), and back, and the files a blob goes into.
+#pragma once
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "fixel/mesh.h"
+#include "host_mesh.h"
+
+namespace fixel::host {
+
+// The baked form of mesh, laid out exactly as fixel/mesh.h describes. Positions are quantized around the
+// bounding-box centre with the smallest power-of-two step that keeps every |q| <= 32767, so the error of any
+// coordinate is at most half a step (see baked_position_step). Throws ToolError "name: problem" for an empty
+// mesh, a mesh over the format's maxima, coordinates outside Q16.16 (|x| >= 32768), non-finite values or
+// indices out of range.
+std::vector<uint8_t> bake_mesh(const HostMesh& mesh, const std::string& name = "mesh");
+
+// The quantization step 2^position_exponent of a baked mesh, in model units.
+double baked_position_step(const fixel::MeshView& view);
+
+// A validated baked mesh back in double precision: position = center + q * 2^e, normal = n / 16384 renormalized
+// (a zero normal is recomputed from the faces), colours as stored.
+HostMesh dequantize(const fixel::MeshView& view);
+
+// Validates size bytes of a baked mesh (copied to aligned memory first) and dequantizes them; throws ToolError
+// "name: problem" naming the validator's complaint.
+HostMesh unbake(const void* data, size_t size, const std::string& name);
+
+// The blob as an .fxm file, written atomically.
+void write_baked(const std::string& path, const std::vector<uint8_t>& blob);
+
+// The blob as a C++ header: `alignas(4) inline constexpr unsigned char symbol[]` and `symbol_size`, 16 bytes a
+// line; symbol must be a C identifier. Written atomically.
+void write_baked_header(const std::string& path, const std::vector<uint8_t>& blob, const std::string& symbol);
+
+}  // namespace fixel::host

@@ -1,0 +1,167 @@
+// fixel-bench: frame time and throughput of firmware_core on the standard scenes.
+//
+// The standard scene (README "Performance"): a level-4 icosphere (2,562 vertices, 5,120 triangles, radius 1) at
+// (0, 0, −3) before a camera at the origin looking down −Z, 60° vertical field of view, near 1, far 10, 320×240
+// RGB565, backface culling, Gouraud shading, one directional light toward (1, 1, 1) in eye space with ambient 0.15 and
+// diffuse 0.85, material (1, 0.75, 0.45), 30 frames turning 2° more about +Y each frame. The other cases change one
+// thing each. Meshes are generated and baked before timing starts; only render_frame() is timed, and it is the
+// function to count under callgrind (README gives the command).
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "bake.h"
+#include "fixel/renderer.h"
+#include "mesh_gen.h"
+
+namespace {
+
+using namespace fixel;
+
+struct Case {
+  std::string name;
+  std::string description;
+  Shading shading = Shading::gouraud;
+  PixelFormat format = PixelFormat::rgb565;
+  int band_height = 240;
+  bool big_mesh = false;
+};
+
+const std::vector<Case>& cases() {
+  static const std::vector<Case> all = {
+      {"standard", "icosphere-4, Gouraud, RGB565, full frame", Shading::gouraud, PixelFormat::rgb565, 240, false},
+      {"phong", "standard in Phong shading", Shading::phong, PixelFormat::rgb565, 240, false},
+      {"flat", "standard in flat shading", Shading::flat, PixelFormat::rgb565, 240, false},
+      {"xrgb8888", "standard into XRGB8888", Shading::gouraud, PixelFormat::xrgb8888, 240, false},
+      {"bands16", "standard in 16-line bands", Shading::gouraud, PixelFormat::rgb565, 16, false},
+      {"mesh20k", "torus of 20,000 triangles, Gouraud, RGB565", Shading::gouraud, PixelFormat::rgb565, 240, true},
+  };
+  return all;
+}
+
+q16 q(double v) { return q16::from_raw(int32_t(std::lround(v * 65536))); }
+q30 unit(double v) { return q30::from_raw(int32_t(std::lround(v * 1073741824.0))); }
+Angle degrees(double d) { return Angle{uint32_t(uint64_t(std::llround(d / 360.0 * 4294967296.0)) & 0xFFFFFFFFu)}; }
+
+struct Bench {
+  Renderer renderer;
+  MeshView mesh;
+  FrameSetup setup;
+  Light light;
+  Material material;
+  Shading shading;
+};
+
+// One frame, start to finish: what the instruction count per frame measures.
+__attribute__((noinline)) void render_frame(Bench& b, int frame) {
+  b.renderer.begin_frame(b.setup);
+  const mat4 model = translate({q(0), q(0), q(-3)}) * rotate_y(degrees(2.0 * frame));
+  b.renderer.draw(b.mesh, model, b.material, b.shading, Culling::back);
+  b.renderer.end_frame(nullptr, nullptr);
+}
+
+void run(const Case& c, int frames) {
+  const host::HostMesh host_mesh =
+      c.big_mesh ? host::generate_mesh("torus-20k") : host::make_icosphere(4, 1.0);
+  const std::vector<uint8_t> blob = host::bake_mesh(host_mesh, c.name);
+  Bench b;
+  if (validate_mesh(blob.data(), blob.size(), &b.mesh) != MeshError::ok) throw std::runtime_error("bake failed");
+  const int w = 320, h = 240;
+  std::vector<uint8_t> color(size_t(w) * size_t(c.band_height) * size_t(bytes_per_pixel(c.format)));
+  std::vector<uint16_t> depth(size_t(w) * size_t(c.band_height));
+  std::vector<uint64_t> scratch(scratch_bytes(b.mesh.vertex_count(), b.mesh.triangle_count(), 64) / 8 + 1);
+  RendererConfig cfg;
+  cfg.width = w;
+  cfg.height = h;
+  cfg.format = c.format;
+  cfg.band_height = c.band_height;
+  cfg.color = color.data();
+  cfg.color_stride = w * bytes_per_pixel(c.format);
+  cfg.depth = depth.data();
+  cfg.scratch = scratch.data();
+  cfg.scratch_bytes = scratch.size() * 8;
+  if (b.renderer.init(cfg) != Status::ok) throw std::runtime_error("renderer init failed");
+  b.light.kind = LightKind::directional;
+  b.light.vector = {q(1), q(1), q(1)};
+  b.light.ambient = {unit(0.15), unit(0.15), unit(0.15)};
+  b.light.diffuse = {unit(0.85), unit(0.85), unit(0.85)};
+  b.material.ambient = b.material.diffuse = {unit(1), unit(0.75), unit(0.45)};
+  b.shading = c.shading;
+  b.setup.camera = {{q(0), q(0), q(0)}, {q(0), q(0), q(-1)}, {q(0), q(1), q(0)}, degrees(60), q(1), q(10)};
+  b.setup.lights = &b.light;
+  b.setup.light_count = 1;
+
+  FrameStats total{};
+  std::vector<double> ms;
+  for (int f = 0; f < frames; ++f) {
+    const auto t0 = std::chrono::steady_clock::now();
+    render_frame(b, f);
+    const auto t1 = std::chrono::steady_clock::now();
+    ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+    const FrameStats& s = b.renderer.stats();
+    total.triangles_submitted += s.triangles_submitted;
+    total.rejected_frustum += s.rejected_frustum;
+    total.rejected_backface += s.rejected_backface;
+    total.rejected_degenerate += s.rejected_degenerate;
+    total.clipped += s.clipped;
+    total.rasterized += s.rasterized;
+    total.pixels_tested += s.pixels_tested;
+    total.pixels_written += s.pixels_written;
+  }
+  std::vector<double> sorted = ms;
+  std::sort(sorted.begin(), sorted.end());
+  const double median = sorted[sorted.size() / 2];
+  double sum = 0;
+  for (double m : ms) sum += m;
+  const double mean = sum / double(frames);
+  const double seconds = sum / 1000.0;
+  std::printf("%-9s %8.3f %8.3f %12.0f %12.0f  tri %u/frame: backface %u frustum %u degenerate %u clipped %u "
+              "rasterized %u; px/frame tested %llu written %llu\n",
+              c.name.c_str(), median, mean, double(total.triangles_submitted) / seconds,
+              double(total.pixels_written) / seconds, total.triangles_submitted / unsigned(frames),
+              total.rejected_backface / unsigned(frames), total.rejected_frustum / unsigned(frames),
+              total.rejected_degenerate / unsigned(frames), total.clipped / unsigned(frames),
+              total.rasterized / unsigned(frames), static_cast<unsigned long long>(total.pixels_tested / unsigned(frames)),
+              static_cast<unsigned long long>(total.pixels_written / unsigned(frames)));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"fixel-bench: firmware_core frame time on the standard scenes (320x240)"};
+  bool list = false;
+  std::string only;
+  int frames = 30;
+  app.add_flag("--list", list, "List the cases and exit");
+  app.add_option("--only", only, "Run only the case of this name");
+  app.add_option("--frames", frames, "Frames per case (default 30; the mesh turns 2 degrees a frame)")
+      ->check(CLI::Range(1, 100000));
+  CLI11_PARSE(app, argc, argv);
+  if (list) {
+    for (const Case& c : cases()) std::printf("%-9s %s\n", c.name.c_str(), c.description.c_str());
+    return 0;
+  }
+  bool found = false;
+  std::printf("%-9s %8s %8s %12s %12s  frame statistics (per frame)\n", "case", "median", "mean", "triangles/s",
+              "pixels/s");
+  std::printf("%-9s %8s %8s\n", "", "ms", "ms");
+  try {
+    for (const Case& c : cases())
+      if (only.empty() || only == c.name) {
+        found = true;
+        run(c, frames);
+      }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "fixel-bench: %s\n", e.what());
+    return 1;
+  }
+  if (!found) {
+    std::fprintf(stderr, "fixel-bench: no case named '%s' (see --list)\n", only.c_str());
+    return 1;
+  }
+  return 0;
+}

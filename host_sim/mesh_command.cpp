@@ -1,0 +1,108 @@
+// fixel-sim mesh: import a mesh, report on it, simplify it if asked, and write it baked (.fxm or a C++ header) or
+// as OBJ, with the error the baking's quantization costs.
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "bake.h"
+#include "commands.h"
+#include "mesh_io.h"
+#include "tool_error.h"
+
+namespace fixel::host {
+
+namespace {
+
+struct MeshOptions {
+  std::string input;
+  std::string output;  // .fxm
+  std::string header;  // C++ header
+  std::string symbol;
+  std::string obj;
+  size_t faces = 0;  // 0: no simplification
+};
+
+void print_report(const std::string& title, const MeshReport& r) {
+  std::printf("%s: %zu vertices, %zu triangles\n", title.c_str(), r.vertices, r.triangles);
+  std::printf("  bounds (%.6g, %.6g, %.6g) to (%.6g, %.6g, %.6g)\n", r.min[0], r.min[1], r.min[2], r.max[0],
+              r.max[1], r.max[2]);
+  std::printf("  unused vertices %zu, degenerate faces %zu, non-manifold edges %zu, boundary edges %zu\n",
+              r.unused_vertices, r.degenerate_faces, r.non_manifold_edges, r.boundary_edges);
+}
+
+// The largest distance between a position and its baked counterpart, and the mesh's largest extent.
+void print_quantization(const HostMesh& mesh, const std::vector<uint8_t>& blob) {
+  const HostMesh baked = unbake(blob.data(), blob.size(), "baked mesh");
+  double error = 0;
+  for (size_t i = 0; i < mesh.positions.size(); ++i) {
+    double d2 = 0;
+    for (size_t k = 0; k < 3; ++k) d2 += std::pow(mesh.positions[i][k] - baked.positions[i][k], 2);
+    error = std::max(error, std::sqrt(d2));
+  }
+  const MeshReport r = inspect_mesh(mesh);
+  const double extent = std::max({r.max[0] - r.min[0], r.max[1] - r.min[1], r.max[2] - r.min[2]});
+  MeshHeader header;
+  std::copy_n(blob.data(), sizeof header, reinterpret_cast<uint8_t*>(&header));
+  std::printf("baked: %zu bytes, step 2^%d = %.6g model units, max position error %.6g (%.3g of the extent)\n",
+              blob.size(), header.position_exponent, std::ldexp(1.0, header.position_exponent), error,
+              extent > 0 ? error / extent : 0.0);
+}
+
+void run(const MeshOptions& o) {
+  bool had_normals = false;
+  HostMesh mesh = load_mesh(o.input, &had_normals);
+  print_report(o.input, inspect_mesh(mesh, had_normals));
+  std::printf("  normals %s\n", had_normals ? "from the file" : "computed (the file has none)");
+  if (o.faces > 0) {
+    mesh = simplify_mesh(mesh, o.faces);
+    print_report("simplified to about " + std::to_string(o.faces) + " faces", inspect_mesh(mesh, false));
+  }
+
+  // Baking is always tried for the report; it is an error only when a baked output was asked for.
+  const bool bake_wanted = !o.output.empty() || !o.header.empty();
+  std::vector<uint8_t> blob;
+  try {
+    blob = bake_mesh(mesh, o.input);
+  } catch (const ToolError& e) {
+    if (bake_wanted) throw;
+    std::printf("not bakeable: %s\n", e.what());
+  }
+  if (!blob.empty()) print_quantization(mesh, blob);
+
+  if (!o.output.empty()) {
+    write_baked(o.output, blob);
+    std::printf("wrote %s\n", o.output.c_str());
+  }
+  if (!o.header.empty()) {
+    write_baked_header(o.header, blob, o.symbol);
+    std::printf("wrote %s\n", o.header.c_str());
+  }
+  if (!o.obj.empty()) {
+    write_obj(o.obj, mesh);
+    std::printf("wrote %s\n", o.obj.c_str());
+  }
+}
+
+}  // namespace
+
+void add_mesh_command(CLI::App& app) {
+  auto options = std::make_shared<MeshOptions>();
+  CLI::App* cmd = app.add_subcommand("mesh", "Import a mesh (.obj .ply .off .stl .fxm), report on it, simplify it "
+                                             "and bake it for firmware_core");
+  cmd->add_option("input", options->input, "mesh file to read")->required();
+  cmd->add_option("-o,--output", options->output, "write the baked mesh (.fxm)");
+  CLI::Option* header = cmd->add_option("--header", options->header, "write the baked mesh as a C++ header");
+  CLI::Option* symbol = cmd->add_option("--symbol", options->symbol, "array name in the header (a C identifier)");
+  header->needs(symbol);
+  symbol->needs(header);
+  cmd->add_option("--obj", options->obj, "write the (simplified) mesh as OBJ");
+  cmd->add_option("--faces", options->faces, "simplify to about this many triangles first")
+      ->check(CLI::Range(size_t{1}, size_t{mesh_max_triangles}));
+  cmd->callback([options] { run(*options); });
+}
+
+}  // namespace fixel::host

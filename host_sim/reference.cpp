@@ -1,0 +1,387 @@
+// The double-precision reference renderer (see reference.h): each step exactly as README's "exact rules" state it,
+// written for clarity, not speed.
+#include "reference.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include <glm/glm.hpp>
+#include <glm/gtc/matrix_transform.hpp>
+
+#include "tool_error.h"
+
+namespace fixel::host {
+namespace {
+
+using glm::dmat3;
+using glm::dmat4;
+using glm::dvec2;
+using glm::dvec3;
+using glm::dvec4;
+
+dvec3 to_dvec3(const std::array<double, 3>& v) { return {v[0], v[1], v[2]}; }
+
+// A zero vector stays zero instead of becoming NaN: a zero normal (opposite normals interpolated, a light sitting on
+// the surface) then just gets no diffuse or specular.
+dvec3 normalize_or_zero(dvec3 v) {
+  const double length = glm::length(v);
+  return length > 0 ? v / length : dvec3(0);
+}
+
+// NaN (only from degenerate input) becomes 0, so it can never reach an integer conversion.
+double clamp01(double v) { return v > 0 ? (v < 1 ? v : 1) : 0; }
+
+// ---- depth code --------------------------------------------------------------------------------------------------
+
+// README: e = 31 - floor(log2 S) with S = 2^31 near / w. frexp gives S = f * 2^k, f in [0.5, 1), so floor(log2 S) =
+// k - 1 exactly, with no log2 rounding at powers of two.
+int depth_exponent(double w, double near) {
+  int k = 0;
+  std::frexp(std::ldexp(near / w, 31), &k);
+  return 31 - (k - 1);
+}
+
+void check_depth_range(double near, double far) {
+  if (!(near > 0) || !(far >= near) || !std::isfinite(far)) fail("depth code", "needs 0 < near <= far");
+}
+
+// ---- coverage ----------------------------------------------------------------------------------------------------
+
+// Twice the signed area of (a, b, p), with y down. Evaluated with a and b always in the same (top-to-bottom, then
+// left-to-right) order, so two triangles sharing an edge get exactly opposite values on it and rounding can never
+// make a centre on a shared edge covered twice or not at all.
+double edge_function(dvec2 a, dvec2 b, dvec2 p) {
+  if (b.y < a.y || (b.y == a.y && b.x < a.x)) return -edge_function(b, a, p);
+  return (b.x - a.x) * (p.y - a.y) - (b.y - a.y) * (p.x - a.x);
+}
+
+// README: a top edge is horizontal with the third vertex c below it (larger screen y); a left edge is any other edge
+// with the triangle to its right. With a above b (or left of b when level), edge_function(a, b, c) is positive when
+// c is below a level edge and negative when c is right of a descending one.
+bool is_top_left(dvec2 a, dvec2 b, dvec2 c) {
+  if (b.y < a.y || (b.y == a.y && b.x < a.x)) std::swap(a, b);
+  const double side = edge_function(a, b, c);
+  return a.y == b.y ? side > 0 : side < 0;
+}
+
+// ---- shading -----------------------------------------------------------------------------------------------------
+
+struct EyeLight {
+  bool directional = true;
+  dvec3 vector{0};  // directional: unit direction toward the light; point: position. Eye space.
+  dvec3 ambient{0}, diffuse{0}, specular{0};
+};
+
+struct Lighting {
+  std::vector<EyeLight> lights;
+  platform::Material material;
+
+  // README lighting at eye-space point p with unit normal n; tint is the vertex colour ((1, 1, 1) without colours),
+  // which multiplies the ambient and diffuse material colours.
+  dvec3 shade(dvec3 p, dvec3 n, dvec3 tint) const {
+    const dvec3 ma = to_dvec3(material.ambient) * tint;
+    const dvec3 md = to_dvec3(material.diffuse) * tint;
+    const dvec3 ms = to_dvec3(material.specular);
+    const dvec3 to_eye = normalize_or_zero(-p);  // the eye sits at the origin of eye space
+    dvec3 sum(0);
+    for (const EyeLight& light : lights) {
+      const dvec3 l = light.directional ? light.vector : normalize_or_zero(light.vector - p);
+      const double nl = glm::dot(n, l);
+      sum += ma * light.ambient;
+      if (nl > 0) {  // one-sided: a surface facing away from the light gets no diffuse and no specular
+        const dvec3 r = 2 * nl * n - l;
+        const double s = std::pow(std::max(glm::dot(r, to_eye), 0.0), material.shininess);  // pow(0, 0) == 1
+        sum += md * light.diffuse * nl + ms * light.specular * s;
+      }
+    }
+    return {clamp01(sum.x), clamp01(sum.y), clamp01(sum.z)};
+  }
+};
+
+Lighting eye_lighting(const platform::Scene& scene, const dmat4& view) {
+  Lighting lighting;
+  lighting.material = scene.material;
+  for (const platform::Light& light : scene.lights) {
+    EyeLight eye;
+    eye.directional = light.kind == platform::LightKind::directional;
+    // The view matrix is a rotation plus a translation: directions turn by its 3x3, positions take all of it.
+    eye.vector = eye.directional ? normalize_or_zero(dmat3(view) * to_dvec3(light.vector))
+                                 : dvec3(view * dvec4(to_dvec3(light.vector), 1));
+    eye.ambient = to_dvec3(light.ambient);
+    eye.diffuse = to_dvec3(light.diffuse);
+    eye.specular = to_dvec3(light.specular);
+    lighting.lights.push_back(eye);
+  }
+  return lighting;
+}
+
+// ---- colour quantization -----------------------------------------------------------------------------------------
+
+// README names the 4x4 ordered-dither matrix bayer4 without listing it: this is the standard Bayer matrix.
+constexpr int bayer4[4][4] = {{0, 8, 2, 10}, {12, 4, 14, 6}, {3, 11, 1, 9}, {15, 7, 13, 5}};
+
+// Largest r, g, b level of a pixel format: 31, 63, 31 for the 565 formats, 255 otherwise. The channel order in
+// memory does not matter here: levels are always r, g, b.
+std::array<int, 3> channel_max(const std::string& format) {
+  if (format == "rgb565" || format == "rgb565_be" || format == "bgr565") return {31, 63, 31};
+  if (format == "rgb888" || format == "bgr888" || format == "xrgb8888" || format == "xbgr8888") return {255, 255, 255};
+  fail("scene", "unknown pixel format '" + format + "'");
+}
+
+struct Quantizer {
+  std::array<int, 3> max;
+  bool dither;
+
+  // README: level = round(v * max), or floor(v * max + d) with d = (bayer4[y & 3][x & 3] + 0.5) / 16 when dithering.
+  std::array<int, 3> levels(dvec3 colour, int x, int y) const {
+    const double d = (bayer4[y & 3][x & 3] + 0.5) / 16;
+    std::array<int, 3> out{};
+    for (int c = 0; c < 3; ++c) {
+      const double scaled = clamp01(colour[c]) * max[static_cast<size_t>(c)];
+      out[static_cast<size_t>(c)] = static_cast<int>(dither ? std::floor(scaled + d) : std::round(scaled));
+    }
+    return out;
+  }
+};
+
+// ---- geometry ----------------------------------------------------------------------------------------------------
+
+// A vertex on its way to the screen, with everything that is interpolated across a triangle.
+struct Vertex {
+  dvec4 clip{0};
+  dvec3 eye{0};
+  dvec3 normal{0};
+  dvec3 tint{1};     // vertex colour, (1, 1, 1) when the mesh has none
+  dvec3 gouraud{0};  // lit colour at the vertex (Gouraud shading only)
+};
+
+Vertex mix(const Vertex& a, const Vertex& b, double t) {
+  return {glm::mix(a.clip, b.clip, t), glm::mix(a.eye, b.eye, t), glm::mix(a.normal, b.normal, t),
+          glm::mix(a.tint, b.tint, t), glm::mix(a.gouraud, b.gouraud, t)};
+}
+
+// Sutherland–Hodgman against the near plane w >= near in clip space: 0, 3 or 4 vertices, in the triangle's winding.
+// The far plane and the viewport sides are not clipped: pixels beyond far are discarded one by one and the pixel loop
+// is bounded by the screen, which gives the same visible part and keeps Gouraud interpolation over the whole
+// triangle's screen barycentrics.
+std::vector<Vertex> clip_near(const std::array<Vertex, 3>& triangle, double near) {
+  std::vector<Vertex> polygon;
+  for (size_t i = 0; i < 3; ++i) {
+    const Vertex& a = triangle[i];
+    const Vertex& b = triangle[(i + 1) % 3];
+    const bool a_inside = a.clip.w >= near;
+    const bool b_inside = b.clip.w >= near;
+    if (a_inside) polygon.push_back(a);
+    if (a_inside != b_inside) polygon.push_back(mix(a, b, (near - a.clip.w) / (b.clip.w - a.clip.w)));
+  }
+  return polygon;
+}
+
+void check_inputs(const platform::Scene& scene, const HostMesh& mesh) {
+  // A limit on the frame size keeps a bad scene from allocating absurdly; 16384 is far beyond any display Fixel drives.
+  if (scene.width < 1 || scene.height < 1 || scene.width > 16384 || scene.height > 16384)
+    fail("scene", "frame size " + std::to_string(scene.width) + "x" + std::to_string(scene.height) + " out of range");
+  const platform::Camera& camera = scene.camera;
+  if (!(camera.near > 0) || !(camera.far > camera.near) || !std::isfinite(camera.far))
+    fail("scene", "camera needs 0 < near < far");
+  if (!(camera.fovy_degrees > 0 && camera.fovy_degrees < 180)) fail("scene", "camera fovy must be in (0, 180) degrees");
+  const std::string name = scene.mesh.empty() ? "mesh" : scene.mesh;
+  const size_t count = mesh.positions.size();
+  if (mesh.normals.size() != count) fail(name, "normal count differs from position count");
+  if (!mesh.colors.empty() && mesh.colors.size() != count) fail(name, "colour count differs from position count");
+  for (const auto& triangle : mesh.triangles)
+    for (uint32_t index : triangle)
+      if (index >= count) fail(name, "triangle index " + std::to_string(index) + " out of range");
+}
+
+dmat4 model_matrix(const platform::ModelTransform& model, double extra_y_degrees) {
+  // README: M = T · Rz · Ry · Rx · S; each glm call multiplies on the right.
+  dmat4 m = glm::translate(dmat4(1), to_dvec3(model.translate));
+  m = glm::rotate(m, glm::radians(model.rotate_degrees[2]), dvec3(0, 0, 1));
+  m = glm::rotate(m, glm::radians(model.rotate_degrees[1] + extra_y_degrees), dvec3(0, 1, 0));
+  m = glm::rotate(m, glm::radians(model.rotate_degrees[0]), dvec3(1, 0, 0));
+  return glm::scale(m, to_dvec3(model.scale));
+}
+
+}  // namespace
+
+int reference_depth_mantissa_bits(double near, double far) {
+  check_depth_range(near, far);
+  const int e_far = depth_exponent(far, near);
+  int m = 15;  // at M = 16 the condition 2^0 - 1 > e(far) can never hold
+  while (m > 0 && !((1 << (16 - m)) - 1 > e_far)) --m;
+  return m;
+}
+
+uint16_t reference_depth_code(double w, double near, double far) {
+  const int mantissa_bits = reference_depth_mantissa_bits(near, far);
+  if (!(w <= far)) return 65535;
+  w = std::max(w, near);  // a clipped surface can land a rounding error in front of near
+  const int e = depth_exponent(w, near);
+  const double s = std::ldexp(near / w, 31);
+  const double one = std::ldexp(1.0, mantissa_bits);  // 2^M
+  const double m = std::floor(std::ldexp(s, e - (31 - mantissa_bits))) - one;
+  return static_cast<uint16_t>(e * one + (one - 1 - m));
+}
+
+std::vector<CoveredPixel> reference_covered_pixels(const std::array<std::array<double, 2>, 3>& screen, int width,
+                                                   int height) {
+  const std::array<dvec2, 3> v{dvec2(screen[0][0], screen[0][1]), dvec2(screen[1][0], screen[1][1]),
+                               dvec2(screen[2][0], screen[2][1])};
+  std::vector<CoveredPixel> covered;
+  for (const dvec2& p : v)
+    if (!std::isfinite(p.x) || !std::isfinite(p.y)) return covered;
+  // Edge i is the one opposite vertex i, from v[i+1] to v[i+2]; its edge function is twice the signed area of the
+  // sub-triangle on the far side, so edge_i(p) / area is p's barycentric weight of vertex i.
+  auto edge = [&v](size_t i, dvec2 p) { return edge_function(v[(i + 1) % 3], v[(i + 2) % 3], p); };
+  const double area = edge(0, v[0]);
+  if (area == 0) return covered;
+  std::array<bool, 3> top_left{};
+  for (size_t i = 0; i < 3; ++i) top_left[i] = is_top_left(v[(i + 1) % 3], v[(i + 2) % 3], v[i]);
+
+  // Every centre in the bounding box, clamped to the screen (in double first, so huge coordinates cannot overflow).
+  const double min_x = std::min({v[0].x, v[1].x, v[2].x}), max_x = std::max({v[0].x, v[1].x, v[2].x});
+  const double min_y = std::min({v[0].y, v[1].y, v[2].y}), max_y = std::max({v[0].y, v[1].y, v[2].y});
+  const int x0 = static_cast<int>(std::clamp(std::floor(min_x), 0.0, double(width)));
+  const int x1 = static_cast<int>(std::clamp(std::ceil(max_x), -1.0, width - 1.0));
+  const int y0 = static_cast<int>(std::clamp(std::floor(min_y), 0.0, double(height)));
+  const int y1 = static_cast<int>(std::clamp(std::ceil(max_y), -1.0, height - 1.0));
+  for (int y = y0; y <= y1; ++y) {
+    for (int x = x0; x <= x1; ++x) {
+      const dvec2 centre(x + 0.5, y + 0.5);
+      CoveredPixel pixel{x, y, {}};
+      bool inside = true;
+      for (size_t i = 0; i < 3 && inside; ++i) {
+        const double e = edge(i, centre);
+        inside = e * area > 0 || (e == 0 && top_left[i]);
+        pixel.barycentric[i] = e / area;
+      }
+      if (inside) covered.push_back(pixel);
+    }
+  }
+  return covered;
+}
+
+ReferenceFrame render_reference(const platform::Scene& scene, const HostMesh& mesh, int frame_index) {
+  check_inputs(scene, mesh);
+  const int width = scene.width, height = scene.height;
+  const platform::Camera& camera = scene.camera;
+  const std::array<int, 3> max_level = channel_max(scene.pixel_format);
+  // Dithering applies to the 565 formats only.
+  const Quantizer quantizer{max_level, scene.dither && max_level[1] == 63};
+
+  // ---- transforms (README "Model matrix", "Camera", "Normals")
+  const dmat4 view = glm::lookAt(to_dvec3(camera.eye), to_dvec3(camera.target), to_dvec3(camera.up));
+  const dmat4 projection =
+      glm::perspective(glm::radians(camera.fovy_degrees), double(width) / double(height), camera.near, camera.far);
+  const dmat4 view_model = view * model_matrix(scene.model, frame_index * scene.spin_y_degrees);
+  const dmat3 normal_matrix = glm::transpose(glm::inverse(dmat3(view_model)));
+  const Lighting lighting = eye_lighting(scene, view);
+
+  std::vector<Vertex> vertices(mesh.positions.size());
+  for (size_t i = 0; i < vertices.size(); ++i) {
+    Vertex& v = vertices[i];
+    v.eye = dvec3(view_model * dvec4(to_dvec3(mesh.positions[i]), 1));
+    v.clip = projection * dvec4(v.eye, 1);
+    v.normal = normalize_or_zero(normal_matrix * to_dvec3(mesh.normals[i]));
+    if (!mesh.colors.empty()) v.tint = dvec3(mesh.colors[i][0], mesh.colors[i][1], mesh.colors[i][2]) / 255.0;
+    if (scene.shading == platform::Shading::gouraud) v.gouraud = lighting.shade(v.eye, v.normal, v.tint);
+  }
+
+  // ---- per pixel state: colour in [0, 1] (quantized at the end), depth w, coverage
+  const size_t pixel_count = static_cast<size_t>(width) * static_cast<size_t>(height);
+  std::vector<dvec3> colour(pixel_count, to_dvec3(scene.background));
+  ReferenceFrame frame;
+  frame.width = width;
+  frame.height = height;
+  frame.w.assign(pixel_count, std::numeric_limits<double>::infinity());
+  frame.covered.assign(pixel_count, 0);
+
+  auto to_screen = [&](const dvec4& c) {
+    return std::array<double, 2>{(c.x / c.w + 1) * width / 2, (1 - c.y / c.w) * height / 2};
+  };
+
+  for (const auto& indices : mesh.triangles) {
+    const std::array<Vertex, 3> triangle{vertices[indices[0]], vertices[indices[1]], vertices[indices[2]]};
+
+    // Flat: lit once, at the centroid of the unclipped eye-space triangle, with its face normal. The vertex colour
+    // there is the mean of the three (README is silent; it is the colour at the centroid).
+    dvec3 flat_colour(0);
+    if (scene.shading == platform::Shading::flat) {
+      const dvec3 face = glm::cross(triangle[1].eye - triangle[0].eye, triangle[2].eye - triangle[0].eye);
+      if (glm::length(face) == 0) continue;  // zero area in eye space is zero area on screen: covers nothing
+      flat_colour = lighting.shade((triangle[0].eye + triangle[1].eye + triangle[2].eye) / 3.0, glm::normalize(face),
+                                   (triangle[0].tint + triangle[1].tint + triangle[2].tint) / 3.0);
+    }
+
+    const std::vector<Vertex> polygon = clip_near(triangle, camera.near);
+    if (polygon.size() < 3) continue;
+    std::vector<std::array<double, 2>> screen;
+    for (const Vertex& v : polygon) screen.push_back(to_screen(v.clip));
+
+    // Backface test on the whole clipped polygon (shoelace). Screen y points down, so a polygon counter-clockwise
+    // in NDC (y up), the front face, has a negative signed area here.
+    double area = 0;
+    for (size_t i = 0; i < screen.size(); ++i) {
+      const auto& a = screen[i];
+      const auto& b = screen[(i + 1) % screen.size()];
+      area += a[0] * b[1] - b[0] * a[1];
+    }
+    if (!(area != 0)) continue;  // zero area (or NaN from degenerate input) covers nothing
+    const bool front = area < 0;
+    if ((scene.culling == platform::Culling::back && !front) || (scene.culling == platform::Culling::front && front))
+      continue;
+
+    // The convex clipped polygon as a fan of triangles around its first vertex.
+    for (size_t k = 1; k + 1 < polygon.size(); ++k) {
+      const std::array<const Vertex*, 3> fan{&polygon[0], &polygon[k], &polygon[k + 1]};
+      for (const CoveredPixel& pixel : reference_covered_pixels({screen[0], screen[k], screen[k + 1]}, width, height)) {
+        // 1/w is linear in screen space; perspective-correct weights are the screen weights scaled by 1/w.
+        double inverse_w = 0;
+        for (size_t i = 0; i < 3; ++i) inverse_w += pixel.barycentric[i] / fan[i]->clip.w;
+        const double w = 1 / inverse_w;
+        if (!(w <= camera.far)) continue;  // beyond far: not drawn
+        const size_t index = static_cast<size_t>(pixel.y) * static_cast<size_t>(width) + static_cast<size_t>(pixel.x);
+        if (!(w < frame.w[index])) continue;  // depth test LESS: on a tie the triangle drawn first stays
+
+        dvec3 shaded = flat_colour;
+        if (scene.shading == platform::Shading::gouraud) {
+          shaded = dvec3(0);
+          for (size_t i = 0; i < 3; ++i) shaded += pixel.barycentric[i] * fan[i]->gouraud;
+        } else if (scene.shading == platform::Shading::phong) {
+          dvec3 eye(0), normal(0), tint(0);
+          for (size_t i = 0; i < 3; ++i) {
+            const double weight = pixel.barycentric[i] / fan[i]->clip.w / inverse_w;
+            eye += weight * fan[i]->eye;
+            normal += weight * fan[i]->normal;
+            tint += weight * fan[i]->tint;
+          }
+          shaded = lighting.shade(eye, normalize_or_zero(normal), tint);
+        }
+        colour[index] = shaded;
+        frame.w[index] = w;
+        frame.covered[index] = 1;
+      }
+    }
+  }
+
+  // ---- quantization (the background the same way, dithered too when dithering is on)
+  frame.levels.resize(pixel_count);
+  frame.rgb.resize(pixel_count * 3);
+  frame.depth_code.resize(pixel_count);
+  for (int y = 0; y < height; ++y) {
+    for (int x = 0; x < width; ++x) {
+      const size_t index = static_cast<size_t>(y) * static_cast<size_t>(width) + static_cast<size_t>(x);
+      frame.levels[index] = quantizer.levels(colour[index], x, y);
+      for (size_t c = 0; c < 3; ++c)
+        frame.rgb[index * 3 + c] = static_cast<uint8_t>(std::lround(frame.levels[index][c] * 255.0 / max_level[c]));
+      frame.depth_code[index] =
+          frame.covered[index] ? reference_depth_code(frame.w[index], camera.near, camera.far) : uint16_t{65535};
+    }
+  }
+  return frame;
+}
+
+}  // namespace fixel::host

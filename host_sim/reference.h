@@ -1,0 +1,44 @@
+// The double-precision reference renderer: README's "exact rules" computed plainly in double, the oracle that
+// firmware_core's fixed-point output is measured against. It shares no code with firmware_core on purpose.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "host_mesh.h"
+#include "scene.h"
+
+namespace fixel::host {
+
+struct ReferenceFrame {
+  int width = 0, height = 0;
+  std::vector<std::array<int, 3>> levels;  // per pixel r, g, b levels in the target format (0..31/63/255)
+  std::vector<uint8_t> rgb;                // RGB8 for PNG: round(level * 255 / max)
+  std::vector<double> w;                   // per pixel eye depth w of the visible surface, +inf where background
+  std::vector<uint16_t> depth_code;        // README depth code of w (65535 where background)
+  std::vector<uint8_t> covered;            // 1 where a triangle covered the pixel
+};
+
+// Renders frame `frame_index` of the scene: the model's y rotation grows by frame_index * scene.spin_y_degrees.
+// Throws ToolError on a mesh or scene it cannot draw (bad indices, counts, sizes, unknown pixel format).
+ReferenceFrame render_reference(const platform::Scene& scene, const HostMesh& mesh, int frame_index);
+
+// README depth code of eye depth w: 65535 for w > far (or NaN); w below near (rounding after clipping) counts as near.
+uint16_t reference_depth_code(double w, double near, double far);
+
+// README mantissa width M of the depth code: the largest M with 2^(16-M) - 1 > e(far).
+int reference_depth_mantissa_bits(double near, double far);
+
+// One pixel centre covered by a screen triangle, with the triangle's screen-space barycentrics there.
+struct CoveredPixel {
+  int x = 0, y = 0;
+  std::array<double, 3> barycentric{};
+};
+
+// The pixel centres of a width x height screen that the screen triangle covers under README's coverage rule
+// (strictly inside, or on a top or left edge; either winding; zero area covers nothing). Screen coordinates: x
+// right, y down, pixel (i, j) sampled at (i + 0.5, j + 0.5). The renderer rasterizes through this function.
+std::vector<CoveredPixel> reference_covered_pixels(const std::array<std::array<double, 2>, 3>& screen, int width,
+                                                   int height);
+
+}  // namespace fixel::host

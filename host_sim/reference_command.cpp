@@ -1,0 +1,29 @@
+// fixel-sim reference: the same scene drawn by the double-precision reference renderer.
+#include <CLI/CLI.hpp>
+
+#include "commands.h"
+#include "image.h"
+#include "reference.h"
+#include "scene_command.h"
+
+namespace fixel::host {
+
+void add_reference_command(CLI::App& app) {
+  auto options = std::make_shared<SceneCommandOptions>();
+  CLI::App* cmd = app.add_subcommand("reference", "Render a scene with the double-precision reference renderer");
+  add_scene_command_options(*cmd, *options);
+  cmd->callback([options] {
+    const platform::Scene scene = resolve_scene(*options);
+    const SceneMesh mesh = load_scene_mesh(scene.mesh);
+    for (int f = 0; f < scene.frames; ++f) {
+      const ReferenceFrame frame = render_reference(scene, mesh.exact, f);
+      write_png(frame_path(options->output, f, scene.frames), Image{frame.width, frame.height, frame.rgb});
+      if (!options->depth_output.empty())
+        write_depth_png(frame_path(options->depth_output, f, scene.frames),
+                        DepthImage{frame.width, frame.height, frame.depth_code});
+      report_progress(f + 1, scene.frames);
+    }
+  });
+}
+
+}  // namespace fixel::host

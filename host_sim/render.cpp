@@ -1,0 +1,78 @@
+// fixel-sim render: a scene drawn by firmware_core exactly as a device draws it, written as PNG.
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+
+#include "commands.h"
+#include "image.h"
+#include "scene_command.h"
+#include "scene_renderer.h"
+#include "tool_error.h"
+
+namespace fixel::host {
+
+namespace {
+
+struct RenderOptions {
+  SceneCommandOptions scene;
+  bool stats = false;
+};
+
+// Widens the target's levels to 8 bits per channel: round(level · 255 / max), as README's rules say.
+Image to_image(platform::FrameImage& frame) {
+  Image image;
+  image.width = frame.width;
+  image.height = frame.height;
+  image.rgb.resize(size_t(frame.width) * size_t(frame.height) * 3);
+  const Target t = frame.target();
+  const ChannelMax m = channel_max(frame.format);
+  auto widen = [](uint32_t level, int32_t max) { return uint8_t((level * 255u + uint32_t(max) / 2) / uint32_t(max)); };
+  for (int32_t y = 0; y < frame.height; ++y)
+    for (int32_t x = 0; x < frame.width; ++x) {
+      const Levels l = load_pixel(t, x, y);
+      uint8_t* p = &image.rgb[(size_t(y) * size_t(frame.width) + size_t(x)) * 3];
+      p[0] = widen(l.r, m.r);
+      p[1] = widen(l.g, m.g);
+      p[2] = widen(l.b, m.b);
+    }
+  return image;
+}
+
+void print_stats(int frame, const FrameStats& s) {
+  std::printf("frame %d: triangles %u submitted, %u rejected by frustum, %u backface, %u degenerate, %u clipped, "
+              "%u rasterized; pixels %llu tested, %llu written, %llu rejected by depth; %u bands\n",
+              frame, s.triangles_submitted, s.rejected_frustum, s.rejected_backface, s.rejected_degenerate, s.clipped,
+              s.rasterized, static_cast<unsigned long long>(s.pixels_tested),
+              static_cast<unsigned long long>(s.pixels_written),
+              static_cast<unsigned long long>(s.pixels_depth_rejected), s.bands);
+}
+
+void run(const RenderOptions& o) {
+  const platform::Scene scene = resolve_scene(o.scene);
+  const SceneMesh mesh = load_scene_mesh(scene.mesh);
+  const std::string name = o.scene.scene_path.empty() ? "default scene" : o.scene.scene_path;
+  platform::SceneRenderer renderer(scene, mesh.baked.view(), name);
+  platform::FrameImage frame;
+  for (int f = 0; f < scene.frames; ++f) {
+    const Status s = renderer.render(f, frame);
+    if (s != Status::ok) fail(name, std::string("frame ") + std::to_string(f) + ": " + status_text(s));
+    write_png(frame_path(o.scene.output, f, scene.frames), to_image(frame));
+    if (!o.scene.depth_output.empty())
+      write_depth_png(frame_path(o.scene.depth_output, f, scene.frames),
+                      DepthImage{frame.width, frame.height, frame.depth});
+    if (o.stats) print_stats(f, renderer.stats());
+    report_progress(f + 1, scene.frames);
+  }
+}
+
+}  // namespace
+
+void add_render_command(CLI::App& app) {
+  auto options = std::make_shared<RenderOptions>();
+  CLI::App* cmd = app.add_subcommand("render", "Render a scene with firmware_core (the device's fixed-point pipeline)");
+  add_scene_command_options(*cmd, options->scene);
+  cmd->add_flag("--stats", options->stats, "Print each frame's statistics");
+  cmd->callback([options] { run(*options); });
+}
+
+}  // namespace fixel::host

@@ -1,0 +1,63 @@
+// Shared parts of the scene commands.
+#include "scene_command.h"
+
+#include <CLI/CLI.hpp>
+#include <unistd.h>
+
+#include <cstdio>
+
+#include "bake.h"
+#include "mesh_io.h"
+#include "scene_file.h"
+#include "tool_error.h"
+
+namespace fixel::host {
+
+void add_scene_command_options(CLI::App& command, SceneCommandOptions& options) {
+  command.add_option("scene", options.scene_path, "Scene file (TOML); without one, the default scene and --mesh")
+      ->check(CLI::ExistingPath);
+  command.add_option("-o,--output", options.output, "Output PNG (numbered per frame with --frames > 1)")->required();
+  command.add_option("--depth-out", options.depth_output, "Also write the depth buffer as a 16-bit grey PNG");
+  platform::add_scene_options(command, options.overrides);
+}
+
+platform::Scene resolve_scene(const SceneCommandOptions& options) {
+  platform::Scene scene = options.scene_path.empty() ? platform::default_scene() : platform::load_scene(options.scene_path);
+  scene = platform::apply_overrides(scene, options.overrides);
+  if (scene.mesh.empty()) fail(options.scene_path.empty() ? "command line" : options.scene_path, "no mesh given (--mesh)");
+  return scene;
+}
+
+SceneMesh load_scene_mesh(const std::string& path) {
+  const bool baked = path.size() >= 4 && path.compare(path.size() - 4, 4, ".fxm") == 0;
+  if (baked) {
+    platform::BakedMeshFile file(path);
+    HostMesh exact = dequantize(file.view());
+    return {std::move(file), std::move(exact)};
+  }
+  const std::vector<uint8_t> blob = bake_mesh(load_mesh(path), path);
+  platform::BakedMeshFile file(blob.data(), blob.size(), path);
+  HostMesh exact = dequantize(file.view());
+  return {std::move(file), std::move(exact)};
+}
+
+std::string frame_path(const std::string& path, int frame, int frames) {
+  if (frames <= 1) return path;
+  const size_t dot = path.rfind('.');
+  const size_t slash = path.rfind('/');
+  const bool has_ext = dot != std::string::npos && (slash == std::string::npos || dot > slash);
+  char number[16];
+  std::snprintf(number, sizeof number, "-%04d", frame);
+  return has_ext ? path.substr(0, dot) + number + path.substr(dot) : path + number;
+}
+
+void report_progress(int done, int total) {
+  if (total < 10) return;
+  static const bool terminal = isatty(STDERR_FILENO) != 0;
+  if (terminal)
+    std::fprintf(stderr, "\rframe %d/%d%s", done, total, done == total ? "\n" : "");
+  else if (done == total || done % ((total + 9) / 10) == 0)
+    std::fprintf(stderr, "frame %d/%d\n", done, total);
+}
+
+}  // namespace fixel::host

@@ -1,0 +1,44 @@
+// What `render` and `reference` share: the scene argument, its overrides, the mesh it names, output naming.
+#pragma once
+#include <string>
+
+#include "baked_mesh_file.h"
+#include "host_mesh.h"
+#include "scene.h"
+#include "scene_cli.h"
+
+namespace CLI {
+class App;
+}
+
+namespace fixel::host {
+
+struct SceneCommandOptions {
+  std::string scene_path;  // empty: the default scene (then --mesh is required)
+  std::string output;
+  std::string depth_output;
+  platform::SceneOverrides overrides;
+};
+
+// Registers SCENE, -o, --depth-out and every scene override on a subcommand.
+void add_scene_command_options(CLI::App& command, SceneCommandOptions& options);
+
+// The scene file read (or the default scene) with the command line's overrides applied and validated.
+platform::Scene resolve_scene(const SceneCommandOptions& options);
+
+// The mesh a scene names, in both the forms the tools need: baked exactly as a device holds it, and that baked
+// form dequantized in double for the reference, so both renderers see the same geometry. An original mesh file
+// (OBJ, PLY, OFF, STL) is imported and baked in memory; a .fxm file is used as it is.
+struct SceneMesh {
+  platform::BakedMeshFile baked;
+  HostMesh exact;
+};
+SceneMesh load_scene_mesh(const std::string& path);
+
+// out.png for a single frame; out-0000.png, out-0001.png, ... for an animation.
+std::string frame_path(const std::string& path, int frame, int frames);
+
+// "frame 3/120" on stderr, rewritten in place on a terminal, every 10% otherwise.
+void report_progress(int done, int total);
+
+}  // namespace fixel::host

@@ -1,0 +1,382 @@
+// Scene files: TOML to Scene (with toml++), and validate_scene, the rules shared with command-line overrides.
+#include "scene_file.h"
+
+#include <toml++/toml.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <limits>
+#include <memory>
+#include <system_error>
+#include <utility>
+#include <vector>
+
+// Debian's libtomlplusplus is built with exceptions (its symbols live in toml::v3::ex); parse errors are caught below.
+static_assert(TOML_EXCEPTIONS, "scene_file.cpp expects toml++ to report parse errors as toml::parse_error");
+
+namespace fixel::platform {
+namespace {
+
+[[noreturn]] void fail(const std::string& name, const std::string& what) { throw SceneError(name + ": " + what); }
+
+std::string format_number(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%g", v);
+  return text;
+}
+
+std::string format_vec3(const Vec3d& v) {
+  return "[" + format_number(v[0]) + ", " + format_number(v[1]) + ", " + format_number(v[2]) + "]";
+}
+
+double dot(const Vec3d& a, const Vec3d& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+Vec3d cross(const Vec3d& a, const Vec3d& b) {
+  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+}
+Vec3d operator-(const Vec3d& a, const Vec3d& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
+bool is_zero(const Vec3d& v) { return v[0] == 0 && v[1] == 0 && v[2] == 0; }
+
+// Checks against one scene, each failure naming its key.
+struct Validator {
+  const std::string& name;
+
+  void finite(const std::string& key, double v) const {
+    if (!std::isfinite(v)) fail(name, key + " must be a finite number (got " + format_number(v) + ")");
+  }
+  void finite(const std::string& key, const Vec3d& v) const {
+    for (double c : v)
+      if (!std::isfinite(c)) fail(name, key + " must be finite numbers (got " + format_vec3(v) + ")");
+  }
+  void colour(const std::string& key, const Rgb& c) const {
+    finite(key, c);
+    for (double v : c)
+      if (v < 0 || v > 1) fail(name, key + " channels must be in [0, 1] (got " + format_vec3(c) + ")");
+  }
+  void int_range(const std::string& key, int v, int lo, int hi) const {
+    if (v < lo || v > hi)
+      fail(name,
+           key + " must be in " + std::to_string(lo) + ".." + std::to_string(hi) + " (got " + std::to_string(v) + ")");
+  }
+  void camera(const Camera& c) const {
+    finite("camera.eye", c.eye);
+    finite("camera.target", c.target);
+    finite("camera.up", c.up);
+    finite("camera.fovy", c.fovy_degrees);
+    finite("camera.near", c.near);
+    finite("camera.far", c.far);
+    const Vec3d view = c.target - c.eye;
+    if (is_zero(view)) fail(name, "camera.target must differ from camera.eye (both " + format_vec3(c.eye) + ")");
+    if (is_zero(c.up)) fail(name, "camera.up must not be zero-length");
+    // sin(angle between up and view) below 1e-6: lookAt would have no sideways axis.
+    const Vec3d side = cross(c.up, view);
+    if (dot(side, side) <= 1e-12 * dot(c.up, c.up) * dot(view, view))
+      fail(name, "camera.up " + format_vec3(c.up) + " must not be parallel to the view direction " + format_vec3(view));
+    if (!(c.fovy_degrees > 0 && c.fovy_degrees < 180))
+      fail(name, "camera.fovy must be in (0, 180) degrees (got " + format_number(c.fovy_degrees) + ")");
+    if (!(c.near > 0)) fail(name, "camera.near must be > 0 (got " + format_number(c.near) + ")");
+    if (!(c.far > c.near))
+      fail(name, "camera.far must be > camera.near (got far " + format_number(c.far) + ", near " +
+                     format_number(c.near) + ")");
+    if (c.far / c.near > 1e6)
+      fail(name, "camera.far / camera.near must be <= 1e6 (got " + format_number(c.far / c.near) + ")");
+  }
+  void model(const ModelTransform& m) const {
+    finite("model.scale", m.scale);
+    finite("model.rotate", m.rotate_degrees);
+    finite("model.translate", m.translate);
+    for (double s : m.scale)
+      if (s == 0) fail(name, "model.scale components must not be 0 (got " + format_vec3(m.scale) + ")");
+  }
+  void material(const Material& m) const {
+    colour("material.ambient", m.ambient);
+    colour("material.diffuse", m.diffuse);
+    colour("material.specular", m.specular);
+    int_range("material.shininess", m.shininess, 0, 1024);
+  }
+  void light(const Light& l, std::size_t index) const {
+    const std::string key = "light[" + std::to_string(index) + "].";
+    if (l.kind == LightKind::directional) {
+      finite(key + "direction", l.vector);
+      if (is_zero(l.vector)) fail(name, key + "direction must not be zero-length");
+    } else {
+      finite(key + "position", l.vector);
+    }
+    colour(key + "ambient", l.ambient);
+    colour(key + "diffuse", l.diffuse);
+    colour(key + "specular", l.specular);
+  }
+};
+
+// One TOML table being read: remembers which keys were asked for, so finish() can reject all others (typos).
+class TableReader {
+ public:
+  TableReader(const toml::table& table, std::string prefix, const std::string& name)
+      : table_(table), prefix_(std::move(prefix)), name_(name) {}
+
+  // The node at `key`, or null if absent; either way `key` becomes a known key of this table.
+  const toml::node* get(std::string_view key) {
+    known_.push_back(key);
+    return table_.get(key);
+  }
+
+  void number(std::string_view key, double& out) {
+    if (const auto* n = get(key)) out = to_number(*n, key, "a number");
+  }
+  void integer(std::string_view key, int& out) {
+    const auto* n = get(key);
+    if (!n) return;
+    const auto* i = n->as_integer();
+    if (!i) fail_key(key, "must be an integer");
+    const int64_t v = i->get();
+    if (v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max())
+      fail_key(key, "is out of range (got " + std::to_string(v) + ")");
+    out = static_cast<int>(v);
+  }
+  void boolean(std::string_view key, bool& out) {
+    const auto* n = get(key);
+    if (!n) return;
+    const auto* b = n->as_boolean();
+    if (!b) fail_key(key, "must be true or false");
+    out = b->get();
+  }
+  void text(std::string_view key, std::string& out) {
+    const auto* n = get(key);
+    if (!n) return;
+    const auto* s = n->as_string();
+    if (!s) fail_key(key, "must be a string");
+    out = s->get();
+  }
+  // A vector or colour: [x, y, z]; with `scalar_ok`, a single number also stands for all three.
+  void vec3(std::string_view key, Vec3d& out, bool scalar_ok = false) {
+    const auto* n = get(key);
+    if (!n) return;
+    const char* expected = scalar_ok ? "a number or an array of 3 numbers" : "an array of 3 numbers";
+    if (scalar_ok && (n->is_integer() || n->is_floating_point())) {
+      const double v = to_number(*n, key, expected);
+      out = {v, v, v};
+      return;
+    }
+    const auto* a = n->as_array();
+    if (!a || a->size() != 3) fail_key(key, std::string("must be ") + expected);
+    for (std::size_t i = 0; i < 3; ++i) out[i] = to_number(*a->get(i), key, expected);
+  }
+  template <class Enum, std::size_t N>
+  void choice(std::string_view key, const std::array<std::string_view, N>& names, Enum& out) {
+    const auto* n = get(key);
+    if (!n) return;
+    const auto* s = n->as_string();
+    const auto e = s ? enum_from_name<Enum>(names, s->get()) : std::nullopt;
+    if (!e) fail_key(key, "must be one of " + name_list(names) + (s ? " (got \"" + printable(s->get()) + "\")" : ""));
+    out = *e;
+  }
+  // The sub-table at `key`, or null if absent.
+  const toml::table* table(std::string_view key) {
+    const auto* n = get(key);
+    if (!n) return nullptr;
+    const auto* t = n->as_table();
+    if (!t) fail_key(key, "must be a table ([" + prefix_ + std::string(key) + "])");
+    return t;
+  }
+
+  void finish() const {
+    for (const auto& [key, node] : table_) {
+      if (std::find(known_.begin(), known_.end(), key.str()) != known_.end()) continue;
+      std::string valid;
+      for (auto k : known_) valid.append(valid.empty() ? "" : ", ").append(k);
+      fail_key(key.str(), "is not a known key (valid here: " + valid + ")");
+    }
+  }
+
+  [[noreturn]] void fail_key(std::string_view key, const std::string& what) const {
+    fail(name_, prefix_ + printable(key) + " " + what);
+  }
+
+ private:
+  double to_number(const toml::node& n, std::string_view key, const char* expected) const {
+    if (const auto* i = n.as_integer()) return static_cast<double>(i->get());
+    if (const auto* f = n.as_floating_point()) return f->get();
+    fail_key(key, std::string("must be ") + expected);
+  }
+
+  const toml::table& table_;
+  std::string prefix_;
+  const std::string& name_;
+  std::vector<std::string_view> known_;  // the keys asked for so far (string literals), in the format's order
+};
+
+void read_camera(TableReader& top, Camera& c, const std::string& name) {
+  const auto* t = top.table("camera");
+  if (!t) return;
+  TableReader r(*t, "camera.", name);
+  r.vec3("eye", c.eye);
+  r.vec3("target", c.target);
+  r.vec3("up", c.up);
+  r.number("fovy", c.fovy_degrees);
+  r.number("near", c.near);
+  r.number("far", c.far);
+  r.finish();
+}
+
+void read_model(TableReader& top, ModelTransform& m, const std::string& name) {
+  const auto* t = top.table("model");
+  if (!t) return;
+  TableReader r(*t, "model.", name);
+  r.vec3("scale", m.scale, true);
+  r.vec3("rotate", m.rotate_degrees);
+  r.vec3("translate", m.translate);
+  r.finish();
+}
+
+void read_material(TableReader& top, Material& m, const std::string& name) {
+  const auto* t = top.table("material");
+  if (!t) return;
+  TableReader r(*t, "material.", name);
+  r.vec3("ambient", m.ambient);
+  r.vec3("diffuse", m.diffuse);
+  r.vec3("specular", m.specular);
+  r.integer("shininess", m.shininess);
+  r.finish();
+}
+
+void read_lights(TableReader& top, std::vector<Light>& lights, const std::string& name) {
+  const auto* n = top.get("light");
+  if (!n) return;
+  const auto* a = n->as_array();
+  if (!a) top.fail_key("light", "must be an array of tables (write each light as [[light]])");
+  for (std::size_t i = 0; i < a->size(); ++i) {
+    const auto* t = a->get(i)->as_table();
+    if (!t) top.fail_key("light", "must be an array of tables (write each light as [[light]])");
+    TableReader r(*t, "light[" + std::to_string(i) + "].", name);
+    Light l;
+    r.choice("type", light_kind_names, l.kind);
+    r.vec3(l.kind == LightKind::directional ? "direction" : "position", l.vector);
+    r.vec3("ambient", l.ambient);
+    r.vec3("diffuse", l.diffuse);
+    r.vec3("specular", l.specular);
+    r.finish();
+    lights.push_back(l);
+  }
+}
+
+}  // namespace
+
+std::string printable(std::string_view text) {
+  constexpr std::size_t max_bytes = 60;
+  std::string out;
+  for (const char c : text.substr(0, max_bytes)) {
+    const auto byte = static_cast<unsigned char>(c);
+    if (byte >= 0x20 && byte != 0x7f) {
+      out += c;
+    } else {
+      char hex[8];
+      std::snprintf(hex, sizeof hex, "\\x%02x", byte);
+      out += hex;
+    }
+  }
+  if (text.size() > max_bytes) out += "...";
+  return out;
+}
+
+Light default_light() {
+  Light l;
+  l.kind = LightKind::directional;
+  l.vector = {1, 1, 1};
+  l.ambient = {0.15, 0.15, 0.15};
+  l.diffuse = {0.85, 0.85, 0.85};
+  l.specular = {0, 0, 0};
+  return l;
+}
+
+Scene default_scene() {
+  Scene s;
+  s.model.translate = {0, 0, -3};
+  s.lights = {default_light()};
+  s.material.ambient = {1, 0.75, 0.45};
+  s.material.diffuse = {1, 0.75, 0.45};
+  s.spin_y_degrees = 2;
+  return s;
+}
+
+void validate_scene(const Scene& s, const std::string& name) {
+  const Validator v{name};
+  v.int_range("width", s.width, 1, 4096);
+  v.int_range("height", s.height, 1, 4096);
+  v.colour("background", s.background);
+  v.camera(s.camera);
+  v.model(s.model);
+  v.material(s.material);
+  if (s.lights.size() > scene_max_lights)
+    fail(name,
+         "light: " + std::to_string(s.lights.size()) + " lights given, at most " + std::to_string(scene_max_lights));
+  for (std::size_t i = 0; i < s.lights.size(); ++i) v.light(s.lights[i], i);
+  if (!enum_from_name<int>(pixel_format_names, s.pixel_format))
+    fail(name, "pixel_format must be one of " + name_list(pixel_format_names) + " (got \"" + printable(s.pixel_format) +
+                   "\")");
+  v.int_range("band_height", s.band_height, 0, s.height);
+  v.int_range("frames", s.frames, 1, 100000);
+  v.finite("spin_y", s.spin_y_degrees);
+}
+
+Scene parse_scene(std::string_view text, const std::string& name, const std::string& base_dir) {
+  if (text.size() > scene_max_file_bytes) fail(name, "is larger than 1 MiB; not a scene file");
+  if (text.find_first_not_of(" \t\r\n") == std::string_view::npos) fail(name, "is empty; a scene needs at least mesh");
+  toml::table root;
+  try {
+    root = toml::parse(text, name);
+  } catch (const toml::parse_error& e) {
+    fail(name, "TOML syntax error at line " + std::to_string(e.source().begin.line) + ", column " +
+                   std::to_string(e.source().begin.column) + ": " + std::string(e.description()));
+  }
+
+  Scene s;
+  TableReader top(root, "", name);
+  if (!root.contains("mesh")) fail(name, "mesh is missing (the path of the .fxm mesh to draw)");
+  top.text("mesh", s.mesh);
+  if (s.mesh.empty()) fail(name, "mesh must not be empty");
+  top.integer("width", s.width);
+  top.integer("height", s.height);
+  top.vec3("background", s.background);
+  top.choice("shading", shading_names, s.shading);
+  top.choice("culling", culling_names, s.culling);
+  top.text("pixel_format", s.pixel_format);
+  top.boolean("dither", s.dither);
+  top.integer("band_height", s.band_height);
+  top.integer("frames", s.frames);
+  top.number("spin_y", s.spin_y_degrees);
+  read_camera(top, s.camera, name);
+  read_model(top, s.model, name);
+  read_material(top, s.material, name);
+  read_lights(top, s.lights, name);
+  top.finish();
+  if (s.lights.empty()) s.lights = {default_light()};
+
+  const std::filesystem::path mesh(s.mesh);
+  if (!base_dir.empty() && mesh.is_relative())
+    s.mesh = (std::filesystem::path(base_dir) / mesh).lexically_normal().string();
+  validate_scene(s, name);
+  return s;
+}
+
+Scene load_scene(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) fail(path, "is a directory, not a scene file");
+  const std::unique_ptr<std::FILE, int (*)(std::FILE*)> file(std::fopen(path.c_str(), "rb"), std::fclose);
+  if (!file) fail(path, std::string("cannot open: ") + std::strerror(errno));
+  // Read at most one byte past the limit, so even an endless special file cannot make this allocate absurdly.
+  std::string text;
+  char chunk[65536];
+  while (text.size() <= scene_max_file_bytes) {
+    const std::size_t got = std::fread(chunk, 1, sizeof chunk, file.get());
+    text.append(chunk, got);
+    if (got < sizeof chunk) break;
+  }
+  if (std::ferror(file.get())) fail(path, std::string("cannot read: ") + std::strerror(errno));
+  return parse_scene(text, path, std::filesystem::path(path).parent_path().string());
+}
+
+}  // namespace fixel::platform

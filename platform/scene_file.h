@@ -1,0 +1,107 @@
+// Scene files: reading a Scene (scene.h) from TOML, and the one set of rules every Scene must satisfy.
+//
+// Format (scenes/demo.toml is a complete, commented example). Every key is optional except `mesh`; a missing key
+// keeps the default written in scene.h. Integers are accepted wherever a number is expected, never the reverse.
+// Vectors and colours are arrays of 3 numbers; colours are linear, each channel in [0, 1].
+//
+//   mesh = "../meshes/icosphere-3.fxm"  # required; relative to the scene file's folder (the parser never opens it)
+//   width = 320                         # pixels, 1..4096
+//   height = 240                        # pixels, 1..4096
+//   background = [0.05, 0.05, 0.1]      # colour
+//   shading = "gouraud"                 # flat | gouraud | phong
+//   culling = "back"                    # back | front | none  (which faces are dropped)
+//   pixel_format = "rgb565"             # rgb565 | rgb565_be | bgr565 | rgb888 | bgr888 | xrgb8888 | xbgr8888
+//   dither = false                      # ordered dithering when reducing to 565
+//   band_height = 0                     # rows per band, 0..height; 0 renders the whole frame at once
+//   frames = 1                          # animation length, 1..100000
+//   spin_y = 0.0                        # degrees added to model.rotate[1] per frame
+//   [camera]
+//   eye = [0, 0, 0]                     # world position of the camera
+//   target = [0, 0, -1]                 # world point it looks at; != eye
+//   up = [0, 1, 0]                      # not zero, not parallel to target - eye
+//   fovy = 60.0                         # vertical field of view, degrees, in (0, 180)
+//   near = 1.0                          # > 0
+//   far = 10.0                          # > near, far / near <= 1e6
+//   [model]                             # model matrix = translate * Rz * Ry * Rx * scale
+//   scale = [1, 1, 1]                   # or one number for all three axes; no component 0
+//   rotate = [0, 0, 0]                  # degrees about x, y, z
+//   translate = [0, 0, 0]
+//   [material]
+//   ambient = [1, 1, 1]                 # colours
+//   diffuse = [1, 1, 1]
+//   specular = [0, 0, 0]
+//   shininess = 16                      # integer Phong exponent, 0..1024
+//   [[light]]                           # up to scene_max_lights of these
+//   type = "directional"                # directional | point
+//   direction = [0, 0, 1]               # directional only: world direction toward the light, not zero
+//   position = [0, 0, 1]                # point only: world position (no attenuation)
+//   ambient = [0, 0, 0]                 # colours
+//   diffuse = [1, 1, 1]
+//   specular = [0, 0, 0]
+//
+// A scene with no [[light]] gets default_light(): directional toward (1, 1, 1), ambient 0.15, diffuse 0.85,
+// specular 0 (grey). Files larger than scene_max_file_bytes are rejected unread.
+#pragma once
+#include <array>
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include <fixel/shade.h>
+#include <fixel/target.h>
+
+#include "scene.h"
+
+namespace fixel::platform {
+
+inline constexpr int scene_max_lights = fixel::max_lights;
+inline constexpr std::size_t scene_max_file_bytes = std::size_t{1} << 20;
+
+// Names as written in scene files and on the command line, indexed by the enum's value.
+inline constexpr std::array<std::string_view, 3> shading_names{"flat", "gouraud", "phong"};
+inline constexpr std::array<std::string_view, 3> culling_names{"back", "front", "none"};
+inline constexpr std::array<std::string_view, 2> light_kind_names{"directional", "point"};
+// In fixel::PixelFormat order, so the index converts directly.
+inline constexpr std::array<std::string_view, 7> pixel_format_names{"rgb565",  "rgb565_be", "bgr565",  "rgb888",
+                                                                    "bgr888", "xrgb8888",  "xbgr8888"};
+static_assert(pixel_format_names.size() == fixel::pixel_format_count);
+
+// The value whose name is `name`, if any.
+template <class Enum, std::size_t N>
+std::optional<Enum> enum_from_name(const std::array<std::string_view, N>& names, std::string_view name) {
+  for (std::size_t i = 0; i < N; ++i)
+    if (names[i] == name) return static_cast<Enum>(i);
+  return std::nullopt;
+}
+
+// "a | b | c", for messages and help text.
+template <std::size_t N>
+std::string name_list(const std::array<std::string_view, N>& names) {
+  std::string out;
+  for (auto n : names) out.append(out.empty() ? "" : " | ").append(n);
+  return out;
+}
+
+// `text` made safe for a one-line message: control characters as \xNN, cut to 60 bytes with "..." after.
+std::string printable(std::string_view text);
+
+// The light a scene without [[light]] gets (see above).
+Light default_light();
+
+// A scene usable without any file: mesh is empty (the caller supplies a built-in mesh), camera at the origin looking
+// down -Z, the model at (0, 0, -3) spinning 2 degrees per frame, material (1, 0.75, 0.45) ambient and diffuse.
+Scene default_scene();
+
+// Throws SceneError("NAME: problem") naming the offending key (as written in a scene file) if `scene` breaks any of
+// the rules listed above. An empty mesh path is allowed here (it means "built-in mesh").
+void validate_scene(const Scene& scene, const std::string& name);
+
+// Parses scene text; `name_for_messages` starts every error message, `base_dir` is what a relative mesh path is
+// resolved against (empty: leave it relative). The result is validated.
+Scene parse_scene(std::string_view text, const std::string& name_for_messages, const std::string& base_dir);
+
+// Reads and parses the scene file at `path`; the mesh path is resolved against the file's folder.
+Scene load_scene(const std::string& path);
+
+}  // namespace fixel::platform

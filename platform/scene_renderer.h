@@ -1,0 +1,50 @@
+// Scene renderer: a scene, a mesh and the buffers firmware_core renders them with, frame after frame.
+//
+// fixel-run's loop, fixel-sim's render command and the tests all draw through this one class, so what the simulator
+// shows is what the board does. Buffers are allocated once here; rendering a frame allocates nothing.
+#pragma once
+#include <fixel/renderer.h>
+
+#include <string>
+#include <vector>
+
+#include "scene.h"
+#include "scene_setup.h"
+
+namespace fixel::platform {
+
+// A whole frame in memory: colour in the scene's pixel format, and the depth codes.
+struct FrameImage {
+  int32_t width = 0, height = 0, stride = 0;
+  PixelFormat format = PixelFormat::rgb565;
+  std::vector<uint8_t> pixels;
+  std::vector<uint16_t> depth;
+  Target target() { return {pixels.data(), width, height, stride, format}; }
+};
+
+class SceneRenderer {
+ public:
+  // `mesh` must outlive the renderer. Throws SceneError when the scene cannot be set up.
+  SceneRenderer(const Scene& scene, const MeshView& mesh, const std::string& name);
+  SceneRenderer(const SceneRenderer&) = delete;
+  SceneRenderer& operator=(const SceneRenderer&) = delete;
+
+  // Renders frame `frame` of the animation band by band into the sink.
+  Status render(int frame, BandSink sink, void* user);
+  // Renders frame `frame` and assembles the bands into `out` (sized on first use).
+  Status render(int frame, FrameImage& out);
+
+  const FrameStats& stats() const { return renderer_.stats(); }
+  const SceneSetup& setup() const { return setup_; }
+
+ private:
+  Scene scene_;
+  SceneSetup setup_;
+  MeshView mesh_;
+  std::vector<uint8_t> color_;
+  std::vector<uint16_t> depth_;
+  std::vector<uint64_t> scratch_;
+  Renderer renderer_;
+};
+
+}  // namespace fixel::platform

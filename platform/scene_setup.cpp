@@ -1,0 +1,79 @@
+// Scene setup: the one place where a scene's doubles become fixed-point values.
+#include "scene_setup.h"
+
+#include "scene_file.h"
+
+#include <cmath>
+#include <string>
+
+namespace fixel::platform {
+
+namespace {
+
+constexpr double q16_limit = 32767.0;
+
+q16 checked_q16(double v, const std::string& name, const char* what) {
+  if (!std::isfinite(v) || std::abs(v) > q16_limit)
+    throw SceneError(name + ": " + what + " is beyond the fixed-point range (|value| < 32767)");
+  return to_q16(v);
+}
+
+vec3 checked_vec3(const Vec3d& v, const std::string& name, const char* what) {
+  return {checked_q16(v[0], name, what), checked_q16(v[1], name, what), checked_q16(v[2], name, what)};
+}
+
+fixel::Rgb to_rgb(const platform::Rgb& c) { return {to_q30(c[0]), to_q30(c[1]), to_q30(c[2])}; }
+
+}  // namespace
+
+q16 to_q16(double v) { return q16::from_raw(static_cast<int32_t>(std::lround(v * 65536.0))); }
+q30 to_q30(double v) { return q30::from_raw(static_cast<int32_t>(std::lround(v * 1073741824.0))); }
+
+Angle to_angle(double degrees) {
+  const double turns = degrees / 360.0 - std::floor(degrees / 360.0);  // in [0, 1)
+  return Angle{static_cast<uint32_t>(static_cast<uint64_t>(std::llround(turns * 4294967296.0)) & 0xFFFFFFFFu)};
+}
+
+SceneSetup make_scene_setup(const Scene& scene, const std::string& name) {
+  SceneSetup s;
+  const auto format = enum_from_name<PixelFormat>(pixel_format_names, scene.pixel_format);
+  if (!format) throw SceneError(name + ": pixel_format must be one of " + name_list(pixel_format_names));
+  s.format = *format;
+  s.shading = static_cast<fixel::Shading>(scene.shading);
+  s.culling = static_cast<fixel::Culling>(scene.culling);
+  const platform::Camera& c = scene.camera;
+  s.frame.camera = fixel::Camera{checked_vec3(c.eye, name, "camera.eye"), checked_vec3(c.target, name, "camera.target"),
+                    checked_vec3(c.up, name, "camera.up"), to_angle(c.fovy_degrees),
+                    checked_q16(c.near, name, "camera.near"), checked_q16(c.far, name, "camera.far")};
+  if (s.frame.camera.near.raw <= 0) throw SceneError(name + ": camera.near is below the fixed-point step (2^-16)");
+  s.frame.light_count = static_cast<int>(scene.lights.size());
+  for (size_t i = 0; i < scene.lights.size() && i < size_t(max_lights); ++i) {
+    const platform::Light& l = scene.lights[i];
+    fixel::Light& f = s.lights[i];
+    f.kind = l.kind == LightKind::point ? fixel::LightKind::point : fixel::LightKind::directional;
+    f.vector = checked_vec3(l.vector, name, "light position or direction");
+    f.ambient = to_rgb(l.ambient);
+    f.diffuse = to_rgb(l.diffuse);
+    f.specular = to_rgb(l.specular);
+  }
+  s.frame.lights = s.lights;
+  s.frame.background = to_rgb(scene.background);
+  s.frame.dither = scene.dither;
+  s.material.ambient = to_rgb(scene.material.ambient);
+  s.material.diffuse = to_rgb(scene.material.diffuse);
+  s.material.specular = to_rgb(scene.material.specular);
+  s.material.shininess = static_cast<uint16_t>(scene.material.shininess);
+  s.band_height = scene.band_height > 0 ? scene.band_height : scene.height;
+  return s;
+}
+
+mat4 model_matrix(const Scene& scene, int frame) {
+  const platform::ModelTransform& m = scene.model;
+  const std::string name = "scene model";
+  return translate(checked_vec3(m.translate, name, "model.translate")) *
+         rotate_z(to_angle(m.rotate_degrees[2])) *
+         rotate_y(to_angle(m.rotate_degrees[1] + scene.spin_y_degrees * frame)) *
+         rotate_x(to_angle(m.rotate_degrees[0])) * scale(checked_vec3(m.scale, name, "model.scale"));
+}
+
+}  // namespace fixel::platform

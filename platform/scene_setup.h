@@ -1,0 +1,33 @@
+// Scene setup: a Scene's real values converted once to firmware_core's fixed-point setup.
+//
+// This is where floating point stops: the device's render loop takes only what this produces. Values are rounded to
+// nearest (Q15.16 positions, Q1.30 colours, angles in 2^-32 turns); anything beyond the formats' range is a
+// SceneError naming the value.
+#pragma once
+#include <fixel/renderer.h>
+
+#include "scene.h"
+
+namespace fixel::platform {
+
+struct SceneSetup {
+  fixel::PixelFormat format = fixel::PixelFormat::rgb565;
+  fixel::Shading shading = fixel::Shading::gouraud;
+  fixel::Culling culling = fixel::Culling::back;
+  fixel::FrameSetup frame;  // frame.lights points into `lights` below (make_scene_setup sets it; a copy must too)
+  fixel::Light lights[fixel::max_lights];
+  fixel::Material material;
+  int band_height = 0;         // effective: the frame's height when the scene says 0
+};
+
+// `name` is used in messages ("scene.toml: camera.eye is beyond the fixed-point range").
+SceneSetup make_scene_setup(const Scene& scene, const std::string& name);
+
+// The model matrix for frame `frame` of the scene's animation (spin about +Y added per frame).
+mat4 model_matrix(const Scene& scene, int frame);
+
+q16 to_q16(double v);           // rounded; |v| < 32768
+q30 to_q30(double v);           // rounded; |v| < 2
+Angle to_angle(double degrees);  // any real angle, wrapped to a turn
+
+}  // namespace fixel::platform

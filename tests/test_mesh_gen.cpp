@@ -1,0 +1,321 @@
+// Tests of the procedural meshes: counts, orientation, watertightness, normals, terrain determinism, and the
+// `generate` subcommand's OBJ output.
+#include <catch2/catch.hpp>
+
+#include <CLI/CLI.hpp>
+#include <glm/glm.hpp>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "commands.h"
+#include "mesh_gen.h"
+#include "tool_error.h"
+
+using namespace fixel::host;
+using glm::dvec3;
+
+namespace {
+
+dvec3 position(const HostMesh& mesh, uint32_t i) {
+  const auto& p = mesh.positions[i];
+  return {p[0], p[1], p[2]};
+}
+
+dvec3 normal(const HostMesh& mesh, uint32_t i) {
+  const auto& n = mesh.normals[i];
+  return {n[0], n[1], n[2]};
+}
+
+dvec3 face_normal(const HostMesh& mesh, const std::array<uint32_t, 3>& t) {
+  const dvec3 a = position(mesh, t[0]);
+  return glm::cross(position(mesh, t[1]) - a, position(mesh, t[2]) - a);
+}
+
+dvec3 centroid(const HostMesh& mesh, const std::array<uint32_t, 3>& t) {
+  return (position(mesh, t[0]) + position(mesh, t[1]) + position(mesh, t[2])) / 3.0;
+}
+
+// What every generated mesh must satisfy: consistent array sizes, indices in range, unit normals, no degenerate
+// triangles, and each triangle's winding agreeing with its vertex normals (counter-clockwise seen from the front).
+void check_well_formed(const HostMesh& mesh) {
+  REQUIRE(mesh.normals.size() == mesh.positions.size());
+  REQUIRE((mesh.colors.empty() || mesh.colors.size() == mesh.positions.size()));
+  REQUIRE(!mesh.triangles.empty());
+  for (const auto& n : mesh.normals) REQUIRE(std::abs(glm::length(dvec3{n[0], n[1], n[2]}) - 1) < 1e-12);
+  for (const auto& t : mesh.triangles) {
+    for (uint32_t i : t) REQUIRE(i < mesh.positions.size());
+    const dvec3 n = face_normal(mesh, t);
+    REQUIRE(glm::length(n) > 0);
+    REQUIRE(glm::dot(n, normal(mesh, t[0]) + normal(mesh, t[1]) + normal(mesh, t[2])) > 0);
+  }
+}
+
+// Each vertex's index after merging vertices at exactly the same position (flat-shaded meshes split them).
+std::vector<uint32_t> weld(const HostMesh& mesh) {
+  std::map<std::array<double, 3>, uint32_t> first;
+  std::vector<uint32_t> welded;
+  for (const auto& p : mesh.positions) welded.push_back(first.try_emplace(p, uint32_t(first.size())).first->second);
+  return welded;
+}
+
+size_t distinct_positions(const HostMesh& mesh) {
+  return std::set<std::array<double, 3>>(mesh.positions.begin(), mesh.positions.end()).size();
+}
+
+// Closed and consistently oriented: every directed edge occurs once and its reverse once, so every undirected edge
+// is used by exactly two triangles that traverse it in opposite directions. Vertices are first mapped by `ids`.
+bool watertight(const HostMesh& mesh, const std::vector<uint32_t>& ids) {
+  std::map<std::pair<uint32_t, uint32_t>, int> directed;
+  for (const auto& t : mesh.triangles)
+    for (int k = 0; k < 3; ++k) ++directed[{ids[t[size_t(k)]], ids[t[size_t((k + 1) % 3)]]}];
+  for (const auto& [edge, uses] : directed)
+    if (uses != 1 || directed.count({edge.second, edge.first}) == 0 || directed.at({edge.second, edge.first}) != 1)
+      return false;
+  return true;
+}
+
+bool watertight_by_index(const HostMesh& mesh) {
+  std::vector<uint32_t> ids(mesh.positions.size());
+  for (uint32_t i = 0; i < ids.size(); ++i) ids[i] = i;
+  return watertight(mesh, ids);
+}
+
+// For a convex mesh around the origin, outward means the face normal points away from the origin.
+void check_outward_convex(const HostMesh& mesh) {
+  for (const auto& t : mesh.triangles) REQUIRE(glm::dot(face_normal(mesh, t), centroid(mesh, t)) > 0);
+}
+
+struct TempDir {
+  std::filesystem::path path;
+  TempDir() {
+    std::string pattern = (std::filesystem::temp_directory_path() / "fixel-mesh-gen-XXXXXX").string();
+    REQUIRE(mkdtemp(pattern.data()) != nullptr);
+    path = pattern;
+  }
+  ~TempDir() { std::filesystem::remove_all(path); }
+};
+
+void run_cli(const std::vector<std::string>& args) {
+  CLI::App app;
+  app.require_subcommand(1);
+  add_generate_command(app);
+  std::vector<const char*> argv{"fixel-sim"};
+  for (const auto& a : args) argv.push_back(a.c_str());
+  app.parse(int(argv.size()), argv.data());
+}
+
+}  // namespace
+
+TEST_CASE("icosphere counts follow 10*4^n+2 vertices and 20*4^n triangles") {
+  for (int level = 0; level <= 4; ++level) {
+    const HostMesh mesh = make_icosphere(level, 2.5);
+    const size_t four_n = size_t{1} << (2 * level);
+    CHECK(mesh.positions.size() == 10 * four_n + 2);
+    CHECK(mesh.triangles.size() == 20 * four_n);
+    CHECK(distinct_positions(mesh) == mesh.positions.size());  // vertices are shared, never duplicated
+  }
+  const HostMesh level4 = make_icosphere(4, 1);
+  CHECK(level4.positions.size() == 2562);
+  CHECK(level4.triangles.size() == 5120);
+}
+
+TEST_CASE("icosphere is a closed outward sphere with normals = position / radius") {
+  for (int level : {0, 1, 3}) {
+    const double radius = 1.75;
+    const HostMesh mesh = make_icosphere(level, radius);
+    check_well_formed(mesh);
+    check_outward_convex(mesh);
+    CHECK(watertight_by_index(mesh));
+    for (uint32_t i = 0; i < mesh.positions.size(); ++i) {
+      REQUIRE(glm::length(position(mesh, i)) == Approx(radius).epsilon(1e-12));
+      REQUIRE(glm::length(position(mesh, i) / radius - normal(mesh, i)) < 1e-12);
+    }
+  }
+}
+
+TEST_CASE("cube has 24 vertices, 12 triangles, flat normals and closes up") {
+  const double half = 0.75;
+  const HostMesh mesh = make_cube(half);
+  CHECK(mesh.positions.size() == 24);
+  CHECK(mesh.triangles.size() == 12);
+  CHECK(distinct_positions(mesh) == 8);
+  check_well_formed(mesh);
+  check_outward_convex(mesh);
+  CHECK(watertight(mesh, weld(mesh)));
+  CHECK_FALSE(watertight_by_index(mesh));  // faces do not share vertices: the edges are sharp
+  for (const auto& p : mesh.positions)
+    for (double c : p) REQUIRE(std::abs(c) == half);
+  for (const auto& t : mesh.triangles) {
+    const dvec3 n = glm::normalize(face_normal(mesh, t));
+    for (uint32_t i : t) REQUIRE(glm::length(normal(mesh, i) - n) < 1e-12);
+  }
+}
+
+TEST_CASE("torus is closed, outward from its core circle, and has major*minor vertices") {
+  const double R = 2, r = 0.5;
+  const HostMesh mesh = make_torus(R, r, 12, 7);
+  CHECK(mesh.positions.size() == 12 * 7);
+  CHECK(mesh.triangles.size() == 2 * 12 * 7);
+  check_well_formed(mesh);
+  CHECK(watertight_by_index(mesh));
+  for (uint32_t i = 0; i < mesh.positions.size(); ++i) {
+    const dvec3 p = position(mesh, i);
+    const dvec3 core = R * glm::normalize(dvec3{p.x, 0, p.z});
+    REQUIRE(glm::length(p - core) == Approx(r).epsilon(1e-12));
+  }
+  for (const auto& t : mesh.triangles) {
+    const dvec3 c = centroid(mesh, t);
+    REQUIRE(glm::dot(face_normal(mesh, t), c - R * glm::normalize(dvec3{c.x, 0, c.z})) > 0);
+  }
+}
+
+TEST_CASE("capped cylinder: smooth side, flat caps with their own vertices, closed") {
+  const HostMesh mesh = make_capped_cylinder(0.5, 3, 16);
+  check_well_formed(mesh);
+  check_outward_convex(mesh);
+  CHECK(watertight(mesh, weld(mesh)));
+  CHECK_FALSE(watertight_by_index(mesh));  // the rim is split: that is the sharp edge
+  size_t side = 0, caps = 0;
+  for (uint32_t i = 0; i < mesh.positions.size(); ++i) {
+    const dvec3 p = position(mesh, i), n = normal(mesh, i);
+    if (std::abs(n.y) == 1) {
+      ++caps;
+      REQUIRE(p.y == 1.5 * n.y);
+    } else {
+      ++side;
+      REQUIRE(n.y == 0);
+      REQUIRE(glm::length(dvec3{p.x, 0, p.z} / 0.5 - n) < 1e-12);
+    }
+  }
+  CHECK(side == 2 * 16);
+  CHECK(caps == 2 * 17);
+}
+
+TEST_CASE("terrain is deterministic per seed, faces up and carries colours") {
+  const int n = 33;
+  const double height = 0.6;
+  const HostMesh a = make_terrain(n, 4, height, 7);
+  CHECK(a.positions.size() == size_t(n * n));
+  CHECK(a.triangles.size() == size_t(2 * (n - 1) * (n - 1)));
+  check_well_formed(a);
+  REQUIRE(a.colors.size() == a.positions.size());
+
+  const HostMesh same = make_terrain(n, 4, height, 7);
+  CHECK(same.positions == a.positions);
+  CHECK(same.normals == a.normals);
+  CHECK(same.colors == a.colors);
+  const HostMesh other = make_terrain(n, 4, height, 8);
+  CHECK(other.positions != a.positions);
+
+  double low = 1e9, high = -1e9;
+  for (const auto& p : a.positions) {
+    low = std::min(low, p[1]);
+    high = std::max(high, p[1]);
+  }
+  CHECK(low == 0);
+  CHECK(high == Approx(height));
+  for (const auto& nrm : a.normals) REQUIRE(nrm[1] > 0);
+  for (const auto& t : a.triangles) REQUIRE(face_normal(a, t).y > 0);
+  CHECK(std::set<std::array<uint8_t, 4>>(a.colors.begin(), a.colors.end()).size() > 10);
+}
+
+TEST_CASE("grid quad is a flat square facing +Y") {
+  const HostMesh quad = make_grid_quad(20, 1);
+  CHECK(quad.positions.size() == 4);
+  CHECK(quad.triangles.size() == 2);
+  check_well_formed(quad);
+  for (uint32_t i = 0; i < 4; ++i) {
+    REQUIRE(normal(quad, i) == dvec3{0, 1, 0});
+    REQUIRE(std::abs(quad.positions[i][0]) == 10);
+    REQUIRE(std::abs(quad.positions[i][2]) == 10);
+  }
+  const HostMesh grid = make_grid_quad(2, 5);
+  CHECK(grid.positions.size() == 36);
+  CHECK(grid.triangles.size() == 50);
+  for (const auto& t : grid.triangles) REQUIRE(face_normal(grid, t).y > 0);
+}
+
+TEST_CASE("the standard set is complete and every mesh in it is well formed") {
+  const std::vector<std::string> expected{"cube",        "icosphere-1", "icosphere-2", "icosphere-3",
+                                          "icosphere-4", "icosphere-5", "torus",       "torus-20k",
+                                          "terrain",     "capped-cylinder", "quad"};
+  CHECK(generator_names() == expected);
+  for (const std::string& name : generator_names()) {
+    INFO(name);
+    check_well_formed(generate_mesh(name));
+    CHECK(!generator_description(name).empty());
+  }
+  CHECK(generate_mesh("icosphere-4").triangles.size() == 5120);
+  CHECK(generate_mesh("torus-20k").triangles.size() == 20000);
+  CHECK(generate_mesh("quad").triangles.size() == 2);
+  CHECK(!generate_mesh("terrain").colors.empty());
+  CHECK_THROWS_AS(generate_mesh("dodecahedron"), ToolError);
+}
+
+TEST_CASE("bad generator parameters are refused") {
+  CHECK_THROWS_AS(make_cube(0), ToolError);
+  CHECK_THROWS_AS(make_icosphere(-1, 1), ToolError);
+  CHECK_THROWS_AS(make_icosphere(9, 1), ToolError);
+  CHECK_THROWS_AS(make_torus(1, 1, 8, 8), ToolError);
+  CHECK_THROWS_AS(make_torus(1, 0.5, 2, 8), ToolError);
+  CHECK_THROWS_AS(make_torus(1, 0.5, 100000, 100000), ToolError);  // beyond the baked format, refused up front
+  CHECK_THROWS_AS(make_terrain(1, 1, 1, 0), ToolError);
+  CHECK_THROWS_AS(make_capped_cylinder(1, 1, 2), ToolError);
+  CHECK_THROWS_AS(make_grid_quad(1, 0), ToolError);
+}
+
+TEST_CASE("generate writes the named mesh as an OBJ file") {
+  TempDir dir;
+  for (const std::string name : {"cube", "terrain"}) {
+    const auto out = dir.path / (name + ".obj");
+    run_cli({"generate", name, "-o", out.string()});
+    const HostMesh mesh = generate_mesh(name);
+
+    std::ifstream in(out);
+    std::string line;
+    size_t v = 0, vn = 0, f = 0;
+    while (std::getline(in, line)) {
+      std::istringstream fields(line);
+      std::string tag;
+      fields >> tag;
+      if (tag == "v") {
+        std::vector<double> values;
+        for (double x; fields >> x;) values.push_back(x);
+        REQUIRE(values.size() == (mesh.colors.empty() ? 3u : 6u));
+        for (size_t k = 0; k < 3; ++k) REQUIRE(values[k] == Approx(mesh.positions[v][k]).margin(1e-8));
+        for (size_t k = 3; k < values.size(); ++k)
+          REQUIRE(std::lround(values[k] * 255) == mesh.colors[v][k - 3]);
+        ++v;
+      } else if (tag == "vn") {
+        ++vn;
+      } else if (tag == "f") {
+        std::string corner;
+        for (size_t k = 0; k < 3; ++k) {
+          fields >> corner;
+          const std::string index = std::to_string(mesh.triangles[f][k] + 1);
+          REQUIRE(corner == index + "//" + index);
+        }
+        ++f;
+      }
+    }
+    CHECK(v == mesh.positions.size());
+    CHECK(vn == mesh.normals.size());
+    CHECK(f == mesh.triangles.size());
+  }
+  // Only the outputs: no temporary left behind.
+  CHECK(std::distance(std::filesystem::directory_iterator(dir.path), std::filesystem::directory_iterator{}) == 2);
+}
+
+TEST_CASE("generate rejects unknown names, missing output and unwritable paths") {
+  TempDir dir;
+  CHECK_THROWS_AS(run_cli({"generate", "dodecahedron", "-o", (dir.path / "x.obj").string()}), CLI::ValidationError);
+  CHECK_THROWS_AS(run_cli({"generate", "cube"}), CLI::RequiredError);
+  CHECK_THROWS_AS(run_cli({"generate", "--list", "cube"}), CLI::ExcludesError);
+  CHECK_THROWS_AS(run_cli({"generate", "cube", "-o", (dir.path / "missing" / "x.obj").string()}), ToolError);
+  CHECK(std::filesystem::is_empty(dir.path));
+}

@@ -1,0 +1,534 @@
+// Scene files and command-line overrides: parsing, defaults, every validation rule, and overrides through CLI11.
+#include <catch2/catch.hpp>
+
+#include <CLI/CLI.hpp>
+#include <stdlib.h>  // mkdtemp
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "scene_cli.h"
+#include "scene_file.h"
+
+using namespace fixel::platform;
+using Catch::Matchers::Contains;
+using Catch::Matchers::StartsWith;
+namespace fs = std::filesystem;
+
+namespace {
+
+// Every field of a scene as text, so a comparison failure shows which field differs.
+std::string describe(const Scene& s) {
+  std::string out;
+  const auto num = [&out](const char* key, double v) {
+    char text[64];
+    std::snprintf(text, sizeof text, "%s=%.17g\n", key, v);
+    out += text;
+  };
+  const auto vec = [&num](const std::string& key, const Vec3d& v) {
+    for (std::size_t i = 0; i < 3; ++i) num((key + "[" + std::to_string(i) + "]").c_str(), v[i]);
+  };
+  out += "mesh=" + s.mesh + "\npixel_format=" + s.pixel_format + "\n";
+  num("width", s.width);
+  num("height", s.height);
+  vec("background", s.background);
+  num("shading", static_cast<double>(s.shading));
+  num("culling", static_cast<double>(s.culling));
+  num("dither", s.dither);
+  num("band_height", s.band_height);
+  num("frames", s.frames);
+  num("spin_y", s.spin_y_degrees);
+  vec("eye", s.camera.eye);
+  vec("target", s.camera.target);
+  vec("up", s.camera.up);
+  num("fovy", s.camera.fovy_degrees);
+  num("near", s.camera.near);
+  num("far", s.camera.far);
+  vec("scale", s.model.scale);
+  vec("rotate", s.model.rotate_degrees);
+  vec("translate", s.model.translate);
+  vec("material.ambient", s.material.ambient);
+  vec("material.diffuse", s.material.diffuse);
+  vec("material.specular", s.material.specular);
+  num("shininess", s.material.shininess);
+  num("lights", static_cast<double>(s.lights.size()));
+  for (std::size_t i = 0; i < s.lights.size(); ++i) {
+    const std::string l = "light" + std::to_string(i) + ".";
+    num((l + "kind").c_str(), static_cast<double>(s.lights[i].kind));
+    vec(l + "vector", s.lights[i].vector);
+    vec(l + "ambient", s.lights[i].ambient);
+    vec(l + "diffuse", s.lights[i].diffuse);
+    vec(l + "specular", s.lights[i].specular);
+  }
+  return out;
+}
+
+// The message of the SceneError `f` throws; any other exception fails the test.
+std::string scene_error(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const SceneError& e) {
+    return e.what();
+  }
+  return "(no SceneError thrown)";
+}
+
+const std::string file_name = "scenes/t.toml";
+
+Scene parse(const std::string& text) { return parse_scene(text, file_name, ""); }
+
+// The error of parsing `text` after a valid mesh line.
+std::string error_of(const std::string& text) {
+  return scene_error([&] { parse("mesh = \"m.fxm\"\n" + text); });
+}
+
+// A fresh directory, removed with everything in it at the end of the test.
+struct TempDir {
+  fs::path path;
+  TempDir() {
+    std::string pattern = (fs::temp_directory_path() / "fixel_scene_test_XXXXXX").string();
+    REQUIRE(mkdtemp(pattern.data()) != nullptr);
+    path = pattern;
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+  std::string write(const std::string& name, const std::string& text) const {
+    const fs::path p = path / name;
+    fs::create_directories(p.parent_path());
+    std::ofstream(p, std::ios::binary) << text;
+    return p.string();
+  }
+};
+
+// `base` with the overrides of the command line `args` (program name not included) applied.
+Scene override_scene(const Scene& base, std::vector<const char*> args) {
+  CLI::App app{"test"};
+  SceneOverrides o;
+  add_scene_options(app, o);
+  args.insert(args.begin(), "prog");
+  app.parse(static_cast<int>(args.size()), args.data());
+  return apply_overrides(base, o);
+}
+
+const char* const full_scene = R"(
+mesh = "../meshes/cube.fxm"
+width = 200
+height = 100
+background = [0.25, 0.5, 0.75]
+shading = "flat"
+culling = "none"
+pixel_format = "xbgr8888"
+dither = true
+band_height = 16
+frames = 12
+spin_y = 7.5
+
+[camera]
+eye = [1, 2, 3]
+target = [0.5, -0.5, 0]
+up = [0, 0, 1]
+fovy = 45
+near = 0.5
+far = 50.0
+
+[model]
+scale = [2, 3, 4]
+rotate = [10, 20, 30]
+translate = [-1, -2, -3]
+
+[material]
+ambient = [0.1, 0.2, 0.3]
+diffuse = [0.4, 0.5, 0.6]
+specular = [0.7, 0.8, 0.9]
+shininess = 100
+
+[[light]]
+type = "point"
+position = [5, 6, 7]
+ambient = [0.01, 0.02, 0.03]
+diffuse = [0.2, 0.3, 0.4]
+specular = [1, 1, 1]
+
+[[light]]
+direction = [0, -1, 0]
+)";
+
+}  // namespace
+
+TEST_CASE("a scene with every key is read exactly") {
+  const Scene s = parse_scene(full_scene, file_name, "scenes");
+  CHECK(s.mesh == "meshes/cube.fxm");  // resolved against base_dir and normalized
+  CHECK(s.width == 200);
+  CHECK(s.height == 100);
+  CHECK(s.background == Rgb{0.25, 0.5, 0.75});
+  CHECK(s.shading == Shading::flat);
+  CHECK(s.culling == Culling::none);
+  CHECK(s.pixel_format == "xbgr8888");
+  CHECK(s.dither);
+  CHECK(s.band_height == 16);
+  CHECK(s.frames == 12);
+  CHECK(s.spin_y_degrees == 7.5);
+  CHECK(s.camera.eye == Vec3d{1, 2, 3});
+  CHECK(s.camera.target == Vec3d{0.5, -0.5, 0});
+  CHECK(s.camera.up == Vec3d{0, 0, 1});
+  CHECK(s.camera.fovy_degrees == 45);
+  CHECK(s.camera.near == 0.5);
+  CHECK(s.camera.far == 50);
+  CHECK(s.model.scale == Vec3d{2, 3, 4});
+  CHECK(s.model.rotate_degrees == Vec3d{10, 20, 30});
+  CHECK(s.model.translate == Vec3d{-1, -2, -3});
+  CHECK(s.material.ambient == Rgb{0.1, 0.2, 0.3});
+  CHECK(s.material.diffuse == Rgb{0.4, 0.5, 0.6});
+  CHECK(s.material.specular == Rgb{0.7, 0.8, 0.9});
+  CHECK(s.material.shininess == 100);
+  REQUIRE(s.lights.size() == 2);
+  CHECK(s.lights[0].kind == LightKind::point);
+  CHECK(s.lights[0].vector == Vec3d{5, 6, 7});
+  CHECK(s.lights[0].ambient == Rgb{0.01, 0.02, 0.03});
+  CHECK(s.lights[0].diffuse == Rgb{0.2, 0.3, 0.4});
+  CHECK(s.lights[0].specular == Rgb{1, 1, 1});
+  // The second light gives only a direction: the type and colours are scene.h's Light defaults.
+  const Light d;
+  CHECK(s.lights[1].kind == LightKind::directional);
+  CHECK(s.lights[1].vector == Vec3d{0, -1, 0});
+  CHECK(s.lights[1].ambient == d.ambient);
+  CHECK(s.lights[1].diffuse == d.diffuse);
+  CHECK(s.lights[1].specular == d.specular);
+}
+
+TEST_CASE("missing keys keep the defaults of scene.h, and a scene without lights gets the default light") {
+  const Scene s = parse("mesh = \"m.fxm\"");
+  Scene expected;
+  expected.mesh = "m.fxm";
+  expected.lights = {default_light()};
+  CHECK(describe(s) == describe(expected));
+
+  const Light l = default_light();
+  CHECK(l.kind == LightKind::directional);
+  CHECK(l.vector == Vec3d{1, 1, 1});
+  CHECK(l.ambient == Rgb{0.15, 0.15, 0.15});
+  CHECK(l.diffuse == Rgb{0.85, 0.85, 0.85});
+  CHECK(l.specular == Rgb{0, 0, 0});
+}
+
+TEST_CASE("a single number scales all three axes, and integers are accepted as numbers") {
+  const Scene s = parse("mesh = \"m.fxm\"\nspin_y = 3\n[model]\nscale = 2\n[camera]\nfovy = 90\nfar = 20\n");
+  CHECK(s.model.scale == Vec3d{2, 2, 2});
+  CHECK(s.spin_y_degrees == 3);
+  CHECK(s.camera.fovy_degrees == 90);
+  CHECK(s.camera.far == 20);
+}
+
+TEST_CASE("mesh paths: relative ones are resolved against the scene's folder, absolute ones kept") {
+  TempDir dir;
+  // The mesh does not exist: the parser only resolves the path, it never opens the mesh.
+  const auto relative = dir.write("scenes/a.toml", "mesh = \"../meshes/x.fxm\"");
+  CHECK(fs::path(load_scene(relative).mesh) == (dir.path / "meshes/x.fxm"));
+  const auto absolute = dir.write("b.toml", "mesh = \"/abs/m.fxm\"");
+  CHECK(load_scene(absolute).mesh == "/abs/m.fxm");
+  CHECK(parse("mesh = \"sub/m.fxm\"").mesh == "sub/m.fxm");  // no base_dir: left as written
+}
+
+TEST_CASE("the shipped demo scene is valid and uses the icosphere") {
+  const Scene s = load_scene(FIXEL_SOURCE_DIR "/scenes/demo.toml");
+  CHECK(fs::path(s.mesh).lexically_normal() == fs::path(FIXEL_SOURCE_DIR "/meshes/icosphere-3.fxm").lexically_normal());
+  CHECK(s.lights.size() == 2);
+}
+
+TEST_CASE("each broken rule is a SceneError naming the file and the key") {
+  struct Case {
+    const char* text;
+    const char* key;  // must appear in the message
+  };
+  const Case cases[] = {
+      {"width = 0", "width"},
+      {"width = 4097", "width"},
+      {"width = 1.5", "width"},
+      {"width = 99999999999", "width"},
+      {"height = 0", "height"},
+      {"height = 5000", "height"},
+      {"background = [1.5, 0, 0]", "background"},
+      {"background = [0, -0.1, 0]", "background"},
+      {"background = [0, 0]", "background"},
+      {"background = \"red\"", "background"},
+      {"background = [nan, 0, 0]", "background"},
+      {"background = [0, inf, 0]", "background"},
+      {"background = [0, \"x\", 0]", "background"},
+      {"shading = \"gourad\"", "shading"},
+      {"shading = 1", "shading"},
+      {"culling = \"both\"", "culling"},
+      {"pixel_format = \"rgb555\"", "pixel_format"},
+      {"pixel_format = 565", "pixel_format"},
+      {"dither = 1", "dither"},
+      {"band_height = -1", "band_height"},
+      {"band_height = 241", "band_height"},
+      {"height = 50\nband_height = 51", "band_height"},
+      {"frames = 0", "frames"},
+      {"frames = 100001", "frames"},
+      {"spin_y = inf", "spin_y"},
+      {"spin_y = \"fast\"", "spin_y"},
+      {"[camera]\nfovy = 0", "camera.fovy"},
+      {"[camera]\nfovy = 180", "camera.fovy"},
+      {"[camera]\nfovy = -10", "camera.fovy"},
+      {"[camera]\nfovy = nan", "camera.fovy"},
+      {"[camera]\nnear = 0", "camera.near"},
+      {"[camera]\nnear = -1", "camera.near"},
+      {"[camera]\nnear = \"1\"", "camera.near"},
+      {"[camera]\nfar = 1", "camera.far"},
+      {"[camera]\nnear = 2\nfar = 1.5", "camera.far"},
+      {"[camera]\nnear = 0.001\nfar = 10000", "camera.far"},
+      {"[camera]\nup = [0, 0, 0]", "camera.up"},
+      {"[camera]\nup = [0, 0, 3]", "camera.up"},  // parallel to the default view direction (0, 0, -1)
+      {"[camera]\neye = [1, 2, 3]\ntarget = [1, 2, 3]", "camera.target"},
+      {"[camera]\neye = [0, 0, inf]", "camera.eye"},
+      {"[camera]\ntarget = [0, 0]", "camera.target"},
+      {"[model]\nscale = [1, 0, 1]", "model.scale"},
+      {"[model]\nscale = 0", "model.scale"},
+      {"[model]\nscale = \"big\"", "model.scale"},
+      {"[model]\nrotate = [0, nan, 0]", "model.rotate"},
+      {"[model]\ntranslate = [0, 0, -inf]", "model.translate"},
+      {"[material]\nshininess = 16.5", "material.shininess"},
+      {"[material]\nshininess = -1", "material.shininess"},
+      {"[material]\nshininess = 1025", "material.shininess"},
+      {"[material]\ndiffuse = [0, 2, 0]", "material.diffuse"},
+      {"[material]\nambient = [0, 0, -1]", "material.ambient"},
+      {"[material]\nspecular = [0, 0, 1.01]", "material.specular"},
+      {"[[light]]\n[[light]]\n[[light]]\n[[light]]\n[[light]]", "light"},
+      {"[[light]]\ndirection = [0, 0, 0]", "light[0].direction"},
+      {"[[light]]\ntype = \"spot\"", "light[0].type"},
+      {"[[light]]\n[[light]]\nambient = [0, 0, 2]", "light[1].ambient"},
+      {"[[light]]\ntype = \"point\"\nposition = [nan, 0, 0]", "light[0].position"},
+      {"[[light]]\ndiffuse = [1, 1]", "light[0].diffuse"},
+      {"[light]\ntype = \"point\"", "light"},
+      {"light = [1, 2]", "light"},
+      {"camera = 5", "camera"},
+      {"[model]\n[model.extra]\nx = 1", "model.extra"},
+  };
+  for (const auto& c : cases) {
+    INFO(c.text);
+    CHECK_THAT(error_of(c.text), StartsWith(file_name + ": ") && Contains(c.key));
+  }
+}
+
+TEST_CASE("invalid names list the valid ones") {
+  CHECK_THAT(error_of("shading = \"gourad\""), Contains("flat | gouraud | phong"));
+  CHECK_THAT(error_of("culling = \"both\""), Contains("back | front | none"));
+  CHECK_THAT(error_of("pixel_format = \"rgb555\""), Contains("rgb565_be") && Contains("xbgr8888"));
+  CHECK_THAT(error_of("[[light]]\ntype = \"spot\""), Contains("directional | point"));
+}
+
+TEST_CASE("the mesh key is required, a string, and not empty") {
+  CHECK_THAT(scene_error([] { parse("width = 10"); }), StartsWith(file_name + ": ") && Contains("mesh"));
+  CHECK_THAT(scene_error([] { parse("mesh = 5"); }), StartsWith(file_name + ": ") && Contains("mesh"));
+  CHECK_THAT(scene_error([] { parse("mesh = \"\""); }), StartsWith(file_name + ": ") && Contains("mesh"));
+}
+
+TEST_CASE("unknown keys are rejected in every table, with the valid keys listed") {
+  struct Case {
+    const char* text;
+    const char* key;
+  };
+  const Case cases[] = {
+      {"colour = [0, 0, 0]", "colour"},
+      {"[camera]\nfovx = 60", "camera.fovx"},
+      {"[model]\nrotation = [0, 0, 0]", "model.rotation"},
+      {"[material]\nshine = 3", "material.shine"},
+      {"[[light]]\ndir = [1, 0, 0]", "light[0].dir"},
+      {"[[light]]\nposition = [1, 0, 0]", "light[0].position"},  // a directional light has a direction
+      {"[[light]]\ntype = \"point\"\ndirection = [1, 0, 0]", "light[0].direction"},
+      {"[lights]\ntype = \"point\"", "lights"},
+  };
+  for (const auto& c : cases) {
+    INFO(c.text);
+    CHECK_THAT(error_of(c.text), StartsWith(file_name + ": ") && Contains(c.key) && Contains("not a known key"));
+  }
+  CHECK_THAT(error_of("[camera]\nfovx = 60"), Contains("fovy"));  // the list of valid keys helps fix the typo
+}
+
+TEST_CASE("text quoted from the file is kept to one short line") {
+  const auto key = error_of(R"("bad\nkey" = 1)");
+  CHECK_THAT(key, Contains("bad\\x0akey"));
+  CHECK(key.find('\n') == std::string::npos);
+  const auto value = error_of("shading = \"" + std::string(1000, 'x') + "\"");
+  CHECK_THAT(value, Contains("..."));
+  CHECK(value.size() < 200);
+}
+
+TEST_CASE("a TOML syntax error gives its line and column") {
+  const auto message = scene_error([] { parse("mesh = \"m.fxm\"\nwidth = = 3\n"); });
+  CHECK_THAT(message, StartsWith(file_name + ": ") && Contains("line 2") && Contains("column"));
+  CHECK_THAT(scene_error([] { parse("mesh = \"m.fxm\"\nmesh = \"n.fxm\"\n"); }), Contains("line 2"));
+  CHECK_THAT(scene_error([] { parse("mesh = \"\xff\"\n"); }), StartsWith(file_name + ": "));
+}
+
+TEST_CASE("empty, oversized, missing and directory scene files") {
+  TempDir dir;
+  CHECK_THAT(scene_error([] { parse(""); }), StartsWith(file_name + ": ") && Contains("empty"));
+  CHECK_THAT(scene_error([] { parse(" \n\t\n"); }), Contains("empty"));
+
+  const auto empty = dir.write("empty.toml", "");
+  CHECK_THAT(scene_error([&] { load_scene(empty); }), StartsWith(empty + ": ") && Contains("empty"));
+
+  // Over 1 MiB, even though it is valid TOML.
+  const std::string big = "mesh = \"m.fxm\"\n" + std::string(scene_max_file_bytes, '#') + "\n";
+  CHECK_THAT(scene_error([&] { parse(big); }), Contains("1 MiB"));
+  const auto big_file = dir.write("big.toml", big);
+  CHECK_THAT(scene_error([&] { load_scene(big_file); }), StartsWith(big_file + ": ") && Contains("1 MiB"));
+
+  const auto missing = (dir.path / "missing.toml").string();
+  CHECK_THAT(scene_error([&] { load_scene(missing); }), StartsWith(missing + ": ") && Contains("cannot open"));
+  const auto folder = dir.path.string();
+  CHECK_THAT(scene_error([&] { load_scene(folder); }), StartsWith(folder + ": ") && Contains("directory"));
+
+  const auto syntax = dir.write("syntax.toml", "mesh = \"m.fxm\"\n[camera\n");
+  CHECK_THAT(scene_error([&] { load_scene(syntax); }), StartsWith(syntax + ": ") && Contains("line 2"));
+}
+
+TEST_CASE("default_scene is valid and is the documented scene") {
+  const Scene s = default_scene();
+  REQUIRE_NOTHROW(validate_scene(s, "default"));
+  CHECK(s.mesh.empty());
+  CHECK(s.camera.eye == Vec3d{0, 0, 0});
+  CHECK(s.camera.target == Vec3d{0, 0, -1});
+  CHECK(s.model.translate == Vec3d{0, 0, -3});
+  CHECK(s.shading == Shading::gouraud);
+  CHECK(s.pixel_format == "rgb565");
+  CHECK(s.width == 320);
+  CHECK(s.height == 240);
+  REQUIRE(s.lights.size() == 1);
+  const Light l = default_light();
+  CHECK(s.lights[0].kind == l.kind);
+  CHECK(s.lights[0].vector == l.vector);
+  CHECK(s.lights[0].ambient == l.ambient);
+  CHECK(s.lights[0].diffuse == l.diffuse);
+  CHECK(s.lights[0].specular == l.specular);
+  CHECK(s.camera.near == 1);
+  CHECK(s.camera.far == 10);
+  CHECK(s.camera.fovy_degrees == 60);
+  CHECK(s.material.ambient == Rgb{1, 0.75, 0.45});
+  CHECK(s.material.diffuse == Rgb{1, 0.75, 0.45});
+  CHECK(s.spin_y_degrees == 2);
+}
+
+TEST_CASE("overrides change exactly the fields given") {
+  const Scene base = parse_scene(full_scene, file_name, "scenes");
+  {
+    Scene expected = base;
+    expected.camera.eye = {1, 2, 4};
+    expected.shading = Shading::phong;
+    CHECK(describe(override_scene(base, {"--eye", "1,2,4", "--shading", "phong"})) == describe(expected));
+  }
+  {
+    Scene expected = base;
+    expected.camera.eye = {-1, -2, 3};
+    expected.model.translate = {-0.5, 0, 0};
+    CHECK(describe(override_scene(base, {"--eye", "-1,-2,3", "--translate=-0.5,0,0"})) == describe(expected));
+  }
+  CHECK(describe(override_scene(base, {})) == describe(base));
+  CHECK_FALSE(override_scene(base, {"--no-dither"}).dither);
+  CHECK(override_scene(default_scene(), {"--dither"}).dither);
+}
+
+TEST_CASE("every scene value can be set on the command line") {
+  const Scene s = override_scene(default_scene(),
+                                 {"--mesh", "a/b.fxm", "--width", "64", "--height", "48", "--background", "0.1,0.2,0.3",
+                                  "--shading", "flat", "--culling", "front", "--pixel-format", "bgr888", "--dither",
+                                  "--band-height", "8", "--frames", "5", "--spin-y", "-3.5", "--eye", "0,1,2",
+                                  "--target", "0,0,-5", "--up", "1,0,0", "--fovy", "30", "--near", "0.25", "--far",
+                                  "100", "--scale", "3", "--rotate", "1,2,3", "--translate", "4,5,6", "--ambient",
+                                  "0.1,0.1,0.2", "--diffuse", "0.3,0.3,0.4", "--specular", "0.5,0.5,0.6",
+                                  "--shininess", "64", "--light", "point:1,2,3", "--light",
+                                  "directional:0,1,0:0.1,0.2,0.3:0.4,0.5,0.6:0.7,0.8,0.9"});
+  Scene expected;
+  expected.mesh = "a/b.fxm";
+  expected.width = 64;
+  expected.height = 48;
+  expected.background = {0.1, 0.2, 0.3};
+  expected.shading = Shading::flat;
+  expected.culling = Culling::front;
+  expected.pixel_format = "bgr888";
+  expected.dither = true;
+  expected.band_height = 8;
+  expected.frames = 5;
+  expected.spin_y_degrees = -3.5;
+  expected.camera = {{0, 1, 2}, {0, 0, -5}, {1, 0, 0}, 30, 0.25, 100};
+  expected.model = {{3, 3, 3}, {1, 2, 3}, {4, 5, 6}};
+  expected.material = {{0.1, 0.1, 0.2}, {0.3, 0.3, 0.4}, {0.5, 0.5, 0.6}, 64};
+  Light point;
+  point.kind = LightKind::point;
+  point.vector = {1, 2, 3};
+  const Light directional{LightKind::directional, {0, 1, 0}, {0.1, 0.2, 0.3}, {0.4, 0.5, 0.6}, {0.7, 0.8, 0.9}};
+  expected.lights = {point, directional};
+  CHECK(describe(s) == describe(expected));
+}
+
+TEST_CASE("malformed override values are CLI11 parse errors") {
+  const std::vector<std::vector<const char*>> bad = {
+      {"--eye", "1,2"},          {"--eye", "1,2,3,4"},        {"--eye", "1,x,3"},
+      {"--background", ""},      {"--scale", "1,2"},          {"--shading", "gourad"},
+      {"--culling", "both"},     {"--pixel-format", "rgb555"}, {"--width", "2.5"},
+      {"--shininess", "big"},    {"--mesh", ""},              {"--light", "spot:1,1,1"},
+      {"--light", "directional:1,1"}, {"--light", "point:1,2,3:0,0,0"}, {"--near", "abc"},
+  };
+  for (const auto& args : bad) {
+    INFO(args[0] << " " << args[1]);
+    CHECK_THROWS_AS(override_scene(default_scene(), args), CLI::ParseError);
+  }
+}
+
+TEST_CASE("overrides are validated with the scene rules") {
+  struct Case {
+    std::vector<const char*> args;
+    const char* key;
+  };
+  const std::vector<Case> cases = {
+      {{"--near", "0"}, "camera.near"},
+      {{"--near", "nan"}, "camera.near"},
+      {{"--near", "20"}, "camera.far"},  // the default far is 10
+      {{"--far", "1e7"}, "camera.far"},
+      {{"--fovy", "180"}, "camera.fovy"},
+      {{"--width", "5000"}, "width"},
+      {{"--height", "0"}, "height"},
+      {{"--band-height", "300"}, "band_height"},
+      {{"--frames", "0"}, "frames"},
+      {{"--shininess", "2000"}, "material.shininess"},
+      {{"--background", "2,0,0"}, "background"},
+      {{"--specular", "0,0,-1"}, "material.specular"},
+      {{"--scale", "0"}, "model.scale"},
+      {{"--eye", "0,0,-1"}, "camera.target"},  // the default target
+      {{"--up", "0,0,5"}, "camera.up"},
+      {{"--up", "0,0,0"}, "camera.up"},
+      {{"--spin-y", "inf"}, "spin_y"},
+      {{"--light", "directional:0,0,0"}, "light[0].direction"},
+      {{"--light", "point:0,0,0:0,0,0:1,1,2:0,0,0"}, "light[0].diffuse"},
+      {{"--light", "point:1,1,1", "--light", "point:1,1,1", "--light", "point:1,1,1", "--light", "point:1,1,1",
+        "--light", "point:1,1,1"},
+       "light"},
+  };
+  for (const auto& c : cases) {
+    INFO(c.args[0] << " " << c.args[1]);
+    CHECK_THAT(scene_error([&] { override_scene(default_scene(), c.args); }),
+               StartsWith("command line: ") && Contains(c.key));
+  }
+}
+
+TEST_CASE("the option group is registered with help for every option") {
+  CLI::App app{"test"};
+  SceneOverrides o;
+  add_scene_options(app, o);
+  const std::string help = app.help();
+  for (const char* flag : {"--mesh", "--width", "--height", "--background", "--shading", "--culling",
+                           "--pixel-format", "--dither", "--band-height", "--frames", "--spin-y", "--eye", "--target",
+                           "--up", "--fovy", "--near", "--far", "--scale", "--rotate", "--translate", "--ambient",
+                           "--diffuse", "--specular", "--shininess", "--light"}) {
+    INFO(flag);
+    CHECK_THAT(help, Contains(flag));
+  }
+  CHECK_THAT(help, Contains("Scene overrides") && Contains("camera.near, default 1]") && Contains("degrees"));
+}

@@ -1,0 +1,48 @@
+#!/usr/bin/env bash
+# Regenerates meshes/: every standard procedural mesh (fixel-sim generate --list) as an OBJ file and baked .fxm, the
+# icosphere-4 header the benchmark compiles in, and the table in meshes/README.md.
+# Usage: tools/make-meshes.sh   (uses build/bin/fixel-sim; set FIXEL_SIM to use another build)
+set -euo pipefail
+
+root=$(cd "$(dirname "$0")/.." && pwd)
+sim=${FIXEL_SIM:-$root/build/bin/fixel-sim}
+out=$root/meshes
+readme=$out/README.md
+begin='<!-- mesh-table:begin -->'
+end='<!-- mesh-table:end -->'
+
+die() { echo "make-meshes.sh: $*" >&2; exit 1; }
+[[ -x $sim ]] || die "$sim: not built (build fixel-sim first, or set FIXEL_SIM)"
+if ! grep -qF "$begin" "$readme" || ! grep -qF "$end" "$readme"; then
+  die "$readme: the mesh table markers are missing"
+fi
+
+# One line per mesh after the header: name, vertices, triangles, what it tests.
+list=$("$sim" generate --list | tail -n +2)
+
+while read -r name vertices triangles description; do
+  echo "$name: $vertices vertices, $triangles triangles"
+  "$sim" generate "$name" -o "$out/$name.obj"
+  header=()
+  if [[ $name == icosphere-4 ]]; then
+    header=(--header "$out/icosphere4_mesh.h" --symbol icosphere4_mesh)
+  fi
+  "$sim" mesh "$out/$name.obj" -o "$out/$name.fxm" "${header[@]}"
+done <<<"$list"
+
+table=$(
+  echo '| mesh | vertices | triangles | what it tests |'
+  echo '|---|---:|---:|---|'
+  while read -r name vertices triangles description; do
+    echo "| \`$name\` | $vertices | $triangles | $description |"
+  done <<<"$list"
+)
+
+# Replace what lies between the markers, written beside the README and renamed into place.
+TABLE=$table awk -v begin="$begin" -v end="$end" '
+  $0 == begin { print; print ENVIRON["TABLE"]; skipping = 1; next }
+  $0 == end   { skipping = 0 }
+  !skipping   { print }
+' "$readme" >"$readme.tmp" || { rm -f "$readme.tmp"; die "$readme: cannot rewrite the table"; }
+mv "$readme.tmp" "$readme"
+echo "meshes/ regenerated"
