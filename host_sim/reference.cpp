@@ -135,12 +135,13 @@ struct Quantizer {
   bool dither;
 
   // README: level = round(v * max), or floor(v * max + d) with d = (bayer4[y & 3][x & 3] + 0.5) / 16 when dithering.
-  std::array<int, 3> levels(dvec3 colour, int x, int y) const {
+  // The background is never dithered (README): `dithered` is false there.
+  std::array<int, 3> levels(dvec3 colour, int x, int y, bool dithered) const {
     const double d = (bayer4[y & 3][x & 3] + 0.5) / 16;
     std::array<int, 3> out{};
     for (int c = 0; c < 3; ++c) {
       const double scaled = clamp01(colour[c]) * max[static_cast<size_t>(c)];
-      out[static_cast<size_t>(c)] = static_cast<int>(dither ? std::floor(scaled + d) : std::round(scaled));
+      out[static_cast<size_t>(c)] = static_cast<int>(dither && dithered ? std::floor(scaled + d) : std::round(scaled));
     }
     return out;
   }
@@ -356,7 +357,7 @@ ReferenceFrame render_reference(const platform::Scene& scene, const HostMesh& me
             const double weight = pixel.barycentric[i] / fan[i]->clip.w / inverse_w;
             eye += weight * fan[i]->eye;
             normal += weight * fan[i]->normal;
-            tint += weight * fan[i]->tint;
+            tint += pixel.barycentric[i] * fan[i]->tint;  // vertex colours: screen-linear, as in Gouraud (README)
           }
           shaded = lighting.shade(eye, normalize_or_zero(normal), tint);
         }
@@ -367,14 +368,14 @@ ReferenceFrame render_reference(const platform::Scene& scene, const HostMesh& me
     }
   }
 
-  // ---- quantization (the background the same way, dithered too when dithering is on)
+  // ---- quantization (the background rounded, never dithered)
   frame.levels.resize(pixel_count);
   frame.rgb.resize(pixel_count * 3);
   frame.depth_code.resize(pixel_count);
   for (int y = 0; y < height; ++y) {
     for (int x = 0; x < width; ++x) {
       const size_t index = static_cast<size_t>(y) * static_cast<size_t>(width) + static_cast<size_t>(x);
-      frame.levels[index] = quantizer.levels(colour[index], x, y);
+      frame.levels[index] = quantizer.levels(colour[index], x, y, frame.covered[index] != 0);
       for (size_t c = 0; c < 3; ++c)
         frame.rgb[index * 3 + c] = static_cast<uint8_t>(std::lround(frame.levels[index][c] * 255.0 / max_level[c]));
       frame.depth_code[index] =

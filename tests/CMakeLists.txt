@@ -14,10 +14,21 @@ foreach(source ${FIXEL_TEST_SOURCES})
   if(name MATCHES "^test_core_")
     target_link_libraries(${name} PRIVATE fixel_catch_main fixel_core glm::glm)
   else()
-    target_link_libraries(${name} PRIVATE fixel_catch_main fixel_host)
+    target_link_libraries(${name} PRIVATE fixel_catch_main fixel_host ${CMAKE_DL_LIBS})
   endif()
   target_compile_options(${name} PRIVATE ${FIXEL_WARNINGS})
   target_compile_definitions(${name} PRIVATE FIXEL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                              FIXEL_BINARY_DIR="${PROJECT_BINARY_DIR}")
   catch_discover_tests(${name} TEST_PREFIX "${name}: ")
 endforeach()
+
+# firmware_core's object code must reference no heap and no exception runtime. The probe library (which does
+# allocate) shows the check can fail.
+add_test(NAME core_symbols_heap_free
+         COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DARCHIVE=$<TARGET_FILE:fixel_core> -P
+                 ${CMAKE_CURRENT_SOURCE_DIR}/check_core_symbols.cmake)
+add_library(fixel_symbol_probe STATIC symbol_probe.cpp)
+add_test(NAME core_symbols_check_catches_new
+         COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DARCHIVE=$<TARGET_FILE:fixel_symbol_probe> -P
+                 ${CMAKE_CURRENT_SOURCE_DIR}/check_core_symbols.cmake)
+set_tests_properties(core_symbols_check_catches_new PROPERTIES WILL_FAIL TRUE)

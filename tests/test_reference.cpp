@@ -647,7 +647,7 @@ TEST_CASE("depth code follows README's formula") {
   CHECK(reference_depth_code(4, 3, 30) == 12287);
 }
 
-TEST_CASE("colour quantization of the background, with and without dither") {
+TEST_CASE("colour quantization, with and without dither; the background is never dithered") {
   Scene scene = unlit_scene(16, 16);
   const HostMesh empty;
   scene.background = {0.25, 0.3, 1.0};
@@ -662,10 +662,16 @@ TEST_CASE("colour quantization of the background, with and without dither") {
   CHECK(frame.depth_code[0] == 65535);
 
   // Dither: red at 10.25 levels becomes floor(10.25 + d); d = (k + 0.5) / 16 for the 16 thresholds k = 0..15 of each
-  // 4x4 block reaches 0.75 for k >= 12 only, so each block has 4 pixels at 11 and 12 at 10.
+  // 4x4 block reaches 0.75 for k >= 12 only, so each block has 4 pixels at 11 and 12 at 10. The surface (a quad
+  // filling the view, lit by ambient only) is dithered; the background is only rounded.
   scene.dither = true;
   scene.background = {10.25 / 31, 0, 0};
   frame = render_reference(scene, empty, 0);
+  for (const auto& levels : frame.levels) CHECK(levels[0] == 10);
+  scene.material.ambient = scene.material.diffuse = {10.25 / 31, 0, 0};
+  HostMesh wall;
+  add_quad(wall, -4, 4, -4, 4, -2, {255, 255, 255, 255});
+  frame = render_reference(scene, wall, 0);
   for (int by = 0; by < 16; by += 4)
     for (int bx = 0; bx < 16; bx += 4) {
       int high = 0;
