@@ -16,4 +16,5 @@ target_compile_options(fixel-sim PRIVATE ${FIXEL_WARNINGS})
 
 add_executable(fixel-bench fixel_bench.cpp)
 target_link_libraries(fixel-bench PRIVATE fixel_host)
+target_include_directories(fixel-bench PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_options(fixel-bench PRIVATE ${FIXEL_WARNINGS})

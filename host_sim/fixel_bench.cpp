@@ -4,8 +4,9 @@
 // (0, 0, −3) before a camera at the origin looking down −Z, 60° vertical field of view, near 1, far 10, 320×240
 // RGB565, backface culling, Gouraud shading, one directional light toward (1, 1, 1) in eye space with ambient 0.15 and
 // diffuse 0.85, material (1, 0.75, 0.45), 30 frames turning 2° more about +Y each frame. The other cases change one
-// thing each. Meshes are generated and baked before timing starts; only render_frame() is timed, and it is the
-// function to count under callgrind (README gives the command).
+// thing each. The icosphere is the const array of meshes/icosphere4_mesh.h, compiled in and drawn in place as firmware
+// would; the 20,000-triangle torus is generated and baked before timing starts. Only render_frame() is timed, and it
+// is the function to count under callgrind (README gives the command).
 #include <CLI/CLI.hpp>
 
 #include <chrono>
@@ -17,6 +18,7 @@
 #include "bake.h"
 #include "fixel/renderer.h"
 #include "mesh_gen.h"
+#include "meshes/icosphere4_mesh.h"
 
 namespace {
 
@@ -65,11 +67,12 @@ __attribute__((noinline)) void render_frame(Bench& b, int frame) {
 }
 
 void run(const Case& c, int frames) {
-  const host::HostMesh host_mesh =
-      c.big_mesh ? host::generate_mesh("torus-20k") : host::make_icosphere(4, 1.0);
-  const std::vector<uint8_t> blob = host::bake_mesh(host_mesh, c.name);
+  const std::vector<uint8_t> torus = c.big_mesh ? host::bake_mesh(host::generate_mesh("torus-20k"), c.name)
+                                                 : std::vector<uint8_t>{};
   Bench b;
-  if (validate_mesh(blob.data(), blob.size(), &b.mesh) != MeshError::ok) throw std::runtime_error("bake failed");
+  const MeshError e = c.big_mesh ? validate_mesh(torus.data(), torus.size(), &b.mesh)
+                                 : validate_mesh(icosphere4_mesh, icosphere4_mesh_size, &b.mesh);
+  if (e != MeshError::ok) throw std::runtime_error(std::string("mesh: ") + mesh_error_text(e));
   const int w = 320, h = 240;
   std::vector<uint8_t> color(size_t(w) * size_t(c.band_height) * size_t(bytes_per_pixel(c.format)));
   std::vector<uint16_t> depth(size_t(w) * size_t(c.band_height));
@@ -119,10 +122,11 @@ void run(const Case& c, int frames) {
   for (double m : ms) sum += m;
   const double mean = sum / double(frames);
   const double seconds = sum / 1000.0;
-  std::printf("%-9s %8.3f %8.3f %12.0f %12.0f  tri %u/frame: backface %u frustum %u degenerate %u clipped %u "
+  const size_t ram = cfg.scratch_bytes + band_bytes(w, c.band_height, c.format) + sizeof(Renderer);
+  std::printf("%-9s %8.3f %8.3f %12.0f %12.0f %9zu  tri %u/frame: backface %u frustum %u degenerate %u clipped %u "
               "rasterized %u; px/frame tested %llu written %llu\n",
               c.name.c_str(), median, mean, double(total.triangles_submitted) / seconds,
-              double(total.pixels_written) / seconds, total.triangles_submitted / unsigned(frames),
+              double(total.pixels_written) / seconds, ram, total.triangles_submitted / unsigned(frames),
               total.rejected_backface / unsigned(frames), total.rejected_frustum / unsigned(frames),
               total.rejected_degenerate / unsigned(frames), total.clipped / unsigned(frames),
               total.rasterized / unsigned(frames), static_cast<unsigned long long>(total.pixels_tested / unsigned(frames)),
@@ -146,9 +150,9 @@ int main(int argc, char** argv) {
     return 0;
   }
   bool found = false;
-  std::printf("%-9s %8s %8s %12s %12s  frame statistics (per frame)\n", "case", "median", "mean", "triangles/s",
-              "pixels/s");
-  std::printf("%-9s %8s %8s\n", "", "ms", "ms");
+  std::printf("%-9s %8s %8s %12s %12s %9s  frame statistics (per frame)\n", "case", "median", "mean", "triangles/s",
+              "pixels/s", "RAM");
+  std::printf("%-9s %8s %8s %12s %12s %9s\n", "", "ms", "ms", "", "", "bytes");
   try {
     for (const Case& c : cases())
       if (only.empty() || only == c.name) {
