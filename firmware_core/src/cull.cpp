@@ -11,25 +11,9 @@ q16 guard_factor(int32_t size) {
   return q16::from_raw(saturate32(65536 + round_div(2 * g * 65536, size)));
 }
 
-// |a|·|b| products: clip coordinates and factors are Q15.16, so compare in Q32 (64-bit).
-bool beyond(q16 coord, q16 k, q16 w) { return (int64_t{coord.raw} << 16) > int64_t{k.raw} * w.raw; }
-
 }  // namespace
 
 GuardBand make_guard_band(int32_t width, int32_t height) { return {guard_factor(width), guard_factor(height)}; }
-
-uint16_t outcode(const Projection& p, const GuardBand& g, ClipPos c) {
-  uint16_t code = 0;
-  if (c.w < p.near) code |= outside_near;
-  if (c.w > p.far) code |= outside_far;
-  if (c.x < -c.w) code |= outside_left;
-  if (c.x > c.w) code |= outside_right;
-  if (c.y < -c.w) code |= outside_bottom;
-  if (c.y > c.w) code |= outside_top;
-  if (beyond(c.x, g.kx, c.w) || beyond(-c.x, g.kx, c.w) || beyond(c.y, g.ky, c.w) || beyond(-c.y, g.ky, c.w))
-    code |= outside_guard;
-  return code;
-}
 
 bool sphere_outside_frustum(const Projection& p, vec3 center, q16 radius) {
   const int64_t w = -int64_t{center.z.raw};

@@ -18,6 +18,16 @@ constexpr int64_t floor_div(int64_t a, int64_t b) {  // b > 0
 }
 constexpr int64_t ceil_div(int64_t a, int64_t b) { return -floor_div(-a, b); }
 
+// ceil((y − 128) / 256): the first pixel row whose centre is at or below y (1/256 pixel).
+constexpr int32_t row_at_or_below(int32_t y) { return static_cast<int32_t>((int64_t{y} + 127) >> 8); }
+
+// Inlined: a call per gradient costs as much as the gradient (GCC leaves it out of line in the large rasterizers).
+#if defined(__GNUC__)
+#define FIXEL_INLINE inline __attribute__((always_inline))
+#else
+#define FIXEL_INLINE inline
+#endif
+
 // 256 / area2, set up once per triangle so that each gradient costs two multiplies instead of a 64-bit division:
 // with b the bit length of |area2|, inverse = floor(2^(b+30) / |area2|) lies in (2^30, 2^31], and
 //   256·num / area2 = num · inverse / 2^(b+22),
@@ -29,22 +39,24 @@ struct InverseArea {
   int bits;
 };
 
-InverseArea inverse_area(int64_t area2) {
+FIXEL_INLINE InverseArea inverse_area(int64_t area2) {
   const uint64_t a = uint64_t(area2 < 0 ? -area2 : area2);
   const int bits = 64 - std::countl_zero(a);
   return {area2, a >= 256 ? int64_t((uint64_t{1} << (bits + 30)) / a) : 0, bits};
 }
 
-int32_t gradient(int64_t num, const InverseArea& ia) {
-  if (ia.inverse == 0) {  // tiny: exact division, the quotient clamped where the result saturates anyway
-    int64_t q = num / ia.area2;
-    constexpr int64_t limit = int64_t{1} << 40;
-    q = q > limit ? limit : q < -limit ? -limit : q;
-    return saturate32(q * 256 + (num % ia.area2) * 256 / ia.area2);
-  }
+FIXEL_INLINE int32_t gradient(int64_t num, const InverseArea& ia) {
   const int64_t high = num >> 24, low = num & ((int64_t{1} << 24) - 1);
   const int64_t g = ((high * ia.inverse) >> (ia.bits - 2)) + ((low * ia.inverse) >> (ia.bits + 22));
   return saturate32(ia.area2 < 0 ? -g : g);
+}
+
+// Tiny triangles: the exact division, the quotient clamped where the result saturates anyway.
+int32_t tiny_gradient(int64_t num, int64_t area2) {
+  int64_t q = num / area2;
+  constexpr int64_t limit = int64_t{1} << 40;
+  q = q > limit ? limit : q < -limit ? -limit : q;
+  return saturate32(q * 256 + (num % area2) * 256 / area2);
 }
 
 // The first pixel whose centre is at or right of an edge, row by row: x = ceil((x_edge − 128) / 256) kept exact
@@ -76,55 +88,49 @@ struct EdgeWalk {
   }
 };
 
-// A linear attribute over the triangle: value at vertex `a` and per-pixel gradients.
-struct Plane {
-  int64_t at_anchor;
-  int32_t dx, dy;
-  // Value at the centre of pixel (x, row); anchor at (ax, ay) in 1/256 pixel.
-  int64_t at(int32_t x, int32_t row, int32_t ax, int32_t ay) const {
-    const int64_t ox = int64_t{x} * 256 + 128 - ax, oy = int64_t{row} * 256 + 128 - ay;
-    return at_anchor + round_shift(ox * dx + oy * dy, 8);
-  }
-};
-
-Plane make_plane(int64_t va, int64_t vb, int64_t vc, const ScreenPos& a, const ScreenPos& b, const ScreenPos& c,
-                 const InverseArea& area2) {
-  const int64_t db = vb - va, dc = vc - va;
-  Plane p;
-  p.at_anchor = va;
-  p.dx = gradient(db * (int64_t{c.y} - a.y) - dc * (int64_t{b.y} - a.y), area2);
-  p.dy = gradient(dc * (int64_t{b.x} - a.x) - db * (int64_t{c.x} - a.x), area2);
-  return p;
-}
-
 constexpr int32_t bayer4[4][4] = {{0, 8, 2, 10}, {12, 4, 14, 6}, {3, 11, 1, 9}, {15, 7, 13, 5}};
 constexpr int32_t half_level = 1 << (color_fraction_bits - 1);
 
-// Offset added to a Q.20 level before truncation: the rounding half, or the dither threshold.
+// Offset added to a Q.20 level before truncation: the rounding half (folded into the span's start values), or the
+// dither threshold per pixel.
 template <bool Dither>
 struct Rounding {
-  static int32_t at_start() { return Dither ? 0 : half_level; }  // folded into the span's start values
+  static constexpr uint32_t at_start = Dither ? 0 : half_level;
   static uint32_t at_pixel(int32_t x, int32_t y) { return Dither ? uint32_t(dither_offset(x, y)) + half_level : 0; }
 };
 
+// What a span loop reads besides its start values: copied to locals so that the colour stores (bytes, which may
+// alias anything) do not force reloads.
+struct SpanConstants {
+  DepthParams depth;
+  const int32_t* flat;
+  const ShadeContext* shade;
+};
+
 // The span loops. Each interpolates exactly what its mode needs (TinyGL's one-loop-per-attribute-set), with the
-// depth test in front: s below s_far is beyond the far plane, otherwise code < stored wins.
+// depth test in front: s below s_far is beyond the far plane, otherwise code < stored wins. Value 0 of `start` and
+// `step` is s; the attributes follow. Each returns the number of pixels written.
 template <PixelFormat F, bool Dither>
 struct FlatSpan {
   static constexpr int attribute_count = 0;
-  static uint32_t fill(uint8_t* crow, uint16_t* zrow, int32_t x0, int32_t x1, int32_t row, uint32_t s, uint32_t ds,
-                       const uint32_t*, const int32_t*, const int32_t flat[3], const DepthParams depth,
-                       const ShadeContext*) {
-    const uint32_t start = uint32_t(Rounding<Dither>::at_start());
+  static constexpr uint32_t start_bias(int) { return 0; }
+  static uint32_t fill(uint8_t* crow, uint16_t* zrow, int32_t x0, int32_t x1, int32_t row, const uint32_t* start,
+                       const uint32_t* step, const SpanConstants& k) {
+    const DepthParams depth = k.depth;
+    const uint32_t fr = uint32_t(k.flat[0]) + Rounding<Dither>::at_start;
+    const uint32_t fg = uint32_t(k.flat[1]) + Rounding<Dither>::at_start;
+    const uint32_t fb = uint32_t(k.flat[2]) + Rounding<Dither>::at_start;
+    uint32_t s = start[0];
+    const uint32_t ds = step[0];
     uint32_t written = 0;
     for (int32_t x = x0; x < x1; ++x, s += ds) {
       if (s < depth.s_far) continue;
       const uint32_t code = depth_code(depth, s);
       if (code >= zrow[x]) continue;
       zrow[x] = static_cast<uint16_t>(code);
-      const uint32_t o = start + Rounding<Dither>::at_pixel(x, row);
-      store_pixel<F>(crow, x, (uint32_t(flat[0]) + o) >> color_fraction_bits,
-                     (uint32_t(flat[1]) + o) >> color_fraction_bits, (uint32_t(flat[2]) + o) >> color_fraction_bits);
+      const uint32_t o = Rounding<Dither>::at_pixel(x, row);
+      store_pixel<F>(crow, x, (fr + o) >> color_fraction_bits, (fg + o) >> color_fraction_bits,
+                     (fb + o) >> color_fraction_bits);
       ++written;
     }
     return written;
@@ -134,12 +140,12 @@ struct FlatSpan {
 template <PixelFormat F, bool Dither>
 struct GouraudSpan {
   static constexpr int attribute_count = 3;
-  static uint32_t fill(uint8_t* crow, uint16_t* zrow, int32_t x0, int32_t x1, int32_t row, uint32_t s, uint32_t ds,
-                       const uint32_t* start, const int32_t* step, const int32_t*, const DepthParams depth,
-                       const ShadeContext*) {
-    const uint32_t bias = uint32_t(Rounding<Dither>::at_start());
-    uint32_t r = start[0] + bias, g = start[1] + bias, b = start[2] + bias;
-    const uint32_t dr = uint32_t(step[0]), dg = uint32_t(step[1]), db = uint32_t(step[2]);
+  static constexpr uint32_t start_bias(int i) { return i == 0 ? 0 : Rounding<Dither>::at_start; }
+  static uint32_t fill(uint8_t* crow, uint16_t* zrow, int32_t x0, int32_t x1, int32_t row, const uint32_t* start,
+                       const uint32_t* step, const SpanConstants& k) {
+    const DepthParams depth = k.depth;
+    uint32_t s = start[0], r = start[1], g = start[2], b = start[3];
+    const uint32_t ds = step[0], dr = step[1], dg = step[2], db = step[3];
     uint32_t written = 0;
     for (int32_t x = x0; x < x1; ++x, s += ds, r += dr, g += dg, b += db) {
       if (s < depth.s_far) continue;
@@ -159,12 +165,19 @@ template <PixelFormat F, bool Dither, bool Colors>
 struct PhongSpan {
   // N·s (3), p/w in x and y (2), and with vertex colours their levels (3; kept at attributes 6..8).
   static constexpr int attribute_count = Colors ? 8 : 5;
-  static uint32_t fill(uint8_t* crow, uint16_t* zrow, int32_t x0, int32_t x1, int32_t row, uint32_t s, uint32_t ds,
-                       const uint32_t* start, const int32_t* step, const int32_t*, const DepthParams depth,
-                       const ShadeContext* shade_context) {
+  static constexpr uint32_t start_bias(int) { return 0; }
+  static uint32_t fill(uint8_t* crow, uint16_t* zrow, int32_t x0, int32_t x1, int32_t row, const uint32_t* start,
+                       const uint32_t* step, const SpanConstants& k) {
     constexpr ChannelMax max = channel_max(F);
-    uint32_t a[attribute_count];
-    for (int i = 0; i < attribute_count; ++i) a[i] = start[i];
+    const DepthParams depth = k.depth;
+    const ShadeContext& shade_context = *k.shade;
+    uint32_t s = start[0];
+    const uint32_t ds = step[0];
+    uint32_t a[attribute_count], da[attribute_count];
+    for (int i = 0; i < attribute_count; ++i) {
+      a[i] = start[1 + i];
+      da[i] = step[1 + i];
+    }
     uint32_t written = 0;
     for (int32_t x = x0; x < x1; ++x, s += ds) {
       if (s >= depth.s_far) {
@@ -176,8 +189,8 @@ struct PhongSpan {
           uint8_t color[4] = {255, 255, 255, 255};
           if constexpr (Colors)
             for (int c = 0; c < 3; ++c) color[c] = static_cast<uint8_t>(a[5 + c] >> color_fraction_bits);
-          const Rgb lit = shade(*shade_context, n, point, Colors ? color : nullptr);
-          const uint32_t o = uint32_t(Rounding<Dither>::at_start()) + Rounding<Dither>::at_pixel(x, row);
+          const Rgb lit = shade(shade_context, n, point, Colors ? color : nullptr);
+          const uint32_t o = Rounding<Dither>::at_start + Rounding<Dither>::at_pixel(x, row);
           auto level = [&](q30 v, int32_t m) {
             return (uint32_t(round_shift(int64_t{v.raw} * m, 30 - color_fraction_bits)) + o) >> color_fraction_bits;
           };
@@ -185,7 +198,7 @@ struct PhongSpan {
           ++written;
         }
       }
-      for (int i = 0; i < attribute_count; ++i) a[i] += uint32_t(step[i]);
+      for (int i = 0; i < attribute_count; ++i) a[i] += da[i];
     }
     return written;
   }
@@ -197,9 +210,11 @@ constexpr int source_attribute(int i) {
   return (Span::attribute_count == 8 && i >= 5) ? i + 1 : i;
 }
 
+// One triangle into one band: setup (gradients from one inverse of the area), then the rows, each a span.
 template <class Span>
 void rasterize(const FrameVertex* const in[3], const int32_t flat[3], const RasterState& st, const BandBuffers& band,
                RasterCounters& counters) {
+  constexpr int n = 1 + Span::attribute_count;  // s, then the attributes
   const FrameVertex* va = in[0];
   const FrameVertex* vb = in[1];
   const FrameVertex* vc = in[2];
@@ -211,26 +226,69 @@ void rasterize(const FrameVertex* const in[3], const int32_t flat[3], const Rast
   if (vb->screen.y < va->screen.y) swap(va, vb);
   if (vc->screen.y < va->screen.y) swap(va, vc);
   if (vc->screen.y < vb->screen.y) swap(vb, vc);
-  const ScreenPos &a = va->screen, &b = vb->screen, &c = vc->screen;
+  const ScreenPos a = va->screen, b = vb->screen, c = vc->screen;
   const int64_t area2 = screen_area2(a.x, a.y, b.x, b.y, c.x, c.y);
   if (area2 == 0) return;
 
-  const int32_t first_row = static_cast<int32_t>(ceil_div(int64_t{a.y} - 128, 256));
-  const int32_t mid_row = static_cast<int32_t>(ceil_div(int64_t{b.y} - 128, 256));
-  const int32_t end_row = static_cast<int32_t>(ceil_div(int64_t{c.y} - 128, 256));
+  const int32_t mid_row = row_at_or_below(b.y);
+  const int32_t first_row = row_at_or_below(a.y), end_row = row_at_or_below(c.y);
   const int32_t row_begin = first_row > band.y_begin ? first_row : band.y_begin;
   const int32_t row_end = end_row < band.y_end ? end_row : band.y_end;
   if (row_begin >= row_end) return;
 
-  const InverseArea inverse = inverse_area(area2);
-  const Plane depth = make_plane(a.s, b.s, c.s, a, b, c, inverse);
-  Plane planes[Span::attribute_count > 0 ? Span::attribute_count : 1];
-  for (int i = 0; i < Span::attribute_count; ++i) {
-    const int k = source_attribute<Span>(i);
-    planes[i] = make_plane(va->v.attr[k], vb->v.attr[k], vc->v.attr[k], a, b, c, inverse);
+  // Gradients per pixel, all from the same edge vectors and one inverse of the area.
+  const int64_t e1x = int64_t{b.x} - a.x, e1y = int64_t{b.y} - a.y;
+  const int64_t e2x = int64_t{c.x} - a.x, e2y = int64_t{c.y} - a.y;
+  int64_t value_a[n];
+  int32_t dx[n], dy[n];
+  {
+    int64_t db[n], dc[n];
+    value_a[0] = a.s;
+    db[0] = int64_t{b.s} - a.s;
+    dc[0] = int64_t{c.s} - a.s;
+    for (int i = 1; i < n; ++i) {
+      const int k = source_attribute<Span>(i - 1);
+      value_a[i] = va->v.attr[k];
+      db[i] = int64_t{vb->v.attr[k]} - va->v.attr[k];
+      dc[i] = int64_t{vc->v.attr[k]} - va->v.attr[k];
+    }
+    const InverseArea inverse = inverse_area(area2);
+    if (inverse.inverse != 0) {
+      for (int i = 0; i < n; ++i) {
+        dx[i] = gradient(db[i] * e2y - dc[i] * e1y, inverse);
+        dy[i] = gradient(dc[i] * e1x - db[i] * e2x, inverse);
+      }
+    } else {
+      for (int i = 0; i < n; ++i) {
+        dx[i] = tiny_gradient(db[i] * e2y - dc[i] * e1y, area2);
+        dy[i] = tiny_gradient(dc[i] * e1x - db[i] * e2x, area2);
+      }
+    }
   }
-  int32_t steps[Span::attribute_count > 0 ? Span::attribute_count : 1];
-  for (int i = 0; i < Span::attribute_count; ++i) steps[i] = planes[i].dx;
+  uint32_t step[n];
+  for (int i = 0; i < n; ++i) step[i] = uint32_t(dx[i]);
+
+  // Each attribute's start: column[i] = 256·value + 128 at the centre of pixel (0, row), exact in int64, stepped by
+  // 256·dy per row; a span's start at x0 adds x0·256·dx and drops the 8 bits (raster.h).
+  uint64_t column[n], row_step[n], pixel_step[n];
+  {
+    const int64_t ox = 128 - int64_t{a.x}, oy = int64_t{row_begin} * 256 + 128 - a.y;
+    for (int i = 0; i < n; ++i) {
+      column[i] = uint64_t(value_a[i] * 256 + ox * dx[i] + oy * dy[i] + 128) + uint64_t{Span::start_bias(i)} * 256;
+      row_step[i] = uint64_t(int64_t{dy[i]} * 256);
+      pixel_step[i] = uint64_t(int64_t{dx[i]} * 256);
+    }
+  }
+
+  // Everything the row loop touches is a local: the colour stores are bytes, which may alias anything behind a
+  // pointer or reference.
+  const SpanConstants constants{st.depth, flat, st.shade};
+  const int32_t width = band.color.width;
+  const int32_t stride = band.color.stride;
+  uint8_t* crow = band.color.pixels + (row_begin - band.y_begin) * stride;
+  uint16_t* zrow = band.depth + (row_begin - band.y_begin) * width;
+  uint32_t written = 0;
+  uint64_t tested = 0;
 
   // area2 > 0: the middle vertex is right of the long edge a→c, which is then the left edge.
   const bool long_edge_left = area2 > 0;
@@ -240,8 +298,6 @@ void rasterize(const FrameVertex* const in[3], const int32_t flat[3], const Rast
     short_edge.start(a, b, row_begin);
   else
     short_edge.start(b, c, row_begin);
-
-  const int32_t width = band.color.width;
   for (int32_t row = row_begin; row < row_end; ++row) {
     if (row == mid_row && row != row_begin) short_edge.start(b, c, row);
     const int32_t left = long_edge_left ? long_edge.x : short_edge.x;
@@ -249,17 +305,19 @@ void rasterize(const FrameVertex* const in[3], const int32_t flat[3], const Rast
     const int32_t x0 = left > 0 ? left : 0;
     const int32_t x1 = right < width ? right : width;
     if (x0 < x1) {
-      uint32_t start[Span::attribute_count > 0 ? Span::attribute_count : 1];
-      for (int i = 0; i < Span::attribute_count; ++i) start[i] = uint32_t(planes[i].at(x0, row, a.x, a.y));
-      const int32_t local = row - band.y_begin;
-      counters.written += Span::fill(band.color.pixels + local * band.color.stride, band.depth + local * width, x0,
-                                     x1, row, uint32_t(depth.at(x0, row, a.x, a.y)), uint32_t(depth.dx), start, steps,
-                                     flat, st.depth, st.shade);
-      counters.tested += uint64_t(x1 - x0);
+      uint32_t start[n];
+      for (int i = 0; i < n; ++i) start[i] = uint32_t((column[i] + uint64_t(x0) * pixel_step[i]) >> 8);
+      written += Span::fill(crow, zrow, x0, x1, row, start, step, constants);
+      tested += uint64_t(x1 - x0);
     }
     long_edge.next_row();
     short_edge.next_row();
+    for (int i = 0; i < n; ++i) column[i] += row_step[i];
+    crow += stride;
+    zrow += width;
   }
+  counters.written += written;
+  counters.tested += tested;
 }
 
 template <PixelFormat F, bool Dither>

@@ -42,9 +42,14 @@ int32_t levels_q20(q30 v, int32_t max) { return saturate32(round_shift(int64_t{v
 uint32_t to_level(q30 v, int32_t max) { return uint32_t(round_shift(int64_t{v.raw} * max, 30)); }
 
 // ceil((y - 128) / 256): the first pixel row whose centre is at or below y (1/256 pixel).
-int32_t row_at_or_below(int32_t y) {
-  const int64_t n = int64_t{y} - 128;
-  return static_cast<int32_t>(n >= 0 ? (n + 255) / 256 : -((-n) / 256));
+int32_t row_at_or_below(int32_t y) { return static_cast<int32_t>((int64_t{y} + 127) >> 8); }
+
+// The first row value by value, the others copied from it: a row-sized copy, where one memset of the whole band
+// would be a byte-counted `rep stosb` on x86 (and no faster on small cores).
+void clear_depth(uint16_t* depth, int32_t width, int32_t rows) {
+  for (int32_t x = 0; x < width; ++x) depth[x] = depth_clear;
+  const size_t row_bytes = size_t(width) * sizeof(uint16_t);
+  for (int32_t y = 1; y < rows; ++y) __builtin_memcpy(depth + size_t(y) * size_t(width), depth, row_bytes);
 }
 
 }  // namespace
@@ -147,7 +152,7 @@ void Renderer::light_vertex(const Draw& d, FrameVertex& fv, uint32_t i) const {
     fv.v.attr[1] = normal.y.raw;
     fv.v.attr[2] = normal.z.raw;
     if (d.mesh.colors)
-      for (int c = 0; c < 3; ++c) fv.v.attr[6 + c] = int32_t{d.mesh.colors[4 * size_t{i} + c]} << color_fraction_bits;
+      for (int c = 0; c < 3; ++c) fv.v.attr[6 + c] = int32_t{d.mesh.colors[4 * size_t{i} + size_t(c)]} << color_fraction_bits;
   }
   fv.flags |= vertex_lit;
 }
@@ -181,8 +186,9 @@ bool Renderer::add_triangle(uint32_t i0, uint32_t i1, uint32_t i2, const int32_t
   const int32_t lo = first < 0 ? 0 : first;
   const int32_t hi = last >= config_.height ? config_.height - 1 : last;
   t->empty = lo > hi;
-  t->first_band = static_cast<uint16_t>(t->empty ? 0 : lo / config_.band_height);
-  t->last_band = static_cast<uint16_t>(t->empty ? 0 : hi / config_.band_height);
+  const bool one_band = config_.band_height == config_.height;  // a full frame: no division per triangle
+  t->first_band = static_cast<uint16_t>(t->empty || one_band ? 0 : lo / config_.band_height);
+  t->last_band = static_cast<uint16_t>(t->empty || one_band ? 0 : hi / config_.band_height);
   return true;
 }
 
@@ -401,8 +407,7 @@ Status Renderer::end_frame(BandSink sink, void* user) {
     BandBuffers band{{config_.color, config_.width, y_end - y_begin, config_.color_stride, config_.format},
                      config_.depth, y_begin, y_end};
     fill_target(band.color, background_);
-    const size_t depth_count = size_t(config_.width) * size_t(y_end - y_begin);
-    for (size_t k = 0; k < depth_count; ++k) config_.depth[k] = depth_clear;
+    clear_depth(config_.depth, config_.width, y_end - y_begin);
     for (uint32_t k = 0; k < active_count; ++k) {
       const Triangle& t = *triangle(active[k]);
       const FrameVertex* const v[3] = {&fv[t.v[0]], &fv[t.v[1]], &fv[t.v[2]]};

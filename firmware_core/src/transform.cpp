@@ -101,17 +101,4 @@ MeshTransform mesh_transform(const mat4& mv, const MeshHeader& mesh) {
   return t;
 }
 
-ScreenPos to_screen(const Projection& p, ClipPos c) {
-  // x_s = (x/w + 1) · width/2 and y_s = (1 − y/w) · height/2, in 1/256 pixel: the numerators are below
-  // 2^31 · 2^20 = 2^51 for targets up to 4096 pixels.
-  const int64_t half_w = int64_t{p.width} * 128;
-  const int64_t half_h = int64_t{p.height} * 128;
-  ScreenPos s;
-  s.x = saturate32(half_w + round_div(int64_t{c.x.raw} * half_w, c.w.raw));
-  s.y = saturate32(half_h - round_div(int64_t{c.y.raw} * half_h, c.w.raw));
-  const int64_t ratio = round_div(int64_t{p.near.raw} << 31, c.w.raw);
-  s.s = ratio >= (int64_t{1} << 31) ? (1u << 31) : static_cast<uint32_t>(ratio);
-  return s;
-}
-
 }  // namespace fixel

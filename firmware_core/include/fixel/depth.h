@@ -7,13 +7,15 @@
 // it as a 16-bit floating-point number: e leading zeros of s as the exponent and the next M bits as the mantissa,
 // inverted so that the code grows with distance:
 //
-//   code = (e + 2) · 2^M − 1 − ((s << e) >> (31 − M))          (= e·2^M + (2^M − 1 − mantissa))
+//   code = e·2^M + (2^M − 1 − mantissa) = (e << M) | (~(s << e) >> (31 − M))
+//
+// (s << e has its top bit set, so its complement is below 2^31 and the shifted complement is 2^M − 1 − mantissa.)
 //
 // M is chosen per frame as the widest mantissa whose exponent field still holds e(far). The relative depth step is
 // then 2^−M to 2^−(M+1) of the distance everywhere: M = 12 for near = 0.1, far = 100 (ratio 1000) gives steps of
 // about 2.4e-5 units at the near plane, 0.012 in the middle and 0.024 at the far plane (measured by
 // `fixel-sim depth-resolution`, see README). Pixels beyond the far plane (s < s_far) are discarded, which is the far
-// clip. Cost per pixel: a count-leading-zeros, two shifts, a subtraction and the compare.
+// clip. Cost per pixel: a count-leading-zeros, three shifts, a complement, an or and the compare.
 #pragma once
 #include <bit>
 #include <cstdint>
@@ -27,7 +29,6 @@ inline constexpr uint16_t depth_clear = 0xFFFF;  // "far": every surface in rang
 struct DepthParams {
   uint32_t s_far = 1;   // near/far in Q1.31: pixels with s below it are beyond the far plane
   int mantissa_bits = 12;
-  uint32_t code_base = 0;  // 2^(M+1) − 1: code = code_base + e·2^M − ((s << e) >> (31 − M))
 };
 
 // near < far, both > 0, far/near <= 2^20.
@@ -39,14 +40,13 @@ constexpr DepthParams make_depth_params(q16 near, q16 far) {
   int m = 15;
   while (m > 1 && (1 << (16 - m)) - 1 <= e_far) --m;
   d.mantissa_bits = m;
-  d.code_base = (2u << m) - 1u;
   return d;
 }
 
-// The code of s (s >= s_far >= 1, so the shift by e is below 32).
+// The code of s (s >= s_far >= 1: s is not zero, so __builtin_clz is defined and the shift by e is below 32).
 constexpr uint32_t depth_code(const DepthParams& d, uint32_t s) {
-  const int e = std::countl_zero(s);
-  return d.code_base + (uint32_t(e) << d.mantissa_bits) - ((s << e) >> (31 - d.mantissa_bits));
+  const int e = __builtin_clz(s);
+  return (uint32_t(e) << d.mantissa_bits) | (~(s << e) >> (31 - d.mantissa_bits));
 }
 
 }  // namespace fixel

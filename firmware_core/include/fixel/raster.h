@@ -20,8 +20,11 @@
 // Interpolation: s = near/w (depth) is linear in screen space and interpolated exactly. Gouraud colours are
 // interpolated linearly in screen space (README "exact rules"). Phong interpolates N·s and p/w, both linear in
 // screen space: normalizing them gives exactly the perspective-correct normal and view direction, with no division
-// per pixel. Attributes are set up once per triangle as gradients; each row's start is evaluated from the plane
-// equation (two multiplies an attribute), so the result does not depend on where a band starts.
+// per pixel. Attributes are set up once per triangle as gradients. Each attribute's value at column 0 of the row,
+// 256·value + 128 (the plane at that pixel centre before rounding), is kept exact in 64 bits and stepped by 256·dy
+// per row; a span's start adds x0·256·dx and drops 8 bits: the plane equation evaluated at (x0, row) and rounded,
+// exactly, so the result does not depend on where a band starts (|256·value| < 2^40 and the offsets' products are
+// below 2^23 · 2^31 = 2^54 within the guard band; the sums are taken modulo 2^64 and only their low 40 bits are used).
 #pragma once
 #include <cstdint>
 

@@ -67,6 +67,20 @@ struct ScreenPos {
   uint32_t s;
 };
 // For w >= near and |x|, |y| <= w · (guard band factor): the clip stage guarantees both before it calls this.
-ScreenPos to_screen(const Projection& p, ClipPos c);
+// x_s = (x/w + 1) · width/2 and y_s = (1 − y/w) · height/2, in 1/256 pixel, each rounded to nearest (ties away from
+// zero): the numerators are below 2^31 · 2^19 = 2^50 for targets up to 4096 pixels; w > 0, so the rounding needs
+// no sign of the divisor.
+inline ScreenPos to_screen(const Projection& p, ClipPos c) {
+  const int64_t w = c.w.raw, half = w / 2;
+  auto divide = [&](int64_t a) { return (a + (a < 0 ? -half : half)) / w; };
+  const int64_t half_w = int64_t{p.width} * 128;
+  const int64_t half_h = int64_t{p.height} * 128;
+  ScreenPos s;
+  s.x = saturate32(half_w + divide(int64_t{c.x.raw} * half_w));
+  s.y = saturate32(half_h - divide(int64_t{c.y.raw} * half_h));
+  const int64_t ratio = divide(int64_t{p.near.raw} << 31);
+  s.s = ratio >= (int64_t{1} << 31) ? (1u << 31) : static_cast<uint32_t>(ratio);
+  return s;
+}
 
 }  // namespace fixel
