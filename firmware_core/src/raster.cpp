@@ -42,12 +42,17 @@ struct InverseArea {
 FIXEL_INLINE InverseArea inverse_area(int64_t area2) {
   const uint64_t a = uint64_t(area2 < 0 ? -area2 : area2);
   const int bits = 64 - std::countl_zero(a);
-  return {area2, a >= 256 ? int64_t((uint64_t{1} << (bits + 30)) / a) : 0, bits};
+  if (a < 256) return {area2, 0, bits};
+  // 2^(bits+30) / a from the top 32 bits of a at most, so the dividend stays below 2^63 for any area.
+  const int drop = bits > 32 ? bits - 32 : 0;
+  return {area2, int64_t((uint64_t{1} << (bits - drop + 30)) / (a >> drop)), bits};
 }
 
 FIXEL_INLINE int32_t gradient(int64_t num, const InverseArea& ia) {
   const int64_t high = num >> 24, low = num & ((int64_t{1} << 24) - 1);
-  const int64_t g = ((high * ia.inverse) >> (ia.bits - 2)) + ((low * ia.inverse) >> (ia.bits + 22));
+  // low · inverse < 2^55: past a shift of 62 it contributes nothing (and a shift of 64 or more is undefined).
+  const int64_t low_part = ia.bits + 22 <= 62 ? (low * ia.inverse) >> (ia.bits + 22) : 0;
+  const int64_t g = ((high * ia.inverse) >> (ia.bits - 2)) + low_part;
   return saturate32(ia.area2 < 0 ? -g : g);
 }
 
