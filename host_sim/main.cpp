@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   fixel::host::add_compare_command(app);
   fixel::host::add_mesh_command(app);
   fixel::host::add_generate_command(app);
+  fixel::host::add_precision_command(app);
   fixel::host::add_depth_resolution_command(app);
   try {
     app.parse(argc, argv);

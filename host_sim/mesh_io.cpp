@@ -388,7 +388,10 @@ PlyHeader parse_ply_header(const std::string& path, std::string_view text) {
       continue;
     }
     if (line_no == 2) {
-      if (tokens.size() != 3 || tokens[0] != "format") fail(path, where + ": expected 'format TYPE VERSION'");
+      // A version `stream >> float` cannot read would leave the reader's header loop spinning forever.
+      const auto version = tokens.size() == 3 ? parse_real(tokens[2]) : std::nullopt;
+      if (!version || tokens[0] != "format" || !(std::fabs(*version) <= FLT_MAX))
+        fail(path, where + ": expected 'format TYPE VERSION'");
       if (tokens[1] == "binary_little_endian" || tokens[1] == "binary_big_endian") {
         header.binary = true;
         header.big_endian = tokens[1] == "binary_big_endian";

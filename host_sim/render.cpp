@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "commands.h"
+#include "frame_image.h"
 #include "image.h"
 #include "scene_command.h"
 #include "scene_renderer.h"
@@ -17,26 +18,6 @@ struct RenderOptions {
   SceneCommandOptions scene;
   bool stats = false;
 };
-
-// Widens the target's levels to 8 bits per channel: round(level · 255 / max), as README's rules say.
-Image to_image(platform::FrameImage& frame) {
-  Image image;
-  image.width = frame.width;
-  image.height = frame.height;
-  image.rgb.resize(size_t(frame.width) * size_t(frame.height) * 3);
-  const Target t = frame.target();
-  const ChannelMax m = channel_max(frame.format);
-  auto widen = [](uint32_t level, int32_t max) { return uint8_t((level * 255u + uint32_t(max) / 2) / uint32_t(max)); };
-  for (int32_t y = 0; y < frame.height; ++y)
-    for (int32_t x = 0; x < frame.width; ++x) {
-      const Levels l = load_pixel(t, x, y);
-      uint8_t* p = &image.rgb[(size_t(y) * size_t(frame.width) + size_t(x)) * 3];
-      p[0] = widen(l.r, m.r);
-      p[1] = widen(l.g, m.g);
-      p[2] = widen(l.b, m.b);
-    }
-  return image;
-}
 
 void print_stats(int frame, const FrameStats& s) {
   std::printf("frame %d: triangles %u submitted, %u rejected by frustum, %u backface, %u degenerate, %u clipped, "

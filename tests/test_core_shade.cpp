@@ -34,7 +34,7 @@ glm::dvec3 expected(const std::vector<LightD>& lights, glm::dvec3 ma, glm::dvec3
     sum += md * l.diffuse * ndl;
     const glm::dvec3 r = 2 * ndl * normal - to;
     const double rdv = glm::dot(r, v);
-    if (rdv > 0) sum += ms * l.specular * std::pow(rdv, n);
+    sum += ms * l.specular * std::pow(std::max(rdv, 0.0), n);  // std::pow(0, 0) = 1, as README says
   }
   return glm::clamp(sum, 0.0, 1.0);
 }
@@ -98,9 +98,11 @@ TEST_CASE("vertex colours multiply ambient and diffuse, not specular") {
   m.specular = {c30(1), c30(1), c30(1)};
   m.shininess = 8;
   const ShadeContext ctx = make_shade_context(&l, 1, identity(), m, q(1));
-  const uint8_t red[4] = {255, 0, 51, 255};
+  const uint8_t rgba[4] = {255, 0, 51, 255};
+  const uint8_t* const corners[1] = {rgba};
+  const Rgb red = vertex_color_mean(corners, 1);
   const SurfacePoint p{{0, 0, -5 * 65536}, 0};  // straight ahead: N = L = V, so R·V = 1
-  const Rgb c = shade(ctx, unit({0, 0, 1}), p, red);
+  const Rgb c = shade(ctx, unit({0, 0, 1}), p, &red);
   REQUIRE(value(c.r) == Approx(0.2 + 0.5 + 0.25).margin(1e-6));
   REQUIRE(value(c.g) == Approx(0.25).margin(1e-6));
   REQUIRE(value(c.b) == Approx(0.2 * 0.7 + 0.25).margin(1e-6));

@@ -28,40 +28,48 @@ constexpr int32_t row_at_or_below(int32_t y) { return static_cast<int32_t>((int6
 #define FIXEL_INLINE inline
 #endif
 
-// 256 / area2, set up once per triangle so that each gradient costs two multiplies instead of a 64-bit division:
-// with b the bit length of |area2|, inverse = floor(2^(b+30) / |area2|) lies in (2^30, 2^31], and
-//   256·num / area2 = num · inverse / 2^(b+22),
+// Gradients per pixel with 8 extra fraction bits (g8 = 2^16·num / area2, "value units · 256 per pixel"): row and
+// span starts use g8 exactly, so their error does not grow with the distance from the anchor vertex (which, in the
+// guard band, can be thousands of pixels); only the per-pixel step along a span is rounded to whole units.
+// One inverse of the area per triangle makes each gradient two multiplies instead of a 64-bit division: with b the
+// bit length of |area2|, inverse = 2^(b+30) / |area2| lies in (2^30, 2^31], and
+//   2^16·num / area2 = num · inverse / 2^(b+14),
 // taken in two halves, num = high·2^24 + low, so that no product passes 2^62 (|num| < 2^55, raster.h). The result
-// is within 2 steps plus 2^-29 of the exact gradient. Triangles of under 1/256 pixel² take the exact division.
+// is within 2 steps of 2^-8 plus 2^-29 relative of the exact gradient. Triangles under 16 pixel² / 256 (|area2| <
+// 2^12) take the exact division instead, which keeps every shift non-negative.
 struct InverseArea {
   int64_t area2;
-  int64_t inverse;
+  int64_t inverse;  // 0: tiny, divide exactly
   int bits;
 };
+
+// |g8| beyond 2^39 (2^31 units a pixel, the int32 step's range) saturates: with offsets below 2^22 each product
+// stays below 2^61.
+constexpr int64_t g8_limit = int64_t{1} << 39;
 
 FIXEL_INLINE InverseArea inverse_area(int64_t area2) {
   const uint64_t a = uint64_t(area2 < 0 ? -area2 : area2);
   const int bits = 64 - std::countl_zero(a);
-  if (a < 256) return {area2, 0, bits};
+  if (a < 4096) return {area2, 0, bits};
   // 2^(bits+30) / a from the top 32 bits of a at most, so the dividend stays below 2^63 for any area.
   const int drop = bits > 32 ? bits - 32 : 0;
   return {area2, int64_t((uint64_t{1} << (bits - drop + 30)) / (a >> drop)), bits};
 }
 
-FIXEL_INLINE int32_t gradient(int64_t num, const InverseArea& ia) {
+FIXEL_INLINE int64_t clamp_g8(int64_t g) { return g > g8_limit ? g8_limit : g < -g8_limit ? -g8_limit : g; }
+
+FIXEL_INLINE int64_t gradient8(int64_t num, const InverseArea& ia) {
+  if (ia.inverse == 0) {  // tiny: exact division, the quotient clamped where the result saturates anyway
+    int64_t q = num / ia.area2;
+    constexpr int64_t limit = int64_t{1} << 23;
+    q = q > limit ? limit : q < -limit ? -limit : q;
+    return clamp_g8(q * 65536 + (num % ia.area2) * 65536 / ia.area2);
+  }
   const int64_t high = num >> 24, low = num & ((int64_t{1} << 24) - 1);
   // low · inverse < 2^55: past a shift of 62 it contributes nothing (and a shift of 64 or more is undefined).
-  const int64_t low_part = ia.bits + 22 <= 62 ? (low * ia.inverse) >> (ia.bits + 22) : 0;
-  const int64_t g = ((high * ia.inverse) >> (ia.bits - 2)) + low_part;
-  return saturate32(ia.area2 < 0 ? -g : g);
-}
-
-// Tiny triangles: the exact division, the quotient clamped where the result saturates anyway.
-int32_t tiny_gradient(int64_t num, int64_t area2) {
-  int64_t q = num / area2;
-  constexpr int64_t limit = int64_t{1} << 40;
-  q = q > limit ? limit : q < -limit ? -limit : q;
-  return saturate32(q * 256 + (num % area2) * 256 / area2);
+  const int64_t low_part = ia.bits + 14 <= 62 ? (low * ia.inverse) >> (ia.bits + 14) : 0;
+  const int64_t g = ((high * ia.inverse) >> (ia.bits - 10)) + low_part;
+  return clamp_g8(ia.area2 < 0 ? -g : g);
 }
 
 // The first pixel whose centre is at or right of an edge, row by row: x = ceil((x_edge − 128) / 256) kept exact
@@ -191,10 +199,8 @@ struct PhongSpan {
           zrow[x] = static_cast<uint16_t>(code);
           const unit3 n = normalize_raw(int32_t(a[0]), int32_t(a[1]), int32_t(a[2]));
           const SurfacePoint point{{int32_t(a[3]), int32_t(a[4]), -(int64_t{1} << phong_position_bits)}, s};
-          uint8_t color[4] = {255, 255, 255, 255};
-          if constexpr (Colors)
-            for (int c = 0; c < 3; ++c) color[c] = static_cast<uint8_t>(a[5 + c] >> color_fraction_bits);
-          const Rgb lit = shade(shade_context, n, point, Colors ? color : nullptr);
+          const Rgb tint{q30::from_raw(int32_t(a[5])), q30::from_raw(int32_t(a[6])), q30::from_raw(int32_t(a[7]))};
+          const Rgb lit = shade(shade_context, n, point, Colors ? &tint : nullptr);
           const uint32_t o = Rounding<Dither>::at_start + Rounding<Dither>::at_pixel(x, row);
           auto level = [&](q30 v, int32_t m) {
             return (uint32_t(round_shift(int64_t{v.raw} * m, 30 - color_fraction_bits)) + o) >> color_fraction_bits;
@@ -245,7 +251,7 @@ void rasterize(const FrameVertex* const in[3], const int32_t flat[3], const Rast
   const int64_t e1x = int64_t{b.x} - a.x, e1y = int64_t{b.y} - a.y;
   const int64_t e2x = int64_t{c.x} - a.x, e2y = int64_t{c.y} - a.y;
   int64_t value_a[n];
-  int32_t dx[n], dy[n];
+  int64_t dx8[n], dy8[n];
   {
     int64_t db[n], dc[n];
     value_a[0] = a.s;
@@ -258,30 +264,25 @@ void rasterize(const FrameVertex* const in[3], const int32_t flat[3], const Rast
       dc[i] = int64_t{vc->v.attr[k]} - va->v.attr[k];
     }
     const InverseArea inverse = inverse_area(area2);
-    if (inverse.inverse != 0) {
-      for (int i = 0; i < n; ++i) {
-        dx[i] = gradient(db[i] * e2y - dc[i] * e1y, inverse);
-        dy[i] = gradient(dc[i] * e1x - db[i] * e2x, inverse);
-      }
-    } else {
-      for (int i = 0; i < n; ++i) {
-        dx[i] = tiny_gradient(db[i] * e2y - dc[i] * e1y, area2);
-        dy[i] = tiny_gradient(dc[i] * e1x - db[i] * e2x, area2);
-      }
+    for (int i = 0; i < n; ++i) {
+      dx8[i] = gradient8(db[i] * e2y - dc[i] * e1y, inverse);
+      dy8[i] = gradient8(dc[i] * e1x - db[i] * e2x, inverse);
     }
   }
-  uint32_t step[n];
-  for (int i = 0; i < n; ++i) step[i] = uint32_t(dx[i]);
+  uint32_t step[n];  // per pixel along a span: g8 rounded to whole units
+  for (int i = 0; i < n; ++i) step[i] = uint32_t(saturate32(round_shift(dx8[i], 8)));
 
-  // Each attribute's start: column[i] = 256·value + 128 at the centre of pixel (0, row), exact in int64, stepped by
-  // 256·dy per row; a span's start at x0 adds x0·256·dx and drops the 8 bits (raster.h).
+  // Each attribute's start: column[i] = 256·value + 128 at the centre of pixel (0, row), exact in int64 and stepped
+  // by dy8 per row; a span's start at x0 adds x0·dx8 and drops the 8 bits (raster.h). The offsets are in 1/256
+  // pixel and the gradients per pixel with 8 fraction bits, hence the one division by 256 here.
   uint64_t column[n], row_step[n], pixel_step[n];
   {
     const int64_t ox = 128 - int64_t{a.x}, oy = int64_t{row_begin} * 256 + 128 - a.y;
     for (int i = 0; i < n; ++i) {
-      column[i] = uint64_t(value_a[i] * 256 + ox * dx[i] + oy * dy[i] + 128) + uint64_t{Span::start_bias(i)} * 256;
-      row_step[i] = uint64_t(int64_t{dy[i]} * 256);
-      pixel_step[i] = uint64_t(int64_t{dx[i]} * 256);
+      column[i] = uint64_t(value_a[i] * 256 + round_shift(ox * dx8[i] + oy * dy8[i], 8) + 128) +
+                  uint64_t{Span::start_bias(i)} * 256;
+      row_step[i] = uint64_t(dy8[i]);
+      pixel_step[i] = uint64_t(dx8[i]);
     }
   }
 

@@ -143,7 +143,9 @@ void Renderer::light_vertex(const Draw& d, FrameVertex& fv, uint32_t i) const {
   const ChannelMax m = channel_max(config_.format);
   if (d.raster.shade == nullptr) {  // Gouraud: light now, keep the colour
     const SurfacePoint p{{fv.v.attr[3], fv.v.attr[4], fv.v.attr[5]}, 0};
-    const Rgb c = shade(d.shade, normal, p, d.mesh.colors ? d.mesh.colors + 4 * size_t{i} : nullptr);
+    const uint8_t* const own[1] = {d.mesh.colors ? d.mesh.colors + 4 * size_t{i} : nullptr};
+    const Rgb tint = d.mesh.colors ? vertex_color_mean(own, 1) : Rgb{};
+    const Rgb c = shade(d.shade, normal, p, d.mesh.colors ? &tint : nullptr);
     fv.v.attr[0] = levels_q20(c.r, m.r);
     fv.v.attr[1] = levels_q20(c.g, m.g);
     fv.v.attr[2] = levels_q20(c.b, m.b);
@@ -152,7 +154,8 @@ void Renderer::light_vertex(const Draw& d, FrameVertex& fv, uint32_t i) const {
     fv.v.attr[1] = normal.y.raw;
     fv.v.attr[2] = normal.z.raw;
     if (d.mesh.colors)
-      for (int c = 0; c < 3; ++c) fv.v.attr[6 + c] = int32_t{d.mesh.colors[4 * size_t{i} + size_t(c)]} << color_fraction_bits;
+      for (int c = 0; c < 3; ++c)  // c / 255 in Q1.30, interpolated in screen space like Gouraud colours
+        fv.v.attr[6 + c] = saturate32(round_div(int64_t{d.mesh.colors[4 * size_t{i} + size_t(c)]} << 30, 255));
   }
   fv.flags |= vertex_lit;
 }
@@ -289,7 +292,13 @@ Status Renderer::draw(const MeshView& mesh, const mat4& model, const Material& m
       const SurfacePoint centroid{{(p[0][0] + p[1][0] + p[2][0]) / 3, (p[0][1] + p[1][1] + p[2][1]) / 3,
                                    (p[0][2] + p[1][2] + p[2][2]) / 3},
                                   0};
-      const Rgb c = shade(d.shade, normal, centroid, colors ? mesh.colors + 4 * size_t{idx[0]} : nullptr);
+      Rgb tint{};
+      if (colors) {
+        const uint8_t* const corners[3] = {mesh.colors + 4 * size_t{idx[0]}, mesh.colors + 4 * size_t{idx[1]},
+                                           mesh.colors + 4 * size_t{idx[2]}};
+        tint = vertex_color_mean(corners, 3);  // the colour at the centroid (README)
+      }
+      const Rgb c = shade(d.shade, normal, centroid, colors ? &tint : nullptr);
       flat[0] = levels_q20(c.r, m.r);
       flat[1] = levels_q20(c.g, m.g);
       flat[2] = levels_q20(c.b, m.b);

@@ -62,7 +62,17 @@ ShadeContext make_shade_context(const Light* lights, int light_count, const mat4
   return ctx;
 }
 
-Rgb shade(const ShadeContext& ctx, unit3 n, const SurfacePoint& point, const uint8_t* vertex_color) {
+Rgb vertex_color_mean(const uint8_t* const colors[], int count) {
+  int32_t out[3];
+  for (int c = 0; c < 3; ++c) {
+    int64_t sum = 0;
+    for (int k = 0; k < count; ++k) sum += colors[k][c];
+    out[c] = saturate32(round_div(sum << 30, int64_t{255} * count));
+  }
+  return {q30::from_raw(out[0]), q30::from_raw(out[1]), q30::from_raw(out[2])};
+}
+
+Rgb shade(const ShadeContext& ctx, unit3 n, const SurfacePoint& point, const Rgb* vertex_color) {
   int64_t lit[3] = {ctx.ambient[0], ctx.ambient[1], ctx.ambient[2]};  // ambient + diffuse, before vertex colour
   int64_t spec[3] = {0, 0, 0};
   unit3 v{};
@@ -83,13 +93,16 @@ Rgb shade(const ShadeContext& ctx, unit3 n, const SurfacePoint& point, const uin
     for (int c = 0; c < 3; ++c) lit[c] += mul30(light.diffuse[c], n_dot_l);
     if (!ctx.any_specular) continue;
     const int64_t r_dot_v = 2 * mul30(n_dot_l, dot30(n, v)) - dot30(l, v);
-    if (r_dot_v <= 0) continue;
+    if (r_dot_v <= 0 && ctx.shininess != 0) continue;  // max(R·V, 0)^n is 0 there, except 0^0 = 1
     const int64_t highlight = pow_q30(q30::from_raw(saturate32(r_dot_v)), ctx.shininess).raw;
     for (int c = 0; c < 3; ++c) spec[c] += mul30(light.specular[c], highlight);
   }
+  const Rgb white{q30::one(), q30::one(), q30::one()};
+  const Rgb& tint = vertex_color ? *vertex_color : white;
+  const int64_t tints[3] = {tint.r.raw, tint.g.raw, tint.b.raw};
   int32_t out[3];
   for (int c = 0; c < 3; ++c) {
-    int64_t total = vertex_color ? lit[c] * vertex_color[c] / 255 + spec[c] : lit[c] + spec[c];
+    const int64_t total = mul30(lit[c], tints[c]) + spec[c];
     out[c] = static_cast<int32_t>(total < 0 ? 0 : total > (int64_t{1} << 30) ? (int64_t{1} << 30) : total);
   }
   return {q30::from_raw(out[0]), q30::from_raw(out[1]), q30::from_raw(out[2])};

@@ -45,7 +45,7 @@ enum class Shading : uint8_t { flat, gouraud, phong };
 // position once projected, and its outcode. Attributes by shading mode:
 //   flat     eye position (Q15.16) in 0..2, for the face normal and centroid
 //   gouraud  colour levels in Q.20 in 0..2 (once lit), eye position in 3..5
-//   phong    unit normal (Q1.30) in 0..2, eye position (Q15.16) in 3..5, vertex colour (0..255 in Q.20) in 6..8;
+//   phong    unit normal (Q1.30) in 0..2, eye position (Q15.16) in 3..5, vertex colour (Q1.30, 0..1) in 6..8;
 //            before rasterization the renderer rewrites them as N·s in 0..2 and p/w (Q11.20) in 3..4.
 struct FrameVertex {
   ClipVertex v;

@@ -68,7 +68,10 @@ unit3 normalize64(int64_t x, int64_t y, int64_t z);
 ShadeContext make_shade_context(const Light* lights, int light_count, const mat4& view, const Material& material,
                                 q16 near);
 
-// Lit colour at a point, clamped to [0, 1]. vertex_color (RGBA8) multiplies ambient and diffuse; nullptr for none.
-Rgb shade(const ShadeContext& ctx, unit3 normal, const SurfacePoint& point, const uint8_t* vertex_color);
+// Lit colour at a point, clamped to [0, 1]. vertex_color multiplies ambient and diffuse; nullptr for none.
+Rgb shade(const ShadeContext& ctx, unit3 normal, const SurfacePoint& point, const Rgb* vertex_color);
+
+// A mesh's RGBA8 vertex colour as an Rgb (A ignored); `count` colours averaged (flat shading uses the mean of three).
+Rgb vertex_color_mean(const uint8_t* const colors[], int count);
 
 }  // namespace fixel

@@ -1,0 +1,260 @@
+// Baking: HostMesh → blob → validate_mesh → dequantize round trips within the quantization bound, every
+// validator error reached by damaging a baked blob, refusals, and the .fxm and header writers.
+#include <catch2/catch.hpp>
+
+#include <stdlib.h>
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "bake.h"
+#include "fixel/mesh.h"
+#include "mesh_io.h"
+#include "tool_error.h"
+
+using namespace fixel;
+using namespace fixel::host;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct TempDir {
+  std::string path;
+  TempDir() {
+    std::string pattern = (fs::temp_directory_path() / "fixel-bake-XXXXXX").string();
+    REQUIRE(mkdtemp(pattern.data()) != nullptr);
+    path = pattern;
+  }
+  ~TempDir() { fs::remove_all(path); }
+};
+
+// Random points in an off-centre box with strips of triangles over them, optionally coloured.
+HostMesh random_mesh(size_t vertices, std::array<double, 3> low, std::array<double, 3> high, bool colors,
+                     uint32_t seed) {
+  std::mt19937 random(seed);
+  HostMesh mesh;
+  for (size_t i = 0; i < vertices; ++i) {
+    std::array<double, 3> p{};
+    for (size_t k = 0; k < 3; ++k) p[k] = std::uniform_real_distribution<double>(low[k], high[k])(random);
+    mesh.positions.push_back(p);
+    if (colors)
+      mesh.colors.push_back({uint8_t(random()), uint8_t(random()), uint8_t(random()), uint8_t(random())});
+  }
+  for (uint32_t i = 0; i + 2 < vertices; i += 2) mesh.triangles.push_back({i, i + 1, i + 2});
+  compute_vertex_normals(mesh);
+  return mesh;
+}
+
+// A blob copied into 4-byte aligned memory, as firmware would hold it.
+struct Aligned {
+  std::vector<uint32_t> words;
+  size_t size;
+  explicit Aligned(const std::vector<uint8_t>& blob) : words((blob.size() + 3) / 4), size(blob.size()) {
+    std::memcpy(words.data(), blob.data(), blob.size());
+  }
+  MeshHeader& header() { return *reinterpret_cast<MeshHeader*>(words.data()); }
+  MeshError validate(MeshView* view) const { return validate_mesh(words.data(), size, view); }
+};
+
+void check_round_trip(const HostMesh& mesh) {
+  const std::vector<uint8_t> blob = bake_mesh(mesh);
+  Aligned aligned(blob);
+  MeshView view;
+  REQUIRE(aligned.validate(&view) == MeshError::ok);
+  const MeshHeader& h = *view.header;
+  CHECK(h.vertex_count == mesh.positions.size());
+  CHECK(h.triangle_count == mesh.triangles.size());
+  CHECK(bool(h.flags & mesh_wide_indices) == (mesh.positions.size() > 65535));
+  CHECK(bool(h.flags & mesh_has_colors) == !mesh.colors.empty());
+
+  // The step is the smallest power of two that fits the largest deviation from the centre in 32767 steps.
+  const int e = h.position_exponent;
+  const double step = std::ldexp(1.0, e);
+  CHECK(baked_position_step(view) == step);
+  int largest_q = 0;
+  double deviation = 0;
+  for (size_t i = 0; i < mesh.positions.size() * 3; ++i) largest_q = std::max(largest_q, std::abs(int(view.positions[i])));
+  for (const auto& p : mesh.positions)
+    for (size_t k = 0; k < 3; ++k) deviation = std::max(deviation, std::fabs(p[k] - h.center[k] / 65536.0));
+  CHECK(deviation / step <= 32767);
+  if (e > -30) {
+    CHECK(deviation / (step / 2) > 32767);
+    CHECK(largest_q >= 16384);
+  }
+  CHECK(largest_q <= 32767);
+
+  const HostMesh back = dequantize(view);
+  REQUIRE(back.positions.size() == mesh.positions.size());
+  CHECK(back.triangles == mesh.triangles);
+  CHECK(back.colors == mesh.colors);
+  // Worst cases, checked once (a CHECK per coordinate would slow the 70000-vertex case down).
+  double position_error = 0, normal_error = 0, farthest = 0;
+  for (size_t i = 0; i < mesh.positions.size(); ++i) {
+    double d2 = 0;
+    for (size_t k = 0; k < 3; ++k) {
+      position_error = std::max(position_error, std::fabs(back.positions[i][k] - mesh.positions[i][k]));
+      normal_error = std::max(normal_error, std::fabs(back.normals[i][k] - mesh.normals[i][k]));
+      d2 += std::pow(back.positions[i][k] - h.bound_center[k] / 65536.0, 2);
+    }
+    farthest = std::max(farthest, std::sqrt(d2));
+  }
+  CHECK(position_error <= step / 2);
+  CHECK(normal_error <= 2.0 / 16384);
+  CHECK(farthest <= h.bound_radius / 65536.0);                // the sphere bounds every dequantized vertex
+  CHECK(h.bound_radius / 65536.0 <= farthest + 1.0 / 65536);  // and is no bigger than it must be
+}
+
+}  // namespace
+
+TEST_CASE("baking round-trips within half a quantization step", "[bake]") {
+  SECTION("small, off-centre, coloured") { check_round_trip(random_mesh(50, {10, -3, 100}, {12, 5, 101}, true, 1)); }
+  SECTION("large extent") { check_round_trip(random_mesh(200, {-30000, -20, -5}, {30000, 20, 5}, false, 2)); }
+  SECTION("tiny extent") { check_round_trip(random_mesh(20, {1, 1, 1}, {1.0001, 1.0001, 1.0001}, false, 3)); }
+  SECTION("wide indices above 65535 vertices") { check_round_trip(random_mesh(70001, {-1, -1, -1}, {1, 1, 1}, true, 4)); }
+  SECTION("all vertices at one point") {
+    HostMesh mesh;
+    mesh.positions = {{2, 3, 4}, {2, 3, 4}, {2, 3, 4}};
+    mesh.normals = {{0, 0, 1}, {0, 1, 0}, {1, 0, 0}};
+    mesh.triangles = {{0, 1, 2}};
+    check_round_trip(mesh);
+  }
+}
+
+TEST_CASE("every validator error is reached by damaging a baked blob", "[bake]") {
+  const std::vector<uint8_t> blob = bake_mesh(random_mesh(40, {-1, -1, -1}, {1, 1, 1}, true, 5));
+  MeshView view;
+  REQUIRE(Aligned(blob).validate(&view) == MeshError::ok);
+  auto damaged = [&](auto change) {
+    Aligned a(blob);
+    change(a);
+    return a.validate(&view);
+  };
+  CHECK(damaged([](Aligned& a) { a.size = 10; }) == MeshError::too_small);
+  CHECK(damaged([](Aligned& a) { a.header().magic ^= 1; }) == MeshError::bad_magic);
+  CHECK(damaged([](Aligned& a) { a.header().version = 2; }) == MeshError::bad_version);
+  CHECK(damaged([](Aligned& a) { a.header().flags |= 0x80; }) == MeshError::bad_flags);
+  CHECK(damaged([](Aligned& a) { a.header().vertex_count = 0; }) == MeshError::bad_counts);
+  CHECK(damaged([](Aligned& a) { a.header().triangle_count = mesh_max_triangles + 1; }) == MeshError::bad_counts);
+  CHECK(damaged([](Aligned& a) { a.header().position_exponent = 16; }) == MeshError::bad_exponent);
+  CHECK(damaged([](Aligned& a) { a.header().position_exponent = -31; }) == MeshError::bad_exponent);
+  CHECK(damaged([](Aligned& a) { a.header().bound_radius = -1; }) == MeshError::bad_bounds);
+  CHECK(damaged([](Aligned& a) { a.header().normals_offset += 4; }) == MeshError::bad_layout);
+  CHECK(damaged([](Aligned& a) { a.header().colors_offset = 0; }) == MeshError::bad_layout);
+  CHECK(damaged([](Aligned& a) { a.header().vertex_count += 1; }) == MeshError::bad_layout);
+  CHECK(damaged([](Aligned& a) { a.header().total_bytes += 4; }) == MeshError::bad_layout);
+  CHECK(damaged([](Aligned& a) { a.size -= 4; }) == MeshError::size_mismatch);  // truncated
+  CHECK(damaged([](Aligned& a) {
+          auto* indices = reinterpret_cast<uint16_t*>(reinterpret_cast<uint8_t*>(a.words.data()) +
+                                                      a.header().indices_offset);
+          indices[5] = uint16_t(a.header().vertex_count);
+        }) == MeshError::index_out_of_range);
+  // Misaligned: the same bytes one byte into a buffer.
+  std::vector<uint32_t> shifted(blob.size() / 4 + 2);
+  auto* bytes = reinterpret_cast<uint8_t*>(shifted.data()) + 1;
+  std::memcpy(bytes, blob.data(), blob.size());
+  CHECK(validate_mesh(bytes, blob.size(), &view) == MeshError::misaligned);
+
+  // unbake names the blob and the complaint.
+  std::vector<uint8_t> bad = blob;
+  bad[0] ^= 0xFF;
+  try {
+    unbake(bad.data(), bad.size(), "thing.fxm");
+    FAIL("bad magic accepted");
+  } catch (const ToolError& e) {
+    CHECK(std::string(e.what()) == std::string("thing.fxm: not a valid baked mesh: ") +
+                                       mesh_error_text(MeshError::bad_magic));
+  }
+}
+
+TEST_CASE("meshes the format cannot hold are refused", "[bake]") {
+  auto refused = [](const HostMesh& mesh, const std::string& fragment) {
+    try {
+      bake_mesh(mesh, "m.obj");
+      FAIL("baked");
+    } catch (const ToolError& e) {
+      const std::string message = e.what();
+      INFO(message);
+      CHECK(message.rfind("m.obj: ", 0) == 0);
+      CHECK(message.find(fragment) != std::string::npos);
+    }
+  };
+  const HostMesh good = random_mesh(10, {0, 0, 0}, {1, 1, 1}, false, 6);
+  refused(HostMesh{}, "without");
+  HostMesh far = good;
+  far.positions[3][1] = 32768;
+  refused(far, "Q16.16");
+  HostMesh nan = good;
+  nan.positions[2][0] = std::nan("");
+  refused(nan, "non-finite");
+  HostMesh index = good;
+  index.triangles[1][2] = 10;
+  refused(index, "refers to vertex 10");
+  HostMesh normals = good;
+  normals.normals.pop_back();
+  refused(normals, "normal");
+  HostMesh zero = good;
+  zero.normals[0] = {0, 0, 0};
+  refused(zero, "normal");
+  // Corners of ±30000 fit Q16.16 one by one, but the bounding radius (about 52000) does not.
+  HostMesh wide;
+  wide.positions = {{-30000, -30000, -30000}, {30000, 30000, 30000}, {30000, -30000, 0}};
+  wide.triangles = {{0, 1, 2}};
+  compute_vertex_normals(wide);
+  refused(wide, "radius");
+}
+
+TEST_CASE("baked files and headers hold the blob", "[bake]") {
+  TempDir dir;
+  const HostMesh mesh = random_mesh(33, {-2, 0, 5}, {2, 1, 6}, true, 7);
+  const std::vector<uint8_t> blob = bake_mesh(mesh);
+
+  const std::string fxm = dir.path + "/m.fxm";
+  write_baked(fxm, blob);
+  std::ifstream in(fxm, std::ios::binary);
+  const std::vector<uint8_t> file((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  CHECK(file == blob);
+  bool had_normals = false;
+  const HostMesh loaded = load_mesh(fxm, &had_normals);
+  CHECK(had_normals);
+  CHECK(loaded.triangles == mesh.triangles);
+  CHECK(loaded.colors == mesh.colors);
+
+  const std::string header = dir.path + "/m.h";
+  write_baked_header(header, blob, "test_mesh");
+  std::ifstream hin(header);
+  const std::string text((std::istreambuf_iterator<char>(hin)), std::istreambuf_iterator<char>());
+  CHECK(text.find("alignas(4) inline constexpr unsigned char test_mesh[] = {") != std::string::npos);
+  CHECK(text.find("inline constexpr unsigned test_mesh_size = " + std::to_string(blob.size()) + ";") !=
+        std::string::npos);
+  // The bytes, read back from the initializer, are the blob, 16 to a line.
+  const size_t open = text.find("= {\n") + 4, close = text.find("};");
+  std::istringstream body(text.substr(open, close - open));
+  std::vector<uint8_t> bytes;
+  std::string line;
+  while (std::getline(body, line)) {
+    std::istringstream items(line);
+    std::string item;
+    size_t on_line = 0;
+    while (items >> item) {
+      bytes.push_back(uint8_t(std::stoul(item, nullptr, 16)));
+      ++on_line;
+    }
+    CHECK(on_line <= 16);
+  }
+  CHECK(bytes == blob);
+
+  CHECK_THROWS_AS(write_baked_header(dir.path + "/x.h", blob, "2bad"), ToolError);
+  CHECK_THROWS_AS(write_baked_header(dir.path + "/x.h", blob, "no-dash"), ToolError);
+  std::vector<uint8_t> broken = blob;
+  broken.pop_back();
+  CHECK_THROWS_AS(write_baked_header(dir.path + "/x.h", broken, "ok_name"), ToolError);
+  CHECK_FALSE(fs::exists(dir.path + "/x.h"));
+  CHECK(std::distance(fs::directory_iterator(dir.path), fs::directory_iterator{}) == 2);  // no temporaries
+}
