@@ -32,3 +32,10 @@ add_test(NAME core_symbols_check_catches_new
          COMMAND ${CMAKE_COMMAND} -DNM=${CMAKE_NM} -DARCHIVE=$<TARGET_FILE:fixel_symbol_probe> -P
                  ${CMAKE_CURRENT_SOURCE_DIR}/check_core_symbols.cmake)
 set_tests_properties(core_symbols_check_catches_new PROPERTIES WILL_FAIL TRUE)
+
+# The README's example of firmware use: only firmware_core and a compiled-in mesh.
+add_executable(readme_example readme_example.cpp)
+target_link_libraries(readme_example PRIVATE fixel_core)
+target_include_directories(readme_example PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_options(readme_example PRIVATE ${FIXEL_WARNINGS})
+add_test(NAME readme_example COMMAND readme_example)
