@@ -25,13 +25,13 @@ void copy_band(void* user, const Band& band) {
 
 }  // namespace
 
-SceneRenderer::SceneRenderer(const Scene& scene, const MeshView& mesh, const std::string& name)
+SceneRenderer::SceneRenderer(const Scene& scene, const MeshView& mesh, const std::string& name, bool direct)
     : scene_(scene), setup_(make_scene_setup(scene, name)), mesh_(mesh) {
   setup_.frame.lights = setup_.lights;
   const int32_t w = scene.width, h = scene.height, band = setup_.band_height;
   const int bpp = bytes_per_pixel(setup_.format);
   color_.resize(size_t(w) * size_t(band) * size_t(bpp));
-  depth_.resize(size_t(w) * size_t(band));
+  depth_.resize(size_t(w) * size_t(direct ? h : band));
   scratch_.resize(scratch_bytes(mesh.vertex_count(), mesh.triangle_count(), clip_budget(mesh)) / 8 + 1);
   RendererConfig cfg;
   cfg.width = w;
@@ -45,9 +45,27 @@ SceneRenderer::SceneRenderer(const Scene& scene, const MeshView& mesh, const std
   cfg.scratch_bytes = scratch_.size() * sizeof(uint64_t);
   const Status s = renderer_.init(cfg);
   if (s != Status::ok) throw SceneError(name + ": " + status_text(s));
+  banded_ = cfg;
 }
 
 Status SceneRenderer::render(int frame, BandSink sink, void* user) {
+  if (renderer_.init(banded_) != Status::ok) return Status::bad_config;  // back to the own buffers (cheap: checks)
+  return draw_frame(frame, sink, user);
+}
+
+Status SceneRenderer::render(int frame, const Target& into) {
+  if (into.width != banded_.width || into.height != banded_.height || into.format != banded_.format ||
+      depth_.size() < size_t(into.width) * size_t(into.height))
+    return Status::bad_config;
+  RendererConfig cfg = banded_;
+  cfg.band_height = into.height;
+  cfg.color = into.pixels;
+  cfg.color_stride = into.stride;
+  const Status s = renderer_.init(cfg);
+  return s != Status::ok ? s : draw_frame(frame, nullptr, nullptr);
+}
+
+Status SceneRenderer::draw_frame(int frame, BandSink sink, void* user) {
   Status s = renderer_.begin_frame(setup_.frame);
   if (s != Status::ok) return s;
   s = renderer_.draw(mesh_, model_matrix(scene_, frame), setup_.material, setup_.shading, setup_.culling);

@@ -24,8 +24,9 @@ struct FrameImage {
 
 class SceneRenderer {
  public:
-  // `mesh` must outlive the renderer. Throws SceneError when the scene cannot be set up.
-  SceneRenderer(const Scene& scene, const MeshView& mesh, const std::string& name);
+  // `mesh` must outlive the renderer. Throws SceneError when the scene cannot be set up. With `direct`, the depth
+  // buffer covers the whole frame so that frames can also be rendered straight into a display's memory.
+  SceneRenderer(const Scene& scene, const MeshView& mesh, const std::string& name, bool direct = false);
   SceneRenderer(const SceneRenderer&) = delete;
   SceneRenderer& operator=(const SceneRenderer&) = delete;
 
@@ -33,17 +34,23 @@ class SceneRenderer {
   Status render(int frame, BandSink sink, void* user);
   // Renders frame `frame` and assembles the bands into `out` (sized on first use).
   Status render(int frame, FrameImage& out);
+  // Renders frame `frame` in one band straight into `into` (the whole frame, in the scene's pixel format): a
+  // framebuffer's back page. Needs `direct` at construction.
+  Status render(int frame, const Target& into);
 
   const FrameStats& stats() const { return renderer_.stats(); }
   const SceneSetup& setup() const { return setup_; }
 
  private:
+  Status draw_frame(int frame, BandSink sink, void* user);
+
   Scene scene_;
   SceneSetup setup_;
   MeshView mesh_;
   std::vector<uint8_t> color_;
   std::vector<uint16_t> depth_;
   std::vector<uint64_t> scratch_;
+  RendererConfig banded_;  // the configuration over the renderer's own band buffers
   Renderer renderer_;
 };
 
