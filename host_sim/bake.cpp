@@ -28,16 +28,13 @@ int32_t to_q16_rounded(double x) {
                                                     std::numeric_limits<int32_t>::max()));
 }
 
-int16_t to_int16(double x) {
-  return static_cast<int16_t>(std::clamp<long long>(std::llround(x), -32768, 32767));
-}
+int16_t to_int16(double x) { return static_cast<int16_t>(std::clamp<long long>(std::llround(x), -32768, 32767)); }
 
 void check_bakeable(const HostMesh& mesh, const std::string& name) {
   const size_t vertices = mesh.positions.size();
   if (vertices == 0 || mesh.triangles.empty()) fail(name, "cannot bake a mesh without vertices and triangles");
   if (vertices > mesh_max_vertices)
-    fail(name, std::to_string(vertices) + " vertices; a baked mesh holds at most " +
-                   std::to_string(mesh_max_vertices));
+    fail(name, std::to_string(vertices) + " vertices; a baked mesh holds at most " + std::to_string(mesh_max_vertices));
   if (mesh.triangles.size() > mesh_max_triangles)
     fail(name, std::to_string(mesh.triangles.size()) + " triangles; a baked mesh holds at most " +
                    std::to_string(mesh_max_triangles));
@@ -124,15 +121,16 @@ std::vector<uint8_t> bake_mesh(const HostMesh& mesh, const std::string& name) {
   double radius_q = std::ceil(std::sqrt(radius2) * kQ16);
   while ((radius_q / kQ16) * (radius_q / kQ16) < radius2) ++radius_q;
   if (radius_q > std::numeric_limits<int32_t>::max())
-    fail(name, "bounding radius " + std::to_string(radius_q / kQ16) + " is beyond the Q16.16 range; scale the mesh down");
+    fail(name,
+         "bounding radius " + std::to_string(radius_q / kQ16) + " is beyond the Q16.16 range; scale the mesh down");
   h.bound_radius = static_cast<int32_t>(radius_q);
 
   const size_t vector_bytes = align4(size_t{vertices} * 6);
   h.positions_offset = sizeof(MeshHeader);
   h.normals_offset = static_cast<uint32_t>(h.positions_offset + vector_bytes);
   h.colors_offset = has_colors ? static_cast<uint32_t>(h.normals_offset + vector_bytes) : 0;
-  h.indices_offset = static_cast<uint32_t>(has_colors ? h.colors_offset + size_t{vertices} * 4
-                                                      : h.normals_offset + vector_bytes);
+  h.indices_offset =
+      static_cast<uint32_t>(has_colors ? h.colors_offset + size_t{vertices} * 4 : h.normals_offset + vector_bytes);
   const size_t total = baked_mesh_size(vertices, triangles, has_colors, wide);
   h.total_bytes = static_cast<uint32_t>(total);
   if (total != h.indices_offset + align4(size_t{triangles} * 3 * (wide ? 4 : 2)))
@@ -204,16 +202,16 @@ void write_baked(const std::string& path, const std::vector<uint8_t>& blob) {
 }
 
 void write_baked_header(const std::string& path, const std::vector<uint8_t>& blob, const std::string& symbol) {
-  const bool identifier =
-      !symbol.empty() && !std::isdigit(static_cast<unsigned char>(symbol[0])) &&
-      std::all_of(symbol.begin(), symbol.end(), [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; });
+  const bool identifier = !symbol.empty() && !std::isdigit(static_cast<unsigned char>(symbol[0])) &&
+                          std::all_of(symbol.begin(), symbol.end(),
+                                      [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; });
   if (!identifier) fail(path, "symbol '" + symbol + "' is not a C identifier");
   const HostMesh mesh = unbake(blob.data(), blob.size(), path);  // refuse to embed a blob the device would reject
 
   std::string text;
-  text += "// Baked Fixel mesh (layout: firmware_core/include/fixel/mesh.h): " +
-          std::to_string(mesh.positions.size()) + " vertices, " + std::to_string(mesh.triangles.size()) +
-          " triangles, " + std::to_string(blob.size()) + " bytes.\n";
+  text += "// Baked Fixel mesh (layout: firmware_core/include/fixel/mesh.h): " + std::to_string(mesh.positions.size()) +
+          " vertices, " + std::to_string(mesh.triangles.size()) + " triangles, " + std::to_string(blob.size()) +
+          " bytes.\n";
   text += "// Made by `fixel-sim mesh IN --header` (host_sim/bake.cpp); bake it again rather than editing it.\n";
   text += "#pragma once\n\n";
   text += "alignas(4) inline constexpr unsigned char " + symbol + "[] = {\n";

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <memory>
 #include <string>
 
@@ -28,8 +29,8 @@ struct MeshOptions {
 
 void print_report(const std::string& title, const MeshReport& r) {
   std::printf("%s: %zu vertices, %zu triangles\n", title.c_str(), r.vertices, r.triangles);
-  std::printf("  bounds (%.6g, %.6g, %.6g) to (%.6g, %.6g, %.6g)\n", r.min[0], r.min[1], r.min[2], r.max[0],
-              r.max[1], r.max[2]);
+  std::printf("  bounds (%.6g, %.6g, %.6g) to (%.6g, %.6g, %.6g)\n", r.min[0], r.min[1], r.min[2], r.max[0], r.max[1],
+              r.max[2]);
   std::printf("  unused vertices %zu, degenerate faces %zu, non-manifold edges %zu, boundary edges %zu\n",
               r.unused_vertices, r.degenerate_faces, r.non_manifold_edges, r.boundary_edges);
 }
@@ -46,7 +47,7 @@ void print_quantization(const HostMesh& mesh, const std::vector<uint8_t>& blob) 
   const MeshReport r = inspect_mesh(mesh);
   const double extent = std::max({r.max[0] - r.min[0], r.max[1] - r.min[1], r.max[2] - r.min[2]});
   MeshHeader header;
-  std::copy_n(blob.data(), sizeof header, reinterpret_cast<uint8_t*>(&header));
+  std::memcpy(&header, blob.data(), sizeof header);
   std::printf("baked: %zu bytes, step 2^%d = %.6g model units, max position error %.6g (%.3g of the extent)\n",
               blob.size(), header.position_exponent, std::ldexp(1.0, header.position_exponent), error,
               extent > 0 ? error / extent : 0.0);
@@ -56,7 +57,8 @@ void run(const MeshOptions& o) {
   bool had_normals = false;
   HostMesh mesh = load_mesh(o.input, &had_normals);
   print_report(o.input, inspect_mesh(mesh, had_normals));
-  std::printf("  normals %s\n", had_normals ? "from the file" : "computed (the file has none)");
+  std::printf("  normals %s\n",
+              had_normals ? "from the file" : "computed, area-weighted (the file gives none, or not for every corner)");
   if (o.faces > 0) {
     mesh = simplify_mesh(mesh, o.faces);
     print_report("simplified to about " + std::to_string(o.faces) + " faces", inspect_mesh(mesh, false));
@@ -91,8 +93,9 @@ void run(const MeshOptions& o) {
 
 void add_mesh_command(CLI::App& app) {
   auto options = std::make_shared<MeshOptions>();
-  CLI::App* cmd = app.add_subcommand("mesh", "Import a mesh (.obj .ply .off .stl .fxm), report on it, simplify it "
-                                             "and bake it for firmware_core");
+  CLI::App* cmd = app.add_subcommand("mesh",
+                                     "Import a mesh (.obj .ply .off .stl .fxm), report on it, simplify it "
+                                     "and bake it for firmware_core");
   cmd->add_option("input", options->input, "mesh file to read")->required();
   cmd->add_option("-o,--output", options->output, "write the baked mesh (.fxm)");
   CLI::Option* header = cmd->add_option("--header", options->header, "write the baked mesh as a C++ header");

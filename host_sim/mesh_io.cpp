@@ -4,6 +4,7 @@
 // an out-of-range OBJ index makes them write out of bounds, a PLY header without end_header makes them spin. So
 // every file is read into memory and pre-scanned here, mirroring how the OpenMesh reader will tokenize it, and
 // only a file the reader will handle sanely is handed on.
+
 // OpenMesh's vectors leave their elements uninitialized by design, and GCC flags the copies OpenMesh makes of
 // them inside the standard library; the region has to open before the first standard header is read.
 #pragma GCC diagnostic push
@@ -192,8 +193,7 @@ void expect_float(const std::string& path, std::string_view token, const std::st
 }
 
 // Counts declared by a header, checked before any reader allocates for them.
-void check_counts(const std::string& path, uint64_t vertices, uint64_t faces, uint64_t min_bytes,
-                  size_t file_bytes) {
+void check_counts(const std::string& path, uint64_t vertices, uint64_t faces, uint64_t min_bytes, size_t file_bytes) {
   if (vertices > mesh_max_vertices)
     fail(path, "declares " + std::to_string(vertices) + " vertices; at most " + std::to_string(mesh_max_vertices) +
                    " are supported");
@@ -305,9 +305,13 @@ PlyType ply_type(std::string_view name) {
 
 size_t ply_size(PlyType type) {
   switch (type) {
-    case PlyType::int8: case PlyType::uint8: return 1;
-    case PlyType::int16: case PlyType::uint16: return 2;
-    case PlyType::int32: case PlyType::uint32: case PlyType::float32: return 4;
+    case PlyType::int8:
+    case PlyType::uint8: return 1;
+    case PlyType::int16:
+    case PlyType::uint16: return 2;
+    case PlyType::int32:
+    case PlyType::uint32:
+    case PlyType::float32: return 4;
     case PlyType::float64: return 8;
     case PlyType::none: break;
   }
@@ -349,8 +353,7 @@ PlyRole ply_role(const std::string& element, const PlyProperty& p) {
   } else if (element == "face") {
     if (list && (p.name == "vertex_indices" || p.name == "vertex_index")) return PlyRole::indices;
     if (list && p.name == "texcoord") return PlyRole::texcoords;
-    if (!list && (p.name == "red" || p.name == "green" || p.name == "blue" || p.name == "alpha"))
-      return PlyRole::color;
+    if (!list && (p.name == "red" || p.name == "green" || p.name == "blue" || p.name == "alpha")) return PlyRole::color;
     if (!list && p.name == "texnumber") return PlyRole::integer;
   }
   return PlyRole::skipped;
@@ -373,7 +376,7 @@ struct PlyHeader {
 PlyHeader parse_ply_header(const std::string& path, std::string_view text) {
   PlyHeader header;
   size_t pos = 0;
-  size_t last_token_end = 0;         // end of the last token of the last non-comment line
+  size_t last_token_end = 0;  // end of the last token of the last non-comment line
   bool last_was_comment = false;
   size_t end_header_at = std::string_view::npos;
   for (int line_no = 1; pos < text.size(); ++line_no) {
@@ -416,8 +419,8 @@ PlyHeader parse_ply_header(const std::string& path, std::string_view text) {
     if (tokens[0] == "obj_info") {
       // OpenMesh reads the words of an obj_info line as header keywords.
       for (size_t i = 1; i < tokens.size(); ++i)
-        if (tokens[i] == "element" || tokens[i] == "property" || tokens[i] == "comment" ||
-            tokens[i] == "end_header" || tokens[i] == "obj_info")
+        if (tokens[i] == "element" || tokens[i] == "property" || tokens[i] == "comment" || tokens[i] == "end_header" ||
+            tokens[i] == "obj_info")
           fail(path, where + ": obj_info text the reader would take for a keyword");
       continue;
     }
@@ -541,11 +544,11 @@ void scan_ply_binary(const std::string& path, const PlyHeader& header, std::stri
           if (count < 3) fail(path, where + " has " + std::to_string(count) + " vertices");
           const char* data = take(static_cast<uint64_t>(count) * ply_size(p.type));
           for (int64_t k = 0; k < count; ++k) {
-            const int64_t index = ply_integer(data + static_cast<size_t>(k) * ply_size(p.type), p.type,
-                                               header.big_endian);
+            const int64_t index =
+                ply_integer(data + static_cast<size_t>(k) * ply_size(p.type), p.type, header.big_endian);
             if (index < 0 || static_cast<uint64_t>(index) >= vertices)
-              fail(path, where + " refers to vertex " + std::to_string(index) + "; there are " +
-                             std::to_string(vertices));
+              fail(path,
+                   where + " refers to vertex " + std::to_string(index) + "; there are " + std::to_string(vertices));
           }
         } else {
           take(static_cast<uint64_t>(count) * ply_size(p.type));
@@ -768,8 +771,7 @@ HostMesh from_openmesh(const std::string& path, OmMesh& om, bool file_normals, b
   return mesh;
 }
 
-HostMesh load_with_openmesh(const std::string& path, const std::string& ext, std::string bytes,
-                            bool* had_normals) {
+HostMesh load_with_openmesh(const std::string& path, const std::string& ext, std::string bytes, bool* had_normals) {
   bool corner_normals = true;
   if (ext == ".stl") prescan_stl(path, bytes);
   if (ext == ".off") prescan_off(path, bytes);
@@ -785,7 +787,7 @@ HostMesh load_with_openmesh(const std::string& path, const std::string& ext, std
       std::istringstream stream(std::move(bytes));
       read = OpenMesh::IO::read_mesh(om, stream, ".obj", options);
     } else {
-      bytes = {};  // the reader opens the file itself
+      bytes = {};  // the reader opens the file again (the OFF reader keeps header state only a file read sets)
       read = OpenMesh::IO::read_mesh(om, path, options);
     }
   } catch (const std::exception& e) {
@@ -883,12 +885,14 @@ MeshReport inspect_mesh(const HostMesh& mesh, bool had_normals) {
 }
 
 HostMesh simplify_mesh(const HostMesh& mesh, size_t target_faces) {
+  if (target_faces >= mesh.triangles.size()) return mesh;
   const bool colors = !mesh.colors.empty();
   OmMesh om;
   for (size_t i = 0; i < mesh.positions.size(); ++i) {
     const auto& p = mesh.positions[i];
     const auto vh = om.add_vertex(OmMesh::Point(p[0], p[1], p[2]));
-    if (colors) om.set_color(vh, OmMesh::Color(mesh.colors[i][0], mesh.colors[i][1], mesh.colors[i][2], mesh.colors[i][3]));
+    if (colors)
+      om.set_color(vh, OmMesh::Color(mesh.colors[i][0], mesh.colors[i][1], mesh.colors[i][2], mesh.colors[i][3]));
   }
   {
     QuietOpenMesh quiet;  // add_face reports non-manifold faces on omerr
@@ -906,15 +910,13 @@ HostMesh simplify_mesh(const HostMesh& mesh, size_t target_faces) {
       om.add_face(v[0], v[1], v[2]);
     }
   }
-  if (target_faces < om.n_faces()) {
-    OpenMesh::Decimater::DecimaterT<OmMesh> decimater(om);
-    OpenMesh::Decimater::ModQuadricT<OmMesh>::Handle quadric;
-    decimater.add(quadric);
-    decimater.module(quadric).unset_max_err();
-    if (!decimater.initialize()) throw ToolError("simplify: the decimater could not be set up");
-    decimater.decimate_to_faces(0, target_faces);
-    om.garbage_collection();
-  }
+  OpenMesh::Decimater::DecimaterT<OmMesh> decimater(om);
+  OpenMesh::Decimater::ModQuadricT<OmMesh>::Handle quadric;
+  decimater.add(quadric);
+  decimater.module(quadric).unset_max_err();
+  if (!decimater.initialize()) throw ToolError("simplify: the decimater could not be set up");
+  decimater.decimate_to_faces(0, target_faces);
+  om.garbage_collection();
   HostMesh out;
   for (const auto& vh : om.vertices()) {
     const auto& p = om.point(vh);
@@ -964,8 +966,8 @@ void write_obj(const std::string& path, const HostMesh& mesh) {
     int n = std::snprintf(line, sizeof line, "v %.9g %.9g %.9g", p[0], p[1], p[2]);
     if (!mesh.colors.empty()) {
       const auto& c = mesh.colors[i];
-      n += std::snprintf(line + n, sizeof line - static_cast<size_t>(n), " %.9g %.9g %.9g", c[0] / 255.0,
-                         c[1] / 255.0, c[2] / 255.0);
+      n += std::snprintf(line + n, sizeof line - static_cast<size_t>(n), " %.9g %.9g %.9g", c[0] / 255.0, c[1] / 255.0,
+                         c[2] / 255.0);
     }
     text.append(line, static_cast<size_t>(n)).push_back('\n');
   }
@@ -974,8 +976,8 @@ void write_obj(const std::string& path, const HostMesh& mesh) {
     text.append(line, static_cast<size_t>(n));
   }
   for (const auto& t : mesh.triangles) {
-    const int n = std::snprintf(line, sizeof line, "f %u//%u %u//%u %u//%u\n", t[0] + 1, t[0] + 1, t[1] + 1,
-                                t[1] + 1, t[2] + 1, t[2] + 1);
+    const int n = std::snprintf(line, sizeof line, "f %u//%u %u//%u %u//%u\n", t[0] + 1, t[0] + 1, t[1] + 1, t[1] + 1,
+                                t[2] + 1, t[2] + 1);
     text.append(line, static_cast<size_t>(n));
   }
   write_file_atomic(path, text);

@@ -24,10 +24,10 @@ void compute_vertex_normals(HostMesh& mesh);
 
 struct MeshReport {
   size_t vertices = 0, triangles = 0;
-  size_t unused_vertices = 0;     // referenced by no triangle
-  size_t degenerate_faces = 0;    // repeated index, or (nearly) zero area
-  size_t non_manifold_edges = 0;  // an undirected edge shared by more than two triangles
-  size_t boundary_edges = 0;      // an undirected edge of exactly one triangle
+  size_t unused_vertices = 0;          // referenced by no triangle
+  size_t degenerate_faces = 0;         // repeated index, or (nearly) zero area
+  size_t non_manifold_edges = 0;       // an undirected edge shared by more than two triangles
+  size_t boundary_edges = 0;           // an undirected edge of exactly one triangle
   std::array<double, 3> min{}, max{};  // bounding box of all positions
   bool had_normals = false;
 };
@@ -35,8 +35,9 @@ struct MeshReport {
 // had_normals is copied into the report: a HostMesh does not remember where its normals came from.
 MeshReport inspect_mesh(const HostMesh& mesh, bool had_normals = true);
 
-// Quadric-error decimation (OpenMesh Decimater, ModQuadricT) down to about target_faces triangles (never more
-// than the mesh has); normals are recomputed, colours kept. Degenerate (repeated-index) triangles are dropped.
+// Quadric-error decimation (OpenMesh Decimater, ModQuadricT) down to about target_faces triangles; normals are
+// recomputed, colours kept, degenerate (repeated-index) triangles dropped. A mesh with no more than target_faces
+// triangles comes back unchanged.
 HostMesh simplify_mesh(const HostMesh& mesh, size_t target_faces);
 
 // "v x y z [r g b]", "vn", "f a//a b//b c//c" with %.9g, written atomically.

@@ -1,7 +1,20 @@
 # The hosted Linux layer: scene files, displays, GPIO, the on-board program. Depends on firmware_core only.
 find_package(tomlplusplus REQUIRED)
+# GPIO for SPI panels: gpio.cpp speaks libgpiod 1.x (Debian 12 has 1.6.3); libgpiod 2 would need its own binding.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBGPIOD REQUIRED IMPORTED_TARGET libgpiod)
+if(LIBGPIOD_VERSION VERSION_GREATER_EQUAL 2)
+  message(FATAL_ERROR "platform/gpio.cpp is written for libgpiod 1.x; found ${LIBGPIOD_VERSION}")
+endif()
 file(GLOB FIXEL_PLATFORM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+list(REMOVE_ITEM FIXEL_PLATFORM_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fixel_run.cpp)
 add_library(fixel_platform STATIC ${FIXEL_PLATFORM_SOURCES})
 target_include_directories(fixel_platform PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(fixel_platform PUBLIC fixel_core tomlplusplus::tomlplusplus)
+target_link_libraries(fixel_platform PUBLIC fixel_core tomlplusplus::tomlplusplus PRIVATE PkgConfig::LIBGPIOD)
 target_compile_options(fixel_platform PRIVATE ${FIXEL_WARNINGS})
+
+# fixel-run: the on-board program. Its default scene draws the compiled-in icosphere of meshes/.
+add_executable(fixel-run fixel_run.cpp)
+target_link_libraries(fixel-run PRIVATE fixel_platform)
+target_include_directories(fixel-run PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_options(fixel-run PRIVATE ${FIXEL_WARNINGS})

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -44,8 +45,7 @@ HostMesh random_mesh(size_t vertices, std::array<double, 3> low, std::array<doub
     std::array<double, 3> p{};
     for (size_t k = 0; k < 3; ++k) p[k] = std::uniform_real_distribution<double>(low[k], high[k])(random);
     mesh.positions.push_back(p);
-    if (colors)
-      mesh.colors.push_back({uint8_t(random()), uint8_t(random()), uint8_t(random()), uint8_t(random())});
+    if (colors) mesh.colors.push_back({uint8_t(random()), uint8_t(random()), uint8_t(random()), uint8_t(random())});
   }
   for (uint32_t i = 0; i + 2 < vertices; i += 2) mesh.triangles.push_back({i, i + 1, i + 2});
   compute_vertex_normals(mesh);
@@ -80,7 +80,8 @@ void check_round_trip(const HostMesh& mesh) {
   CHECK(baked_position_step(view) == step);
   int largest_q = 0;
   double deviation = 0;
-  for (size_t i = 0; i < mesh.positions.size() * 3; ++i) largest_q = std::max(largest_q, std::abs(int(view.positions[i])));
+  for (size_t i = 0; i < mesh.positions.size() * 3; ++i)
+    largest_q = std::max(largest_q, std::abs(int(view.positions[i])));
   for (const auto& p : mesh.positions)
     for (size_t k = 0; k < 3; ++k) deviation = std::max(deviation, std::fabs(p[k] - h.center[k] / 65536.0));
   CHECK(deviation / step <= 32767);
@@ -117,7 +118,9 @@ TEST_CASE("baking round-trips within half a quantization step", "[bake]") {
   SECTION("small, off-centre, coloured") { check_round_trip(random_mesh(50, {10, -3, 100}, {12, 5, 101}, true, 1)); }
   SECTION("large extent") { check_round_trip(random_mesh(200, {-30000, -20, -5}, {30000, 20, 5}, false, 2)); }
   SECTION("tiny extent") { check_round_trip(random_mesh(20, {1, 1, 1}, {1.0001, 1.0001, 1.0001}, false, 3)); }
-  SECTION("wide indices above 65535 vertices") { check_round_trip(random_mesh(70001, {-1, -1, -1}, {1, 1, 1}, true, 4)); }
+  SECTION("wide indices above 65535 vertices") {
+    check_round_trip(random_mesh(70001, {-1, -1, -1}, {1, 1, 1}, true, 4));
+  }
   SECTION("all vertices at one point") {
     HostMesh mesh;
     mesh.positions = {{2, 3, 4}, {2, 3, 4}, {2, 3, 4}};
@@ -125,6 +128,20 @@ TEST_CASE("baking round-trips within half a quantization step", "[bake]") {
     mesh.triangles = {{0, 1, 2}};
     check_round_trip(mesh);
   }
+}
+
+TEST_CASE("a zero normal in a baked mesh is replaced from the faces", "[bake]") {
+  HostMesh mesh;
+  mesh.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  mesh.triangles = {{0, 1, 2}};
+  compute_vertex_normals(mesh);
+  Aligned aligned(bake_mesh(mesh));
+  MeshView view;
+  REQUIRE(aligned.validate(&view) == MeshError::ok);
+  std::memset(reinterpret_cast<uint8_t*>(aligned.words.data()) + aligned.header().normals_offset, 0, 6);
+  const HostMesh back = dequantize(view);
+  CHECK(back.normals[0] == std::array<double, 3>{0, 0, 1});  // the triangle faces +Z
+  CHECK(back.normals[1] == std::array<double, 3>{0, 0, 1});
 }
 
 TEST_CASE("every validator error is reached by damaging a baked blob", "[bake]") {
@@ -151,8 +168,8 @@ TEST_CASE("every validator error is reached by damaging a baked blob", "[bake]")
   CHECK(damaged([](Aligned& a) { a.header().total_bytes += 4; }) == MeshError::bad_layout);
   CHECK(damaged([](Aligned& a) { a.size -= 4; }) == MeshError::size_mismatch);  // truncated
   CHECK(damaged([](Aligned& a) {
-          auto* indices = reinterpret_cast<uint16_t*>(reinterpret_cast<uint8_t*>(a.words.data()) +
-                                                      a.header().indices_offset);
+          auto* indices =
+              reinterpret_cast<uint16_t*>(reinterpret_cast<uint8_t*>(a.words.data()) + a.header().indices_offset);
           indices[5] = uint16_t(a.header().vertex_count);
         }) == MeshError::index_out_of_range);
   // Misaligned: the same bytes one byte into a buffer.
@@ -168,8 +185,8 @@ TEST_CASE("every validator error is reached by damaging a baked blob", "[bake]")
     unbake(bad.data(), bad.size(), "thing.fxm");
     FAIL("bad magic accepted");
   } catch (const ToolError& e) {
-    CHECK(std::string(e.what()) == std::string("thing.fxm: not a valid baked mesh: ") +
-                                       mesh_error_text(MeshError::bad_magic));
+    CHECK(std::string(e.what()) ==
+          std::string("thing.fxm: not a valid baked mesh: ") + mesh_error_text(MeshError::bad_magic));
   }
 }
 
@@ -249,6 +266,19 @@ TEST_CASE("baked files and headers hold the blob", "[bake]") {
     CHECK(on_line <= 16);
   }
   CHECK(bytes == blob);
+
+  // And it is C++ a compiler accepts, holding those bytes (skipped where no compiler is on the PATH).
+  if (std::system("command -v c++ > /dev/null 2>&1") == 0) {
+    const std::string check = dir.path + "/check.cpp";
+    std::ofstream(check) << "#include \"m.h\"\n"
+                         << "static_assert(sizeof(test_mesh) == test_mesh_size);\n"
+                         << "static_assert(test_mesh[0] == 0x46 && test_mesh[test_mesh_size - 1] == "
+                         << int(blob.back()) << ");\n";
+    CHECK(std::system(("c++ -std=c++17 -fsyntax-only -Wall -Werror " + check).c_str()) == 0);
+    fs::remove(check);
+  } else {
+    WARN("no c++ on the PATH: the header was not compiled");
+  }
 
   CHECK_THROWS_AS(write_baked_header(dir.path + "/x.h", blob, "2bad"), ToolError);
   CHECK_THROWS_AS(write_baked_header(dir.path + "/x.h", blob, "no-dash"), ToolError);

@@ -11,6 +11,7 @@
 #include <fstream>
 #include <random>
 #include <set>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -59,29 +60,37 @@ void require_rejected(const std::string& path, const std::string& fragment = "")
 const std::vector<Vec3> tetra = {{1, 1, 1}, {1, -1, -1}, {-1, 1, -1}, {-1, -1, 1}};
 const std::vector<std::array<int, 3>> tetra_faces = {{0, 1, 2}, {0, 3, 1}, {0, 2, 3}, {1, 3, 2}};  // outward
 
+// One line of a text mesh file: the items separated by spaces.
+template <typename... T>
+std::string line(const T&... items) {
+  std::ostringstream out;
+  ((out << items << ' '), ...);
+  std::string text = out.str();
+  text.back() = '\n';
+  return text;
+}
+
 std::string tetra_obj() {
   std::string s = "# tetrahedron\n";
-  for (const auto& v : tetra) s += "v " + std::to_string(v[0]) + " " + std::to_string(v[1]) + " " + std::to_string(v[2]) + "\n";
-  for (const auto& f : tetra_faces)
-    s += "f " + std::to_string(f[0] + 1) + " " + std::to_string(f[1] + 1) + " " + std::to_string(f[2] + 1) + "\n";
+  for (const auto& v : tetra) s += line("v", v[0], v[1], v[2]);
+  for (const auto& f : tetra_faces) s += line("f", f[0] + 1, f[1] + 1, f[2] + 1);
   return s;
 }
 
-std::string tetra_off() {
-  std::string s = "OFF\n4 4 6\n";
-  for (const auto& v : tetra) s += std::to_string(v[0]) + " " + std::to_string(v[1]) + " " + std::to_string(v[2]) + "\n";
-  for (const auto& f : tetra_faces)
-    s += "3 " + std::to_string(f[0]) + " " + std::to_string(f[1]) + " " + std::to_string(f[2]) + "\n";
+// Vertex lines then "3 a b c" face lines: the body of both an OFF and an ASCII PLY file.
+std::string tetra_counted_body() {
+  std::string s;
+  for (const auto& v : tetra) s += line(v[0], v[1], v[2]);
+  for (const auto& f : tetra_faces) s += line(3, f[0], f[1], f[2]);
   return s;
 }
+
+std::string tetra_off() { return "OFF\n4 4 6\n" + tetra_counted_body(); }
 
 std::string tetra_ply() {
-  std::string s = "ply\nformat ascii 1.0\ncomment tetrahedron\nelement vertex 4\nproperty float x\nproperty float y\n"
-                  "property float z\nelement face 4\nproperty list uchar int vertex_indices\nend_header\n";
-  for (const auto& v : tetra) s += std::to_string(v[0]) + " " + std::to_string(v[1]) + " " + std::to_string(v[2]) + "\n";
-  for (const auto& f : tetra_faces)
-    s += "3 " + std::to_string(f[0]) + " " + std::to_string(f[1]) + " " + std::to_string(f[2]) + "\n";
-  return s;
+  return "ply\nformat ascii 1.0\ncomment tetrahedron\nelement vertex 4\nproperty float x\nproperty float y\n"
+         "property float z\nelement face 4\nproperty list uchar int vertex_indices\nend_header\n" +
+         tetra_counted_body();
 }
 
 template <typename T>
@@ -103,7 +112,8 @@ std::string binary_stl(const std::vector<std::array<Vec3, 3>>& triangles) {
 
 std::string tetra_stl() {
   std::vector<std::array<Vec3, 3>> triangles;
-  for (const auto& f : tetra_faces) triangles.push_back({tetra[size_t(f[0])], tetra[size_t(f[1])], tetra[size_t(f[2])]});
+  for (const auto& f : tetra_faces)
+    triangles.push_back({tetra[size_t(f[0])], tetra[size_t(f[1])], tetra[size_t(f[2])]});
   return binary_stl(triangles);
 }
 
@@ -135,9 +145,11 @@ void check_tetra(const HostMesh& mesh) {
 
 TEST_CASE("each format loads a tetrahedron and computes its normals", "[mesh_io]") {
   TempDir dir;
-  for (const auto& [name, text] : std::vector<std::pair<std::string, std::string>>{
-           {"t.obj", tetra_obj()}, {"t.off", tetra_off()}, {"t.ply", tetra_ply()}, {"t.stl", tetra_stl()},
-           {"T.OBJ", tetra_obj()}}) {
+  for (const auto& [name, text] : std::vector<std::pair<std::string, std::string>>{{"t.obj", tetra_obj()},
+                                                                                   {"t.off", tetra_off()},
+                                                                                   {"t.ply", tetra_ply()},
+                                                                                   {"t.stl", tetra_stl()},
+                                                                                   {"T.OBJ", tetra_obj()}}) {
     INFO(name);
     bool had_normals = true;
     const HostMesh mesh = load_mesh(dir.write(name, text), &had_normals);
@@ -150,8 +162,7 @@ TEST_CASE("each format loads a tetrahedron and computes its normals", "[mesh_io]
 TEST_CASE("a quad cube is triangulated and its corner normals point out of the corners", "[mesh_io]") {
   TempDir dir;
   std::string obj;
-  for (int i = 0; i < 8; ++i) obj += "v " + std::to_string(i & 1 ? 1 : -1) + " " + std::to_string(i & 2 ? 1 : -1) + " " +
-                                     std::to_string(i & 4 ? 1 : -1) + "\n";
+  for (int i = 0; i < 8; ++i) obj += line("v", i & 1 ? 1 : -1, i & 2 ? 1 : -1, i & 4 ? 1 : -1);
   // Vertex i+1 is corner (x, y, z) with bits 1, 2, 4; quads counter-clockwise from outside.
   obj += "f 1 3 4 2\nf 5 6 8 7\nf 1 2 6 5\nf 3 7 8 4\nf 1 5 7 3\nf 2 4 8 6\n";
   bool had_normals = true;
@@ -180,10 +191,8 @@ TEST_CASE("normals and colours in the file are kept", "[mesh_io]") {
   const std::vector<Vec3> normals = {{0, 0, 2}, {0, 3, 0}, {4, 0, 0}, {0, 0, -1}};  // unnormalized on purpose
   SECTION("OBJ v//n") {
     std::string obj;
-    for (size_t i = 0; i < 4; ++i) {
-      obj += "v " + std::to_string(tetra[i][0]) + " " + std::to_string(tetra[i][1]) + " " + std::to_string(tetra[i][2]) + "\n";
-      obj += "vn " + std::to_string(normals[i][0]) + " " + std::to_string(normals[i][1]) + " " + std::to_string(normals[i][2]) + "\n";
-    }
+    for (size_t i = 0; i < 4; ++i)
+      obj += line("v", tetra[i][0], tetra[i][1], tetra[i][2]) + line("vn", normals[i][0], normals[i][1], normals[i][2]);
     for (const auto& f : tetra_faces) {
       obj += "f";
       for (int v : f) obj += " " + std::to_string(v + 1) + "//" + std::to_string(v + 1);
@@ -201,19 +210,19 @@ TEST_CASE("normals and colours in the file are kept", "[mesh_io]") {
   SECTION("NOFF") {
     std::string off = "NOFF\n4 4 0\n";
     for (size_t i = 0; i < 4; ++i)
-      off += std::to_string(tetra[i][0]) + " " + std::to_string(tetra[i][1]) + " " + std::to_string(tetra[i][2]) + " " +
-             std::to_string(normals[i][0]) + " " + std::to_string(normals[i][1]) + " " + std::to_string(normals[i][2]) + "\n";
-    for (const auto& f : tetra_faces) off += "3 " + std::to_string(f[0]) + " " + std::to_string(f[1]) + " " + std::to_string(f[2]) + "\n";
+      off += line(tetra[i][0], tetra[i][1], tetra[i][2], normals[i][0], normals[i][1], normals[i][2]);
+    for (const auto& f : tetra_faces) off += line(3, f[0], f[1], f[2]);
     bool had_normals = false;
     const HostMesh mesh = load_mesh(dir.write("n.off", off), &had_normals);
     CHECK(had_normals);
     for (size_t i = 0; i < 4; ++i) CHECK(dot(mesh.normals[i], normals[i]) / length(normals[i]) == Approx(1.0));
   }
   SECTION("binary PLY with normals and colours") {
-    std::string ply = "ply\nformat binary_little_endian 1.0\nelement vertex 4\nproperty float x\nproperty float y\n"
-                      "property float z\nproperty float nx\nproperty float ny\nproperty float nz\nproperty uchar red\n"
-                      "property uchar green\nproperty uchar blue\nelement face 4\n"
-                      "property list uchar int vertex_indices\nend_header\n";
+    std::string ply =
+        "ply\nformat binary_little_endian 1.0\nelement vertex 4\nproperty float x\nproperty float y\n"
+        "property float z\nproperty float nx\nproperty float ny\nproperty float nz\nproperty uchar red\n"
+        "property uchar green\nproperty uchar blue\nelement face 4\n"
+        "property list uchar int vertex_indices\nend_header\n";
     for (size_t i = 0; i < 4; ++i) {
       for (double c : tetra[i]) append(ply, static_cast<float>(c));
       for (double c : normals[i]) append(ply, static_cast<float>(c));
@@ -271,14 +280,16 @@ TEST_CASE("files OpenMesh would mishandle are refused, naming the file", "[mesh_
   require_rejected(dir.write("nofaces.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\n"), "no faces");
 
   // PLY: a header OpenMesh would loop on, counts beyond the file, lists running off the end.
-  const std::string head = "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\n"
-                           "property float y\nproperty float z\nelement face 1\n"
-                           "property list uchar int vertex_indices\n";
+  const std::string head =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\n"
+      "property float y\nproperty float z\nelement face 1\n"
+      "property list uchar int vertex_indices\n";
   std::string body;
   for (int i = 0; i < 9; ++i) append(body, float(i == 3 || i == 7));
   require_rejected(dir.write("noend.ply", head), "end_header");
-  require_rejected(dir.write("count.ply", "ply\nformat ascii 1.0\nelement vertex 1000000000\nproperty float x\n"
-                                          "property float y\nproperty float z\nend_header\n0 0 0\n"));
+  require_rejected(dir.write("count.ply",
+                             "ply\nformat ascii 1.0\nelement vertex 1000000000\nproperty float x\n"
+                             "property float y\nproperty float z\nend_header\n0 0 0\n"));
   std::string long_list = head + "end_header\n" + body;
   append(long_list, uint8_t{200});  // 200 indices promised, 3 given
   for (int32_t v : {0, 1, 2}) append(long_list, v);
@@ -316,15 +327,18 @@ TEST_CASE("files OpenMesh would mishandle are refused, naming the file", "[mesh_
   require_rejected(dir.write("nan.ply", nan_ply), "vertex 1 has a non-finite coordinate");
   require_rejected(dir.write("nan.stl", binary_stl(nan_triangle)), "non-finite coordinate");
   require_rejected(dir.write("inf.obj", "v 0 0 0\nv 1e39 0 0\nv 0 1 0\nf 1 2 3\n"), "line 2");
-  require_rejected(dir.write("big.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
-                                        "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
-                                        "end_header\n0 0 0\n1e39 0 0\n0 1 0\n3 0 1 2\n"), "out of range");
+  require_rejected(dir.write("big.ply",
+                             "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                             "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+                             "end_header\n0 0 0\n1e39 0 0\n0 1 0\n3 0 1 2\n"),
+                   "out of range");
 
   // Garbage bytes under every extension.
   std::mt19937 random(7);
   std::string garbage(4096, '\0');
   for (char& c : garbage) c = static_cast<char>(random());
-  for (const char* ext : {".obj", ".off", ".ply", ".stl", ".fxm"}) require_rejected(dir.write(std::string("garbage") + ext, garbage));
+  for (const char* ext : {".obj", ".off", ".ply", ".stl", ".fxm"})
+    require_rejected(dir.write(std::string("garbage") + ext, garbage));
 }
 
 TEST_CASE("the report counts unused vertices, degenerate faces and edge kinds", "[mesh_io]") {
@@ -346,6 +360,20 @@ TEST_CASE("the report counts unused vertices, degenerate faces and edge kinds", 
   CHECK(r.max == Vec3{9, 9, 9});
   CHECK_FALSE(r.had_normals);
   for (const auto& n : mesh.normals) CHECK(length(n) == Approx(1.0));
+}
+
+TEST_CASE("a non-manifold edge in a file survives OpenMesh's splitting", "[mesh_io]") {
+  // Three triangles on edge 0-1: OpenMesh puts the third on copies of its vertices, the loader folds them back.
+  TempDir dir;
+  const std::string off = "OFF\n5 3 0\n0 0 0\n1 0 0\n0 1 0\n0 -1 0\n0 0 1\n3 0 1 2\n3 1 0 3\n3 0 1 4\n";
+  const HostMesh mesh = load_mesh(dir.write("fin.off", off));
+  CHECK(mesh.positions.size() == 5);
+  REQUIRE(mesh.triangles.size() == 3);
+  CHECK(mesh.triangles[2] == std::array<uint32_t, 3>{0, 1, 4});
+  const MeshReport r = inspect_mesh(mesh);
+  CHECK(r.non_manifold_edges == 1);
+  CHECK(r.boundary_edges == 6);
+  CHECK(r.unused_vertices == 0);
 }
 
 TEST_CASE("OBJ output loads back with its normals", "[mesh_io]") {
@@ -402,9 +430,10 @@ TEST_CASE("Wuson.off loads and simplifies to about 1000 faces", "[mesh_io]") {
 TEST_CASE("damaged files are refused or loaded, never crash", "[mesh_io]") {
   // Every file here is a valid one with a few bytes changed or cut off: loading must end in a mesh or a ToolError.
   TempDir dir;
-  std::string ply_binary = "ply\nformat binary_little_endian 1.0\nelement vertex 4\nproperty float x\n"
-                           "property float y\nproperty float z\nelement face 4\n"
-                           "property list uchar int vertex_indices\nend_header\n";
+  std::string ply_binary =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 4\nproperty float x\n"
+      "property float y\nproperty float z\nelement face 4\n"
+      "property list uchar int vertex_indices\nend_header\n";
   for (const auto& v : tetra)
     for (double c : v) append(ply_binary, static_cast<float>(c));
   for (const auto& f : tetra_faces) {
@@ -422,10 +451,10 @@ TEST_CASE("damaged files are refused or loaded, never crash", "[mesh_io]") {
       for (int c = 0; c < changes; ++c) {
         const size_t at = random() % damaged.size();
         switch (random() % 4) {
-          case 0: damaged[at] = static_cast<char>(random()); break;                // any byte
-          case 1: damaged[at] = "0123456789-. \n/"[random() % 15]; break;          // plausible text
-          case 2: damaged.resize(std::max<size_t>(at, 1)); break;                   // cut off
-          default: damaged.insert(at, std::to_string(random())); break;            // a long number
+          case 0: damaged[at] = static_cast<char>(random()); break;        // any byte
+          case 1: damaged[at] = "0123456789-. \n/"[random() % 15]; break;  // plausible text
+          case 2: damaged.resize(std::max<size_t>(at, 1)); break;          // cut off
+          default: damaged.insert(at, std::to_string(random())); break;    // a long number
         }
       }
       const std::string path = dir.write("damaged" + ext, damaged);

@@ -27,6 +27,15 @@ constexpr int32_t row_at_or_below(int32_t y) { return static_cast<int32_t>((int6
 #else
 #define FIXEL_INLINE inline
 #endif
+// GCC's vectorizer turns the per-span 64-bit products into SSE2 emulations (no 64-bit lane multiply) and shuffles:
+// scalar code is a third of the instructions.
+// The loops over a span's attributes are unrolled: -O2 does not unroll them, and their values then stay in registers.
+#if defined(__GNUC__) && !defined(__clang__)
+#define FIXEL_SCALAR __attribute__((optimize("no-tree-vectorize")))
+#else
+#define FIXEL_SCALAR
+#endif
+#define FIXEL_UNROLL _Pragma("GCC unroll 9")
 
 // Gradients per pixel with 8 extra fraction bits (g8 = 2^16·num / area2, "value units · 256 per pixel"): row and
 // span starts use g8 exactly, so their error does not grow with the distance from the anchor vertex (which, in the
@@ -40,7 +49,8 @@ constexpr int32_t row_at_or_below(int32_t y) { return static_cast<int32_t>((int6
 struct InverseArea {
   int64_t area2;
   int64_t inverse;  // 0: tiny, divide exactly
-  int bits;
+  int64_t sign;     // −1 when area2 < 0, else 0
+  int shift;        // bits − 10
 };
 
 // |g8| beyond 2^39 (2^31 units a pixel, the int32 step's range) saturates: with offsets below 2^22 each product
@@ -50,30 +60,42 @@ constexpr int64_t g8_limit = int64_t{1} << 39;
 FIXEL_INLINE InverseArea inverse_area(int64_t area2) {
   const uint64_t a = uint64_t(area2 < 0 ? -area2 : area2);
   const int bits = 64 - std::countl_zero(a);
-  if (a < 4096) return {area2, 0, bits};
+  const int64_t sign = area2 < 0 ? -1 : 0;
+  if (a < 4096) return {area2, 0, sign, bits - 10};
   // 2^(bits+30) / a from the top 32 bits of a at most, so the dividend stays below 2^63 for any area.
   const int drop = bits > 32 ? bits - 32 : 0;
-  return {area2, int64_t((uint64_t{1} << (bits - drop + 30)) / (a >> drop)), bits};
+  return {area2, int64_t((uint64_t{1} << (bits - drop + 30)) / (a >> drop)), sign, bits - 10};
 }
 
-FIXEL_INLINE int64_t clamp_g8(int64_t g) { return g > g8_limit ? g8_limit : g < -g8_limit ? -g8_limit : g; }
+// Out of range is rare: one compare on the way.
+FIXEL_INLINE int64_t clamp_g8(int64_t g) {
+  if (uint64_t(g + g8_limit) <= uint64_t(2 * g8_limit)) return g;
+  return g > 0 ? g8_limit : -g8_limit;
+}
 
+// The tiny triangles' gradient: the exact division, the quotient clamped where the result saturates anyway.
+FIXEL_INLINE int64_t gradient8_exact(int64_t num, int64_t area2) {
+  int64_t q = num / area2;
+  constexpr int64_t limit = int64_t{1} << 23;
+  q = q > limit ? limit : q < -limit ? -limit : q;
+  return clamp_g8(q * 65536 + (num % area2) * 65536 / area2);
+}
+
+// (high · inverse) / 2^(bits−10) + (low · inverse) / 2^(bits+14), each floored; the second as two shifts, 24 and
+// then bits − 10, which is the same floor (and defined for any bits: low · inverse < 2^55, so past 62 bits it is 0
+// either way). area2 >= 4096, so bits − 10 >= 3.
 FIXEL_INLINE int64_t gradient8(int64_t num, const InverseArea& ia) {
-  if (ia.inverse == 0) {  // tiny: exact division, the quotient clamped where the result saturates anyway
-    int64_t q = num / ia.area2;
-    constexpr int64_t limit = int64_t{1} << 23;
-    q = q > limit ? limit : q < -limit ? -limit : q;
-    return clamp_g8(q * 65536 + (num % ia.area2) * 65536 / ia.area2);
-  }
   const int64_t high = num >> 24, low = num & ((int64_t{1} << 24) - 1);
-  // low · inverse < 2^55: past a shift of 62 it contributes nothing (and a shift of 64 or more is undefined).
-  const int64_t low_part = ia.bits + 14 <= 62 ? (low * ia.inverse) >> (ia.bits + 14) : 0;
-  const int64_t g = ((high * ia.inverse) >> (ia.bits - 10)) + low_part;
-  return clamp_g8(ia.area2 < 0 ? -g : g);
+  const int64_t g = ((high * ia.inverse) >> ia.shift) + (((low * ia.inverse) >> 24) >> ia.shift);
+  return clamp_g8((g ^ ia.sign) - ia.sign);
 }
 
-// The first pixel whose centre is at or right of an edge, row by row: x = ceil((x_edge − 128) / 256) kept exact
-// as x·den − num = error in [0, den), num advancing by `step` each row.
+// A row's span, [x0, x1) clipped to the band's width (empty when x0 >= x1); the edge walk fills span_chunk at a time.
+struct SpanExtent {
+  int32_t x0, x1;
+};
+constexpr int span_chunk = 32;
+
 struct EdgeWalk {
   int32_t x, error, den, step_q, step_r;
 
@@ -115,38 +137,43 @@ struct Rounding {
 // What a span loop reads besides its start values: copied to locals so that the colour stores (bytes, which may
 // alias anything) do not force reloads.
 struct SpanConstants {
-  DepthParams depth;
+  const DepthParams* depth;
   const int32_t* flat;
   const ShadeContext* shade;
 };
 
 // The span loops. Each interpolates exactly what its mode needs (TinyGL's one-loop-per-attribute-set), with the
 // depth test in front: s below s_far is beyond the far plane, otherwise code < stored wins. Value 0 of `start` and
-// `step` is s; the attributes follow. Each returns the number of pixels written.
+// `step` is s; the attributes follow. Each returns the number of pixels rejected (rare: counted off the main path).
 template <PixelFormat F, bool Dither>
 struct FlatSpan {
   static constexpr int attribute_count = 0;
   static constexpr uint32_t start_bias(int) { return 0; }
   static uint32_t fill(uint8_t* crow, uint16_t* zrow, int32_t x0, int32_t x1, int32_t row, const uint32_t* start,
                        const uint32_t* step, const SpanConstants& k) {
-    const DepthParams depth = k.depth;
+    const DepthParams& depth = *k.depth;
     const uint32_t fr = uint32_t(k.flat[0]) + Rounding<Dither>::at_start;
     const uint32_t fg = uint32_t(k.flat[1]) + Rounding<Dither>::at_start;
     const uint32_t fb = uint32_t(k.flat[2]) + Rounding<Dither>::at_start;
     uint32_t s = start[0];
     const uint32_t ds = step[0];
-    uint32_t written = 0;
+    uint32_t rejected = 0;
     for (int32_t x = x0; x < x1; ++x, s += ds) {
-      if (s < depth.s_far) continue;
+      if (s < depth.s_far) {
+        ++rejected;
+        continue;
+      }
       const uint32_t code = depth_code(depth, s);
-      if (code >= zrow[x]) continue;
+      if (code >= zrow[x]) {
+        ++rejected;
+        continue;
+      }
       zrow[x] = static_cast<uint16_t>(code);
       const uint32_t o = Rounding<Dither>::at_pixel(x, row);
       store_pixel<F>(crow, x, (fr + o) >> color_fraction_bits, (fg + o) >> color_fraction_bits,
                      (fb + o) >> color_fraction_bits);
-      ++written;
     }
-    return written;
+    return rejected;
   }
 };
 
@@ -156,21 +183,26 @@ struct GouraudSpan {
   static constexpr uint32_t start_bias(int i) { return i == 0 ? 0 : Rounding<Dither>::at_start; }
   static uint32_t fill(uint8_t* crow, uint16_t* zrow, int32_t x0, int32_t x1, int32_t row, const uint32_t* start,
                        const uint32_t* step, const SpanConstants& k) {
-    const DepthParams depth = k.depth;
+    const DepthParams& depth = *k.depth;
     uint32_t s = start[0], r = start[1], g = start[2], b = start[3];
     const uint32_t ds = step[0], dr = step[1], dg = step[2], db = step[3];
-    uint32_t written = 0;
+    uint32_t rejected = 0;
     for (int32_t x = x0; x < x1; ++x, s += ds, r += dr, g += dg, b += db) {
-      if (s < depth.s_far) continue;
+      if (s < depth.s_far) {
+        ++rejected;
+        continue;
+      }
       const uint32_t code = depth_code(depth, s);
-      if (code >= zrow[x]) continue;
+      if (code >= zrow[x]) {
+        ++rejected;
+        continue;
+      }
       zrow[x] = static_cast<uint16_t>(code);
       const uint32_t o = Rounding<Dither>::at_pixel(x, row);
       store_pixel<F>(crow, x, (r + o) >> color_fraction_bits, (g + o) >> color_fraction_bits,
                      (b + o) >> color_fraction_bits);
-      ++written;
     }
-    return written;
+    return rejected;
   }
 };
 
@@ -182,16 +214,17 @@ struct PhongSpan {
   static uint32_t fill(uint8_t* crow, uint16_t* zrow, int32_t x0, int32_t x1, int32_t row, const uint32_t* start,
                        const uint32_t* step, const SpanConstants& k) {
     constexpr ChannelMax max = channel_max(F);
-    const DepthParams depth = k.depth;
+    const DepthParams& depth = *k.depth;
     const ShadeContext& shade_context = *k.shade;
     uint32_t s = start[0];
     const uint32_t ds = step[0];
     uint32_t a[attribute_count], da[attribute_count];
+    FIXEL_UNROLL
     for (int i = 0; i < attribute_count; ++i) {
       a[i] = start[1 + i];
       da[i] = step[1 + i];
     }
-    uint32_t written = 0;
+    uint32_t rejected = 0;
     for (int32_t x = x0; x < x1; ++x, s += ds) {
       if (s >= depth.s_far) {
         const uint32_t code = depth_code(depth, s);
@@ -206,12 +239,16 @@ struct PhongSpan {
             return (uint32_t(round_shift(int64_t{v.raw} * m, 30 - color_fraction_bits)) + o) >> color_fraction_bits;
           };
           store_pixel<F>(crow, x, level(lit.r, max.r), level(lit.g, max.g), level(lit.b, max.b));
-          ++written;
+        } else {
+          ++rejected;
         }
+      } else {
+        ++rejected;
       }
+      FIXEL_UNROLL
       for (int i = 0; i < attribute_count; ++i) a[i] += da[i];
     }
-    return written;
+    return rejected;
   }
 };
 
@@ -223,7 +260,7 @@ constexpr int source_attribute(int i) {
 
 // One triangle into one band: setup (gradients from one inverse of the area), then the rows, each a span.
 template <class Span>
-void rasterize(const FrameVertex* const in[3], const int32_t flat[3], const RasterState& st, const BandBuffers& band,
+FIXEL_SCALAR void rasterize(const FrameVertex* const in[3], const int32_t flat[3], const RasterState& st, const BandBuffers& band,
                RasterCounters& counters) {
   constexpr int n = 1 + Span::attribute_count;  // s, then the attributes
   const FrameVertex* va = in[0];
@@ -257,6 +294,7 @@ void rasterize(const FrameVertex* const in[3], const int32_t flat[3], const Rast
     value_a[0] = a.s;
     db[0] = int64_t{b.s} - a.s;
     dc[0] = int64_t{c.s} - a.s;
+    FIXEL_UNROLL
     for (int i = 1; i < n; ++i) {
       const int k = source_attribute<Span>(i - 1);
       value_a[i] = va->v.attr[k];
@@ -264,12 +302,21 @@ void rasterize(const FrameVertex* const in[3], const int32_t flat[3], const Rast
       dc[i] = int64_t{vc->v.attr[k]} - va->v.attr[k];
     }
     const InverseArea inverse = inverse_area(area2);
-    for (int i = 0; i < n; ++i) {
-      dx8[i] = gradient8(db[i] * e2y - dc[i] * e1y, inverse);
-      dy8[i] = gradient8(dc[i] * e1x - db[i] * e2x, inverse);
+    if (inverse.inverse != 0) {
+      FIXEL_UNROLL
+      for (int i = 0; i < n; ++i) {
+        dx8[i] = gradient8(db[i] * e2y - dc[i] * e1y, inverse);
+        dy8[i] = gradient8(dc[i] * e1x - db[i] * e2x, inverse);
+      }
+    } else {
+      for (int i = 0; i < n; ++i) {
+        dx8[i] = gradient8_exact(db[i] * e2y - dc[i] * e1y, area2);
+        dy8[i] = gradient8_exact(dc[i] * e1x - db[i] * e2x, area2);
+      }
     }
   }
   uint32_t step[n];  // per pixel along a span: g8 rounded to whole units
+  FIXEL_UNROLL
   for (int i = 0; i < n; ++i) step[i] = uint32_t(saturate32(round_shift(dx8[i], 8)));
 
   // Each attribute's start: column[i] = 256·value + 128 at the centre of pixel (0, row), exact in int64 and stepped
@@ -278,6 +325,7 @@ void rasterize(const FrameVertex* const in[3], const int32_t flat[3], const Rast
   uint64_t column[n], row_step[n], pixel_step[n];
   {
     const int64_t ox = 128 - int64_t{a.x}, oy = int64_t{row_begin} * 256 + 128 - a.y;
+    FIXEL_UNROLL
     for (int i = 0; i < n; ++i) {
       column[i] = uint64_t(value_a[i] * 256 + round_shift(ox * dx8[i] + oy * dy8[i], 8) + 128) +
                   uint64_t{Span::start_bias(i)} * 256;
@@ -286,43 +334,52 @@ void rasterize(const FrameVertex* const in[3], const int32_t flat[3], const Rast
     }
   }
 
-  // Everything the row loop touches is a local: the colour stores are bytes, which may alias anything behind a
-  // pointer or reference.
-  const SpanConstants constants{st.depth, flat, st.shade};
+  // Two passes over chunks of rows: the edge walk into a small array of spans, then the spans. Each pass keeps its
+  // own few values in registers; the colour stores are bytes, which may alias anything behind a pointer, so
+  // everything the span pass reads is a local.
+  const SpanConstants constants{&st.depth, flat, st.shade};
   const int32_t width = band.color.width;
   const int32_t stride = band.color.stride;
   uint8_t* crow = band.color.pixels + (row_begin - band.y_begin) * stride;
   uint16_t* zrow = band.depth + (row_begin - band.y_begin) * width;
-  uint32_t written = 0;
+  uint32_t rejected = 0;
   uint64_t tested = 0;
 
   // area2 > 0: the middle vertex is right of the long edge a→c, which is then the left edge.
   const bool long_edge_left = area2 > 0;
-  EdgeWalk long_edge, short_edge;
-  long_edge.start(a, c, row_begin);
-  if (row_begin < mid_row)
-    short_edge.start(a, b, row_begin);
-  else
-    short_edge.start(b, c, row_begin);
-  for (int32_t row = row_begin; row < row_end; ++row) {
-    if (row == mid_row && row != row_begin) short_edge.start(b, c, row);
-    const int32_t left = long_edge_left ? long_edge.x : short_edge.x;
-    const int32_t right = long_edge_left ? short_edge.x : long_edge.x;
-    const int32_t x0 = left > 0 ? left : 0;
-    const int32_t x1 = right < width ? right : width;
-    if (x0 < x1) {
-      uint32_t start[n];
-      for (int i = 0; i < n; ++i) start[i] = uint32_t((column[i] + uint64_t(x0) * pixel_step[i]) >> 8);
-      written += Span::fill(crow, zrow, x0, x1, row, start, step, constants);
-      tested += uint64_t(x1 - x0);
+  EdgeWalk left, right;
+  (long_edge_left ? left : right).start(a, c, row_begin);
+  (long_edge_left ? right : left).start(row_begin < mid_row ? a : b, row_begin < mid_row ? b : c, row_begin);
+  for (int32_t row = row_begin; row < row_end;) {
+    const int count = row_end - row > span_chunk ? span_chunk : row_end - row;
+    SpanExtent extent[span_chunk];
+    for (int k = 0; k < count; ++k) {
+      if (row + k == mid_row && row + k != row_begin) {
+        if (long_edge_left)
+          right.start(b, c, mid_row);
+        else
+          left.start(b, c, mid_row);
+      }
+      extent[k] = {left.x > 0 ? left.x : 0, right.x < width ? right.x : width};
+      left.next_row();
+      right.next_row();
     }
-    long_edge.next_row();
-    short_edge.next_row();
-    for (int i = 0; i < n; ++i) column[i] += row_step[i];
-    crow += stride;
-    zrow += width;
+    for (int k = 0; k < count; ++k, ++row) {
+      const int32_t x0 = extent[k].x0, x1 = extent[k].x1;
+      if (x0 < x1) {
+        uint32_t start[n];
+        FIXEL_UNROLL
+        for (int i = 0; i < n; ++i) start[i] = uint32_t((column[i] + uint64_t(int64_t{x0}) * pixel_step[i]) >> 8);
+        rejected += Span::fill(crow, zrow, x0, x1, row, start, step, constants);
+        tested += uint64_t(x1 - x0);
+      }
+      FIXEL_UNROLL
+      for (int i = 0; i < n; ++i) column[i] += row_step[i];
+      crow += stride;
+      zrow += width;
+    }
   }
-  counters.written += written;
+  counters.written += tested - rejected;
   counters.tested += tested;
 }
 

@@ -255,109 +255,116 @@ Status Renderer::draw(const MeshView& mesh, const mat4& model, const Material& m
   // Triangle stage: cull, light what is seen (once per vertex), clip, record.
   const ChannelMax m = channel_max(config_.format);
   Status status = Status::ok;
-  for (uint32_t t = 0; t < h.triangle_count && status == Status::ok; ++t) {
-    const uint32_t idx[3] = {mesh.index(3 * t), mesh.index(3 * t + 1), mesh.index(3 * t + 2)};
-    FrameVertex* tv[3] = {&fv[idx[0]], &fv[idx[1]], &fv[idx[2]]};
-    const uint16_t all = tv[0]->outcode & tv[1]->outcode & tv[2]->outcode;
-    const uint16_t any = tv[0]->outcode | tv[1]->outcode | tv[2]->outcode;
-    if (all & outcodes_frustum) {
-      ++stats_.rejected_frustum;
-      continue;
-    }
-    const bool needs_clip = (any & outcodes_clip) != 0;
-    int64_t area2 = 0;
-    if (!needs_clip) {
-      area2 = screen_area2(tv[0]->screen.x, tv[0]->screen.y, tv[1]->screen.x, tv[1]->screen.y, tv[2]->screen.x,
-                           tv[2]->screen.y);
-      if (area2 == 0) {
-        ++stats_.rejected_degenerate;
+  // One loop per index width: mesh.index() would test the width at every index.
+  auto triangle_stage = [&](const auto* indices) {
+    for (uint32_t t = 0; t < h.triangle_count && status == Status::ok; ++t) {
+      const uint32_t idx[3] = {indices[3 * t], indices[3 * t + 1], indices[3 * t + 2]};
+      FrameVertex* tv[3] = {&fv[idx[0]], &fv[idx[1]], &fv[idx[2]]};
+      const uint16_t all = tv[0]->outcode & tv[1]->outcode & tv[2]->outcode;
+      const uint16_t any = tv[0]->outcode | tv[1]->outcode | tv[2]->outcode;
+      if (all & outcodes_frustum) {
+        ++stats_.rejected_frustum;
         continue;
       }
-      if (culled(culling, area2)) {
-        ++stats_.rejected_backface;
-        continue;
+      const bool needs_clip = (any & outcodes_clip) != 0;
+      int64_t area2 = 0;
+      if (!needs_clip) {
+        area2 = screen_area2(tv[0]->screen.x, tv[0]->screen.y, tv[1]->screen.x, tv[1]->screen.y, tv[2]->screen.x,
+                             tv[2]->screen.y);
+        if (area2 == 0) {
+          ++stats_.rejected_degenerate;
+          continue;
+        }
+        if (culled(culling, area2)) {
+          ++stats_.rejected_backface;
+          continue;
+        }
       }
-    }
-    int32_t flat[3] = {0, 0, 0};
-    if (shading == Shading::flat) {
-      int64_t p[3][3];
-      for (int k = 0; k < 3; ++k)
-        for (int c = 0; c < 3; ++c) p[k][c] = tv[k]->v.attr[c];
-      const int64_t e1[3] = {p[1][0] - p[0][0], p[1][1] - p[0][1], p[1][2] - p[0][2]};
-      const int64_t e2[3] = {p[2][0] - p[0][0], p[2][1] - p[0][1], p[2][2] - p[0][2]};
-      // Edges are below 2^32 (Q15.16 differences): two bits off each keeps every cross-product term below 2^61;
-      // only the direction matters.
-      const int64_t a[3] = {e1[0] >> 2, e1[1] >> 2, e1[2] >> 2}, b[3] = {e2[0] >> 2, e2[1] >> 2, e2[2] >> 2};
-      const unit3 normal = normalize64(a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]);
-      const SurfacePoint centroid{{(p[0][0] + p[1][0] + p[2][0]) / 3, (p[0][1] + p[1][1] + p[2][1]) / 3,
-                                   (p[0][2] + p[1][2] + p[2][2]) / 3},
-                                  0};
-      Rgb tint{};
-      if (colors) {
-        const uint8_t* const corners[3] = {mesh.colors + 4 * size_t{idx[0]}, mesh.colors + 4 * size_t{idx[1]},
-                                           mesh.colors + 4 * size_t{idx[2]}};
-        tint = vertex_color_mean(corners, 3);  // the colour at the centroid (README)
+      int32_t flat[3] = {0, 0, 0};
+      if (shading == Shading::flat) {
+        int64_t p[3][3];
+        for (int k = 0; k < 3; ++k)
+          for (int c = 0; c < 3; ++c) p[k][c] = tv[k]->v.attr[c];
+        const int64_t e1[3] = {p[1][0] - p[0][0], p[1][1] - p[0][1], p[1][2] - p[0][2]};
+        const int64_t e2[3] = {p[2][0] - p[0][0], p[2][1] - p[0][1], p[2][2] - p[0][2]};
+        // Edges are below 2^32 (Q15.16 differences): two bits off each keeps every cross-product term below 2^61;
+        // only the direction matters.
+        const int64_t a[3] = {e1[0] >> 2, e1[1] >> 2, e1[2] >> 2}, b[3] = {e2[0] >> 2, e2[1] >> 2, e2[2] >> 2};
+        const unit3 normal = normalize64(a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]);
+        const SurfacePoint centroid{{(p[0][0] + p[1][0] + p[2][0]) / 3, (p[0][1] + p[1][1] + p[2][1]) / 3,
+                                     (p[0][2] + p[1][2] + p[2][2]) / 3},
+                                    0};
+        Rgb tint{};
+        if (colors) {
+          const uint8_t* const corners[3] = {mesh.colors + 4 * size_t{idx[0]}, mesh.colors + 4 * size_t{idx[1]},
+                                             mesh.colors + 4 * size_t{idx[2]}};
+          tint = vertex_color_mean(corners, 3);  // the colour at the centroid (README)
+        }
+        const Rgb c = shade(d.shade, normal, centroid, colors ? &tint : nullptr);
+        flat[0] = levels_q20(c.r, m.r);
+        flat[1] = levels_q20(c.g, m.g);
+        flat[2] = levels_q20(c.b, m.b);
+      } else {
+        for (int k = 0; k < 3; ++k)
+          if ((tv[k]->flags & vertex_lit) == 0) light_vertex(d, *tv[k], idx[k]);
       }
-      const Rgb c = shade(d.shade, normal, centroid, colors ? &tint : nullptr);
-      flat[0] = levels_q20(c.r, m.r);
-      flat[1] = levels_q20(c.g, m.g);
-      flat[2] = levels_q20(c.b, m.b);
-    } else {
-      for (int k = 0; k < 3; ++k)
-        if ((tv[k]->flags & vertex_lit) == 0) light_vertex(d, *tv[k], idx[k]);
-    }
 
-    if (!needs_clip) {
-      if (!add_triangle(base + idx[0], base + idx[1], base + idx[2], flat, draw_index))
-        status = Status::scratch_full;
-      else
-        ++stats_.rasterized;
-      continue;
-    }
-
-    ++stats_.clipped;
-    const ClipVertex in[3] = {tv[0]->v, tv[1]->v, tv[2]->v};
-    ClipVertex out[max_clip_vertices];
-    const int n = clip_triangle(in, out, any & outcodes_clip, projection_, guard_, attrs);
-    if (n < 3) {
-      ++stats_.rejected_frustum;
-      continue;
-    }
-    if (free_bytes() < size_t(n) * sizeof(FrameVertex) + size_t(n - 2) * (sizeof(Triangle) + binning_bytes_per_triangle)) {
-      status = Status::scratch_full;
-      break;
-    }
-    const uint32_t first = vertex_count_;
-    for (int k = 0; k < n; ++k) {
-      FrameVertex& v = vertices()[vertex_count_++];
-      v.v = out[k];
-      v.outcode = 0;
-      v.screen = to_screen(projection_, v.v.clip);
-      v.flags = vertex_projected | vertex_lit;
-    }
-    bool drawn = false, any_culled = false;
-    const FrameVertex* nv = vertices() + first;
-    for (int k = 1; k + 1 < n; ++k) {
-      const int64_t piece = screen_area2(nv[0].screen.x, nv[0].screen.y, nv[k].screen.x, nv[k].screen.y,
-                                         nv[k + 1].screen.x, nv[k + 1].screen.y);
-      if (piece == 0) continue;
-      if (culled(culling, piece)) {
-        any_culled = true;
+      if (!needs_clip) {
+        if (!add_triangle(base + idx[0], base + idx[1], base + idx[2], flat, draw_index))
+          status = Status::scratch_full;
+        else
+          ++stats_.rasterized;
         continue;
       }
-      if (!add_triangle(first, first + uint32_t(k), first + uint32_t(k) + 1, flat, draw_index)) {
+
+      ++stats_.clipped;
+      const ClipVertex in[3] = {tv[0]->v, tv[1]->v, tv[2]->v};
+      ClipVertex out[max_clip_vertices];
+      const int n = clip_triangle(in, out, any & outcodes_clip, projection_, guard_, attrs);
+      if (n < 3) {
+        ++stats_.rejected_frustum;
+        continue;
+      }
+      if (free_bytes() < size_t(n) * sizeof(FrameVertex) + size_t(n - 2) * (sizeof(Triangle) + binning_bytes_per_triangle)) {
         status = Status::scratch_full;
         break;
       }
-      drawn = true;
+      const uint32_t first = vertex_count_;
+      for (int k = 0; k < n; ++k) {
+        FrameVertex& v = vertices()[vertex_count_++];
+        v.v = out[k];
+        v.outcode = 0;
+        v.screen = to_screen(projection_, v.v.clip);
+        v.flags = vertex_projected | vertex_lit;
+      }
+      bool drawn = false, any_culled = false;
+      const FrameVertex* nv = vertices() + first;
+      for (int k = 1; k + 1 < n; ++k) {
+        const int64_t piece = screen_area2(nv[0].screen.x, nv[0].screen.y, nv[k].screen.x, nv[k].screen.y,
+                                           nv[k + 1].screen.x, nv[k + 1].screen.y);
+        if (piece == 0) continue;
+        if (culled(culling, piece)) {
+          any_culled = true;
+          continue;
+        }
+        if (!add_triangle(first, first + uint32_t(k), first + uint32_t(k) + 1, flat, draw_index)) {
+          status = Status::scratch_full;
+          break;
+        }
+        drawn = true;
+      }
+      if (drawn)
+        ++stats_.rasterized;
+      else if (any_culled)
+        ++stats_.rejected_backface;
+      else
+        ++stats_.rejected_degenerate;
     }
-    if (drawn)
-      ++stats_.rasterized;
-    else if (any_culled)
-      ++stats_.rejected_backface;
-    else
-      ++stats_.rejected_degenerate;
-  }
+  };
+  if (mesh.indices32)
+    triangle_stage(mesh.indices32);
+  else
+    triangle_stage(mesh.indices16);
 
   if (shading == Shading::phong)
     for (uint32_t i = base; i < vertex_count_; ++i) {

@@ -9,21 +9,11 @@ namespace {
 
 int64_t mul30(int64_t a, int64_t b) { return round_shift(a * b, 30); }
 
-int64_t magnitude(int64_t v) { return v < 0 ? -v : v; }
-
 int64_t dot30(unit3 a, unit3 b) {
   return round_shift(int64_t{a.x.raw} * b.x.raw + int64_t{a.y.raw} * b.y.raw + int64_t{a.z.raw} * b.z.raw, 30);
 }
 
 }  // namespace
-
-unit3 normalize64(int64_t x, int64_t y, int64_t z) {
-  const uint64_t largest = uint64_t(magnitude(x) | magnitude(y) | magnitude(z));
-  const int bits = 64 - std::countl_zero(largest);
-  const int shift = bits > 30 ? bits - 30 : 0;  // keep each component within 30 bits: the squares sum below 2^62
-  return normalize_raw(static_cast<int32_t>(x >> shift), static_cast<int32_t>(y >> shift),
-                       static_cast<int32_t>(z >> shift));
-}
 
 ShadeContext make_shade_context(const Light* lights, int light_count, const mat4& view, const Material& material,
                                 q16 near) {
@@ -73,8 +63,9 @@ Rgb vertex_color_mean(const uint8_t* const colors[], int count) {
 }
 
 Rgb shade(const ShadeContext& ctx, unit3 n, const SurfacePoint& point, const Rgb* vertex_color) {
-  int64_t lit[3] = {ctx.ambient[0], ctx.ambient[1], ctx.ambient[2]};  // ambient + diffuse, before vertex colour
-  int64_t spec[3] = {0, 0, 0};
+  // Channels as named locals and the loops over them unrolled: this runs once per Phong pixel.
+  int64_t lit_r = ctx.ambient[0], lit_g = ctx.ambient[1], lit_b = ctx.ambient[2];  // before vertex colour
+  int64_t spec_r = 0, spec_g = 0, spec_b = 0;
   unit3 v{};
   if (ctx.any_specular) v = normalize64(-point.p[0], -point.p[1], -point.p[2]);
   for (int i = 0; i < ctx.light_count; ++i) {
@@ -82,6 +73,7 @@ Rgb shade(const ShadeContext& ctx, unit3 n, const SurfacePoint& point, const Rgb
     unit3 l = light.direction;
     if (light.kind == LightKind::point) {
       int64_t d[3];
+#pragma GCC unroll 3
       for (int c = 0; c < 3; ++c)
         d[c] = point.s == 0 ? light.position[c] - point.p[c]
                             : round_shift(int64_t{light.position_over_near[c]} * point.s,
@@ -90,22 +82,26 @@ Rgb shade(const ShadeContext& ctx, unit3 n, const SurfacePoint& point, const Rgb
     }
     const int64_t n_dot_l = dot30(n, l);
     if (n_dot_l <= 0) continue;
-    for (int c = 0; c < 3; ++c) lit[c] += mul30(light.diffuse[c], n_dot_l);
+    lit_r += mul30(light.diffuse[0], n_dot_l);
+    lit_g += mul30(light.diffuse[1], n_dot_l);
+    lit_b += mul30(light.diffuse[2], n_dot_l);
     if (!ctx.any_specular) continue;
     const int64_t r_dot_v = 2 * mul30(n_dot_l, dot30(n, v)) - dot30(l, v);
     if (r_dot_v <= 0 && ctx.shininess != 0) continue;  // max(R·V, 0)^n is 0 there, except 0^0 = 1
     const int64_t highlight = pow_q30(q30::from_raw(saturate32(r_dot_v)), ctx.shininess).raw;
-    for (int c = 0; c < 3; ++c) spec[c] += mul30(light.specular[c], highlight);
+    spec_r += mul30(light.specular[0], highlight);
+    spec_g += mul30(light.specular[1], highlight);
+    spec_b += mul30(light.specular[2], highlight);
   }
-  const Rgb white{q30::one(), q30::one(), q30::one()};
-  const Rgb& tint = vertex_color ? *vertex_color : white;
-  const int64_t tints[3] = {tint.r.raw, tint.g.raw, tint.b.raw};
-  int32_t out[3];
-  for (int c = 0; c < 3; ++c) {
-    const int64_t total = mul30(lit[c], tints[c]) + spec[c];
-    out[c] = static_cast<int32_t>(total < 0 ? 0 : total > (int64_t{1} << 30) ? (int64_t{1} << 30) : total);
+  if (vertex_color) {  // without one the factor is 1.0, which mul30 reproduces exactly
+    lit_r = mul30(lit_r, vertex_color->r.raw);
+    lit_g = mul30(lit_g, vertex_color->g.raw);
+    lit_b = mul30(lit_b, vertex_color->b.raw);
   }
-  return {q30::from_raw(out[0]), q30::from_raw(out[1]), q30::from_raw(out[2])};
+  auto clamp01 = [](int64_t total) {
+    return q30::from_raw(static_cast<int32_t>(total < 0 ? 0 : total > (int64_t{1} << 30) ? (int64_t{1} << 30) : total));
+  };
+  return {clamp01(lit_r + spec_r), clamp01(lit_g + spec_g), clamp01(lit_b + spec_b)};
 }
 
 }  // namespace fixel

@@ -26,9 +26,29 @@ namespace fixel {
 
 inline constexpr uint16_t depth_clear = 0xFFFF;  // "far": every surface in range has a smaller code
 
+// The code of s with b the position of its top bit (b = 31 − e) is also
+//   code = (33 − b)·2^M − 1 − (s >> (b − M)),
+// two table look-ups, a shift and a subtraction per pixel (the form above costs five shifts, three of them by a
+// variable amount): DepthParams keeps (33 − b)·2^M − 1 and b − M for every b the range of s allows. That needs b >= M, i.e.
+// s >= 2^M; make_depth_params keeps s_far at least that (far/near <= 2^20 gives s_far >= 2^11 and M >= 10 anyway).
+struct DepthCodeTable {
+  uint32_t base[32] = {};  // (33 − b)·2^M − 1 at index b (b >= M)
+  uint8_t shift[32] = {};  // b − M
+};
+// The table for a mantissa width m in 10..15.
+constexpr DepthCodeTable depth_code_table(int m) {
+  DepthCodeTable t;
+  for (int b = m; b < 32; ++b) {
+    t.base[b] = (uint32_t(33 - b) << m) - 1;
+    t.shift[b] = static_cast<uint8_t>(b - m);
+  }
+  return t;
+}
+
 struct DepthParams {
-  uint32_t s_far = 1;   // near/far in Q1.31: pixels with s below it are beyond the far plane
+  uint32_t s_far = 1u << 12;  // near/far in Q1.31: pixels with s below it are beyond the far plane
   int mantissa_bits = 12;
+  DepthCodeTable table = depth_code_table(12);
 };
 
 // near < far, both > 0, far/near <= 2^20.
@@ -38,15 +58,17 @@ constexpr DepthParams make_depth_params(q16 near, q16 far) {
   d.s_far = ratio < 1 ? 1u : static_cast<uint32_t>(ratio);
   const int e_far = std::countl_zero(d.s_far);
   int m = 15;
-  while (m > 1 && (1 << (16 - m)) - 1 <= e_far) --m;
+  while (m > 1 && (1 << (16 - m)) - 1 <= e_far) --m;  // stops at 10 at the latest: 2^6 − 1 > 31
   d.mantissa_bits = m;
+  d.table = depth_code_table(m);
+  if (d.s_far < (1u << m)) d.s_far = 1u << m;  // only beyond the ratio allowed: the table's range
   return d;
 }
 
-// The code of s (s >= s_far >= 1: s is not zero, so __builtin_clz is defined and the shift by e is below 32).
+// The code of s (s >= s_far >= 2^M: the top bit b is at least M, and __builtin_clz of a non-zero s is defined).
 constexpr uint32_t depth_code(const DepthParams& d, uint32_t s) {
-  const int e = __builtin_clz(s);
-  return (uint32_t(e) << d.mantissa_bits) | (~(s << e) >> (31 - d.mantissa_bits));
+  const uint32_t b = 31u ^ uint32_t(__builtin_clz(s));
+  return d.table.base[b] - (s >> d.table.shift[b]);
 }
 
 }  // namespace fixel

@@ -16,8 +16,11 @@ namespace fixel {
 inline constexpr int32_t int32_max = 2147483647;
 inline constexpr int32_t int32_min = -int32_max - 1;
 
+// In range is the common case: one sign-extension compare, then the clamp only when it fails.
 constexpr int32_t saturate32(int64_t v) {
-  return v > int32_max ? int32_max : v < int32_min ? int32_min : static_cast<int32_t>(v);
+  const int32_t low = static_cast<int32_t>(v);
+  if (__builtin_expect(int64_t{low} == v, 1)) return low;
+  return v > 0 ? int32_max : int32_min;
 }
 
 // v / 2^s rounded to nearest (ties toward +infinity), for 0 <= s <= 62. Arithmetic shift of negative values is

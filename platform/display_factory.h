@@ -1,0 +1,39 @@
+// fixel-run's display options, and the display they name: the Linux framebuffer or an SPI panel.
+#pragma once
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "display.h"
+
+namespace CLI {
+class App;
+}
+
+namespace fixel::platform {
+
+struct DisplayOptions {
+  std::string fb;              // --fb /dev/fb0
+  std::string tty = "/dev/tty0";  // console switched to graphics mode while drawing on the framebuffer
+  bool keep_console = false;   // --no-console-switch
+  std::string panel;           // --panel ili9341 | st7789 | st7789-240 | st7735 ...
+  std::string spi = "/dev/spidev0.0";
+  uint32_t spi_hz = 32000000;
+  int spi_mode = 0;
+  std::string gpiochip = "gpiochip0";
+  int dc = 24;
+  int reset = 25;              // -1: no reset line (software reset)
+  int backlight = 18;          // -1: no backlight line
+  int rotate = 0;              // 0, 90, 180, 270
+  std::optional<bool> bgr;     // unset: the panel type's
+  std::optional<bool> invert;  // unset: the panel type's
+  bool full_frames = false;    // send every frame whole instead of what changed
+  bool blank_on_exit = false;
+};
+
+void add_display_options(CLI::App& app, DisplayOptions& options);
+
+// Opens what the options name (exactly one of --fb and --panel); throws DisplayError.
+std::unique_ptr<Display> open_display(const DisplayOptions& options);
+
+}  // namespace fixel::platform
