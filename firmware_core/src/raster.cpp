@@ -144,36 +144,39 @@ struct SpanConstants {
 
 // The span loops. Each interpolates exactly what its mode needs (TinyGL's one-loop-per-attribute-set), with the
 // depth test in front: s below s_far is beyond the far plane, otherwise code < stored wins. Value 0 of `start` and
-// `step` is s; the attributes follow. Each returns the number of pixels rejected (rare: counted off the main path).
+// `step` is s; the attributes follow. Each counts its pixels as tested and written up front and takes a rejected one
+// back from `written` (rare, and through memory, so no register is held for it).
 template <PixelFormat F, bool Dither>
 struct FlatSpan {
   static constexpr int attribute_count = 0;
   static constexpr uint32_t start_bias(int) { return 0; }
-  static uint32_t fill(uint8_t* crow, uint16_t* zrow, int32_t x0, int32_t x1, int32_t row, const uint32_t* start,
-                       const uint32_t* step, const SpanConstants& k) {
+  static void fill(uint8_t* crow, uint16_t* zrow, int32_t x0, int32_t x1, int32_t row, const uint32_t* start,
+                   const uint32_t* step, const SpanConstants& k, RasterCounters& counters) {
     const DepthParams& depth = *k.depth;
     const uint32_t fr = uint32_t(k.flat[0]) + Rounding<Dither>::at_start;
     const uint32_t fg = uint32_t(k.flat[1]) + Rounding<Dither>::at_start;
     const uint32_t fb = uint32_t(k.flat[2]) + Rounding<Dither>::at_start;
     uint32_t s = start[0];
     const uint32_t ds = step[0];
-    uint32_t rejected = 0;
-    for (int32_t x = x0; x < x1; ++x, s += ds) {
+    counters.tested += uint64_t(x1 - x0);
+    counters.written += uint64_t(x1 - x0);
+    uint8_t* const cend = crow + x1 * bytes_per_pixel(F);  // as in GouraudSpan
+    uint16_t* const zend = zrow + x1;
+    for (int32_t i = x0 - x1; i != 0; ++i, s += ds) {
       if (s < depth.s_far) {
-        ++rejected;
+        --counters.written;
         continue;
       }
       const uint32_t code = depth_code(depth, s);
-      if (code >= zrow[x]) {
-        ++rejected;
+      if (code >= zend[i]) {
+        --counters.written;
         continue;
       }
-      zrow[x] = static_cast<uint16_t>(code);
-      const uint32_t o = Rounding<Dither>::at_pixel(x, row);
-      store_pixel<F>(crow, x, (fr + o) >> color_fraction_bits, (fg + o) >> color_fraction_bits,
+      zend[i] = static_cast<uint16_t>(code);
+      const uint32_t o = Rounding<Dither>::at_pixel(x1 + i, row);
+      store_pixel<F>(cend, i, (fr + o) >> color_fraction_bits, (fg + o) >> color_fraction_bits,
                      (fb + o) >> color_fraction_bits);
     }
-    return rejected;
   }
 };
 
@@ -181,28 +184,31 @@ template <PixelFormat F, bool Dither>
 struct GouraudSpan {
   static constexpr int attribute_count = 3;
   static constexpr uint32_t start_bias(int i) { return i == 0 ? 0 : Rounding<Dither>::at_start; }
-  static uint32_t fill(uint8_t* crow, uint16_t* zrow, int32_t x0, int32_t x1, int32_t row, const uint32_t* start,
-                       const uint32_t* step, const SpanConstants& k) {
+  static void fill(uint8_t* crow, uint16_t* zrow, int32_t x0, int32_t x1, int32_t row, const uint32_t* start,
+                   const uint32_t* step, const SpanConstants& k, RasterCounters& counters) {
     const DepthParams& depth = *k.depth;
     uint32_t s = start[0], r = start[1], g = start[2], b = start[3];
     const uint32_t ds = step[0], dr = step[1], dg = step[2], db = step[3];
-    uint32_t rejected = 0;
-    for (int32_t x = x0; x < x1; ++x, s += ds, r += dr, g += dg, b += db) {
+    counters.tested += uint64_t(x1 - x0);
+    counters.written += uint64_t(x1 - x0);
+    // x runs as a negative offset from the span's end: one increment and test per pixel, one index for both rows.
+    uint8_t* const cend = crow + x1 * bytes_per_pixel(F);
+    uint16_t* const zend = zrow + x1;
+    for (int32_t i = x0 - x1; i != 0; ++i, s += ds, r += dr, g += dg, b += db) {
       if (s < depth.s_far) {
-        ++rejected;
+        --counters.written;
         continue;
       }
       const uint32_t code = depth_code(depth, s);
-      if (code >= zrow[x]) {
-        ++rejected;
+      if (code >= zend[i]) {
+        --counters.written;
         continue;
       }
-      zrow[x] = static_cast<uint16_t>(code);
-      const uint32_t o = Rounding<Dither>::at_pixel(x, row);
-      store_pixel<F>(crow, x, (r + o) >> color_fraction_bits, (g + o) >> color_fraction_bits,
+      zend[i] = static_cast<uint16_t>(code);
+      const uint32_t o = Rounding<Dither>::at_pixel(x1 + i, row);
+      store_pixel<F>(cend, i, (r + o) >> color_fraction_bits, (g + o) >> color_fraction_bits,
                      (b + o) >> color_fraction_bits);
     }
-    return rejected;
   }
 };
 
@@ -211,8 +217,8 @@ struct PhongSpan {
   // N·s (3), p/w in x and y (2), and with vertex colours their levels (3; kept at attributes 6..8).
   static constexpr int attribute_count = Colors ? 8 : 5;
   static constexpr uint32_t start_bias(int) { return 0; }
-  static uint32_t fill(uint8_t* crow, uint16_t* zrow, int32_t x0, int32_t x1, int32_t row, const uint32_t* start,
-                       const uint32_t* step, const SpanConstants& k) {
+  static void fill(uint8_t* crow, uint16_t* zrow, int32_t x0, int32_t x1, int32_t row, const uint32_t* start,
+                   const uint32_t* step, const SpanConstants& k, RasterCounters& counters) {
     constexpr ChannelMax max = channel_max(F);
     const DepthParams& depth = *k.depth;
     const ShadeContext& shade_context = *k.shade;
@@ -224,7 +230,8 @@ struct PhongSpan {
       a[i] = start[1 + i];
       da[i] = step[1 + i];
     }
-    uint32_t rejected = 0;
+    counters.tested += uint64_t(x1 - x0);
+    counters.written += uint64_t(x1 - x0);
     for (int32_t x = x0; x < x1; ++x, s += ds) {
       if (s >= depth.s_far) {
         const uint32_t code = depth_code(depth, s);
@@ -232,23 +239,27 @@ struct PhongSpan {
           zrow[x] = static_cast<uint16_t>(code);
           const unit3 n = normalize_raw(int32_t(a[0]), int32_t(a[1]), int32_t(a[2]));
           const SurfacePoint point{{int32_t(a[3]), int32_t(a[4]), -(int64_t{1} << phong_position_bits)}, s};
-          const Rgb tint{q30::from_raw(int32_t(a[5])), q30::from_raw(int32_t(a[6])), q30::from_raw(int32_t(a[7]))};
-          const Rgb lit = shade(shade_context, n, point, Colors ? &tint : nullptr);
+          Rgb lit;
+          if constexpr (Colors) {
+            const Rgb tint{q30::from_raw(int32_t(a[5])), q30::from_raw(int32_t(a[6])), q30::from_raw(int32_t(a[7]))};
+            lit = shade(shade_context, n, point, &tint);
+          } else {
+            lit = shade(shade_context, n, point, nullptr);
+          }
           const uint32_t o = Rounding<Dither>::at_start + Rounding<Dither>::at_pixel(x, row);
           auto level = [&](q30 v, int32_t m) {
             return (uint32_t(round_shift(int64_t{v.raw} * m, 30 - color_fraction_bits)) + o) >> color_fraction_bits;
           };
           store_pixel<F>(crow, x, level(lit.r, max.r), level(lit.g, max.g), level(lit.b, max.b));
         } else {
-          ++rejected;
+          --counters.written;
         }
       } else {
-        ++rejected;
+        --counters.written;
       }
       FIXEL_UNROLL
       for (int i = 0; i < attribute_count; ++i) a[i] += da[i];
     }
-    return rejected;
   }
 };
 
@@ -342,8 +353,6 @@ FIXEL_SCALAR void rasterize(const FrameVertex* const in[3], const int32_t flat[3
   const int32_t stride = band.color.stride;
   uint8_t* crow = band.color.pixels + (row_begin - band.y_begin) * stride;
   uint16_t* zrow = band.depth + (row_begin - band.y_begin) * width;
-  uint32_t rejected = 0;
-  uint64_t tested = 0;
 
   // area2 > 0: the middle vertex is right of the long edge a→c, which is then the left edge.
   const bool long_edge_left = area2 > 0;
@@ -370,8 +379,7 @@ FIXEL_SCALAR void rasterize(const FrameVertex* const in[3], const int32_t flat[3
         uint32_t start[n];
         FIXEL_UNROLL
         for (int i = 0; i < n; ++i) start[i] = uint32_t((column[i] + uint64_t(int64_t{x0}) * pixel_step[i]) >> 8);
-        rejected += Span::fill(crow, zrow, x0, x1, row, start, step, constants);
-        tested += uint64_t(x1 - x0);
+        Span::fill(crow, zrow, x0, x1, row, start, step, constants, counters);
       }
       FIXEL_UNROLL
       for (int i = 0; i < n; ++i) column[i] += row_step[i];
@@ -379,8 +387,6 @@ FIXEL_SCALAR void rasterize(const FrameVertex* const in[3], const int32_t flat[3
       zrow += width;
     }
   }
-  counters.written += tested - rejected;
-  counters.tested += tested;
 }
 
 template <PixelFormat F, bool Dither>
