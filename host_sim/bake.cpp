@@ -60,6 +60,9 @@ void check_bakeable(const HostMesh& mesh, const std::string& name) {
                        std::to_string(vertices));
 }
 
+// HostMesh's colours and triangles are copied as whole arrays, which needs them unpadded.
+static_assert(sizeof(std::array<uint8_t, 4>) == 4 && sizeof(std::array<uint32_t, 3>) == 12);
+
 template <typename T>
 void put(std::vector<uint8_t>& blob, size_t offset, const T* values, size_t count) {
   std::memcpy(blob.data() + offset, values, count * sizeof(T));

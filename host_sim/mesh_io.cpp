@@ -416,14 +416,6 @@ PlyHeader parse_ply_header(const std::string& path, std::string_view text) {
     }
     last_was_comment = false;
     last_token_end = static_cast<size_t>(tokens.back().data() + tokens.back().size() - text.data());
-    if (tokens[0] == "obj_info") {
-      // OpenMesh reads the words of an obj_info line as header keywords.
-      for (size_t i = 1; i < tokens.size(); ++i)
-        if (tokens[i] == "element" || tokens[i] == "property" || tokens[i] == "comment" || tokens[i] == "end_header" ||
-            tokens[i] == "obj_info")
-          fail(path, where + ": obj_info text the reader would take for a keyword");
-      continue;
-    }
     if (tokens[0] == "element") {
       const auto count = tokens.size() == 3 ? parse_unsigned(tokens[2]) : std::nullopt;
       if (!count || *count > 0xFFFFFFFFu) fail(path, where + ": expected 'element NAME COUNT'");
@@ -432,7 +424,14 @@ PlyHeader parse_ply_header(const std::string& path, std::string_view text) {
       header.elements.push_back({std::string(tokens[1]), *count, {}});
       continue;
     }
-    if (tokens[0] != "property") fail(path, where + ": unknown header keyword " + shown(tokens[0]));
+    if (tokens[0] != "property") {
+      // obj_info and the like: OpenMesh reads each word of such a line as a header keyword and ignores it, which
+      // is harmless unless one of the words is a keyword it acts on.
+      for (const auto& t : tokens)
+        if (t == "element" || t == "property" || t == "comment" || t == "end_header")
+          fail(path, where + ": " + shown(t) + " inside a line the reader does not understand");
+      continue;
+    }
     if (header.elements.empty()) fail(path, where + ": property before any element");
     PlyElement& element = header.elements.back();
     PlyProperty property;

@@ -244,17 +244,17 @@ class PanelEmulator {
       }
       return;
     }
-    const int expected = expected_params(current_);
-    if (expected >= 0 && int(params_.size()) > expected) return;  // reported when the command ends
-    if (int(params_.size()) != expected) return;
-    const int first = params_[0] << 8 | params_[1], last = expected == 4 ? params_[2] << 8 | params_[3] : 0;
+    // Act on the last expected parameter; extra ones are reported when the command ends.
+    if (int(params_.size()) != expected_params(current_)) return;
     switch (current_) {
       case caset:
-      case raset:
+      case raset: {
+        const int first = params_[0] << 8 | params_[1], last = params_[2] << 8 | params_[3];
         if (first > last) error(hex(uint8_t(current_)) + " start " + std::to_string(first) + " after end");
         (current_ == caset ? xs_ : ys_) = first;
         (current_ == caset ? xe_ : ye_) = last;
         break;
+      }
       case madctl_cmd: madctl_ = params_[0]; break;
       case colmod_cmd: colmod_ = params_[0]; break;
       default: break;

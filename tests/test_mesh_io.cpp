@@ -88,7 +88,8 @@ std::string tetra_counted_body() {
 std::string tetra_off() { return "OFF\n4 4 6\n" + tetra_counted_body(); }
 
 std::string tetra_ply() {
-  return "ply\nformat ascii 1.0\ncomment tetrahedron\nelement vertex 4\nproperty float x\nproperty float y\n"
+  return "ply\nformat ascii 1.0\ncomment tetrahedron\nobj_info made by a test\nelement vertex 4\nproperty float "
+         "x\nproperty float y\n"
          "property float z\nelement face 4\nproperty list uchar int vertex_indices\nend_header\n" +
          tetra_counted_body();
 }
@@ -287,6 +288,9 @@ TEST_CASE("files OpenMesh would mishandle are refused, naming the file", "[mesh_
   std::string body;
   for (int i = 0; i < 9; ++i) append(body, float(i == 3 || i == 7));
   require_rejected(dir.write("noend.ply", head), "end_header");
+  require_rejected(dir.write("version.ply", "ply\nformat ascii one\nend_header\n"), "format");  // reader would spin
+  require_rejected(dir.write("info.ply", "ply\nformat ascii 1.0\nobj_info no element here\nend_header\n"),
+                   "'element' inside");
   require_rejected(dir.write("count.ply",
                              "ply\nformat ascii 1.0\nelement vertex 1000000000\nproperty float x\n"
                              "property float y\nproperty float z\nend_header\n0 0 0\n"));

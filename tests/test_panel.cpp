@@ -230,7 +230,7 @@ TEST_CASE("partial updates of an animation: every frame exact, far fewer bytes t
   }
 }
 
-TEST_CASE("with partial updates off every frame goes whole; small transfers still carry exact frames") {
+TEST_CASE("with partial updates off every frame goes whole, and small transfers still carry exact frames") {
   const platform::BakedMeshFile torus = test::baked(host::make_torus(1.0, 0.35, 40, 20));
   const PanelType& type = panel_type("st7789");
   PanelOptions whole = rotated(270);
@@ -250,7 +250,7 @@ TEST_CASE("with partial updates off every frame goes whole; small transfers stil
   REQUIRE(bench.bad_transfers == 0);
 }
 
-TEST_CASE("init: reset pulse, SWRESET, the table with its delays; backlight after the first frame; blank on exit") {
+TEST_CASE("init: reset pulse, SWRESET, the table with its delays, backlight after the first frame, blank on exit") {
   const platform::BakedMeshFile sphere = test::baked(host::make_icosphere(3, 1.0));
   const PanelType& type = panel_type("ili9341");
   using Event = PanelBench::Event;
@@ -333,7 +333,7 @@ TEST_CASE("init: reset pulse, SWRESET, the table with its delays; backlight afte
   CHECK(bench.emulator.colmod() == 0x66);
 }
 
-TEST_CASE("without a reset line SWRESET waits 120 ms; a driver that does not wait is caught") {
+TEST_CASE("without a reset line SWRESET waits 120 ms, and a driver that does not wait is caught") {
   const PanelType& type = panel_type("st7789-240x240");
   {
     PanelBench bench(test::panel_module(type.name));

@@ -7,6 +7,7 @@
 #include "fixel/raster.h"
 
 #include <bit>
+#include <cstddef>
 
 namespace fixel {
 
@@ -27,9 +28,9 @@ constexpr int32_t row_at_or_below(int32_t y) { return static_cast<int32_t>((int6
 #else
 #define FIXEL_INLINE inline
 #endif
-// GCC's vectorizer turns the per-span 64-bit products into SSE2 emulations (no 64-bit lane multiply) and shuffles:
-// scalar code is a third of the instructions.
-// The loops over a span's attributes are unrolled: -O2 does not unroll them, and their values then stay in registers.
+// GCC's vectorizer turns the per-span 64-bit products into SSE2 emulations (no 64-bit lane multiply) and shuffles;
+// the rasterizers are kept scalar, and their loops over attributes unrolled (-O2 does not unroll them, and the
+// values then stay in registers).
 #if defined(__GNUC__) && !defined(__clang__)
 #define FIXEL_SCALAR __attribute__((optimize("no-tree-vectorize")))
 #else
@@ -134,8 +135,8 @@ struct Rounding {
   static uint32_t at_pixel(int32_t x, int32_t y) { return Dither ? uint32_t(dither_offset(x, y)) + half_level : 0; }
 };
 
-// What a span loop reads besides its start values: copied to locals so that the colour stores (bytes, which may
-// alias anything) do not force reloads.
+// What a span loop reads besides its start values. The depth parameters stay behind a pointer (their table is
+// 160 bytes): the loops read s_far and the table through it, one memory operand each, with no copy per triangle.
 struct SpanConstants {
   const DepthParams* depth;
   const int32_t* flat;
@@ -162,7 +163,7 @@ struct FlatSpan {
     counters.written += uint64_t(x1 - x0);
     uint8_t* const cend = crow + x1 * bytes_per_pixel(F);  // as in GouraudSpan
     uint16_t* const zend = zrow + x1;
-    for (int32_t i = x0 - x1; i != 0; ++i, s += ds) {
+    for (ptrdiff_t i = x0 - x1; i != 0; ++i, s += ds) {
       if (s < depth.s_far) {
         --counters.written;
         continue;
@@ -173,8 +174,8 @@ struct FlatSpan {
         continue;
       }
       zend[i] = static_cast<uint16_t>(code);
-      const uint32_t o = Rounding<Dither>::at_pixel(x1 + i, row);
-      store_pixel<F>(cend, i, (fr + o) >> color_fraction_bits, (fg + o) >> color_fraction_bits,
+      const uint32_t o = Rounding<Dither>::at_pixel(x1 + int32_t(i), row);
+      store_pixel<F>(cend + i * bytes_per_pixel(F), 0, (fr + o) >> color_fraction_bits, (fg + o) >> color_fraction_bits,
                      (fb + o) >> color_fraction_bits);
     }
   }
@@ -194,7 +195,7 @@ struct GouraudSpan {
     // x runs as a negative offset from the span's end: one increment and test per pixel, one index for both rows.
     uint8_t* const cend = crow + x1 * bytes_per_pixel(F);
     uint16_t* const zend = zrow + x1;
-    for (int32_t i = x0 - x1; i != 0; ++i, s += ds, r += dr, g += dg, b += db) {
+    for (ptrdiff_t i = x0 - x1; i != 0; ++i, s += ds, r += dr, g += dg, b += db) {
       if (s < depth.s_far) {
         --counters.written;
         continue;
@@ -205,8 +206,8 @@ struct GouraudSpan {
         continue;
       }
       zend[i] = static_cast<uint16_t>(code);
-      const uint32_t o = Rounding<Dither>::at_pixel(x1 + i, row);
-      store_pixel<F>(cend, i, (r + o) >> color_fraction_bits, (g + o) >> color_fraction_bits,
+      const uint32_t o = Rounding<Dither>::at_pixel(x1 + int32_t(i), row);
+      store_pixel<F>(cend + i * bytes_per_pixel(F), 0, (r + o) >> color_fraction_bits, (g + o) >> color_fraction_bits,
                      (b + o) >> color_fraction_bits);
     }
   }

@@ -283,6 +283,7 @@ Status Renderer::draw(const MeshView& mesh, const mat4& model, const Material& m
       int32_t flat[3] = {0, 0, 0};
       if (shading == Shading::flat) {
         int64_t p[3][3];
+#pragma GCC unroll 3
         for (int k = 0; k < 3; ++k)
           for (int c = 0; c < 3; ++c) p[k][c] = tv[k]->v.attr[c];
         const int64_t e1[3] = {p[1][0] - p[0][0], p[1][1] - p[0][1], p[1][2] - p[0][2]};
@@ -305,6 +306,7 @@ Status Renderer::draw(const MeshView& mesh, const mat4& model, const Material& m
         flat[1] = levels_q20(c.g, m.g);
         flat[2] = levels_q20(c.b, m.b);
       } else {
+#pragma GCC unroll 3  // keeps idx and tv in registers: the cheap rejections above run for every triangle
         for (int k = 0; k < 3; ++k)
           if ((tv[k]->flags & vertex_lit) == 0) light_vertex(d, *tv[k], idx[k]);
       }

@@ -97,7 +97,10 @@ MeshTransform mesh_transform(const mat4& mv, const MeshHeader& mesh) {
     for (int j = 0; j < 3; ++j) s += round_shift(int64_t{mv.m[i][j].raw} * mesh.center[j], 16);
     t.base[i] = s;
   }
-  t.exponent = mesh.position_exponent;
+  const int e = mesh.position_exponent;  // -30..15 (validated)
+  t.scale = e >= 0 ? int64_t{1} << e : 1;
+  t.half = e < 0 ? int64_t{1} << (-e - 1) : 0;
+  t.shift = e < 0 ? -e : 0;
   return t;
 }
 

@@ -15,7 +15,7 @@
 // then 2^−M to 2^−(M+1) of the distance everywhere: M = 12 for near = 0.1, far = 100 (ratio 1000) gives steps of
 // about 2.4e-5 units at the near plane, 0.012 in the middle and 0.024 at the far plane (measured by
 // `fixel-sim depth-resolution`, see README). Pixels beyond the far plane (s < s_far) are discarded, which is the far
-// clip. Cost per pixel: a count-leading-zeros, three shifts, a complement, an or and the compare.
+// clip. Cost per pixel (depth_code below): a bit scan, two table loads, a shift, a subtraction and the compare.
 #pragma once
 #include <bit>
 #include <cstdint>
@@ -26,16 +26,17 @@ namespace fixel {
 
 inline constexpr uint16_t depth_clear = 0xFFFF;  // "far": every surface in range has a smaller code
 
-// The code of s with b the position of its top bit (b = 31 − e) is also
+// The same code with b = 31 − e the position of the top bit of s: s << e is s·2^(31−b), so the complement shifted
+// down by 31 − M is 2^(M+1) − 1 − (s >> (b − M)), and
 //   code = (33 − b)·2^M − 1 − (s >> (b − M)),
-// two table look-ups, a shift and a subtraction per pixel (the form above costs five shifts, three of them by a
-// variable amount): DepthParams keeps (33 − b)·2^M − 1 and b − M for every b the range of s allows. That needs b >= M, i.e.
-// s >= 2^M; make_depth_params keeps s_far at least that (far/near <= 2^20 gives s_far >= 2^11 and M >= 10 anyway).
+// which DepthParams tabulates per b ((33 − b)·2^M − 1 and b − M): a bit scan, two loads, one variable shift and a
+// subtraction, where the form above takes three variable shifts. It needs b >= M, i.e. s >= 2^M: with
+// far/near <= 2^20, s_far >= 2^11 and M >= 10 already; make_depth_params raises s_far to 2^M beyond that ratio.
 struct DepthCodeTable {
   uint32_t base[32] = {};  // (33 − b)·2^M − 1 at index b (b >= M)
   uint8_t shift[32] = {};  // b − M
 };
-// The table for a mantissa width m in 10..15.
+// The table for a mantissa width m in 10..15 (entries below m are unused).
 constexpr DepthCodeTable depth_code_table(int m) {
   DepthCodeTable t;
   for (int b = m; b < 32; ++b) {
@@ -46,7 +47,7 @@ constexpr DepthCodeTable depth_code_table(int m) {
 }
 
 struct DepthParams {
-  uint32_t s_far = 1u << 12;  // near/far in Q1.31: pixels with s below it are beyond the far plane
+  uint32_t s_far = 1u << 12;  // near/far in Q1.31 (at least 2^M): pixels with s below it are beyond the far plane
   int mantissa_bits = 12;
   DepthCodeTable table = depth_code_table(12);
 };

@@ -28,23 +28,25 @@ struct NormalMatrix {
 NormalMatrix normal_matrix(const mat4& model_view);
 
 // Model-view transform of a baked mesh's quantized positions, dequantization folded in:
-// eye = base + (linear · q) · 2^position_exponent, computed in 64 bits and rounded once per coordinate.
+// eye = base + (linear · q) · 2^position_exponent, computed in 64 bits and rounded once per coordinate. The power of
+// two is kept as a multiply, a rounding half and a shift, one of the two sides 1 (no branch on the exponent's sign).
 struct MeshTransform {
   int32_t linear[3][3];  // the model-view matrix's upper 3×3, Q15.16
   int64_t base[3];       // model-view applied to the mesh's centre: eye position of q = 0, Q15.16
-  int exponent;          // the mesh's position exponent
+  int64_t scale;         // 2^position_exponent when it is >= 0, else 1
+  int64_t half;          // 2^(−position_exponent − 1) when it is < 0, else 0
+  int shift;             // −position_exponent when it is < 0, else 0
 };
 MeshTransform mesh_transform(const mat4& model_view, const MeshHeader& mesh);
 
 inline vec3 transform_quantized(const MeshTransform& t, const int16_t* q) {
-  int32_t out[3];
-  for (int i = 0; i < 3; ++i) {
-    // |linear| < 2^31 and |q| < 2^15: each product < 2^46, the sum < 2^48.
-    const int64_t s = int64_t{t.linear[i][0]} * q[0] + int64_t{t.linear[i][1]} * q[1] + int64_t{t.linear[i][2]} * q[2];
-    const int64_t scaled = t.exponent < 0 ? round_shift(s, -t.exponent) : s * (int64_t{1} << t.exponent);
-    out[i] = saturate32(t.base[i] + scaled);
-  }
-  return make_vec3(out[0], out[1], out[2]);
+  const int64_t q0 = q[0], q1 = q[1], q2 = q[2];
+  auto row = [&](int i) {
+    // |linear| < 2^31 and |q| < 2^15: each product < 2^46, the sum < 2^48, times at most 2^15 below 2^63.
+    const int64_t s = t.linear[i][0] * q0 + t.linear[i][1] * q1 + t.linear[i][2] * q2;
+    return saturate32(t.base[i] + ((s * t.scale + t.half) >> t.shift));
+  };
+  return make_vec3(row(0), row(1), row(2));
 }
 
 // The perspective projection as the pipeline uses it: clip x = p00·x_eye, clip y = p11·y_eye, w = −z_eye (clip z is
