@@ -43,8 +43,11 @@ SpidevBus::SpidevBus(const SpiConfig& config, size_t bufsiz) : config_(config), 
     const int err = errno;
     ::close(fd_);
     fd_ = -1;
+    // A kernel answers ENOTTY for an ioctl the file does not have; qemu-user answers ENOSYS for one it cannot
+    // translate (then nothing here can work either).
+    const bool not_spidev = err == ENOTTY || err == ENOSYS;
     throw DisplayError(dev + ": " + what + " refused (" + std::strerror(err) + ")" +
-                       (err == ENOTTY ? " — not an SPI device: use /dev/spidevB.C" : ""));
+                       (not_spidev ? " — not an SPI device: use /dev/spidevB.C" : ""));
   };
   const uint8_t mode = config_.mode;
   const uint8_t bits = 8;  // the Raspberry Pi's controller does only 8-bit words

@@ -1,0 +1,49 @@
+#!/bin/sh
+# Builds the private sysroot a cross build links against (see cmake/toolchains/linux-cross.cmake for why private):
+#   tools/cross/sysroot.sh armhf|arm64 DIR
+# Debian's packages of the target architecture are downloaded and unpacked into DIR, never installed; the
+# header-only libraries go there too, so that no host header is ever on the cross compiler's include path.
+# OpenMesh is built from Debian's source package: bookworm has no armhf binary of it. Needs root once for
+# `dpkg --add-architecture` (done by .ci/run and tools/cross/test.sh's caller). Re-running with DIR complete is a no-op.
+set -eu
+arch=$1
+dir=$(realpath -m "$2")
+case $arch in
+  armhf) triple=arm-linux-gnueabihf ;;
+  arm64) triple=aarch64-linux-gnu ;;
+  *) echo "sysroot.sh: unknown architecture '$arch' (armhf or arm64)" >&2; exit 2 ;;
+esac
+here=$(cd "$(dirname "$0")" && pwd)
+[ -f "$dir/.complete" ] && exit 0
+rm -rf "$dir" "$dir.work"
+mkdir -p "$dir.work/debs" "$dir.work/apt/lists" "$dir.work/apt/cache/archives/partial"
+
+cd "$dir.work/debs"
+apt-get download -q \
+  libgpiod-dev:$arch libgpiod2:$arch libpng-dev:$arch libpng16-16:$arch zlib1g-dev:$arch zlib1g:$arch \
+  libtomlplusplus-dev:$arch libtomlplusplus3:$arch catch2:$arch libglm-dev libcli11-dev nlohmann-json3-dev
+for deb in *.deb; do dpkg-deb -x "$deb" "$dir.work/root"; done
+
+# OpenMesh's source, through a private sources list: the machine's own lists stay untouched.
+cd "$dir.work/apt"
+mirror=$(sed -n 's/^URIs: *\(http[^ ]*debian\)$/\1/p' /etc/apt/sources.list.d/debian.sources 2>/dev/null | head -n 1)
+echo "deb-src ${mirror:-http://deb.debian.org/debian} bookworm main" > sources.list
+apt_private="-o Dir::Etc::SourceList=$PWD/sources.list -o Dir::Etc::SourceParts=/nonexistent
+  -o Dir::State::Lists=$PWD/lists -o Dir::Cache=$PWD/cache -o APT::Sandbox::User=root"
+apt-get $apt_private update -q
+apt-get $apt_private source --download-only -q openmesh
+tar xzf openmesh_*.orig.tar.gz
+cmake -S OpenMesh-* -B openmesh-build -DCMAKE_TOOLCHAIN_FILE="$here/../../cmake/toolchains/$arch.cmake" \
+  -DFIXEL_SYSROOT="$dir.work/root" -DCMAKE_BUILD_TYPE=Release -DBUILD_APPS=OFF -DOPENMESH_DOCS=OFF \
+  -DOPENMESH_BUILD_SHARED=ON -DCMAKE_INSTALL_PREFIX="$dir.work/root/usr" -DLIB_SUFFIX=/$triple >/dev/null
+cmake --build openmesh-build -j"$(nproc)"
+cmake --install openmesh-build >/dev/null
+
+mv "$dir.work/root" "$dir"
+# Debian's -dev symlinks are absolute (libz.so -> /lib/TRIPLE/libz.so.1): point them into the sysroot.
+find "$dir" -type l | while read -r link; do
+  target=$(readlink "$link")
+  case $target in /*) ln -sfn "$dir$target" "$link" ;; esac
+done
+rm -rf "$dir.work"
+touch "$dir/.complete"
