@@ -23,8 +23,14 @@ endif()
 
 set(FIXEL_WARNINGS -Wall -Wextra -Wconversion -Wshadow -Werror)
 
+# libFuzzer targets (tests/fuzz): needs clang; combine with FIXEL_SANITIZE, as tools/test.sh's sanitize build does.
+option(FIXEL_FUZZ "Build the libFuzzer targets in tests/fuzz (clang only)" OFF)
+
 enable_testing()
 add_subdirectory(firmware_core)
 add_subdirectory(platform)
 add_subdirectory(host_sim)
 add_subdirectory(tests)
+if(FIXEL_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()

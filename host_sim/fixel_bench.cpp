@@ -76,7 +76,8 @@ void run(const Case& c, int frames) {
   const int w = 320, h = 240;
   std::vector<uint8_t> color(size_t(w) * size_t(c.band_height) * size_t(bytes_per_pixel(c.format)));
   std::vector<uint16_t> depth(size_t(w) * size_t(c.band_height));
-  std::vector<uint64_t> scratch(scratch_bytes(b.mesh.vertex_count(), b.mesh.triangle_count(), 64) / 8 + 1);
+  std::vector<uint64_t> scratch(
+      scratch_bytes(b.mesh.vertex_count(), b.mesh.triangle_count(), 64, band_count(h, c.band_height)) / 8);
   RendererConfig cfg;
   cfg.width = w;
   cfg.height = h;

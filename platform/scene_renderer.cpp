@@ -32,7 +32,7 @@ SceneRenderer::SceneRenderer(const Scene& scene, const MeshView& mesh, const std
   const int bpp = bytes_per_pixel(setup_.format);
   color_.resize(size_t(w) * size_t(band) * size_t(bpp));
   depth_.resize(size_t(w) * size_t(direct ? h : band));
-  scratch_.resize(scratch_bytes(mesh.vertex_count(), mesh.triangle_count(), clip_budget(mesh)) / 8 + 1);
+  scratch_.resize(scratch_bytes(mesh.vertex_count(), mesh.triangle_count(), clip_budget(mesh), band_count(h, band)) / 8);
   RendererConfig cfg;
   cfg.width = w;
   cfg.height = h;

@@ -39,3 +39,53 @@ target_link_libraries(readme_example PRIVATE fixel_core)
 target_include_directories(readme_example PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_options(readme_example PRIVATE ${FIXEL_WARNINGS})
 add_test(NAME readme_example COMMAND readme_example)
+
+# Bare metal (firmware_core/boards/cortex_m4): firmware_core built with arm-none-eabi-g++ for a Cortex-M4F in a
+# build tree of its own, its link checked for heap and exception support, run under QEMU, and its frames compared
+# with the same frames rendered here on the host. CI installs the tools; without them the tests are left out.
+find_program(FIXEL_ARM_CXX arm-none-eabi-g++)
+find_program(FIXEL_ARM_NM arm-none-eabi-nm)
+find_program(FIXEL_QEMU_ARM qemu-system-arm)
+if(CMAKE_CROSSCOMPILING)
+  # The firmware's frames are compared with the native host's; a cross build has nothing to add.
+elseif(NOT FIXEL_ARM_CXX OR NOT FIXEL_ARM_NM)
+  message(STATUS "arm-none-eabi-g++ not found: no bare-metal tests "
+                 "(apt-get install gcc-arm-none-eabi libstdc++-arm-none-eabi-newlib qemu-system-arm)")
+else()
+  set(board_dir ${PROJECT_SOURCE_DIR}/firmware_core/boards/cortex_m4)
+  set(board_build ${CMAKE_CURRENT_BINARY_DIR}/bare_metal)
+  # The 1,000-triangle mesh both builds render: meshes/torus simplified by fixel-sim (500 vertices).
+  set(board_mesh ${board_build}/torus1k_mesh.h)
+  add_custom_command(OUTPUT ${board_mesh}
+                     COMMAND ${CMAKE_COMMAND} -E make_directory ${board_build}
+                     COMMAND fixel-sim mesh ${PROJECT_SOURCE_DIR}/meshes/torus.obj --faces 1000 --header ${board_mesh}
+                             --symbol torus1k_mesh
+                     DEPENDS fixel-sim ${PROJECT_SOURCE_DIR}/meshes/torus.obj)
+  include(${board_dir}/board_frame.cmake)
+  add_executable(bare_metal_host ${board_dir}/host_main.cpp)
+  target_link_libraries(bare_metal_host PRIVATE fixel_core)
+  target_compile_options(bare_metal_host PRIVATE ${FIXEL_WARNINGS})
+  fixel_board_frame(bare_metal_host ${board_mesh} torus1k_mesh)
+
+  add_test(NAME bare_metal_build
+           COMMAND ${CMAKE_CTEST_COMMAND} --build-and-test ${board_dir} ${board_build}/build
+                   --build-generator ${CMAKE_GENERATOR} --build-makeprogram ${CMAKE_MAKE_PROGRAM} --build-noclean
+                   --build-options -DCMAKE_TOOLCHAIN_FILE=${PROJECT_SOURCE_DIR}/cmake/toolchains/cortex-m4.cmake
+                                   -DFIXEL_MESH_HEADER=${board_mesh} -DFIXEL_MESH_SYMBOL=torus1k_mesh)
+  set_tests_properties(bare_metal_build PROPERTIES FIXTURES_SETUP bare_metal ENVIRONMENT CMAKE_BUILD_PARALLEL_LEVEL=2)
+  add_test(NAME bare_metal_link_check_catches_new
+           COMMAND ${CMAKE_COMMAND} -DNM=${FIXEL_ARM_NM} -DELF=${board_build}/build/alloc_probe.elf
+                   -DMAP=${board_build}/build/alloc_probe.map -P ${board_dir}/check_link.cmake)
+  set_tests_properties(bare_metal_link_check_catches_new PROPERTIES WILL_FAIL TRUE FIXTURES_REQUIRED bare_metal)
+  set(board_tests bare_metal_build bare_metal_link_check_catches_new)
+  if(FIXEL_QEMU_ARM)
+    add_test(NAME bare_metal_qemu_matches_host
+             COMMAND ${CMAKE_COMMAND} -DQEMU=${FIXEL_QEMU_ARM} -DFIRMWARE=${board_build}/build/firmware.elf
+                     -DHOST=$<TARGET_FILE:bare_metal_host> -P ${board_dir}/compare_runs.cmake)
+    set_tests_properties(bare_metal_qemu_matches_host PROPERTIES FIXTURES_REQUIRED bare_metal)
+    list(APPEND board_tests bare_metal_qemu_matches_host)
+  else()
+    message(STATUS "qemu-system-arm not found: the Cortex-M4 firmware is built but not run")
+  endif()
+  set_tests_properties(${board_tests} PROPERTIES LABELS bare-metal)
+endif()

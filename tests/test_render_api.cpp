@@ -77,10 +77,12 @@ TEST_CASE("too little scratch memory is reported, never overrun") {
   const platform::Scene scene = test::standard_scene();
   platform::SceneSetup setup = platform::make_scene_setup(scene, "api");
   setup.frame.lights = setup.lights;
-  const size_t enough = scratch_bytes(mesh.view().vertex_count(), mesh.view().triangle_count(), 0);
+  const int32_t bands = band_count(240, 240);
+  const size_t enough = scratch_bytes(mesh.view().vertex_count(), mesh.view().triangle_count(), 0, bands);
   // Too small for the vertices; for the binning reserve; for all but 100 visible triangles.
-  const size_t vertices_only = mesh.view().vertex_count() * sizeof(FrameVertex) + scratch_bytes(0, 0, 0);
-  for (size_t bytes : {size_t{20000}, enough / 2, vertices_only + 100 * (scratch_bytes(0, 1, 0) - scratch_bytes(0, 0, 0))}) {
+  const size_t vertices_only = mesh.view().vertex_count() * sizeof(FrameVertex) + scratch_bytes(0, 0, 0, bands);
+  const size_t per_triangle = triangle_record_bytes + binning_bytes_per_triangle;
+  for (size_t bytes : {size_t{20000}, enough / 2, vertices_only + 100 * per_triangle}) {
     Buffers b;
     RendererConfig c = b.config(enough);
     b.scratch.assign(enough / 8 + 2, 0x5A5A5A5A5A5A5A5Aull);  // room to see an overrun past `bytes`
@@ -95,6 +97,33 @@ TEST_CASE("too little scratch memory is reported, never overrun") {
     const auto* raw = reinterpret_cast<const uint8_t*>(b.scratch.data());
     for (size_t i = bytes; i < b.scratch.size() * 8; ++i) REQUIRE(raw[i] == 0x5A);
   }
+}
+
+TEST_CASE("exactly scratch_bytes() for the frame's bands is enough, for every band height") {
+  const platform::BakedMeshFile mesh = test::baked(host::make_icosphere(3, 1.0));
+  const platform::Scene scene = test::standard_scene();
+  platform::SceneSetup setup = platform::make_scene_setup(scene, "api");
+  setup.frame.lights = setup.lights;
+  for (int32_t band_height : {1, 7, 16, 240}) {
+    CAPTURE(band_height);
+    const size_t exact = scratch_bytes(mesh.view().vertex_count(), mesh.view().triangle_count(), 0,
+                                       band_count(240, band_height));
+    Buffers b;
+    RendererConfig c = b.config(exact);
+    c.band_height = band_height;
+    Renderer r;
+    REQUIRE(r.init(c) == Status::ok);
+    REQUIRE(r.begin_frame(setup.frame) == Status::ok);
+    // No culling: every triangle of the sphere in view keeps its record, so the estimate has no slack.
+    REQUIRE(r.draw(mesh.view(), platform::model_matrix(scene, 0), setup.material, setup.shading, Culling::none) ==
+            Status::ok);
+    REQUIRE(r.end_frame(nullptr, nullptr) == Status::ok);
+    REQUIRE(r.stats().rasterized == mesh.view().triangle_count());
+    // Less than the binning words of its bands is refused at init.
+    c.scratch_bytes = scratch_bytes(0, 0, 0, band_count(240, band_height)) - 1;
+    REQUIRE(r.init(c) == Status::bad_config);
+  }
+  static_assert(scratch_bytes(100, 200, 0, 15) % triangle_record_bytes == 0, "usable by a static array");
 }
 
 TEST_CASE("frame statistics add up") {

@@ -18,6 +18,7 @@ struct Renderer::Triangle {
   uint16_t last_band;
   uint16_t empty;  // covers no pixel row: not binned
 };
+static_assert(sizeof(Renderer::Triangle) == triangle_record_bytes, "renderer.h's scratch_bytes() counts 32 bytes");
 
 namespace {
 
@@ -25,8 +26,6 @@ constexpr uint16_t vertex_lit = 1u << 0;        // Gouraud colour computed
 constexpr uint16_t vertex_projected = 1u << 1;  // screen position valid
 constexpr uint16_t vertex_phong_ready = 1u << 2;  // Phong attributes rewritten for the rasterizer
 
-constexpr size_t binning_bytes_per_triangle = 3 * sizeof(uint32_t);
-constexpr size_t binning_bytes_fixed = (max_target_size + 1) * sizeof(uint32_t);
 
 int attribute_count(Shading s, bool colors) {
   switch (s) {
@@ -66,17 +65,6 @@ const char* status_text(Status s) {
   return "unknown status";
 }
 
-size_t scratch_bytes(uint32_t vertices, uint32_t triangles, uint32_t clipped_triangles) {
-  const size_t v = size_t{vertices} + size_t{clipped_triangles} * 10;
-  const size_t t = size_t{triangles} + size_t{clipped_triangles} * 5;
-  return v * sizeof(FrameVertex) + t * (sizeof(Renderer::Triangle) + binning_bytes_per_triangle) +
-         binning_bytes_fixed;
-}
-
-size_t band_bytes(int32_t width, int32_t band_height, PixelFormat format) {
-  return size_t(width) * size_t(band_height) * size_t(bytes_per_pixel(format) + 2);
-}
-
 Status Renderer::init(const RendererConfig& c) {
   ready_ = false;
   const int bpp = bytes_per_pixel(c.format);
@@ -86,7 +74,7 @@ Status Renderer::init(const RendererConfig& c) {
   if (c.color_stride < c.width * bpp) return Status::bad_config;
   if ((reinterpret_cast<uintptr_t>(c.scratch) & 7u) != 0 || (reinterpret_cast<uintptr_t>(c.depth) & 1u) != 0)
     return Status::bad_config;
-  if (c.scratch_bytes < binning_bytes_fixed) return Status::bad_config;
+  if (c.scratch_bytes < scratch_bytes(0, 0, 0, band_count(c.height, c.band_height))) return Status::bad_config;
   config_ = c;
   ready_ = true;
   in_frame_ = false;
@@ -102,9 +90,11 @@ Renderer::Triangle* Renderer::triangle(uint32_t i) const {
 }
 
 size_t Renderer::free_bytes() const {
-  // What is held back for end_frame()'s binning counts as used: 3 words a triangle and one a band.
+  // What is held back for end_frame()'s binning counts as used: 3 words a triangle, one a band and one more.
+  const size_t bin_words = size_t(band_count(config_.height, config_.band_height)) + 1;
   const size_t used = size_t{vertex_count_} * sizeof(FrameVertex) +
-                      size_t{triangle_count_} * (sizeof(Triangle) + binning_bytes_per_triangle) + binning_bytes_fixed;
+                      size_t{triangle_count_} * (sizeof(Triangle) + binning_bytes_per_triangle) +
+                      bin_words * sizeof(uint32_t);
   const size_t usable = (config_.scratch_bytes / sizeof(Triangle)) * sizeof(Triangle);
   return used > usable ? 0 : usable - used;
 }
@@ -380,7 +370,7 @@ Status Renderer::end_frame(BandSink sink, void* user) {
   if (!in_frame_) return Status::not_in_frame;
   in_frame_ = false;
   const int32_t band_h = config_.band_height;
-  const uint32_t bands = uint32_t((config_.height + band_h - 1) / band_h);
+  const uint32_t bands = uint32_t(band_count(config_.height, band_h));
   stats_.bands = bands;
 
   // Bin, in the space every draw reserved for it (free_bytes() keeps it back): a stable counting sort of the

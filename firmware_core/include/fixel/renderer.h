@@ -8,7 +8,7 @@
 //
 // With band_height equal to the frame's height the band buffer is the whole frame (render straight into a
 // framebuffer); smaller bands let a board with little RAM, or an SPI panel with no framebuffer, be fed band by band.
-// The output is bit-identical for every band height (tests/test_core_band.cpp). All memory is the caller's; a
+// The output is bit-identical for every band height (tests/test_render_band.cpp). All memory is the caller's; a
 // Renderer holds no pointer to anything static, so any number of them coexist. Errors are values.
 #pragma once
 #include <cstddef>
@@ -84,12 +84,31 @@ struct Band {
 };
 using BandSink = void (*)(void* user, const Band& band);
 
+// Scratch memory holds a frame's geometry (layout in renderer.cpp): a FrameVertex per vertex; per triangle a
+// record and 3 words of binning; one binning word per band and one more. Constant, so that a firmware can size a
+// static array with scratch_bytes().
+inline constexpr size_t triangle_record_bytes = 32;  // Renderer::Triangle (checked in renderer.cpp)
+inline constexpr size_t binning_bytes_per_triangle = 3 * sizeof(uint32_t);
+
+constexpr int32_t band_count(int32_t height, int32_t band_height) { return (height + band_height - 1) / band_height; }
+
 // Scratch bytes a frame needs for `vertices` and `triangles` in all its draws, of which up to `clipped_triangles`
-// cross the near plane or the guard band (each may add up to 10 vertices and 6 triangles).
-size_t scratch_bytes(uint32_t vertices, uint32_t triangles, uint32_t clipped_triangles);
+// cross the near plane or the guard band (each may add up to 10 vertices and 6 triangles), in `bands` bands
+// (band_count(); the default is the most any frame has). Rounded up to whole triangle records, which are placed
+// downwards from the end of the scratch memory at multiples of their size.
+constexpr size_t scratch_bytes(uint32_t vertices, uint32_t triangles, uint32_t clipped_triangles,
+                               int32_t bands = max_target_size) {
+  const size_t v = size_t{vertices} + size_t{clipped_triangles} * 10;
+  const size_t t = size_t{triangles} + size_t{clipped_triangles} * 5;
+  const size_t bytes = v * sizeof(FrameVertex) + t * (triangle_record_bytes + binning_bytes_per_triangle) +
+                       (size_t(bands) + 1) * sizeof(uint32_t);
+  return (bytes + triangle_record_bytes - 1) / triangle_record_bytes * triangle_record_bytes;
+}
 
 // Bytes of the band buffers: colour (width · bytes per pixel · band_height) and depth (2 · width · band_height).
-size_t band_bytes(int32_t width, int32_t band_height, PixelFormat format);
+constexpr size_t band_bytes(int32_t width, int32_t band_height, PixelFormat format) {
+  return size_t(width) * size_t(band_height) * size_t(bytes_per_pixel(format) + 2);
+}
 
 class Renderer {
  public:

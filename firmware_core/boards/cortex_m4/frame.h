@@ -1,0 +1,44 @@
+// The frame the Cortex-M4 firmware renders: one scene, one compiled-in baked mesh, 320×240 RGB565 in 16-row bands,
+// folded into a CRC-32 instead of sent to a display. The host build renders the same frame from the same source
+// (tests/CMakeLists.txt, bare_metal_host), so equal checksums mean firmware_core is bit-exact on the Cortex-M4.
+#pragma once
+#include <cstddef>
+#include <cstdint>
+
+#include <fixel/renderer.h>
+
+namespace fixel::board {
+
+inline constexpr int32_t frame_width = 320;
+inline constexpr int32_t frame_height = 240;
+inline constexpr int32_t band_rows = 16;
+inline constexpr PixelFormat frame_format = PixelFormat::rgb565;
+
+struct FrameResult {
+  const char* error = nullptr;  // what failed (the mesh, the scratch size, a renderer Status), or nullptr
+  uint32_t crc32 = 0;          // of the frame's bytes, row after row
+  FrameStats stats{};
+};
+
+// Renders the frame with one shading mode into static band buffers and scratch memory.
+FrameResult render_frame(Shading shading);
+
+// What the frame's memory is: the static buffers, and what firmware_core says the mesh needs.
+struct FrameMemory {
+  size_t band_bytes;            // colour and depth band
+  size_t scratch_bytes;         // the static scratch array: scratch_bytes(mesh_vertices, mesh_triangles, clip_reserve, bands)
+  size_t renderer_bytes;        // sizeof(Renderer)
+  uint32_t mesh_vertices, mesh_triangles, clip_reserve, bands, mesh_bytes;
+};
+FrameMemory frame_memory();
+
+// "<mesh> <shading>: crc32 0x…, N triangles rasterized, N pixels written\n" (or the error), into `out` (≥ 160
+// bytes), NUL-terminated: the line both builds print and the CTest compares. No stdio, so it fits the firmware.
+void format_result(char* out, Shading shading, const FrameResult& result);
+
+// Appends a decimal or 8-digit hexadecimal number or a string at `out`; returns the new end (NUL-terminated).
+char* append(char* out, const char* text);
+char* append_decimal(char* out, uint64_t value);
+char* append_hex32(char* out, uint32_t value);
+
+}  // namespace fixel::board

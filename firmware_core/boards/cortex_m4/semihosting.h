@@ -1,0 +1,12 @@
+// Arm semihosting, the two calls the firmware needs: the debugger (here QEMU's -semihosting) prints and stops.
+// Written directly (a `bkpt 0xAB` trap) rather than through newlib's librdimon, which brings stdio and a heap.
+#pragma once
+
+namespace fixel::board::semihosting {
+
+void write0(const char* text);  // SYS_WRITE0: print a NUL-terminated string on the host's console
+
+// SYS_EXIT: end the program; QEMU exits with status 0 on success and 1 otherwise.
+[[noreturn]] void exit(bool success);
+
+}  // namespace fixel::board::semihosting
