@@ -31,7 +31,9 @@ std::string format_number(double v) {
 }
 
 std::string format_vec3(const Vec3d& v) {
-  return "[" + format_number(v[0]) + ", " + format_number(v[1]) + ", " + format_number(v[2]) + "]";
+  char text[96];
+  std::snprintf(text, sizeof text, "[%g, %g, %g]", v[0], v[1], v[2]);
+  return text;
 }
 
 double dot(const Vec3d& a, const Vec3d& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }

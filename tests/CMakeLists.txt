@@ -40,6 +40,14 @@ target_include_directories(readme_example PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_options(readme_example PRIVATE ${FIXEL_WARNINGS})
 add_test(NAME readme_example COMMAND readme_example)
 
+# firmware_core with one pixel format compiled in, as the bare-metal firmware builds it.
+get_target_property(core_sources fixel_core SOURCES)
+add_executable(core_format_subset core_format_subset.cpp ${core_sources})
+target_include_directories(core_format_subset PRIVATE ${PROJECT_SOURCE_DIR}/firmware_core/include)
+target_compile_definitions(core_format_subset PRIVATE FIXEL_PIXEL_FORMATS=0x2)
+target_compile_options(core_format_subset PRIVATE ${FIXEL_WARNINGS} -fno-exceptions -fno-rtti)
+add_test(NAME core_format_subset COMMAND core_format_subset)
+
 # Bare metal (firmware_core/boards/cortex_m4): firmware_core built with arm-none-eabi-g++ for a Cortex-M4F in a
 # build tree of its own, its link checked for heap and exception support, run under QEMU, and its frames compared
 # with the same frames rendered here on the host. CI installs the tools; without them the tests are left out.
@@ -88,4 +96,24 @@ else()
     message(STATUS "qemu-system-arm not found: the Cortex-M4 firmware is built but not run")
   endif()
   set_tests_properties(${board_tests} PROPERTIES LABELS bare-metal)
+endif()
+
+# The emulated arm64 board (tools/board-vm/run.sh, label vm): a Debian arm64 kernel in qemu-system-aarch64 with a
+# virtio-gpu display; fixel-run's frame on the kernel's framebuffer must equal fixel-sim's (this build's, through
+# qemu-user), and a SIGTERM run must leave the console in text mode. Arm64 cross builds only; the kernel and busybox
+# packages are downloaded once into the build tree.
+if(CMAKE_CROSSCOMPILING AND CMAKE_SYSTEM_PROCESSOR STREQUAL "aarch64")
+  find_program(FIXEL_QEMU_AARCH64 qemu-system-aarch64)
+  if(FIXEL_QEMU_AARCH64)
+    set(vm_libs ${FIXEL_SYSROOT}/usr/lib/${FIXEL_CROSS_TRIPLE}:${FIXEL_SYSROOT}/lib/${FIXEL_CROSS_TRIPLE})
+    add_test(NAME board_vm
+             COMMAND ${PROJECT_SOURCE_DIR}/tools/board-vm/run.sh --lib-path ${vm_libs}:/usr/${FIXEL_CROSS_TRIPLE}/lib
+                     $<TARGET_FILE:fixel-run> ${PROJECT_SOURCE_DIR}/scenes/demo.toml
+                     ${PROJECT_SOURCE_DIR}/meshes/icosphere-3.fxm ${CMAKE_BINARY_DIR}/board-vm
+                     -- ${CMAKE_CROSSCOMPILING_EMULATOR} $<TARGET_FILE:fixel-sim>)
+    # Two processors: the guest's TCG thread, and fixel-sim rendering the reference while the guest boots.
+    set_tests_properties(board_vm PROPERTIES LABELS vm TIMEOUT 900 PROCESSORS 2)
+  else()
+    message(STATUS "qemu-system-aarch64 not found: no emulated-board test (apt-get install qemu-system-arm)")
+  endif()
 endif()

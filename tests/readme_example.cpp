@@ -7,7 +7,7 @@ using namespace fixel;
 
 static uint8_t color[320 * 16 * 2];   // one 16-row band, RGB565
 static uint16_t depth[320 * 16];
-alignas(8) static uint8_t scratch[480 * 1024];
+alignas(8) static uint8_t scratch[scratch_bytes(2562, 5120, 64, band_count(240, 16))];  // the mesh's counts
 
 void send_band(void*, const Band& band) { /* e.g. CASET/RASET/RAMWR rows band.y_begin..band.y_end */ (void)band; }
 

@@ -392,13 +392,15 @@ FIXEL_SCALAR void rasterize(const FrameVertex* const in[3], const int32_t flat[3
 
 template <PixelFormat F, bool Dither>
 TriangleRasterizer for_format(Shading shading, bool vertex_colors) {
-  switch (shading) {
-    case Shading::flat: return &rasterize<FlatSpan<F, Dither>>;
-    case Shading::gouraud: return &rasterize<GouraudSpan<F, Dither>>;
-    case Shading::phong:
-      return vertex_colors ? &rasterize<PhongSpan<F, Dither, true>> : &rasterize<PhongSpan<F, Dither, false>>;
+  if constexpr (pixel_format_compiled(F)) {
+    switch (shading) {
+      case Shading::flat: return &rasterize<FlatSpan<F, Dither>>;
+      case Shading::gouraud: return &rasterize<GouraudSpan<F, Dither>>;
+      case Shading::phong:
+        return vertex_colors ? &rasterize<PhongSpan<F, Dither, true>> : &rasterize<PhongSpan<F, Dither, false>>;
+    }
   }
-  return nullptr;
+  return nullptr;  // or left out of this build (target.h)
 }
 
 template <bool Dither>

@@ -69,6 +69,7 @@ Status Renderer::init(const RendererConfig& c) {
   ready_ = false;
   const int bpp = bytes_per_pixel(c.format);
   if (c.width < 1 || c.height < 1 || c.width > max_target_size || c.height > max_target_size) return Status::bad_config;
+  if (!pixel_format_compiled(c.format)) return Status::bad_config;
   if (c.band_height < 1 || c.band_height > c.height) return Status::bad_config;
   if (c.color == nullptr || c.depth == nullptr || c.scratch == nullptr) return Status::bad_config;
   if (c.color_stride < c.width * bpp) return Status::bad_config;

@@ -37,6 +37,8 @@ file(GLOB core_sources CONFIGURE_DEPENDS ${repository}/firmware_core/src/*.cpp)
 add_library(fixel_core STATIC ${core_sources})
 target_include_directories(fixel_core PUBLIC ${repository}/firmware_core/include)
 target_compile_options(fixel_core PRIVATE ${FIXEL_WARNINGS})
+# Only the frame's pixel format (frame.h: rgb565, bit 0) is compiled in: the other six would be two thirds of .text.
+target_compile_definitions(fixel_core PUBLIC FIXEL_PIXEL_FORMATS=0x1)
 
 find_program(FIXEL_ARM_SIZE arm-none-eabi-size REQUIRED)
 set(linker_script ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386.ld)

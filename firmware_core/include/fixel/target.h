@@ -17,6 +17,17 @@ enum class PixelFormat : uint8_t { rgb565, rgb565_be, bgr565, rgb888, bgr888, xr
 
 inline constexpr int pixel_format_count = 7;
 
+// The pixel formats compiled into the rasterizer: bit i stands for PixelFormat i; by default all seven. Each format
+// is a set of span loops (every shading mode, with and without dithering), about 32 KB of Cortex-M4 code at -O2, so
+// a firmware for one display builds with only its format, e.g. -DFIXEL_PIXEL_FORMATS=0x2 for rgb565_be;
+// Renderer::init refuses the formats left out (Status::bad_config).
+#ifndef FIXEL_PIXEL_FORMATS
+#define FIXEL_PIXEL_FORMATS 0x7F
+#endif
+static_assert((FIXEL_PIXEL_FORMATS) > 0 && (FIXEL_PIXEL_FORMATS) < (1 << pixel_format_count),
+              "FIXEL_PIXEL_FORMATS: a non-empty set of the seven PixelFormat bits");
+constexpr bool pixel_format_compiled(PixelFormat f) { return ((FIXEL_PIXEL_FORMATS) >> int(f) & 1) != 0; }
+
 constexpr int bytes_per_pixel(PixelFormat f) {
   switch (f) {
     case PixelFormat::rgb565:

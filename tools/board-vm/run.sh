@@ -1,0 +1,289 @@
+#!/usr/bin/env bash
+# The emulated arm64 board, end to end: a Debian arm64 kernel booted in qemu-system-aarch64 (virt, TCG) with a
+# virtio-gpu display, the cross-built fixel-run drawing a scene on /dev/fb0 through the kernel's DRM fbdev emulation,
+# a screendump through the QEMU monitor compared pixel for pixel with fixel-sim's render of the same frame, and a
+# second run stopped with SIGTERM after which the console must be back in text mode (init.sh says what the guest does).
+#
+#   tools/board-vm/run.sh [--frames N] [--lib-path DIR:DIR...] [--timeout S] FIXEL_RUN SCENE MESH WORK_DIR -- SIM...
+#
+# FIXEL_RUN  the arm64 fixel-run; its shared libraries and loader are copied into the guest from --lib-path
+#            (default /usr/aarch64-linux-gnu/lib; add the sysroot's lib folders for libtomlplusplus and the like)
+# SCENE MESH the scene file and its baked mesh (given apart: the guest holds them as /scene.toml and /mesh.fxm)
+# WORK_DIR   downloads and unpacked packages are kept here, so a second run downloads nothing; run/ is redone
+# SIM...     the command that runs fixel-sim: a native build/bin/fixel-sim, or the arm64 one behind qemu-aarch64
+#
+# fixel-run draws frames 0..N-1 (--frames, default 3) and the screen must equal fixel-sim's frame N-1 exactly, and
+# differ from frame N-2. Needs apt with arm64 known to dpkg (for `apt-get download`), qemu-system-aarch64, kmod,
+# cpio and aarch64-linux-gnu-gcc. Every wait has a deadline; --timeout (default 300 s) bounds the whole boot.
+set -euo pipefail
+trap 'echo "board-vm: unexpected failure at line $LINENO of $0" >&2' ERR
+export PATH="$PATH:/usr/sbin:/sbin"  # depmod and modprobe, for users whose PATH lacks them
+
+say() { echo "board-vm: $*"; }
+die() {
+  echo "board-vm: $*" >&2
+  exit 1
+}
+usage() { die "usage: run.sh [--frames N] [--lib-path DIRS] [--timeout S] FIXEL_RUN SCENE MESH WORK_DIR -- SIM..."; }
+now() { echo "$EPOCHREALTIME"; }
+since() { awk -v a="$1" -v b="$(now)" 'BEGIN { printf "%.1f", b - a }'; }
+
+frames=3
+lib_path=/usr/aarch64-linux-gnu/lib
+timeout_s=300
+while [ $# -gt 0 ]; do
+  case $1 in
+    --frames) frames=${2:?}; shift 2 ;;
+    --lib-path) lib_path=${2:?}; shift 2 ;;
+    --timeout) timeout_s=${2:?}; shift 2 ;;
+    --) usage ;;
+    -*) usage ;;
+    *) break ;;
+  esac
+done
+[ $# -ge 6 ] && [ "$5" = "--" ] || usage
+fixel_run=$(realpath "$1") scene=$(realpath "$2") mesh=$(realpath "$3") work=$(realpath -m "$4")
+shift 5
+sim=("$@")
+case $frames in '' | *[!0-9]* | 0) die "--frames must be a positive whole number, not '$frames'" ;; esac
+for f in "$fixel_run" "$scene" "$mesh"; do [ -f "$f" ] || die "$f: no such file"; done
+cross=aarch64-linux-gnu-
+for tool in qemu-system-aarch64 ${cross}gcc ${cross}readelf ${cross}strip apt-get apt-cache dpkg-deb depmod modprobe \
+  cpio timeout; do
+  command -v "$tool" >/dev/null ||
+    die "$tool not found (apt-get install qemu-system-arm crossbuild-essential-arm64 kmod cpio)"
+done
+here=$(cd "$(dirname "$0")" && pwd)
+started=$(now)
+# The display the guest gets, and so the size fixel-sim renders at: fixel-run takes the framebuffer's size and format.
+width=1280 height=800
+
+# --- Guest packages, downloaded once into WORK_DIR/downloads and unpacked once into WORK_DIR/unpacked.
+downloads=$work/downloads
+mkdir -p "$downloads" "$work/unpacked"
+newest() { ls -v "$@" 2>/dev/null | tail -n 1 || true; }  # FILES... -> the one of highest version, or nothing
+fetch() {  # PACKAGE: sets `deb` to the path of its .deb
+  deb=$(newest "$downloads/$1"_*_arm64.deb)
+  if [ -z "$deb" ]; then
+    (cd "$downloads" && timeout 600 apt-get download -q -o APT::Sandbox::User=root "$1:arm64" >&2) ||
+      die "cannot download $1:arm64 (is arm64 added with dpkg --add-architecture arm64, and apt-get update run?)"
+    deb=$(newest "$downloads/$1"_*_arm64.deb)
+  fi
+}
+unpack() {  # DEB: sets `unpacked` to the folder it is unpacked in
+  unpacked=$work/unpacked/$(basename "$1" .deb)
+  if [ ! -f "$unpacked/.complete" ]; then
+    rm -rf "$unpacked"
+    dpkg-deb -x "$1" "$unpacked" || die "$1: cannot unpack"
+    touch "$unpacked/.complete"
+  fi
+}
+# The kernel: the one already downloaded, else the one the linux-image-arm64 metapackage names now (new kernels
+# replace old ones in the archive). A warm run asks apt nothing; empty WORK_DIR/downloads to move to a newer kernel.
+kernel_pkg=$(basename "$(newest "$downloads"/linux-image-*_arm64.deb)" | sed 's/_.*//')
+if [ -z "$kernel_pkg" ]; then
+  kernel_pkg=$(apt-cache depends linux-image-arm64:arm64 2>/dev/null |
+    sed -n 's/^ *Depends: \(linux-image-[^:]*\).*/\1/p' | head -n 1) || true
+  [ -n "$kernel_pkg" ] || die "apt knows no linux-image-arm64:arm64 (dpkg --add-architecture arm64; apt-get update)"
+fi
+fetch "$kernel_pkg"
+unpack "$deb"
+kernel=$unpacked
+fetch busybox-static
+unpack "$deb"
+busybox=$unpacked
+kver=$(ls "$kernel/lib/modules" | head -n 1)
+[ -f "$kernel/boot/vmlinuz-$kver" ] || die "$kernel_pkg holds no boot/vmlinuz-$kver"
+[ -f "$kernel/lib/modules/$kver/modules.dep" ] || depmod -b "$kernel" "$kver" || die "depmod failed on $kernel"
+if grep -q '^CONFIG_GPIO_SIM=[ym]' "$kernel/boot/config-$kver"; then
+  gpio_note="kernel $kver has gpio-sim, but this script does not drive it yet"
+else
+  gpio_note="kernel $kver lacks gpio-sim (CONFIG_GPIO_SIM is not set): no GPIO check"
+fi
+downloaded=$(since "$started")
+
+# --- The initramfs: busybox, init.sh, kdmode, fixel-run with its libraries and loader, the scene, the modules.
+run=$work/run
+rm -rf "$run"
+root=$run/root
+mkdir -p "$root"/{bin,dev,proc,sys,tmp,modules,lib/aarch64-linux-gnu}
+cp "$busybox/bin/busybox" "$root/bin/"
+ln -s busybox "$root/bin/sh"  # for /init's #!; init.sh installs the other applets
+cp "$here/init.sh" "$root/init"
+chmod 755 "$root/init"
+printf 'FRAMES=%s\nACK_TIMEOUT=120\n' "$frames" >"$root/board-vm.conf"
+${cross}gcc -static -O2 -Wall -Wextra -Werror -o "$root/bin/kdmode" "$here/kdmode.c" || die "cannot build kdmode.c"
+${cross}strip -o "$root/bin/fixel-run" "$fixel_run" || die "$fixel_run: not an arm64 executable"
+cp "$scene" "$root/scene.toml"
+cp "$mesh" "$root/mesh.fxm"
+
+find_lib() {  # NAME -> its path in the first --lib-path folder that has it
+  local dir
+  local IFS=:
+  for dir in $lib_path; do
+    [ -e "$dir/$1" ] && { echo "$dir/$1"; return 0; }
+  done
+  return 1
+}
+copy_needed() {  # ELF: copies the libraries it needs, and theirs, into the guest's /lib/aarch64-linux-gnu
+  local lib path
+  for lib in $(${cross}readelf -d "$1" | sed -n 's/.*(NEEDED).*\[\(.*\)\]/\1/p'); do
+    [ -e "$root/lib/aarch64-linux-gnu/$lib" ] && continue
+    path=$(find_lib "$lib") || die "fixel-run needs $lib, which is in none of $lib_path (see --lib-path)"
+    cp -L "$path" "$root/lib/aarch64-linux-gnu/$lib"
+    copy_needed "$path"
+  done
+}
+copy_needed "$fixel_run"
+interpreter=$(${cross}readelf -l "$fixel_run" | sed -n 's/.*Requesting program interpreter: \(.*\)]/\1/p')
+if [ -n "$interpreter" ]; then
+  path=$(find_lib "$(basename "$interpreter")") || die "the loader $interpreter is in none of $lib_path"
+  mkdir -p "$root$(dirname "$interpreter")"
+  cp -L "$path" "$root$interpreter"
+fi
+
+# virtio-gpu and the PCI transport, with what they need, in load order; built-in ones are left out.
+modprobe -d "$kernel" -S "$kver" -a --show-depends virtio_pci virtio-gpu | sed -n 's/^insmod \([^ ]*\).*/\1/p' |
+  awk '!seen[$0]++' >"$run/modules.txt"
+[ -s "$run/modules.txt" ] || die "modprobe found no virtio-gpu module in $kernel"
+while read -r ko; do
+  cp "$ko" "$root/modules/"
+  basename "$ko" >>"$root/modules/order"
+done <"$run/modules.txt"
+(cd "$root" && find . | cpio -o -H newc -R 0:0 --quiet) >"$run/initramfs.cpio" || die "cpio failed"
+image_mb=$(du -m "$run/initramfs.cpio" | cut -f1)
+
+# --- fixel-sim's frames, rendered while the guest boots (qemu's TCG thread takes one core, this the other).
+"${sim[@]}" render "$scene" --mesh "$mesh" --width $width --height $height --pixel-format xrgb8888 \
+  --frames "$frames" -o "$run/ref.png" >"$run/sim.log" 2>&1 &
+sim_pid=$!
+frame_png() { if [ "$frames" -gt 1 ]; then printf '%s/ref-%04d.png' "$run" "$1"; else echo "$run/ref.png"; fi; }
+
+# --- Boot. Serial console and monitor are FIFO pairs (NAME.in, NAME.out): the host writes to the guest's console
+# (to let it go on after the screendump) and to the monitor with nothing but the shell.
+for name in serial monitor; do mkfifo "$run/$name.in" "$run/$name.out"; done
+cat "$run/serial.out" >"$run/serial.log" &
+serial_cat=$!
+cat "$run/monitor.out" >"$run/monitor.log" &
+monitor_cat=$!
+exec 7<>"$run/serial.in" 8<>"$run/monitor.in"  # read-write opens of a FIFO never block
+qemu_pid=
+cleanup() {
+  for pid in $qemu_pid $sim_pid $serial_cat $monitor_cat; do kill "$pid" 2>/dev/null || true; done
+}
+trap cleanup EXIT
+boot_start=$(now)
+timeout "$timeout_s" qemu-system-aarch64 -machine virt -cpu cortex-a53 -smp 1 -m 256 -accel tcg \
+  -kernel "$kernel/boot/vmlinuz-$kver" -initrd "$run/initramfs.cpio" \
+  -append "console=ttyAMA0 rdinit=/init panic=-1 loglevel=4 vt.global_cursor_default=0" \
+  -device virtio-gpu-pci,romfile=,xres=$width,yres=$height -display none -nic none -no-reboot \
+  -serial pipe:"$run/serial" -monitor pipe:"$run/monitor" </dev/null 2>"$run/qemu.log" &
+qemu_pid=$!
+
+serial() { tr -d '\r' <"$run/serial.log"; }
+# Waits for a serial line "BOARD_VM WHAT..." and sets `found` to the rest of that line; dies on FAIL, panic, qemu's
+# exit or the deadline. One fork a poll: the checks are the shell's own.
+wait_for() {  # WHAT SECONDS
+  local deadline=$((SECONDS + $2)) log nl=$'\n'
+  while :; do
+    log=$nl$(serial)$nl
+    if [[ $log == *"${nl}BOARD_VM $1 "* || $log == *"${nl}BOARD_VM $1${nl}"* ]]; then
+      found=$(echo "$log" | sed -n "s/^BOARD_VM $1\( \|\$\)//p" | head -n 1)
+      return 0
+    fi
+    [[ $log != *"${nl}BOARD_VM FAIL "* ]] || die "the guest failed: $(echo "$log" | sed -n 's/^BOARD_VM FAIL //p')"
+    [[ $log != *"Kernel panic"* ]] || die "the guest kernel panicked:
+$(echo "$log" | grep -A 2 -B 3 'Kernel panic' | head -n 8)"
+    kill -0 "$qemu_pid" 2>/dev/null || die "qemu stopped before '$1': $(tail -n 3 "$run/qemu.log")
+--- serial log:
+$(echo "$log" | tail -n 20)"
+    [ $SECONDS -lt $deadline ] || die "no '$1' from the guest within $2 s; serial log:
+$(echo "$log" | tail -n 20)"
+    sleep 0.05
+  done
+}
+wait_for init 60
+t_init=$(since "$boot_start")
+wait_for fb 30
+fb=$found
+case $fb in
+  *" $width,$height 32 bpp "*) ;;
+  *) die "the guest's framebuffer is '$fb', not ${width}x$height at 32 bpp" ;;
+esac
+wait_for "run1 start" 30
+t_run1=$(since "$boot_start")
+wait_for "run1 exit" 300
+status=$found
+t_exit1=$(since "$boot_start")
+run1_log=$(serial | sed -n 's/^BOARD_VM run1: //p')
+[ "$status" = 0 ] || die "fixel-run --frames $frames exited with status $status: $run1_log"
+wait_for frame_shown 30
+
+# --- The screendump, once the monitor has answered the command after it (commands run in order).
+printf 'screendump %s -f png\ninfo status\n' "$run/screen.png" >&8
+deadline=$((SECONDS + 30))
+until grep -q 'VM status' "$run/monitor.log"; do
+  [ $SECONDS -lt $deadline ] || die "the monitor did not answer within 30 s: $(tail -c 300 "$run/monitor.log")"
+  sleep 0.05
+done
+[ -s "$run/screen.png" ] || die "screendump wrote nothing: $(tail -c 300 "$run/monitor.log")"
+printf 'screendump taken\n' >&7
+
+# --- SIGTERM run (in the guest meanwhile): console modes before, during and after, exit status and summary.
+wait_for "run2 mode_before" 30
+before=$found
+wait_for "run2 mode_during" 90
+during=$found
+wait_for "run2 exit" 30
+status=$found
+wait_for "run2 mode_after" 30
+after=$found
+wait_for done 10
+run2_log=$(serial | sed -n 's/^BOARD_VM run2: //p')
+summary2=$(echo "$run2_log" | grep ' frames in ' | tail -n 1) || true
+report2=$(echo "$run2_log" | grep ' fps, ' | tail -n 1) || true
+deadline=$((SECONDS + 20))
+while kill -0 "$qemu_pid" 2>/dev/null; do  # poweroff -f: qemu exits (-no-reboot)
+  [ $SECONDS -lt $deadline ] || die "qemu did not exit 20 s after the guest powered off"
+  sleep 0.1
+done
+t_boot_total=$(since "$boot_start")
+
+# --- The comparison, by fixel-sim's own compare: every channel of every pixel equal (--max-error 0). The frame
+# before must differ, or the check could not tell which frame is on the screen.
+wait "$sim_pid" || die "fixel-sim render failed: $(tail -n 3 "$run/sim.log")"
+sim_pid=
+last=$(frame_png $((frames - 1)))
+"${sim[@]}" compare "$last" "$run/screen.png" --max-error 0 >"$run/compare.txt" 2>&1 ||
+  die "the screen ($run/screen.png) differs from fixel-sim's frame $((frames - 1)) ($last):
+$(cat "$run/compare.txt")"
+match="the screendump equals fixel-sim's frame $((frames - 1)) in all $((width * height)) pixels"
+if [ "$frames" -gt 1 ]; then
+  previous=$(frame_png $((frames - 2)))
+  if cmp -s "$previous" "$last"; then
+    match="$match (the scene does not move: frame $((frames - 2)) is the same)"
+  elif "${sim[@]}" compare "$previous" "$run/screen.png" --max-error 0 >/dev/null 2>&1; then
+    die "the screen also passes as frame $((frames - 2)), which differs from frame $((frames - 1)): compare is broken"
+  else
+    match="$match and differs from frame $((frames - 2))"
+  fi
+fi
+
+# --- The SIGTERM run.
+[ "$before" = TEXT ] || die "the console was in mode $before before the SIGTERM run, not TEXT"
+[ "$during" = GRAPHICS ] || die "fixel-run left the console in mode $during while drawing, not GRAPHICS"
+[ "$status" = 0 ] || die "fixel-run exited with status $status after SIGTERM: $run2_log"
+[ -n "$summary2" ] || die "fixel-run printed no summary after SIGTERM: $run2_log"
+[ "$after" = TEXT ] || die "the console is in mode $after after fixel-run's SIGTERM exit, not TEXT"
+
+# First frame done: run 1's exit, less the loop time fixel-run reports for its N frames, plus one frame of it.
+loop=$(echo "$run1_log" | sed -n 's/.* frames in \([0-9.]*\) s.*/\1/p' | tail -n 1)
+t_first=$(awk -v e="$t_exit1" -v l="${loop:-0}" -v n="$frames" 'BEGIN { printf "%.1f", e - l + l / n }')
+libraries=$(ls "$root/lib/aarch64-linux-gnu" | wc -l)
+say "kernel $kver ($kernel_pkg), initramfs $image_mb MB, fixel-run with $libraries libraries"
+say "framebuffer: $fb; $report2"
+say "boot: /init at $t_init s after qemu started, fixel-run started at $t_run1 s, first frame done at ~$t_first s"
+say "$match"
+say "SIGTERM: console $before -> $during -> $after, exit status 0, \"$summary2\""
+say "$gpio_note"
+say "passed: downloads and unpacking $downloaded s, qemu $t_boot_total s, total $(since "$started") s"
