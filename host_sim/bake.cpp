@@ -9,6 +9,7 @@
 #include <cstring>
 #include <limits>
 
+#include "atomic_file.h"
 #include "mesh_io.h"
 #include "tool_error.h"
 

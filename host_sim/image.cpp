@@ -1,12 +1,12 @@
 // PNG reading and writing with libpng's classic API (the simplified API gamma-converts 16-bit samples, which
 // would change depth codes). libpng reports errors by longjmp, so every libpng call that can fail runs in a small
 // setjmp-guarded function whose frame holds no C++ object with a destructor; the callers own the structures, the
-// FILE and the buffers, and turn a failure into a ToolError.
+// FILE and the buffers, and turn a failure into a ToolError. A PNG is encoded in memory and written with
+// write_file_atomic, the tools' one writer of output files.
 #include "image.h"
 
 #include <png.h>
 #include <sys/stat.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <bit>
@@ -14,7 +14,9 @@
 #include <csetjmp>
 #include <cstdio>
 #include <cstring>
+#include <new>
 
+#include "atomic_file.h"
 #include "tool_error.h"
 
 namespace fixel::host {
@@ -24,7 +26,8 @@ constexpr bool kLittleEndian = std::endian::native == std::endian::little;
 
 // What libpng's callbacks reach through their user pointer: plain data, safe across longjmp.
 struct PngContext {
-  FILE* file = nullptr;
+  FILE* file = nullptr;            // reading
+  std::string* encoded = nullptr;  // writing: the PNG file's bytes
   char error[256] = "";
 };
 
@@ -42,6 +45,21 @@ void read_from_file(png_structp png, png_bytep data, size_t length) {
   if (std::fread(data, 1, length, context->file) != length)
     png_error(png, std::ferror(context->file) ? "read error" : "truncated file");
 }
+
+// libpng's output goes to memory. The allocation's exception must not unwind through libpng: it becomes a libpng
+// error, raised once the catch block is left.
+void write_to_memory(png_structp png, png_bytep data, size_t length) {
+  auto* context = static_cast<PngContext*>(png_get_io_ptr(png));
+  bool appended = true;
+  try {
+    context->encoded->append(reinterpret_cast<const char*>(data), length);
+  } catch (const std::bad_alloc&) {
+    appended = false;
+  }
+  if (!appended) png_error(png, "out of memory");
+}
+
+void flush_nothing(png_structp) {}
 
 std::vector<png_bytep> row_pointers(const uint8_t* pixels, int height, size_t row_bytes) {
   std::vector<png_bytep> rows(static_cast<size_t>(height));
@@ -77,10 +95,10 @@ bool read_pixels(png_structp png, png_infop info, bool depth, png_bytepp rows, s
   return true;
 }
 
-bool write_pixels(png_structp png, png_infop info, FILE* file, png_uint_32 width, png_uint_32 height,
+bool write_pixels(png_structp png, png_infop info, PngContext* context, png_uint_32 width, png_uint_32 height,
                   int bit_depth, int color_type, png_bytepp rows) {
   if (setjmp(png_jmpbuf(png))) return false;
-  png_init_io(png, file);
+  png_set_write_fn(png, context, write_to_memory, flush_nothing);
   png_set_IHDR(png, info, width, height, bit_depth, color_type, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
                PNG_FILTER_TYPE_DEFAULT);
   png_write_info(png, info);
@@ -160,51 +178,26 @@ class PngReader {
 
 // --- writing ---
 
-// Encodes to "path.tmp-XXXXXX" beside path and renames it into place; on any failure the temporary file goes.
-void write_atomically(const std::string& path, int width, int height, int bit_depth, int color_type,
-                      const uint8_t* pixels, size_t row_bytes, size_t pixel_bytes_given) {
+// Checks the image, encodes it and writes the file with write_file_atomic.
+void write_image(const std::string& path, int width, int height, int bit_depth, int color_type, const uint8_t* pixels,
+                 size_t row_bytes, size_t pixel_bytes_given) {
   if (width <= 0 || height <= 0 || width > kMaxImageSide || height > kMaxImageSide ||
       long(width) * height > kMaxImagePixels)
     fail(path, "cannot write an image of " + std::to_string(width) + "x" + std::to_string(height));
   if (pixel_bytes_given != row_bytes * static_cast<size_t>(height))
     fail(path, "pixel buffer does not match " + std::to_string(width) + "x" + std::to_string(height));
 
-  std::string temp = path + ".tmp-XXXXXX";
-  int fd = mkstemp(temp.data());
-  if (fd < 0) fail(path, std::string("cannot create a temporary file: ") + std::strerror(errno));
-  // Owns the temporary file until it is renamed into place.
-  struct TempFile {
-    const std::string& name;
-    FILE* file;
-    bool keep = false;
-    ~TempFile() {
-      if (file) std::fclose(file);
-      if (!keep) unlink(name.c_str());
-    }
-  } out{temp, fdopen(fd, "wb")};
-  if (!out.file) {
-    const int error = errno;
-    close(fd);
-    fail(path, std::strerror(error));
-  }
-  mode_t mask = umask(0);  // mkstemp makes the file private; give it the usual permissions
-  umask(mask);
-  fchmod(fd, 0666 & ~mask);
-
   std::vector<png_bytep> rows = row_pointers(pixels, height, row_bytes);
+  std::string encoded;
   PngContext context;
+  context.encoded = &encoded;
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &context, on_png_error, on_png_warning);
   png_infop info = png ? png_create_info_struct(png) : nullptr;
-  bool written = info && write_pixels(png, info, out.file, static_cast<png_uint_32>(width),
+  bool written = info && write_pixels(png, info, &context, static_cast<png_uint_32>(width),
                                       static_cast<png_uint_32>(height), bit_depth, color_type, rows.data());
   if (png) png_destroy_write_struct(&png, info ? &info : nullptr);
   if (!written) fail(path, info ? context.error : "out of memory");
-
-  int closed = std::fclose(out.file);
-  out.file = nullptr;
-  if (closed != 0) fail(path, std::strerror(errno));
-  if (std::rename(temp.c_str(), path.c_str()) != 0) fail(path, std::strerror(errno));
-  out.keep = true;
+  write_file_atomic(path, encoded);
 }
 
 }  // namespace
@@ -228,14 +221,14 @@ DepthImage read_depth_png(const std::string& path) {
 }
 
 void write_png(const std::string& path, const Image& image) {
-  write_atomically(path, image.width, image.height, 8, PNG_COLOR_TYPE_RGB, image.rgb.data(),
-                   3 * static_cast<size_t>(std::max(image.width, 0)), image.rgb.size());
+  write_image(path, image.width, image.height, 8, PNG_COLOR_TYPE_RGB, image.rgb.data(),
+              3 * static_cast<size_t>(std::max(image.width, 0)), image.rgb.size());
 }
 
 void write_depth_png(const std::string& path, const DepthImage& image) {
-  write_atomically(path, image.width, image.height, 16, PNG_COLOR_TYPE_GRAY,
-                   reinterpret_cast<const uint8_t*>(image.depth.data()),
-                   2 * static_cast<size_t>(std::max(image.width, 0)), 2 * image.depth.size());
+  write_image(path, image.width, image.height, 16, PNG_COLOR_TYPE_GRAY,
+              reinterpret_cast<const uint8_t*>(image.depth.data()), 2 * static_cast<size_t>(std::max(image.width, 0)),
+              2 * image.depth.size());
 }
 
 }  // namespace fixel::host

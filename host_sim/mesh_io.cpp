@@ -8,7 +8,9 @@
 // OpenMesh's vectors leave their elements uninitialized by design, and GCC flags the copies OpenMesh makes of
 // them inside the standard library; the region has to open before the first standard header is read.
 #pragma GCC diagnostic push
+#if defined(__GNUC__) && !defined(__clang__)  // clang has no such warning, and warns about the unknown name
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 #include "mesh_io.h"
 
 #include <OpenMesh/Core/IO/MeshIO.hh>
@@ -19,7 +21,6 @@
 
 #include <algorithm>
 #include <cctype>
-#include <cerrno>
 #include <cfloat>
 #include <charconv>
 #include <cmath>
@@ -34,9 +35,7 @@
 #include <string_view>
 #include <unordered_map>
 
-#include <fcntl.h>
-#include <unistd.h>
-
+#include "atomic_file.h"
 #include "bake.h"
 #include "fixel/mesh.h"
 #include "tool_error.h"
@@ -636,6 +635,16 @@ struct ObjReferences {
   }
 };
 
+// The vertex colour the rest of an OBJ line holds, if it holds three more numbers: the reader turns each channel c
+// into a byte as (unsigned char)(c · 255 + 0.5), which is undefined behaviour outside about [0, 1].
+void check_obj_colour(const std::string& path, const std::string& where, std::istream& rest) {
+  double r = 0, g = 0, b = 0;
+  rest >> r >> g >> b;
+  if (rest.fail()) return;
+  for (const double c : {r, g, b})
+    if (!(c >= 0 && c <= 1)) fail(path, where + ": vertex colour channels must be in [0, 1]");
+}
+
 // OpenMesh's OBJ reader writes through any face index it is given, so every face corner is checked here. Returns
 // the text to hand to the reader with mtllib lines commented out: the reader would open whatever file they name,
 // and materials are not used. *corner_normals says whether every corner names a normal (if not, some vertices get
@@ -670,6 +679,11 @@ std::string prescan_obj(const std::string& path, std::string text, bool* corner_
       ObjReferences& records = keyword == "v" ? positions : normals;
       if (++records.count > mesh_max_vertices)
         fail(path, "more than " + std::to_string(mesh_max_vertices) + " " + std::string(keyword) + " records");
+      if (keyword == "v") check_obj_colour(path, where, as_double);  // "v x y z r g b"
+    } else if (keyword == "vc") {
+      const size_t after = static_cast<size_t>(keyword.data() + keyword.size() - line.data());
+      std::istringstream colour{std::string(line.substr(after))};
+      check_obj_colour(path, where, colour);
     } else if (keyword == "f") {
       if (++faces > mesh_max_triangles) fail(path, "more than " + std::to_string(mesh_max_triangles) + " faces");
       int corners = 0;
@@ -933,27 +947,6 @@ HostMesh simplify_mesh(const HostMesh& mesh, size_t target_faces) {
   }
   compute_vertex_normals(out);
   return out;
-}
-
-void write_file_atomic(const std::string& path, const std::string& data) {
-  // The temporary name is unique to this process; 0666 lets the umask decide the permissions as for any file.
-  const std::string temp = path + ".tmp-" + std::to_string(getpid());
-  const int fd = open(temp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
-  if (fd < 0) fail(path, std::string("cannot create a temporary file: ") + std::strerror(errno));
-  size_t done = 0;
-  while (done < data.size()) {
-    const ssize_t n = write(fd, data.data() + done, data.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) break;
-    done += static_cast<size_t>(n);
-  }
-  const int saved = errno;
-  const bool closed = close(fd) == 0;
-  if (done != data.size() || !closed || std::rename(temp.c_str(), path.c_str()) != 0) {
-    const int error = done != data.size() ? saved : errno;
-    unlink(temp.c_str());
-    fail(path, std::string("cannot write: ") + std::strerror(error));
-  }
 }
 
 void write_obj(const std::string& path, const HostMesh& mesh) {

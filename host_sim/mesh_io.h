@@ -40,11 +40,7 @@ MeshReport inspect_mesh(const HostMesh& mesh, bool had_normals = true);
 // triangles comes back unchanged.
 HostMesh simplify_mesh(const HostMesh& mesh, size_t target_faces);
 
-// "v x y z [r g b]", "vn", "f a//a b//b c//c" with %.9g, written atomically.
+// "v x y z [r g b]", "vn", "f a//a b//b c//c" with %.9g, written atomically (write_file_atomic).
 void write_obj(const std::string& path, const HostMesh& mesh);
-
-// Writes data to a temporary file beside path and renames it into place, so a failure never leaves a half-written
-// file; throws ToolError "path: problem".
-void write_file_atomic(const std::string& path, const std::string& data);
 
 }  // namespace fixel::host

@@ -14,9 +14,9 @@
 
 #include <fixel/depth.h>
 
+#include "atomic_file.h"
 #include "commands.h"
 #include "frame_image.h"
-#include "mesh_io.h"
 #include "reference.h"
 #include "scene_command.h"
 #include "scene_file.h"

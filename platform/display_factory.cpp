@@ -16,9 +16,10 @@ namespace {
 // The framebuffer with the console kept in graphics mode for as long as it is shown.
 class ConsoleFramebuffer final : public Display {
  public:
-  ConsoleFramebuffer(const DisplayOptions& o) : fb_(o.fb) {
+  ConsoleFramebuffer(const DisplayOptions& o, FramebufferDevice& framebuffer, ConsoleDevice& console)
+      : fb_(o.fb, {}, framebuffer) {
     if (!o.keep_console) {
-      console_ = std::make_unique<ConsoleGraphicsMode>(o.tty);
+      console_ = std::make_unique<ConsoleGraphicsMode>(o.tty, console);
       if (!console_->active())
         std::fprintf(stderr, "fixel-run: %s (the text console may draw over the frame)\n", console_->warning().c_str());
     }
@@ -68,10 +69,15 @@ void add_display_options(CLI::App& app, DisplayOptions& o) {
   fb->excludes(panel);
 }
 
+std::unique_ptr<Display> open_framebuffer(const DisplayOptions& o, FramebufferDevice& framebuffer,
+                                          ConsoleDevice& console) {
+  return std::make_unique<ConsoleFramebuffer>(o, framebuffer, console);
+}
+
 std::unique_ptr<Display> open_display(const DisplayOptions& o) {
   if (o.fb.empty() && o.panel.empty())
     throw DisplayError("no display: give --fb /dev/fbN or --panel TYPE (see --help)");
-  if (!o.fb.empty()) return std::make_unique<ConsoleFramebuffer>(o);
+  if (!o.fb.empty()) return open_framebuffer(o, system_framebuffer_device(), system_console_device());
   const PanelType* type = find_panel_type(o.panel);
   if (!type) throw DisplayError(o.panel + ": unknown panel type; known: " + panel_names());
   PanelOptions options;

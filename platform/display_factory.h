@@ -12,6 +12,9 @@ class App;
 
 namespace fixel::platform {
 
+class ConsoleDevice;
+class FramebufferDevice;
+
 struct DisplayOptions {
   std::string fb;              // --fb /dev/fb0
   std::string tty = "/dev/tty0";  // console switched to graphics mode while drawing on the framebuffer
@@ -35,5 +38,11 @@ void add_display_options(CLI::App& app, DisplayOptions& options);
 
 // Opens what the options name (exactly one of --fb and --panel); throws DisplayError.
 std::unique_ptr<Display> open_display(const DisplayOptions& options);
+
+// The framebuffer options.fb with the console options.tty in graphics mode while it is open (unless keep_console),
+// on these devices (open_display passes the real ones). The framebuffer is opened first, so a framebuffer that
+// cannot be used leaves the console as it was.
+std::unique_ptr<Display> open_framebuffer(const DisplayOptions& options, FramebufferDevice& framebuffer,
+                                          ConsoleDevice& console);
 
 }  // namespace fixel::platform

@@ -36,6 +36,9 @@ int main(int argc, char** argv) {
   app.add_option("--max-fps", run.max_fps, "Cap the frame rate (0: no cap)")->check(CLI::NonNegativeNumber);
   app.add_flag("--quiet", quiet, "No once-a-second report of fps, frame time and bytes per frame");
   add_scene_options(app, overrides);
+  // The scene's frame count is fixel-sim's animation length; here --frames is the frame limit above.
+  CLI::App* scene_group = app.get_option_group("Scene overrides");
+  scene_group->remove_option(scene_group->get_option("--frames"));
   CLI11_PARSE(app, argc, argv);
   try {
     Scene scene = scene_path.empty() ? default_scene() : load_scene(scene_path);

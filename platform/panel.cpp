@@ -254,15 +254,21 @@ void PanelDisplay::write(bool dc, const uint8_t* data, size_t n) {
   frame_.bytes += n;
 }
 
+PanelLines request_panel_lines(const PanelWiring& wiring, const RequestLine& request) {
+  PanelLines lines;  // owns each line as soon as it is requested, so a throw releases those before it
+  if (wiring.dc >= 0) lines.dc = request(unsigned(wiring.dc), false);
+  if (wiring.reset >= 0) lines.reset = request(unsigned(wiring.reset), true);
+  if (wiring.backlight >= 0) lines.backlight = request(unsigned(wiring.backlight), false);
+  return lines;
+}
+
 std::unique_ptr<PanelDisplay> open_panel(const PanelType& type, const PanelOptions& options,
                                          const PanelWiring& wiring) {
   if (wiring.dc < 0) throw DisplayError(std::string(type.name) + ": the D/C line is required");
   auto bus = std::make_unique<SpidevBus>(wiring.spi);
   GpioChip chip(wiring.gpio_chip);
-  PanelLines lines;
-  lines.dc = chip.request_output(unsigned(wiring.dc), false);
-  if (wiring.reset >= 0) lines.reset = chip.request_output(unsigned(wiring.reset), true);
-  if (wiring.backlight >= 0) lines.backlight = chip.request_output(unsigned(wiring.backlight), false);
+  PanelLines lines = request_panel_lines(
+      wiring, [&chip](unsigned line, bool initial) { return chip.request_output(line, initial); });
   return std::make_unique<PanelDisplay>(type, options, std::move(bus), std::move(lines));
 }
 

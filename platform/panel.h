@@ -186,7 +186,15 @@ struct PanelWiring {
   int dc = 24, reset = 25, backlight = 18;
 };
 
-// Opens the SPI device and the GPIO lines and initializes the panel. Throws DisplayError.
+// Requests a GPIO output line at an initial level; throws DisplayError (GpioChip::request_output, or a test's).
+using RequestLine = std::function<std::unique_ptr<OutputLine>(unsigned line, bool initial)>;
+
+// The connected lines of `wiring`, requested in the order D/C (low), reset (high, not resetting), backlight (off).
+// A request that fails throws, and the lines already requested are released on the way out.
+PanelLines request_panel_lines(const PanelWiring& wiring, const RequestLine& request);
+
+// Opens the SPI device and the GPIO lines and initializes the panel. Throws DisplayError; what was opened by then is
+// closed and released again.
 std::unique_ptr<PanelDisplay> open_panel(const PanelType& type, const PanelOptions& options,
                                          const PanelWiring& wiring);
 

@@ -7,14 +7,30 @@
 #include <string>
 #include <thread>
 
+#include "console.h"
+
 namespace fixel::platform {
 
 namespace {
 
-// The one process-wide state of fixel-run: what a signal handler may touch.
+// The process-wide state of fixel-run: what a signal handler may touch.
 volatile std::sig_atomic_t stop_flag = 0;
+volatile std::sig_atomic_t signalled = 0;
 
-void on_signal(int) { stop_flag = 1; }
+// Async-signal-safe calls only: restore_now, sigaction, raise.
+void on_signal(int sig) {
+  stop_flag = 1;
+  if (!signalled) {
+    signalled = 1;
+    return;
+  }
+  ConsoleGraphicsMode::restore_now();
+  struct sigaction fallback {};
+  fallback.sa_handler = SIG_DFL;
+  sigemptyset(&fallback.sa_mask);
+  sigaction(sig, &fallback, nullptr);
+  std::raise(sig);  // blocked while this handler runs: delivered, with the default action, as it returns
+}
 
 void to_display(void* user, const Band& band) { static_cast<Display*>(user)->band(band); }
 

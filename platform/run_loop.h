@@ -19,7 +19,10 @@ struct RunResult {
   double seconds = 0;
 };
 
-// SIGINT and SIGTERM set the stop flag; the loop finishes the frame it is in and returns.
+// SIGINT and SIGTERM set the stop flag; the loop finishes the frame it is in and returns, and the display's
+// destructor restores the console and releases the lines. A second signal, for a run the first could not end (a
+// display stuck in a driver call), puts the console back at once (ConsoleGraphicsMode::restore_now) and ends the
+// process by that signal; the kernel then releases the lines with the process's files.
 void install_stop_handlers();
 void request_stop();
 bool stop_requested();

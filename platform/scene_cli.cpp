@@ -101,8 +101,15 @@ void add_parsed(CLI::App& group, const std::string& flag, std::optional<T>& out,
       ->type_name(type_name);
 }
 
-void add_vec3(CLI::App& group, const std::string& flag, std::optional<Vec3d>& out, const std::string& help_text) {
-  add_parsed<Vec3d>(group, flag, out, parse_vec3, "X,Y,Z", help_text, "three numbers X,Y,Z");
+// The syntax of a vector option and of a colour option: the type name in the help, and what an error expected.
+constexpr const char* xyz = "X,Y,Z";
+constexpr const char* rgb = "R,G,B";
+
+// A vector or colour option (`syntax` xyz or rgb) that sets the scene-file key `key`, whose default is `value`.
+void add_triple(CLI::App& group, const std::string& flag, std::optional<Vec3d>& out, const char* syntax,
+                const std::string& text, const std::string& key, const Vec3d& value) {
+  add_parsed<Vec3d>(group, flag, out, parse_vec3, syntax, help(text, key, str(value)),
+                    std::string("three numbers ") + syntax);
 }
 
 }  // namespace
@@ -112,14 +119,12 @@ void add_scene_options(CLI::App& cmd, SceneOverrides& o) {
   auto& g = *cmd.add_option_group("Scene overrides",
                                   "Each replaces a value of the scene; [key] is the scene-file key it sets, and the "
                                   "default is what applies when neither sets it. Colours are linear, channels 0..1.");
-  const std::string colour = "R,G,B";
   add_parsed<std::string>(
       g, "--mesh", o.mesh, [](std::string_view t) { return t.empty() ? std::nullopt : std::optional<std::string>(t); },
       "PATH", "Mesh file (.fxm) to draw, relative to the working directory [mesh]", "a path");
   g.add_option("--width", o.width, help("Image width, pixels, 1..4096", "width", std::to_string(d.width)));
   g.add_option("--height", o.height, help("Image height, pixels, 1..4096", "height", std::to_string(d.height)));
-  add_parsed<Rgb>(g, "--background", o.background, parse_vec3, colour,
-                  help("Background colour", "background", str(d.background)), "three numbers R,G,B");
+  add_triple(g, "--background", o.background, rgb, "Background colour", "background", d.background);
   add_parsed<Shading>(g, "--shading", o.shading, enum_parser<Shading>(shading_names), "NAME",
                       help("Shading: " + name_list(shading_names), "shading",
                            std::string(shading_names[static_cast<std::size_t>(d.shading)])),
@@ -145,10 +150,10 @@ void add_scene_options(CLI::App& cmd, SceneOverrides& o) {
   g.add_option("--frames", o.frames, help("Animation length, frames, 1..100000", "frames", std::to_string(d.frames)));
   g.add_option("--spin-y", o.spin_y_degrees,
                help("Rotation about y added per frame, degrees", "spin_y", str(d.spin_y_degrees)));
-  add_vec3(g, "--eye", o.eye, help("Camera position, world units", "camera.eye", str(d.camera.eye)));
-  add_vec3(g, "--target", o.target,
-           help("Point the camera looks at, world units; != eye", "camera.target", str(d.camera.target)));
-  add_vec3(g, "--up", o.up, help("Camera up direction, not parallel to the view", "camera.up", str(d.camera.up)));
+  add_triple(g, "--eye", o.eye, xyz, "Camera position, world units", "camera.eye", d.camera.eye);
+  add_triple(g, "--target", o.target, xyz, "Point the camera looks at, world units; != eye", "camera.target",
+             d.camera.target);
+  add_triple(g, "--up", o.up, xyz, "Camera up direction, not parallel to the view", "camera.up", d.camera.up);
   g.add_option("--fovy", o.fovy_degrees,
                help("Vertical field of view, degrees, in (0, 180)", "camera.fovy", str(d.camera.fovy_degrees)));
   g.add_option("--near", o.near, help("Near clip distance, world units, > 0", "camera.near", str(d.camera.near)));
@@ -157,18 +162,13 @@ void add_scene_options(CLI::App& cmd, SceneOverrides& o) {
   add_parsed<Vec3d>(g, "--scale", o.scale, parse_scale, "S|X,Y,Z",
                     help("Model scale: one factor or one per axis, none 0", "model.scale", str(d.model.scale)),
                     "a number or three numbers X,Y,Z");
-  add_vec3(
-      g, "--rotate", o.rotate_degrees,
-      help("Model rotation about x, y, z, degrees (applied x first)", "model.rotate", str(d.model.rotate_degrees)));
-  add_vec3(g, "--translate", o.translate,
-           help("Model translation, world units", "model.translate", str(d.model.translate)));
-  add_parsed<Rgb>(g, "--ambient", o.ambient, parse_vec3, colour,
-                  help("Material ambient colour", "material.ambient", str(d.material.ambient)), "three numbers R,G,B");
-  add_parsed<Rgb>(g, "--diffuse", o.diffuse, parse_vec3, colour,
-                  help("Material diffuse colour", "material.diffuse", str(d.material.diffuse)), "three numbers R,G,B");
-  add_parsed<Rgb>(g, "--specular", o.specular, parse_vec3, colour,
-                  help("Material specular colour", "material.specular", str(d.material.specular)),
-                  "three numbers R,G,B");
+  add_triple(g, "--rotate", o.rotate_degrees, xyz, "Model rotation about x, y, z, degrees (applied x first)",
+             "model.rotate", d.model.rotate_degrees);
+  add_triple(g, "--translate", o.translate, xyz, "Model translation, world units", "model.translate",
+             d.model.translate);
+  add_triple(g, "--ambient", o.ambient, rgb, "Material ambient colour", "material.ambient", d.material.ambient);
+  add_triple(g, "--diffuse", o.diffuse, rgb, "Material diffuse colour", "material.diffuse", d.material.diffuse);
+  add_triple(g, "--specular", o.specular, rgb, "Material specular colour", "material.specular", d.material.specular);
   g.add_option(
       "--shininess", o.shininess,
       help("Material Phong exponent, integer 0..1024", "material.shininess", std::to_string(d.material.shininess)));

@@ -24,6 +24,22 @@ namespace {
 
 [[noreturn]] void fail(const std::string& name, const std::string& what) { throw SceneError(name + ": " + what); }
 
+// Control characters as \xNN, so that text quoted from a file keeps a message on one line.
+std::string escaped(std::string_view text) {
+  std::string out;
+  for (const char c : text) {
+    const auto byte = static_cast<unsigned char>(c);
+    if (byte >= 0x20 && byte != 0x7f) {
+      out += c;
+    } else {
+      char hex[8];
+      std::snprintf(hex, sizeof hex, "\\x%02x", byte);
+      out += hex;
+    }
+  }
+  return out;
+}
+
 std::string format_number(double v) {
   char text[32];
   std::snprintf(text, sizeof text, "%g", v);
@@ -269,19 +285,7 @@ void read_lights(TableReader& top, std::vector<Light>& lights, const std::string
 
 std::string printable(std::string_view text) {
   constexpr std::size_t max_bytes = 60;
-  std::string out;
-  for (const char c : text.substr(0, max_bytes)) {
-    const auto byte = static_cast<unsigned char>(c);
-    if (byte >= 0x20 && byte != 0x7f) {
-      out += c;
-    } else {
-      char hex[8];
-      std::snprintf(hex, sizeof hex, "\\x%02x", byte);
-      out += hex;
-    }
-  }
-  if (text.size() > max_bytes) out += "...";
-  return out;
+  return escaped(text.substr(0, max_bytes)) + (text.size() > max_bytes ? "..." : "");
 }
 
 Light default_light() {
@@ -332,7 +336,7 @@ Scene parse_scene(std::string_view text, const std::string& name, const std::str
     root = toml::parse(text, name);
   } catch (const toml::parse_error& e) {
     fail(name, "TOML syntax error at line " + std::to_string(e.source().begin.line) + ", column " +
-                   std::to_string(e.source().begin.column) + ": " + std::string(e.description()));
+                   std::to_string(e.source().begin.column) + ": " + escaped(e.description()));
   }
 
   Scene s;

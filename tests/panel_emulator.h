@@ -14,9 +14,11 @@
 // sent while awake; no SLPIN within 120 ms of SLPOUT. A hardware reset and SWRESET restore the registers' defaults;
 // RAM after power-on and a hardware reset holds noise, so a pixel the driver never wrote shows.
 #pragma once
+#include <array>
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
+#include <functional>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -100,8 +102,10 @@ class PanelEmulator {
 
   // What the viewer sees with the module turned `rotation` degrees counter-clockwise: rgb565 words row by row
   // (red in bits 15..11), empty while the panel shows nothing (asleep, display off or backlight off).
-  std::vector<uint16_t> view(int rotation) const {
-    if (!showing()) return {};
+  std::vector<uint16_t> view(int rotation) const { return showing() ? glass(rotation) : std::vector<uint16_t>{}; }
+
+  // What the glass shows of RAM, as view() does, whether lit or not: a blanked panel still holds its last frame.
+  std::vector<uint16_t> glass(int rotation) const {
     const int gw = m_.glass_width, gh = m_.glass_height;
     const bool quarter = rotation == 90 || rotation == 270;
     const int w = quarter ? gh : gw, h = quarter ? gw : gh;
@@ -302,13 +306,14 @@ class PanelEmulator {
 };
 
 // A panel on the test bench: the emulator behind a recording SpiBus and recording OutputLines, a recording sleep,
-// and a log of every event in order. It must outlive the PanelDisplay using its bus and lines.
+// and a log of every event in order, the lines' releases included. It must outlive the PanelDisplay using its bus
+// and lines.
 class PanelBench {
  public:
   enum class Line { dc, reset, backlight };
   struct Event {
-    enum Kind { line, sleep, transfer } kind;
-    Line which = Line::dc;  // for line events
+    enum Kind { line, sleep, transfer, release } kind;
+    Line which = Line::dc;  // for line and release events
     int64_t value = 0;      // line level, sleep µs, or transfer bytes
     bool dc = false;        // the D/C level of a transfer
     uint8_t first = 0;      // the first byte of a transfer
@@ -318,13 +323,17 @@ class PanelBench {
       : emulator(module), max_transfer_(max_transfer) {}
 
   std::unique_ptr<platform::SpiBus> bus() { return std::make_unique<Bus>(*this); }
+  // One line, as GpioChip::request_output gives it: held until the OutputLine is destroyed.
+  std::unique_ptr<platform::OutputLine> line(Line which) { return std::make_unique<Output>(*this, which); }
   platform::PanelLines lines(bool with_reset = true, bool with_backlight = true) {
     platform::PanelLines l;
-    l.dc = std::make_unique<Output>(*this, Line::dc);
-    if (with_reset) l.reset = std::make_unique<Output>(*this, Line::reset);
-    if (with_backlight) l.backlight = std::make_unique<Output>(*this, Line::backlight);
+    l.dc = line(Line::dc);
+    if (with_reset) l.reset = line(Line::reset);
+    if (with_backlight) l.backlight = line(Line::backlight);
     return l;
   }
+  // Lines of that kind requested and not yet released.
+  int held(Line which) const { return held_[size_t(which)]; }
   platform::SleepFn sleeper() {
     return [this](std::chrono::microseconds d) {
       events.push_back({Event::sleep, Line::dc, d.count(), false, 0});
@@ -334,6 +343,7 @@ class PanelBench {
 
   PanelEmulator emulator;
   std::vector<Event> events;
+  std::function<void()> on_transfer;  // run after each transfer has reached the emulator
   size_t largest_transfer = 0;
   uint64_t bytes = 0;
   int bad_transfers = 0;  // empty, or over max_transfer
@@ -347,12 +357,19 @@ class PanelBench {
       bench.bytes += n;
       bench.events.push_back({Event::transfer, Line::dc, int64_t(n), bench.dc_, n ? data[0] : uint8_t(0)});
       bench.emulator.receive(data, n, bench.dc_);
+      if (bench.on_transfer) bench.on_transfer();
     }
     size_t max_transfer() const override { return bench.max_transfer_; }
     PanelBench& bench;
   };
   struct Output : platform::OutputLine {
-    Output(PanelBench& b, Line l) : bench(b), which(l) {}
+    Output(PanelBench& b, Line l) : bench(b), which(l) { ++bench.held_[size_t(which)]; }
+    ~Output() override {
+      --bench.held_[size_t(which)];
+      bench.events.push_back({Event::release, which, 0, false, 0});
+    }
+    Output(const Output&) = delete;
+    Output& operator=(const Output&) = delete;
     void set(bool high) override {
       bench.events.push_back({Event::line, which, high, false, 0});
       if (which == Line::dc) bench.dc_ = high;
@@ -365,6 +382,7 @@ class PanelBench {
 
   size_t max_transfer_;
   bool dc_ = false;
+  std::array<int, 3> held_{};
 };
 
 }  // namespace fixel::test

@@ -2,8 +2,6 @@
 // validator error reached by damaging a baked blob, refusals, and the .fxm and header writers.
 #include <catch2/catch.hpp>
 
-#include <stdlib.h>
-
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -18,23 +16,15 @@
 #include "bake.h"
 #include "fixel/mesh.h"
 #include "mesh_io.h"
+#include "temp_dir.h"
 #include "tool_error.h"
 
 using namespace fixel;
 using namespace fixel::host;
 namespace fs = std::filesystem;
+using fixel::test::TempDir;
 
 namespace {
-
-struct TempDir {
-  std::string path;
-  TempDir() {
-    std::string pattern = (fs::temp_directory_path() / "fixel-bake-XXXXXX").string();
-    REQUIRE(mkdtemp(pattern.data()) != nullptr);
-    path = pattern;
-  }
-  ~TempDir() { fs::remove_all(path); }
-};
 
 // Random points in an off-centre box with strips of triangles over them, optionally coloured.
 HostMesh random_mesh(size_t vertices, std::array<double, 3> low, std::array<double, 3> high, bool colors,

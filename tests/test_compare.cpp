@@ -6,17 +6,17 @@
 
 #include <cmath>
 #include <cstdlib>
-#include <filesystem>
 #include <iostream>
 #include <sstream>
 
 #include "commands.h"
 #include "compare.h"
+#include "temp_dir.h"
 #include "tool_error.h"
 
 using namespace fixel::host;
-namespace fs = std::filesystem;
 using Rgb = std::array<uint8_t, 3>;
+using fixel::test::TempDir;
 
 namespace {
 
@@ -233,12 +233,6 @@ int run_compare(const std::string& args, std::string& out) {
   out = captured.text();
   return code;
 }
-
-struct TempDir {
-  std::string path = (fs::temp_directory_path() / "fixel-test-compare-XXXXXX").string();
-  TempDir() { REQUIRE(mkdtemp(path.data()) != nullptr); }
-  ~TempDir() { fs::remove_all(path); }
-};
 
 }  // namespace
 

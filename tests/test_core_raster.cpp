@@ -53,7 +53,7 @@ std::vector<uint8_t> rasterize_alone(P a, P b, P c, RasterCounters* counters = n
   RasterCounters local;
   select_rasterizer(Shading::flat, PixelFormat::rgb888, false, false)(pv, flat, st, band, counters ? *counters : local);
   std::vector<uint8_t> covered(W * H);
-  for (int k = 0; k < W * H; ++k) covered[k] = depth[k] != depth_clear;
+  for (size_t k = 0; k < covered.size(); ++k) covered[k] = depth[k] != depth_clear;
   return covered;
 }
 
@@ -79,7 +79,7 @@ TEST_CASE("coverage equals exact edge functions with the top-left rule") {
     for (int j = 0; j < H; ++j)
       for (int i = 0; i < W; ++i) {
         INFO("triangle " << n << " pixel " << i << "," << j);
-        REQUIRE(bool(got[j * W + i]) == covers(a, b, c, i, j));
+        REQUIRE(bool(got[size_t(j * W + i)]) == covers(a, b, c, i, j));
       }
   }
 }
@@ -92,24 +92,24 @@ TEST_CASE("a jittered grid tiling a rectangle covers each pixel exactly once") {
     const int32_t x0 = -300 + trial * 37, y0 = -200 + trial * 29;
     const int32_t x1 = x0 + W * 256 - trial * 50, y1 = y0 + H * 256 - trial * 40;
     std::uniform_int_distribution<int32_t> jitter(-60, 60);
-    std::vector<P> grid((cols + 1) * (rows + 1));
+    std::vector<P> grid(size_t((cols + 1) * (rows + 1)));
     for (int r = 0; r <= rows; ++r)
       for (int c = 0; c <= cols; ++c) {
         P p{x0 + (x1 - x0) * c / cols, y0 + (y1 - y0) * r / rows};
         if (c > 0 && c < cols) p.x += jitter(rng);  // boundary points move only along the boundary
         if (r > 0 && r < rows) p.y += jitter(rng);
-        grid[r * (cols + 1) + c] = p;
+        grid[size_t(r * (cols + 1) + c)] = p;
       }
     std::vector<int> count(W * H, 0);
     for (int r = 0; r < rows; ++r)
       for (int c = 0; c < cols; ++c) {
-        const P p00 = grid[r * (cols + 1) + c], p10 = grid[r * (cols + 1) + c + 1];
-        const P p01 = grid[(r + 1) * (cols + 1) + c], p11 = grid[(r + 1) * (cols + 1) + c + 1];
+        const P p00 = grid[size_t(r * (cols + 1) + c)], p10 = grid[size_t(r * (cols + 1) + c + 1)];
+        const P p01 = grid[size_t((r + 1) * (cols + 1) + c)], p11 = grid[size_t((r + 1) * (cols + 1) + c + 1)];
         const bool diagonal = (rng() & 1u) != 0;
         const P tris[2][3] = {{p00, p10, diagonal ? p11 : p01}, {diagonal ? p00 : p10, p11, p01}};
         for (const auto& t : tris) {
           const std::vector<uint8_t> got = rasterize_alone(t[0], t[1], t[2]);
-          for (int k = 0; k < W * H; ++k) count[k] += got[k];
+          for (size_t k = 0; k < count.size(); ++k) count[k] += got[k];
         }
       }
     for (int j = 0; j < H; ++j)
@@ -117,7 +117,7 @@ TEST_CASE("a jittered grid tiling a rectangle covers each pixel exactly once") {
         const int32_t cx = i * 256 + 128, cy = j * 256 + 128;
         const bool inside = cx >= x0 && cx < x1 && cy >= y0 && cy < y1;
         INFO("trial " << trial << " pixel " << i << "," << j);
-        REQUIRE(count[j * W + i] == (inside ? 1 : 0));
+        REQUIRE(count[size_t(j * W + i)] == (inside ? 1 : 0));
       }
   }
 }
@@ -135,15 +135,15 @@ TEST_CASE("a fan around a shared vertex covers each pixel of its polygon exactly
     }
     std::vector<int> count(W * H, 0), expected(W * H, 0);
     for (int k = 0; k < spokes; ++k) {
-      const P a = centre, b = ring[k], c = ring[(k + 1) % spokes];
+      const P a = centre, b = ring[size_t(k)], c = ring[size_t((k + 1) % spokes)];
       const std::vector<uint8_t> got = rasterize_alone(a, b, c);
       for (int j = 0; j < H; ++j)
         for (int i = 0; i < W; ++i) {
-          count[j * W + i] += got[j * W + i];
-          expected[j * W + i] += covers(a, b, c, i, j);
+          count[size_t(j * W + i)] += got[size_t(j * W + i)];
+          expected[size_t(j * W + i)] += covers(a, b, c, i, j);
         }
     }
-    for (int k = 0; k < W * H; ++k) {
+    for (size_t k = 0; k < count.size(); ++k) {
       REQUIRE(count[k] <= 1);
       REQUIRE(count[k] == expected[k]);
     }

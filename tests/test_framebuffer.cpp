@@ -1,154 +1,43 @@
 // The framebuffer display against a fake device whose memory is a real temporary file (mapped with the real mmap):
-// every supported layout pixel for pixel, page flipping, the copy fallback, bad devices; and the console mode switch.
+// every supported layout pixel for pixel, page flipping, the copy fallback, bad devices; the console mode switch;
+// and fixel-run's pairing of the two, which leaves the console alone when the framebuffer cannot be used.
 #include <catch2/catch.hpp>
 
 #include <fcntl.h>
 #include <linux/kd.h>
-#include <sys/stat.h>
-#include <sys/mman.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
-#include <filesystem>
 #include <string>
 #include <vector>
 
 #include "console.h"
+#include "display_factory.h"
+#include "fakes.h"
 #include "framebuffer.h"
 #include "scene_file.h"
 #include "scene_fixture.h"
 #include "scene_renderer.h"
+#include "temp_dir.h"
 
 using namespace fixel;
 using platform::DisplayError;
 using platform::FramebufferDisplay;
 using platform::FrameImage;
-namespace fs = std::filesystem;
+using test::Channels;
+using test::FakeConsole;
+using test::FakeFramebuffer;
+using test::frame_h;
+using test::frame_w;
+using test::Log;
+using test::TempDir;
+using test::fake_device;
+using test::page_mismatches;
+using test::rgb565;
 
 namespace {
-
-struct TempDir {
-  std::string path = (fs::temp_directory_path() / "fixel-test-framebuffer-XXXXXX").string();
-  TempDir() { REQUIRE(mkdtemp(path.data()) != nullptr); }
-  ~TempDir() { fs::remove_all(path); }
-};
-
-// A framebuffer driver as the display sees it: configurable screen info and failures; memory is `file`.
-struct FakeFramebuffer : platform::FramebufferDevice {
-  std::string file;
-  fb_var_screeninfo var{};
-  fb_fix_screeninfo fix{};
-  int open_error = 0, fscreeninfo_error = 0, vscreeninfo_error = 0, pan_error = 0, mmap_error = 0;
-  int vsync_error = 0;
-  std::vector<uint32_t> pans;  // yoffset of every FBIOPAN_DISPLAY, refused or not
-  std::vector<uint32_t> pan_vmodes;
-  int vsync_calls = 0;
-  int open_handles = 0, mappings = 0;
-
-  int open(const std::string&) override {
-    if (open_error) return open_error;
-    const int fd = ::open(file.c_str(), O_RDWR | O_CLOEXEC);
-    REQUIRE(fd >= 0);
-    ++open_handles;
-    return fd;
-  }
-  int get_vscreeninfo(int, fb_var_screeninfo& v) override {
-    v = var;
-    return vscreeninfo_error;
-  }
-  int get_fscreeninfo(int, fb_fix_screeninfo& f) override {
-    f = fix;
-    return fscreeninfo_error;
-  }
-  int pan_display(int, const fb_var_screeninfo& v) override {
-    pans.push_back(v.yoffset);
-    pan_vmodes.push_back(v.vmode);
-    if (pan_error) return pan_error;
-    REQUIRE(v.xoffset == var.xoffset);
-    REQUIRE(v.yoffset + var.yres <= var.yres_virtual);
-    var.yoffset = v.yoffset;  // what the kernel does: the visible page is now at yoffset
-    return 0;
-  }
-  int wait_for_vsync(int) override {
-    ++vsync_calls;
-    return vsync_error;
-  }
-  int mmap(int handle, size_t length, uint8_t*& memory) override {
-    if (mmap_error) return mmap_error;
-    void* p = ::mmap(nullptr, length, PROT_READ | PROT_WRITE, MAP_SHARED, handle, 0);
-    REQUIRE(p != MAP_FAILED);
-    memory = static_cast<uint8_t*>(p);
-    ++mappings;
-    return 0;
-  }
-  void munmap(uint8_t* memory, size_t length) override {
-    ::munmap(memory, length);
-    --mappings;
-  }
-  void close(int handle) override {
-    ::close(handle);
-    --open_handles;
-  }
-
-  size_t page_offset() const { return size_t(fix.smem_start % uint64_t(sysconf(_SC_PAGESIZE))); }
-  // Byte offset in the file of pixel (x, y) of the page at yoffset, as the kernel's documentation defines it.
-  size_t offset(uint32_t x, uint32_t y, uint32_t yoffset) const {
-    return page_offset() + (y + yoffset) * fix.line_length + (x + var.xoffset) * (var.bits_per_pixel / 8);
-  }
-  std::vector<uint8_t> bytes() const {
-    std::vector<uint8_t> b(page_offset() + fix.smem_len);
-    const int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC);
-    REQUIRE(fd >= 0);
-    REQUIRE(::pread(fd, b.data(), b.size(), 0) == ssize_t(b.size()));
-    ::close(fd);
-    return b;
-  }
-  void poke(size_t at, uint8_t value) const {
-    const int fd = ::open(file.c_str(), O_WRONLY | O_CLOEXEC);
-    REQUIRE(fd >= 0);
-    REQUIRE(::pwrite(fd, &value, 1, off_t(at)) == 1);
-    ::close(fd);
-  }
-};
-
-struct Channels {
-  uint32_t bits_per_pixel;
-  fb_bitfield red, green, blue;
-};
-
-constexpr uint32_t frame_w = 40, frame_h = 30;
-
-// A true-colour mode of frame_w × frame_h with `extra` bytes of padding per row and yres_virtual pages, backed by
-// a zeroed file in `dir`.
-FakeFramebuffer fake_device(const std::string& dir, const Channels& c, uint32_t pages, uint32_t extra = 0,
-                            uint32_t xoffset = 0, uint64_t smem_start = 0) {
-  FakeFramebuffer d;
-  d.file = dir + "/fb-memory";
-  d.var.xres = frame_w;
-  d.var.yres = frame_h;
-  d.var.xoffset = xoffset;
-  d.var.xres_virtual = frame_w + xoffset;
-  d.var.yres_virtual = frame_h * pages;
-  d.var.bits_per_pixel = c.bits_per_pixel;
-  d.var.red = c.red;
-  d.var.green = c.green;
-  d.var.blue = c.blue;
-  if (c.bits_per_pixel == 32) d.var.transp = {24, 8, 0};
-  d.fix.visual = FB_VISUAL_TRUECOLOR;
-  d.fix.line_length = d.var.xres_virtual * c.bits_per_pixel / 8 + extra;
-  d.fix.smem_len = d.fix.line_length * d.var.yres_virtual;
-  d.fix.smem_start = smem_start;
-  d.fix.ypanstep = 1;
-  const int fd = ::open(d.file.c_str(), O_RDWR | O_CREAT | O_TRUNC | O_CLOEXEC, 0600);
-  REQUIRE(fd >= 0);
-  REQUIRE(::ftruncate(fd, off_t(d.page_offset() + d.fix.smem_len)) == 0);
-  ::close(fd);
-  return d;
-}
-
-const Channels rgb565{16, {11, 5, 0}, {5, 6, 0}, {0, 5, 0}};
 
 // A torus off-centre and turning: frames differ in the middle rows; the top and bottom rows are background.
 struct TestScene {
@@ -163,7 +52,7 @@ struct TestScene {
     scene.spin_y_degrees = 25;
   }
   FrameImage render(PixelFormat format, int frame) {
-    scene.pixel_format = std::string(platform::pixel_format_names[int(format)]);
+    scene.pixel_format = std::string(platform::pixel_format_names[size_t(format)]);
     platform::SceneRenderer renderer(scene, mesh.view(), "test scene");
     FrameImage image;
     REQUIRE(renderer.render(frame, image) == Status::ok);
@@ -194,27 +83,6 @@ void show(platform::Display& display, FrameImage& image, int32_t band_height) {
   display.end_frame();
 }
 
-uint32_t field(uint32_t value, const fb_bitfield& f) { return (value >> f.offset) & ((1u << f.length) - 1u); }
-
-// Pixels of the page at `yoffset` that differ from the image, both as bytes and as the kernel's channel bitfields
-// decode them (little-endian pixel values) against the levels fixel meant.
-int page_mismatches(const FakeFramebuffer& d, const std::vector<uint8_t>& bytes, uint32_t yoffset, FrameImage& image) {
-  const uint32_t bpp = d.var.bits_per_pixel / 8;
-  const Target expected = image.target();
-  int bad = 0;
-  for (uint32_t y = 0; y < d.var.yres; ++y)
-    for (uint32_t x = 0; x < d.var.xres; ++x) {
-      const uint8_t* got = bytes.data() + d.offset(x, y, yoffset);
-      uint32_t value = 0;
-      for (uint32_t i = 0; i < bpp; ++i) value |= uint32_t{got[i]} << (8 * i);
-      const Levels want = load_pixel(expected, int32_t(x), int32_t(y));
-      const bool same_bytes = std::memcmp(got, image.pixels.data() + y * uint32_t(image.stride) + x * bpp, bpp) == 0;
-      if (!same_bytes || field(value, d.var.red) != want.r || field(value, d.var.green) != want.g ||
-          field(value, d.var.blue) != want.b)
-        ++bad;
-    }
-  return bad;
-}
 
 int rows_differing(const FrameImage& a, const FrameImage& b) {
   int n = 0;
@@ -262,7 +130,7 @@ TEST_CASE("every supported layout lands pixel for pixel at base + y·line_length
   };
   struct Geometry {
     uint32_t extra, xoffset;
-    uint64_t smem_start;
+    unsigned long smem_start;  // fb_fix_screeninfo's type: 32 bits on armhf
   };
   // Tight rows; then padded rows, a panned-right view and a framebuffer starting 0x340 bytes into its page.
   const Geometry geometries[] = {{0, 0, 0}, {20, 3, 0x12340}};
@@ -273,7 +141,7 @@ TEST_CASE("every supported layout lands pixel for pixel at base + y·line_length
         TempDir dir;
         FakeFramebuffer d = fake_device(dir.path, c.channels, pages, g.extra, g.xoffset, g.smem_start);
         FramebufferDisplay display("/dev/fb0", {}, d);
-        INFO("bpp " << c.channels.bits_per_pixel << " format " << platform::pixel_format_names[int(c.format)]
+        INFO("bpp " << c.channels.bits_per_pixel << " format " << platform::pixel_format_names[size_t(c.format)]
                     << " line_length " << d.fix.line_length << " pages " << pages);
         REQUIRE(display.format() == c.format);
         REQUIRE(display.width() == int32_t(frame_w));
@@ -478,45 +346,6 @@ TEST_CASE("bad devices: one line naming the device and what to do") {
   }
 }
 
-namespace {
-
-// The console's ioctls as a log: "open PATH", "get", "set MODE", "close".
-struct FakeConsole : platform::ConsoleDevice {
-  std::vector<std::string> log;
-  std::string refuse_open;  // a path whose open fails with EACCES
-  std::string no_vt;        // a path that is not a virtual console (KDGETMODE fails)
-  int mode = KD_TEXT;
-  std::string opened;
-
-  int open(const std::string& path) override {
-    log.push_back("open " + path);
-    if (path == refuse_open) return -EACCES;
-    opened = path;
-    return 5;
-  }
-  int get_mode(int handle, int& m) override {
-    REQUIRE(handle == 5);
-    log.push_back("get");
-    if (opened == no_vt) return -ENOTTY;
-    m = mode;
-    return 0;
-  }
-  int set_mode(int handle, int m) override {
-    REQUIRE(handle == 5);
-    log.push_back("set " + std::to_string(m));
-    mode = m;
-    return 0;
-  }
-  void close(int handle) override {
-    REQUIRE(handle == 5);
-    log.push_back("close");
-  }
-};
-
-using Log = std::vector<std::string>;
-
-}  // namespace
-
 TEST_CASE("console: graphics mode while alive, the mode found restored on destruction or restore_now()") {
   FakeConsole console;
   SECTION("destruction restores") {
@@ -598,7 +427,63 @@ TEST_CASE("console: the real device says a regular file is not a virtual console
   const int handle = device.open(file);
   REQUIRE(handle >= 0);
   int mode = -1;
-  CHECK(device.get_mode(handle, mode) == -ENOTTY);
+  const int r = device.get_mode(handle, mode);
+  // The kernel's answer; qemu-user (the cross suites) answers ENOSYS for the console ioctls it does not translate.
+  CHECK((r == -ENOTTY || r == -ENOSYS));
   device.close(handle);
   CHECK(device.open(dir.path + "/missing") == -ENOENT);
+}
+
+TEST_CASE("a framebuffer that cannot be used leaves the console as it was") {
+  TempDir dir;
+  FakeFramebuffer d = fake_device(dir.path, rgb565, 1);
+  platform::DisplayOptions options;
+  options.fb = "/dev/fb7";
+  FakeConsole console;
+  SECTION("refused") { d.open_error = -EACCES; }
+  SECTION("not a framebuffer") { d.fscreeninfo_error = -ENOTTY; }
+  SECTION("an unsupported mode") { d.var.bits_per_pixel = 8; }
+  SECTION("memory that cannot be mapped") { d.mmap_error = -ENOMEM; }
+  CHECK_THROWS_AS(platform::open_framebuffer(options, d, console), DisplayError);
+  CHECK(console.log.empty());  // not even opened
+  CHECK(d.open_handles == 0);
+  CHECK(d.mappings == 0);
+}
+
+namespace {
+
+// The fake framebuffer, its closing logged in the console's log: the order of the two.
+struct LoggedFramebuffer final : FakeFramebuffer {
+  LoggedFramebuffer(FakeFramebuffer fake, Log& l) : FakeFramebuffer(std::move(fake)), log(l) {}
+  void close(int handle) override {
+    log.push_back("fb close");
+    FakeFramebuffer::close(handle);
+  }
+  Log& log;
+};
+
+}  // namespace
+
+TEST_CASE("fixel-run's framebuffer: graphics mode while it is open, the mode found back before the device closes") {
+  TempDir dir;
+  FakeConsole console;
+  LoggedFramebuffer d(fake_device(dir.path, rgb565, 1), console.log);
+  platform::DisplayOptions options;
+  options.fb = "/dev/fb0";
+  options.tty = "/dev/tty2";
+  {
+    const std::unique_ptr<platform::Display> display = platform::open_framebuffer(options, d, console);
+    CHECK(console.log == Log{"open /dev/tty2", "get", "set 1"});
+    TestScene scene;
+    FrameImage image = scene.render(PixelFormat::rgb565, 0);
+    show(*display, image, 0);
+    CHECK(page_mismatches(d, d.bytes(), 0, image) == 0);
+  }
+  // Text mode comes back while the framebuffer is still open: the frame stays until the console redraws.
+  CHECK(console.log == Log{"open /dev/tty2", "get", "set 1", "set 0", "close", "fb close"});
+  CHECK(d.open_handles == 0);
+  options.keep_console = true;  // --no-console-switch
+  console.log.clear();
+  { const std::unique_ptr<platform::Display> display = platform::open_framebuffer(options, d, console); }
+  CHECK(console.log == Log{"fb close"});
 }

@@ -1,6 +1,7 @@
 // PNG reading and writing: exact round trips, every PNG colour type, and clean ToolErrors for bad files.
 #include <catch2/catch.hpp>
 #include <png.h>
+#include <sys/stat.h>
 #include <zlib.h>
 
 #include <csetjmp>
@@ -11,29 +12,14 @@
 #include <set>
 
 #include "image.h"
+#include "temp_dir.h"
 #include "tool_error.h"
 
 using namespace fixel::host;
 namespace fs = std::filesystem;
+using fixel::test::TempDir;
 
 namespace {
-
-// A fresh directory under the system temp folder, removed with everything in it.
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    std::string name = (fs::temp_directory_path() / "fixel-test-image-XXXXXX").string();
-    REQUIRE(mkdtemp(name.data()) != nullptr);
-    path = name;
-  }
-  ~TempDir() { fs::remove_all(path); }
-  std::string file(const std::string& name) const { return (path / name).string(); }
-  std::set<std::string> names() const {
-    std::set<std::string> result;
-    for (const auto& entry : fs::directory_iterator(path)) result.insert(entry.path().filename().string());
-    return result;
-  }
-};
 
 std::vector<uint8_t> load(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -232,7 +218,7 @@ TEST_CASE("bad files give one-line ToolErrors naming the file") {
   };
 
   SECTION("missing") { expect_read_error(dir.file("none.png"), "No such file"); }
-  SECTION("a directory") { expect_read_error(dir.path.string(), "directory"); }
+  SECTION("a directory") { expect_read_error(dir.path, "directory"); }
   SECTION("empty") {
     save(path, {});
     expect_read_error(path, "empty");
@@ -299,7 +285,7 @@ TEST_CASE("failed writes throw and leave no file behind") {
     CHECK(dir.names().empty());
   }
   SECTION("target is a directory: the rename fails after encoding") {
-    fs::create_directory(dir.path / "taken.png");
+    fs::create_directory(dir.file("taken.png"));
     const std::string path = dir.file("taken.png");
     CHECK(tool_error([&] { write_png(path, image); }).rfind(path + ": ", 0) == 0);
     CHECK(dir.names() == std::set<std::string>{"taken.png"});
@@ -311,4 +297,19 @@ TEST_CASE("failed writes throw and leave no file behind") {
     CHECK(tool_error([&] { write_depth_png(path, DepthImage{2, 2, {1, 2, 3}}); }).rfind(path + ": ", 0) == 0);
     CHECK(dir.names().empty());
   }
+}
+
+TEST_CASE("a PNG file gets the permissions of any new file, and a refused write leaves the old one intact") {
+  TempDir dir;
+  const std::string path = dir.file("kept.png");
+  write_png(path, test_image(6, 4));
+  const std::vector<uint8_t> before = load(path);
+  struct stat status {};
+  REQUIRE(stat(path.c_str(), &status) == 0);
+  const mode_t mask = umask(0);
+  umask(mask);
+  CHECK((status.st_mode & 0777) == (0666 & ~mask));
+  CHECK_THROWS_AS(write_depth_png(path, DepthImage{3, 3, {1, 2}}), ToolError);
+  CHECK(load(path) == before);
+  CHECK(dir.names() == std::set<std::string>{"kept.png"});
 }

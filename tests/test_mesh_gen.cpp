@@ -6,7 +6,6 @@
 #include <glm/glm.hpp>
 
 #include <cstdlib>
-#include <filesystem>
 #include <fstream>
 #include <map>
 #include <set>
@@ -14,10 +13,12 @@
 
 #include "commands.h"
 #include "mesh_gen.h"
+#include "temp_dir.h"
 #include "tool_error.h"
 
 using namespace fixel::host;
 using glm::dvec3;
+using fixel::test::TempDir;
 
 namespace {
 
@@ -89,16 +90,6 @@ bool watertight_by_index(const HostMesh& mesh) {
 void check_outward_convex(const HostMesh& mesh) {
   for (const auto& t : mesh.triangles) REQUIRE(glm::dot(face_normal(mesh, t), centroid(mesh, t)) > 0);
 }
-
-struct TempDir {
-  std::filesystem::path path;
-  TempDir() {
-    std::string pattern = (std::filesystem::temp_directory_path() / "fixel-mesh-gen-XXXXXX").string();
-    REQUIRE(mkdtemp(pattern.data()) != nullptr);
-    path = pattern;
-  }
-  ~TempDir() { std::filesystem::remove_all(path); }
-};
 
 void run_cli(const std::vector<std::string>& args) {
   CLI::App app;
@@ -272,8 +263,8 @@ TEST_CASE("bad generator parameters are refused") {
 TEST_CASE("generate writes the named mesh as an OBJ file") {
   TempDir dir;
   for (const std::string name : {"cube", "terrain"}) {
-    const auto out = dir.path / (name + ".obj");
-    run_cli({"generate", name, "-o", out.string()});
+    const std::string out = dir.file(name + ".obj");
+    run_cli({"generate", name, "-o", out});
     const HostMesh mesh = generate_mesh(name);
 
     std::ifstream in(out);
@@ -308,14 +299,14 @@ TEST_CASE("generate writes the named mesh as an OBJ file") {
     CHECK(f == mesh.triangles.size());
   }
   // Only the outputs: no temporary left behind.
-  CHECK(std::distance(std::filesystem::directory_iterator(dir.path), std::filesystem::directory_iterator{}) == 2);
+  CHECK(dir.names() == std::set<std::string>{"cube.obj", "terrain.obj"});
 }
 
 TEST_CASE("generate rejects unknown names, missing output and unwritable paths") {
   TempDir dir;
-  CHECK_THROWS_AS(run_cli({"generate", "dodecahedron", "-o", (dir.path / "x.obj").string()}), CLI::ValidationError);
+  CHECK_THROWS_AS(run_cli({"generate", "dodecahedron", "-o", dir.file("x.obj")}), CLI::ValidationError);
   CHECK_THROWS_AS(run_cli({"generate", "cube"}), CLI::RequiredError);
   CHECK_THROWS_AS(run_cli({"generate", "--list", "cube"}), CLI::ExcludesError);
-  CHECK_THROWS_AS(run_cli({"generate", "cube", "-o", (dir.path / "missing" / "x.obj").string()}), ToolError);
-  CHECK(std::filesystem::is_empty(dir.path));
+  CHECK_THROWS_AS(run_cli({"generate", "cube", "-o", dir.file("missing/x.obj")}), ToolError);
+  CHECK(dir.names().empty());
 }

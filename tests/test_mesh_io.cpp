@@ -2,8 +2,6 @@
 // simplification and OBJ output.
 #include <catch2/catch.hpp>
 
-#include <stdlib.h>
-
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -16,6 +14,7 @@
 #include <vector>
 
 #include "mesh_io.h"
+#include "temp_dir.h"
 #include "tool_error.h"
 
 using namespace fixel::host;
@@ -23,22 +22,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct TempDir {
-  std::string path;
-  TempDir() {
-    std::string pattern = (fs::temp_directory_path() / "fixel-mesh-io-XXXXXX").string();
-    REQUIRE(mkdtemp(pattern.data()) != nullptr);
-    path = pattern;
-  }
-  ~TempDir() { fs::remove_all(path); }
-  std::string write(const std::string& name, const std::string& bytes) const {
-    const std::string file = path + "/" + name;
-    std::ofstream(file, std::ios::binary) << bytes;
-    return file;
-  }
-};
-
 using Vec3 = std::array<double, 3>;
+using fixel::test::TempDir;
 
 double length(const Vec3& v) { return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); }
 double dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }

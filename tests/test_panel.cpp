@@ -1,15 +1,13 @@
 // SPI panels end to end: scenes rendered in rgb565_be go through PanelDisplay over a recording bus and recording
 // lines into the panel emulator, whose viewer image must equal the render pixel for pixel, for every panel type and
 // rotation, for the first (whole) frame and for partial updates of an animation; the init sequence and its delays;
-// the emulator's own addressing rules; and the errors for devices that are missing or wrong.
+// the emulator's own addressing rules; the errors for devices that are missing or wrong; and the lines released
+// again when opening a panel fails part-way.
 #include <catch2/catch.hpp>
-
-#include <stdlib.h>
 
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
-#include <filesystem>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -20,6 +18,7 @@
 #include "scene_fixture.h"
 #include "scene_renderer.h"
 #include "spi.h"
+#include "temp_dir.h"
 
 using namespace fixel;
 using platform::DisplayError;
@@ -29,15 +28,9 @@ using platform::PanelOptions;
 using platform::PanelType;
 using test::PanelBench;
 using test::PanelEmulator;
-namespace fs = std::filesystem;
+using test::TempDir;
 
 namespace {
-
-struct TempDir {
-  std::string path = (fs::temp_directory_path() / "fixel-test-panel-XXXXXX").string();
-  TempDir() { REQUIRE(mkdtemp(path.data()) != nullptr); }
-  ~TempDir() { fs::remove_all(path); }
-};
 
 const PanelType& panel_type(const char* name) {
   const PanelType* t = platform::find_panel_type(name);
@@ -457,4 +450,95 @@ TEST_CASE("missing or wrong devices give errors naming the device and the fix") 
   CHECK(message([&] { PanelDisplay d(panel_type("ili9341"), rotated(45), bench.bus(), bench.lines()); }) ==
         "ili9341: rotation 45 is not 0, 90, 180 or 270");
   CHECK(platform::find_panel_type("ili9342") == nullptr);
+}
+
+namespace {
+
+// A line whose every set() fails, as gpiod_line_set_value can: a stand-in for the recording line it owns.
+struct FailingLine final : platform::OutputLine {
+  explicit FailingLine(std::unique_ptr<platform::OutputLine> l) : line(std::move(l)) {}
+  void set(bool) override { throw DisplayError("gpiochip0: setting line 25 failed (Input/output error)"); }
+  std::unique_ptr<platform::OutputLine> line;
+};
+
+}  // namespace
+
+TEST_CASE("a line request that fails part-way releases the lines already requested") {
+  using Line = PanelBench::Line;
+  PanelBench bench(test::panel_module("ili9341"));
+  platform::PanelWiring wiring;  // D/C 24, reset 25, backlight 18
+  struct Request {
+    unsigned line;
+    bool initial;
+    bool operator==(const Request&) const = default;
+  };
+  std::vector<Request> asked;
+  unsigned refused = ~0u;
+  const platform::RequestLine request = [&](unsigned line, bool initial) {
+    asked.push_back({line, initial});
+    if (line == refused)
+      throw DisplayError("gpiochip0: line " + std::to_string(line) + " is in use by another consumer");
+    return bench.line(line == unsigned(wiring.dc) ? Line::dc : line == unsigned(wiring.reset) ? Line::reset
+                                                                                             : Line::backlight);
+  };
+  const auto released = [&](Line which) {
+    return std::count_if(bench.events.begin(), bench.events.end(), [which](const PanelBench::Event& e) {
+      return e.kind == PanelBench::Event::release && e.which == which;
+    });
+  };
+
+  SECTION("all granted: D/C low, reset high, backlight off, in that order") {
+    {
+      const platform::PanelLines lines = platform::request_panel_lines(wiring, request);
+      CHECK(asked == std::vector<Request>{{24, false}, {25, true}, {18, false}});
+      CHECK((lines.dc && lines.reset && lines.backlight));
+      CHECK(bench.held(Line::dc) + bench.held(Line::reset) + bench.held(Line::backlight) == 3);
+    }
+    CHECK(bench.held(Line::dc) + bench.held(Line::reset) + bench.held(Line::backlight) == 0);
+  }
+  SECTION("the reset line refused after D/C was granted: D/C is released, the backlight never asked for") {
+    refused = 25;
+    CHECK_THROWS_WITH(platform::request_panel_lines(wiring, request),
+                      "gpiochip0: line 25 is in use by another consumer");
+    CHECK(asked == std::vector<Request>{{24, false}, {25, true}});
+    CHECK(bench.held(Line::dc) == 0);
+    CHECK(released(Line::dc) == 1);
+    CHECK(released(Line::backlight) == 0);
+  }
+  SECTION("the backlight refused after D/C and reset were granted: both are released") {
+    refused = 18;
+    CHECK_THROWS_AS(platform::request_panel_lines(wiring, request), DisplayError);
+    CHECK(asked.size() == 3);
+    CHECK(bench.held(Line::dc) == 0);
+    CHECK(bench.held(Line::reset) == 0);
+    CHECK(released(Line::dc) == 1);
+    CHECK(released(Line::reset) == 1);
+  }
+  SECTION("lines wired as -1 are not requested") {
+    wiring.reset = -1;
+    wiring.backlight = -1;
+    const platform::PanelLines lines = platform::request_panel_lines(wiring, request);
+    CHECK(asked == std::vector<Request>{{24, false}});
+    CHECK_FALSE(lines.reset);
+    CHECK_FALSE(lines.backlight);
+  }
+}
+
+TEST_CASE("a panel whose set-up fails releases its lines") {
+  using Line = PanelBench::Line;
+  const PanelType& type = panel_type("ili9341");
+  PanelBench bench(test::panel_module(type.name));
+  const auto held = [&] { return bench.held(Line::dc) + bench.held(Line::reset) + bench.held(Line::backlight); };
+  SECTION("a refused option") {
+    CHECK_THROWS_AS(PanelDisplay(type, rotated(45), bench.bus(), bench.lines(), bench.sleeper()), DisplayError);
+  }
+  SECTION("a line that cannot be set during the reset pulse") {
+    platform::PanelLines lines = bench.lines();
+    lines.reset = std::make_unique<FailingLine>(std::move(lines.reset));
+    CHECK_THROWS_WITH(PanelDisplay(type, rotated(0), bench.bus(), std::move(lines), bench.sleeper()),
+                      "gpiochip0: setting line 25 failed (Input/output error)");
+  }
+  CHECK(held() == 0);
+  CHECK(std::count_if(bench.events.begin(), bench.events.end(),
+                      [](const PanelBench::Event& e) { return e.kind == PanelBench::Event::release; }) == 3);
 }

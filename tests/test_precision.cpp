@@ -2,30 +2,24 @@
 // the standard scenes against the absolute targets, and the suite's own checks, slack and files.
 #include <catch2/catch.hpp>
 
-#include <stdlib.h>  // mkdtemp
-
 #include <filesystem>
 #include <fstream>
 #include <string>
 #include <vector>
 
 #include "precision.h"
+#include "temp_dir.h"
 #include "tool_error.h"
 
 using namespace fixel::host;
 using fixel::platform::Shading;
 using Catch::Matchers::Contains;
 namespace fs = std::filesystem;
+using fixel::test::TempDir;
 
 namespace {
 
 const std::string kSuiteDir = FIXEL_SOURCE_DIR "/tests/precision";
-
-struct TempDir {
-  std::string path = (fs::temp_directory_path() / "fixel-test-precision-XXXXXX").string();
-  TempDir() { REQUIRE(mkdtemp(path.data()) != nullptr); }
-  ~TempDir() { fs::remove_all(path); }
-};
 
 void write_text(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
 

@@ -1,20 +1,125 @@
-// fixel-run's loop: SIGTERM finishes the frame in progress and returns, so the displays' destructors restore the
-// console and release the lines; a frame cap and a frame limit are kept.
+// fixel-run's loop under real signals. Each signal case runs in a forked child, so a real SIGINT or SIGTERM hits a
+// real process and the process-wide, sticky stop flag is set in that child only; the child reports through a pipe
+// and its exit status. The frame in progress is finished; then the displays' destructors restore the console (the
+// framebuffer with a recording console) and release the lines (an SPI panel in the emulator); a second signal
+// restores the console at once and ends the process. And a frame limit and a frame-rate cap are kept.
 #include <catch2/catch.hpp>
 
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
 #include <csignal>
+#include <cstdio>
+#include <functional>
+#include <memory>
+#include <string>
 #include <vector>
 
+#include "display_factory.h"
+#include "fakes.h"
+#include "panel.h"
+#include "panel_emulator.h"
 #include "run_loop.h"
 #include "scene_fixture.h"
+#include "temp_dir.h"
 
 using namespace fixel;
 using namespace fixel::platform;
+using test::FakeConsole;
+using test::FakeFramebuffer;
+using test::Log;
+using test::PanelBench;
+using test::TempDir;
 
 namespace {
-// Collects bands; raises SIGTERM at the end of frame `stop_after`.
+
+// One line to the parent; a pipe takes a write under PIPE_BUF whole.
+void tell(int fd, const std::string& line) {
+  const std::string text = line + "\n";
+  REQUIRE(::write(fd, text.data(), text.size()) == ssize_t(text.size()));
+}
+
+// A figure for the parent: the line "KEY=VALUE".
+void report(int fd, const std::string& key, long value) { tell(fd, key + "=" + std::to_string(value)); }
+
+// What a child process told, line by line, and how it ended.
+struct ChildRun {
+  std::vector<std::string> lines;
+  int status = 0;  // as waitpid gives it
+
+  bool exited_cleanly() const { return WIFEXITED(status) && WEXITSTATUS(status) == 0; }
+  bool killed_by(int signal) const { return WIFSIGNALED(status) && WTERMSIG(status) == signal; }
+  // The value of a report(); -1 when there is none.
+  long number(const std::string& key) const {
+    for (const std::string& l : lines)
+      if (l.rfind(key + "=", 0) == 0) return std::stol(l.substr(key.size() + 1));
+    return -1;
+  }
+  bool told(const std::string& line) const { return std::find(lines.begin(), lines.end(), line) != lines.end(); }
+  // The lines a FakeConsole reported: its log.
+  Log console() const {
+    Log log;
+    for (const std::string& l : lines)
+      if (l.rfind("open ", 0) == 0 || l == "get" || l.rfind("set ", 0) == 0 || l == "close") log.push_back(l);
+    return log;
+  }
+  std::string text() const {
+    std::string t = "status " + std::to_string(status) + "\n";
+    for (const std::string& l : lines) t += l + "\n";
+    return t;
+  }
+};
+
+// Runs body(report_fd) in a forked child with fixel-run's stop handlers installed. The child exits 0 when body
+// returns and 1 when it throws (a failed REQUIRE included); one that hangs is ended by SIGALRM.
+ChildRun run_in_child(const std::function<void(int report_fd)>& body) {
+  REQUIRE_FALSE(stop_requested());  // signals reach children only: this process's flag is clear
+  int fds[2];
+  REQUIRE(::pipe(fds) == 0);
+  std::fflush(nullptr);  // or the child would print the parent's pending output again
+  const pid_t pid = ::fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) {
+    ::close(fds[0]);
+    ::alarm(60);
+    int code = 0;
+    try {
+      install_stop_handlers();
+      body(fds[1]);
+    } catch (const std::exception& e) {
+      tell(fds[1], std::string("error ") + e.what());
+      code = 1;
+    } catch (...) {
+      tell(fds[1], "error: a check failed in the child (its output is above)");
+      code = 1;
+    }
+    std::fflush(nullptr);
+    ::_exit(code);  // not exit(): the parent's Catch session must not run on in the child
+  }
+  ::close(fds[1]);
+  std::string text;
+  char buffer[4096];
+  for (;;) {
+    const ssize_t n = ::read(fds[0], buffer, sizeof buffer);
+    if (n == 0) break;
+    if (n < 0 && errno == EINTR) continue;
+    REQUIRE(n > 0);
+    text.append(buffer, size_t(n));
+  }
+  ::close(fds[0]);
+  ChildRun run;
+  REQUIRE(::waitpid(pid, &run.status, 0) == pid);
+  for (size_t start = 0, end; (end = text.find('\n', start)) != std::string::npos; start = end + 1)
+    run.lines.push_back(text.substr(start, end - start));
+  return run;
+}
+
+// Collects bands; raises `signal` in the middle of the frames, at band number `signal_at_band`.
 struct FakeDisplay final : Display {
-  int frames = 0, bands = 0, stop_after = -1;
+  int frames = 0, bands = 0, signal_at_band = -1, signal = SIGTERM;
   bool frame_open = false;
   int32_t width() const override { return 160; }
   int32_t height() const override { return 120; }
@@ -22,32 +127,247 @@ struct FakeDisplay final : Display {
   void begin_frame() override { frame_open = true; }
   void band(const Band&) override {
     REQUIRE(frame_open);
-    ++bands;
+    if (++bands == signal_at_band) std::raise(signal);
   }
   void end_frame() override {
     frame_open = false;
-    if (++frames == stop_after) std::raise(SIGTERM);
+    ++frames;
   }
 };
+
+// A torus off-centre, tilted and turning fast: each frame differs from the next.
+Scene turning_torus(int32_t width, int32_t height, const char* pixel_format) {
+  Scene s = test::standard_scene();
+  s.width = width;
+  s.height = height;
+  s.pixel_format = pixel_format;
+  s.background = {0.2, 0.45, 0.7};
+  s.model.translate = {0.2, 0, -3.5};
+  s.model.rotate_degrees = {60, 0, 0};
+  s.spin_y_degrees = 25;
+  return s;
+}
+
+// Frame `n` as fixel-run renders it for a display with memory of its own: in one band, straight into place.
+FrameImage render_direct(const Scene& scene, const MeshView& mesh, int n) {
+  FrameImage image;
+  image.width = scene.width;
+  image.height = scene.height;
+  image.format = *enum_from_name<PixelFormat>(pixel_format_names, scene.pixel_format);
+  image.stride = scene.width * bytes_per_pixel(image.format);
+  image.pixels.assign(size_t(image.stride) * size_t(image.height), 0);
+  SceneRenderer renderer(scene, mesh, "expected", true);
+  REQUIRE(renderer.render(n, image.target()) == Status::ok);
+  REQUIRE(renderer.stats().pixels_written > 100);
+  return image;
+}
+
 }  // namespace
 
-TEST_CASE("SIGTERM ends the run after the frame in progress") {
-  Scene scene = test::standard_scene();
-  scene.width = 160;
-  scene.height = 120;
-  scene.pixel_format = "rgb565_be";
+TEST_CASE("SIGINT and SIGTERM end the run once the frame in progress is finished") {
+  for (const int signal : {SIGINT, SIGTERM}) {
+    INFO("signal " << signal);
+    const ChildRun child = run_in_child([signal](int out) {
+      Scene scene = test::standard_scene();
+      scene.width = 160;
+      scene.height = 120;
+      scene.pixel_format = "rgb565_be";
+      scene.band_height = 16;  // 8 bands a frame
+      const BakedMeshFile mesh = test::baked(host::make_icosphere(2, 1.0));
+      SceneRenderer renderer(scene, mesh.view(), "run", true);
+      FakeDisplay display;
+      display.signal = signal;
+      display.signal_at_band = 2 * 8 + 3;  // the third band of the third frame
+      RunOptions limit;
+      limit.frames = 50;
+      const RunResult r = run_scene(renderer, display, limit);
+      report(out, "frames", r.frames);
+      report(out, "display frames", display.frames);
+      report(out, "bands", display.bands);
+      report(out, "frame open", display.frame_open);
+      report(out, "stop", stop_requested());
+    });
+    INFO(child.text());
+    REQUIRE(child.exited_cleanly());  // the handler caught the signal: it did not end the process
+    CHECK(child.number("frames") == 3);
+    CHECK(child.number("display frames") == 3);
+    CHECK(child.number("bands") == 3 * 8);  // the rest of the third frame's bands, and no more
+    CHECK(child.number("frame open") == 0);
+    CHECK(child.number("stop") == 1);
+  }
+}
+
+TEST_CASE("SIGTERM on the framebuffer: the frame is finished, then the console restored and the device closed") {
+  const BakedMeshFile mesh = test::baked(host::make_torus(1.0, 0.35, 24, 12));
+  const Scene scene = turning_torus(int32_t(test::frame_w), int32_t(test::frame_h), "rgb565");
+  // With one page a frame is copied in after the vsync wait, where the signal comes: it must still be copied.
+  // With two it is panned to before the wait.
+  for (const uint32_t pages : {1u, 2u}) {
+    INFO(pages << " page(s)");
+    TempDir dir;
+    FakeFramebuffer fb = test::fake_device(dir.path, test::rgb565, pages);
+    const ChildRun child = run_in_child([&](int out) {
+      FakeConsole console;
+      console.report_fd = out;
+      int presented = 0;
+      fb.on_vsync = [&presented] {
+        if (++presented == 3) ::kill(::getpid(), SIGTERM);
+      };
+      SceneRenderer renderer(scene, mesh.view(), "run", true);
+      DisplayOptions options;
+      options.fb = "/dev/fb0";
+      RunOptions limit;
+      limit.frames = 50;
+      RunResult r;
+      uint32_t shown = 0;
+      {
+        const std::unique_ptr<Display> display = open_framebuffer(options, fb, console);
+        r = run_scene(renderer, *display, limit);
+        shown = fb.var.yoffset;
+      }
+      report(out, "frames", r.frames);
+      report(out, "shown", shown);
+      report(out, "handles", fb.open_handles);
+      report(out, "mappings", fb.mappings);
+    });
+    INFO(child.text());
+    REQUIRE(child.exited_cleanly());
+    // Graphics mode once while drawing, the mode found (text) once afterwards, and the console closed.
+    CHECK(child.console() == Log{"open /dev/tty0", "get", "set " + std::to_string(KD_GRAPHICS),
+                                 "set " + std::to_string(KD_TEXT), "close"});
+    CHECK(child.number("frames") == 3);
+    CHECK(child.number("handles") == 0);
+    CHECK(child.number("mappings") == 0);
+    // The last frame is on the page that was shown, whole: frame 2 and not the frame before it.
+    const std::vector<uint8_t> memory = fb.bytes();
+    const uint32_t shown = uint32_t(child.number("shown"));
+    FrameImage last = render_direct(scene, mesh.view(), 2), before = render_direct(scene, mesh.view(), 1);
+    CHECK(test::page_mismatches(fb, memory, shown, last) == 0);
+    CHECK(test::page_mismatches(fb, memory, shown, before) > 0);
+  }
+}
+
+TEST_CASE("a second signal, for a display stuck in a driver call, restores the console and ends the process") {
+  const BakedMeshFile mesh = test::baked(host::make_torus(1.0, 0.35, 24, 12));
+  const Scene scene = turning_torus(int32_t(test::frame_w), int32_t(test::frame_h), "rgb565");
+  TempDir dir;
+  FakeFramebuffer fb = test::fake_device(dir.path, test::rgb565, 1);
+  const ChildRun child = run_in_child([&](int out) {
+    FakeConsole console;
+    console.report_fd = out;
+    int presented = 0;
+    fb.on_vsync = [&presented, out] {
+      if (++presented != 2) return;
+      ::kill(::getpid(), SIGTERM);  // the run is asked to stop, but the driver call does not come back
+      tell(out, "first signal handled");
+      ::kill(::getpid(), SIGTERM);
+      tell(out, "alive after the second signal");
+    };
+    SceneRenderer renderer(scene, mesh.view(), "run", true);
+    DisplayOptions options;
+    options.fb = "/dev/fb0";
+    const std::unique_ptr<Display> display = open_framebuffer(options, fb, console);
+    run_scene(renderer, *display, RunOptions{});
+    tell(out, "run ended");
+  });
+  INFO(child.text());
+  REQUIRE(child.killed_by(SIGTERM));
+  CHECK(child.told("first signal handled"));
+  CHECK_FALSE(child.told("alive after the second signal"));
+  // Exactly graphics, then text, once: the handler's restore; the process died before any destructor could run.
+  CHECK(child.console() ==
+        Log{"open /dev/tty0", "get", "set " + std::to_string(KD_GRAPHICS), "set " + std::to_string(KD_TEXT)});
+}
+
+TEST_CASE("SIGTERM on an SPI panel: the frame is finished, the lines released, the panel blanked if asked") {
+  const PanelType* type = find_panel_type("st7735r-redtab");
+  REQUIRE(type != nullptr);
+  const int64_t pixels = int64_t(type->width) * type->height;
+  const BakedMeshFile mesh = test::baked(host::make_torus(1.0, 0.35, 24, 12));
+  Scene scene = turning_torus(type->width, type->height, "rgb565_be");
   scene.band_height = 16;
-  const BakedMeshFile mesh = test::baked(host::make_icosphere(2, 1.0));
-  SceneRenderer renderer(scene, mesh.view(), "run", true);
-  FakeDisplay display;
-  display.stop_after = 3;
-  install_stop_handlers();
-  const RunResult r = run_scene(renderer, display, RunOptions{});
-  REQUIRE(r.frames == 3);
-  REQUIRE(display.frames == 3);
-  REQUIRE_FALSE(display.frame_open);  // the last frame was finished, not cut
-  REQUIRE(display.bands == 3 * 8);    // 120 rows in 16-row bands
-  REQUIRE(stop_requested());
+  for (const bool blank : {true, false}) {
+    INFO("blank on exit " << blank);
+    const ChildRun child = run_in_child([&](int out) {
+      PanelBench bench(test::panel_module(type->name));
+      // Frames go whole, so the pixel count says where in the run the bytes are: the signal comes halfway through
+      // the third frame.
+      uint64_t at_signal = 0;
+      bench.on_transfer = [&] {
+        if (at_signal == 0 && int64_t(bench.emulator.pixels_written()) >= 2 * pixels + pixels / 2) {
+          at_signal = bench.emulator.pixels_written();
+          ::kill(::getpid(), SIGTERM);
+        }
+      };
+      PanelOptions options;
+      options.partial = false;
+      options.blank_on_exit = blank;
+      SceneRenderer renderer(scene, mesh.view(), "run", true);
+      RunOptions limit;
+      limit.frames = 50;
+      RunResult r;
+      {
+        PanelDisplay display(*type, options, bench.bus(), bench.lines(), bench.sleeper());
+        r = run_scene(renderer, display, limit);
+      }
+      const std::vector<PanelBench::Event>& events = bench.events;
+      const auto released = [&](PanelBench::Line which) {
+        return std::count_if(events.begin(), events.end(), [which](const PanelBench::Event& e) {
+          return e.kind == PanelBench::Event::release && e.which == which;
+        });
+      };
+      // The backlight's last switching before its release.
+      int last_backlight = -1;
+      for (const PanelBench::Event& e : events) {
+        if (e.kind == PanelBench::Event::release) break;
+        if (e.kind == PanelBench::Event::line && e.which == PanelBench::Line::backlight) last_backlight = int(e.value);
+      }
+      FrameImage expected;
+      SceneRenderer check(scene, mesh.view(), "expected");
+      REQUIRE(check.render(int(r.frames) - 1, expected) == Status::ok);
+      const std::vector<uint16_t> glass = bench.emulator.glass(0);
+      long wrong = 0;
+      for (size_t i = 0; i < glass.size(); ++i)
+        wrong += glass[i] != uint16_t(expected.pixels[2 * i] << 8 | expected.pixels[2 * i + 1]);
+      report(out, "frames", r.frames);
+      report(out, "pixels at signal", long(at_signal));
+      report(out, "pixels", long(bench.emulator.pixels_written()));
+      report(out, "wrong pixels", wrong);
+      report(out, "emulator errors", long(bench.emulator.errors().size()));
+      for (const auto line : {PanelBench::Line::dc, PanelBench::Line::reset, PanelBench::Line::backlight}) {
+        const std::string name = line == PanelBench::Line::dc ? "dc" : line == PanelBench::Line::reset ? "reset" : "bl";
+        report(out, name + " held", bench.held(line));
+        report(out, name + " released", released(line));
+      }
+      report(out, "last backlight level", last_backlight);
+      report(out, "backlight on", bench.emulator.backlight());
+      report(out, "display on", bench.emulator.display_on());
+      report(out, "last command", bench.emulator.commands().back().code);
+    });
+    INFO(child.text());
+    REQUIRE(child.exited_cleanly());
+    CHECK(child.number("pixels at signal") > 2 * pixels);
+    CHECK(child.number("pixels at signal") < 3 * pixels);  // the signal came mid-frame ...
+    CHECK(child.number("frames") == 3);
+    CHECK(child.number("pixels") == 3 * pixels);  // ... and that frame was sent to its end, no other begun
+    CHECK(child.number("wrong pixels") == 0);      // the panel holds the last frame whole
+    CHECK(child.number("emulator errors") == 0);
+    for (const std::string line : {"dc", "reset", "bl"}) {
+      INFO(line);
+      CHECK(child.number(line + " held") == 0);
+      CHECK(child.number(line + " released") == 1);
+    }
+    if (blank) {
+      CHECK(child.number("last backlight level") == 0);  // switched off while the line was still held
+      CHECK(child.number("backlight on") == 0);
+      CHECK(child.number("display on") == 0);
+      CHECK(child.number("last command") == dcs::dispoff);
+    } else {
+      CHECK(child.number("backlight on") == 1);  // the last frame stays on show
+      CHECK(child.number("display on") == 1);
+      CHECK(child.number("last command") == dcs::ramwr);
+    }
+  }
 }
 
 TEST_CASE("a frame limit and a frame-rate cap are kept") {
@@ -58,15 +378,12 @@ TEST_CASE("a frame limit and a frame-rate cap are kept") {
   const BakedMeshFile mesh = test::baked(host::make_icosphere(1, 1.0));
   SceneRenderer renderer(scene, mesh.view(), "run", true);
   FakeDisplay display;
-  // The stop flag of the previous case stays set for the process: this case runs in its own process under CTest,
-  // but when run together the flag would end the loop at once, so only check what holds either way.
+  REQUIRE_FALSE(stop_requested());  // the signal cases signal their children only
   RunOptions options;
   options.frames = 5;
   options.max_fps = 50;
   const RunResult r = run_scene(renderer, display, options);
-  if (!stop_requested()) {
-    REQUIRE(r.frames == 5);
-    REQUIRE(r.seconds >= 4 * 0.02 * 0.9);  // 5 frames at 50 fps take at least 4 frame periods
-  }
-  REQUIRE(r.frames <= 5);
+  CHECK(r.frames == 5);
+  CHECK(display.frames == 5);
+  CHECK(r.seconds >= 4 * 0.02 * 0.9);  // 5 frames at 50 fps take at least 4 frame periods
 }

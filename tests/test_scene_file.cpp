@@ -2,7 +2,6 @@
 #include <catch2/catch.hpp>
 
 #include <CLI/CLI.hpp>
-#include <stdlib.h>  // mkdtemp
 
 #include <cstdio>
 #include <filesystem>
@@ -13,11 +12,13 @@
 
 #include "scene_cli.h"
 #include "scene_file.h"
+#include "temp_dir.h"
 
 using namespace fixel::platform;
 using Catch::Matchers::Contains;
 using Catch::Matchers::StartsWith;
 namespace fs = std::filesystem;
+using fixel::test::TempDir;
 
 namespace {
 
@@ -85,26 +86,6 @@ Scene parse(const std::string& text) { return parse_scene(text, file_name, ""); 
 std::string error_of(const std::string& text) {
   return scene_error([&] { parse("mesh = \"m.fxm\"\n" + text); });
 }
-
-// A fresh directory, removed with everything in it at the end of the test.
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    std::string pattern = (fs::temp_directory_path() / "fixel_scene_test_XXXXXX").string();
-    REQUIRE(mkdtemp(pattern.data()) != nullptr);
-    path = pattern;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-  std::string write(const std::string& name, const std::string& text) const {
-    const fs::path p = path / name;
-    fs::create_directories(p.parent_path());
-    std::ofstream(p, std::ios::binary) << text;
-    return p.string();
-  }
-};
 
 // `base` with the overrides of the command line `args` (program name not included) applied.
 Scene override_scene(const Scene& base, std::vector<const char*> args) {
@@ -229,7 +210,7 @@ TEST_CASE("mesh paths: relative ones are resolved against the scene's folder, ab
   TempDir dir;
   // The mesh does not exist: the parser only resolves the path, it never opens the mesh.
   const auto relative = dir.write("scenes/a.toml", "mesh = \"../meshes/x.fxm\"");
-  CHECK(fs::path(load_scene(relative).mesh) == (dir.path / "meshes/x.fxm"));
+  CHECK(fs::path(load_scene(relative).mesh) == fs::path(dir.file("meshes/x.fxm")));
   const auto absolute = dir.write("b.toml", "mesh = \"/abs/m.fxm\"");
   CHECK(load_scene(absolute).mesh == "/abs/m.fxm");
   CHECK(parse("mesh = \"sub/m.fxm\"").mesh == "sub/m.fxm");  // no base_dir: left as written
@@ -381,9 +362,9 @@ TEST_CASE("empty, oversized, missing and directory scene files") {
   const auto big_file = dir.write("big.toml", big);
   CHECK_THAT(scene_error([&] { load_scene(big_file); }), StartsWith(big_file + ": ") && Contains("1 MiB"));
 
-  const auto missing = (dir.path / "missing.toml").string();
+  const auto missing = dir.file("missing.toml");
   CHECK_THAT(scene_error([&] { load_scene(missing); }), StartsWith(missing + ": ") && Contains("cannot open"));
-  const auto folder = dir.path.string();
+  const auto folder = dir.path;
   CHECK_THAT(scene_error([&] { load_scene(folder); }), StartsWith(folder + ": ") && Contains("directory"));
 
   const auto syntax = dir.write("syntax.toml", "mesh = \"m.fxm\"\n[camera\n");
@@ -531,4 +512,48 @@ TEST_CASE("the option group is registered with help for every option") {
     CHECK_THAT(help, Contains(flag));
   }
   CHECK_THAT(help, Contains("Scene overrides") && Contains("camera.near, default 1]") && Contains("degrees"));
+}
+
+TEST_CASE("vector and colour overrides: their syntax and default in the help, the syntax in the error") {
+  CLI::App app{"test"};
+  SceneOverrides o;
+  add_scene_options(app, o);
+  const std::string help = app.help();
+  const Scene d;
+  const auto text = [](const Vec3d& v) {
+    char t[64];
+    std::snprintf(t, sizeof t, "%g,%g,%g", v[0], v[1], v[2]);
+    return std::string(t);
+  };
+  struct Case {
+    const char* flag;
+    const char* syntax;
+    const char* key;
+    Vec3d default_value;
+  };
+  const Case cases[] = {
+      {"--background", "R,G,B", "background", d.background},
+      {"--eye", "X,Y,Z", "camera.eye", d.camera.eye},
+      {"--target", "X,Y,Z", "camera.target", d.camera.target},
+      {"--up", "X,Y,Z", "camera.up", d.camera.up},
+      {"--rotate", "X,Y,Z", "model.rotate", d.model.rotate_degrees},
+      {"--translate", "X,Y,Z", "model.translate", d.model.translate},
+      {"--ambient", "R,G,B", "material.ambient", d.material.ambient},
+      {"--diffuse", "R,G,B", "material.diffuse", d.material.diffuse},
+      {"--specular", "R,G,B", "material.specular", d.material.specular},
+  };
+  for (const Case& c : cases) {
+    INFO(c.flag);
+    const size_t at = help.find(std::string(c.flag) + " " + c.syntax + " ");
+    REQUIRE(at != std::string::npos);
+    const std::string line = help.substr(at, help.find('\n', at) - at);
+    CHECK_THAT(line, Contains("[" + std::string(c.key) + ", default " + text(c.default_value) + "]"));
+    std::string message;
+    try {
+      override_scene(default_scene(), {c.flag, "1,2"});
+    } catch (const CLI::ParseError& e) {
+      message = e.what();
+    }
+    CHECK_THAT(message, Contains(std::string("expected three numbers ") + c.syntax + ", got \"1,2\""));
+  }
 }

@@ -24,7 +24,7 @@ for v in "${builds[@]}"; do
     sanitize) run build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFIXEL_SANITIZE=ON ;;
     armhf | arm64)
       tools/cross/sysroot.sh "$v" "build-sysroot/$v"
-      run "build-$v" -DCMAKE_BUILD_TYPE=Release -DCMAKE_TOOLCHAIN_FILE="cmake/toolchains/$v.cmake" \
+      run "build-$v" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_TOOLCHAIN_FILE="cmake/toolchains/$v.cmake" \
         -DFIXEL_SYSROOT="$PWD/build-sysroot/$v" ;;
     *) echo "tools/test.sh: unknown build '$v' (native, sanitize, armhf or arm64)" >&2; exit 2 ;;
   esac
