@@ -27,7 +27,8 @@ int32_t lerp(int32_t a, int32_t b, int64_t t_q30) {
 }
 
 // The point where the edge a→b crosses the plane: t = da / (da − db), with da >= 0 > db.
-ClipVertex intersect(const ClipVertex& a, const ClipVertex& b, int64_t da, int64_t db, int attr_count) {
+ClipVertex intersect(const ClipVertex& a, const ClipVertex& b, int64_t da, int64_t db, int attr_count,
+                     uint16_t screen_linear) {
   int64_t num = da, den = da - db;  // 0 <= num < den
   const int excess = 64 - std::countl_zero(uint64_t(den)) - 32;
   if (excess > 0) {  // keep den below 2^32 so num << 30 cannot overflow
@@ -39,13 +40,15 @@ ClipVertex intersect(const ClipVertex& a, const ClipVertex& b, int64_t da, int64
   ClipVertex r;
   r.clip = {q16::from_raw(lerp(a.clip.x.raw, b.clip.x.raw, t)), q16::from_raw(lerp(a.clip.y.raw, b.clip.y.raw, t)),
             q16::from_raw(lerp(a.clip.w.raw, b.clip.w.raw, t))};
-  for (int i = 0; i < attr_count; ++i) r.attr[i] = lerp(a.attr[i], b.attr[i], t);
+  // The point's screen position is a's and b's mixed by t·w_b / w(t): what screen-linear attributes take.
+  const int64_t ts = screen_linear != 0 ? round_div(t * b.clip.w.raw, r.clip.w.raw) : t;
+  for (int i = 0; i < attr_count; ++i) r.attr[i] = lerp(a.attr[i], b.attr[i], (screen_linear >> i & 1) ? ts : t);
   for (int i = attr_count; i < max_vertex_attributes; ++i) r.attr[i] = 0;
   return r;
 }
 
 int clip_against(Plane plane, const ClipVertex* in, int n, ClipVertex* out, const Projection& p, const GuardBand& g,
-                 int attr_count) {
+                 int attr_count, uint16_t screen_linear) {
   int count = 0;
   for (int i = 0; i < n; ++i) {
     const ClipVertex& a = in[i];
@@ -53,7 +56,8 @@ int clip_against(Plane plane, const ClipVertex* in, int n, ClipVertex* out, cons
     const int64_t da = distance(plane, a, p, g), db = distance(plane, b, p, g);
     if (da >= 0) out[count++] = a;
     if ((da >= 0) != (db >= 0)) {
-      ClipVertex v = da >= 0 ? intersect(a, b, da, db, attr_count) : intersect(b, a, db, da, attr_count);
+      const uint16_t linear = plane == Plane::near ? 0 : screen_linear;  // README: clip-space at the near plane
+      ClipVertex v = da >= 0 ? intersect(a, b, da, db, attr_count, linear) : intersect(b, a, db, da, attr_count, linear);
       if (plane == Plane::near && v.clip.w < p.near) v.clip.w = p.near;  // rounding must not put it behind
       out[count++] = v;
     }
@@ -64,7 +68,7 @@ int clip_against(Plane plane, const ClipVertex* in, int n, ClipVertex* out, cons
 }  // namespace
 
 int clip_triangle(const ClipVertex in[3], ClipVertex* out, uint16_t planes, const Projection& p, const GuardBand& g,
-                  int attr_count) {
+                  int attr_count, uint16_t screen_linear) {
   ClipVertex buffer[2][max_clip_vertices];
   int n = 3;
   for (int i = 0; i < 3; ++i) buffer[0][i] = in[i];
@@ -72,7 +76,7 @@ int clip_triangle(const ClipVertex in[3], ClipVertex* out, uint16_t planes, cons
   const Plane guard_planes[] = {Plane::left, Plane::right, Plane::bottom, Plane::top};
   auto apply = [&](Plane plane) {
     if (n == 0) return;
-    n = clip_against(plane, buffer[current], n, buffer[current ^ 1], p, g, attr_count);
+    n = clip_against(plane, buffer[current], n, buffer[current ^ 1], p, g, attr_count, screen_linear);
     current ^= 1;
   };
   if (planes & outside_near) apply(Plane::near);

@@ -74,13 +74,16 @@ MeshError validate_mesh(const void* data, size_t size, MeshView* out) {
   view.positions = reinterpret_cast<const int16_t*>(bytes + l.positions);
   view.normals = reinterpret_cast<const int16_t*>(bytes + l.normals);
   view.colors = has_colors ? bytes + l.colors : nullptr;
+  const auto all_in_range = [h](const auto* indices) {
+    for (uint32_t i = 0; i < h->triangle_count * 3u; ++i)
+      if (indices[i] >= h->vertex_count) return false;
+    return true;
+  };
   if (wide)
     view.indices32 = reinterpret_cast<const uint32_t*>(bytes + l.indices);
   else
     view.indices16 = reinterpret_cast<const uint16_t*>(bytes + l.indices);
-  const uint32_t index_count = h->triangle_count * 3u;
-  for (uint32_t i = 0; i < index_count; ++i)
-    if (view.index(i) >= h->vertex_count) return MeshError::index_out_of_range;
+  if (!(wide ? all_in_range(view.indices32) : all_in_range(view.indices16))) return MeshError::index_out_of_range;
   *out = view;
   return MeshError::ok;
 }

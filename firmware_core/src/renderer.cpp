@@ -313,7 +313,9 @@ Status Renderer::draw(const MeshView& mesh, const mat4& model, const Material& m
       ++stats_.clipped;
       const ClipVertex in[3] = {tv[0]->v, tv[1]->v, tv[2]->v};
       ClipVertex out[max_clip_vertices];
-      const int n = clip_triangle(in, out, any & outcodes_clip, projection_, guard_, attrs);
+      // Gouraud's colours (attributes 0-2) and Phong's vertex colours (6-8) are linear in screen space.
+      const uint16_t screen_linear = shading == Shading::gouraud ? 0x7 : shading == Shading::phong ? 0x1C0 : 0;
+      const int n = clip_triangle(in, out, any & outcodes_clip, projection_, guard_, attrs, screen_linear);
       if (n < 3) {
         ++stats_.rejected_frustum;
         continue;

@@ -67,8 +67,6 @@ NormalMatrix normal_matrix(const mat4& mv) {
       const int i1 = (i + 1) % 3, i2 = (i + 2) % 3, j1 = (j + 1) % 3, j2 = (j + 2) % 3;
       c[i][j] = int64_t{mv.m[i1][j1].raw} * mv.m[i2][j2].raw - int64_t{mv.m[i1][j2].raw} * mv.m[i2][j1].raw;  // Q32
     }
-  const int64_t det = int64_t{mv.m[0][0].raw} * (c[0][0] >> 16) + int64_t{mv.m[0][1].raw} * (c[0][1] >> 16) +
-                      int64_t{mv.m[0][2].raw} * (c[0][2] >> 16);
   uint64_t largest = 0;
   for (auto& row : c)
     for (int64_t v : row) {
@@ -79,6 +77,11 @@ NormalMatrix normal_matrix(const mat4& mv) {
   if (largest == 0) return n;
   // Shift so the largest entry lands in [2^29, 2^30): Q1.30 with headroom, whatever the model's scale.
   const int shift = (64 - std::countl_zero(largest)) - 30;
+  // Only det's sign is used: with the cofactors brought below 2^30, as for n, each product is below 2^61 and the sum
+  // below 2^63 whatever the matrix.
+  const int down = shift > 0 ? shift : 0;
+  const int64_t det = int64_t{mv.m[0][0].raw} * (c[0][0] >> down) + int64_t{mv.m[0][1].raw} * (c[0][1] >> down) +
+                      int64_t{mv.m[0][2].raw} * (c[0][2] >> down);
   const bool flip = det < 0;
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) {

@@ -24,7 +24,9 @@ struct ClipVertex {
 
 // Clips the triangle in[0..3) against the planes named in `planes` (outside_near and/or outside_guard); writes the
 // resulting convex polygon to out (room for max_clip_vertices) and returns its vertex count (0 when nothing is left).
+// Attributes whose bit is set in screen_linear are interpolated linearly in screen space (Gouraud colours, Phong
+// vertex colours): at the guard-band planes they take the screen-space parameter of the intersection.
 int clip_triangle(const ClipVertex in[3], ClipVertex* out, uint16_t planes, const Projection& p, const GuardBand& g,
-                  int attr_count);
+                  int attr_count, uint16_t screen_linear = 0);
 
 }  // namespace fixel
