@@ -137,35 +137,35 @@ void run(const Case& c, int frames) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"fixel-bench: firmware_core frame time on the standard scenes (320x240)"};
-  bool list = false;
-  std::string only;
-  int frames = 30;
-  app.add_flag("--list", list, "List the cases and exit");
-  app.add_option("--only", only, "Run only the case of this name");
-  app.add_option("--frames", frames, "Frames per case (default 30; the mesh turns 2 degrees a frame)")
-      ->check(CLI::Range(1, 100000));
-  CLI11_PARSE(app, argc, argv);
-  if (list) {
-    for (const Case& c : cases()) std::printf("%-9s %s\n", c.name.c_str(), c.description.c_str());
-    return 0;
-  }
-  bool found = false;
-  std::printf("%-9s %8s %8s %12s %12s %9s  frame statistics (per frame)\n", "case", "median", "mean", "triangles/s",
-              "pixels/s", "RAM");
-  std::printf("%-9s %8s %8s %12s %12s %9s\n", "", "ms", "ms", "", "", "bytes");
   try {
+    CLI::App app{"fixel-bench: firmware_core frame time on the standard scenes (320x240)"};
+    bool list = false;
+    std::string only;
+    int frames = 30;
+    app.add_flag("--list", list, "List the cases and exit");
+    app.add_option("--only", only, "Run only the case of this name");
+    app.add_option("--frames", frames, "Frames per case (default 30; the mesh turns 2 degrees a frame)")
+        ->check(CLI::Range(1, 100000));
+    CLI11_PARSE(app, argc, argv);
+    if (list) {
+      for (const Case& c : cases()) std::printf("%-9s %s\n", c.name.c_str(), c.description.c_str());
+      return 0;
+    }
+    bool found = false;
+    std::printf("%-9s %8s %8s %12s %12s %9s  frame statistics (per frame)\n", "case", "median", "mean", "triangles/s",
+                "pixels/s", "RAM");
+    std::printf("%-9s %8s %8s %12s %12s %9s\n", "", "ms", "ms", "", "", "bytes");
     for (const Case& c : cases())
       if (only.empty() || only == c.name) {
         found = true;
         run(c, frames);
       }
+    if (!found) {
+      std::fprintf(stderr, "fixel-bench: no case named '%s' (see --list)\n", only.c_str());
+      return 1;
+    }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "fixel-bench: %s\n", e.what());
-    return 1;
-  }
-  if (!found) {
-    std::fprintf(stderr, "fixel-bench: no case named '%s' (see --list)\n", only.c_str());
     return 1;
   }
   return 0;

@@ -916,7 +916,8 @@ HostMesh simplify_mesh(const HostMesh& mesh, size_t target_faces) {
       if (om.add_face(v[0], v[1], v[2]).is_valid()) continue;
       // A non-manifold face goes onto its own copies of the vertices: a seam the decimater will not cross.
       for (auto& vh : v) {
-        const auto copy = om.add_vertex(om.point(vh));
+        const OmMesh::Point point = om.point(vh);  // a copy: add_vertex may move the point it would refer to
+        const auto copy = om.add_vertex(point);
         if (colors) om.set_color(copy, om.color(vh));
         vh = copy;
       }

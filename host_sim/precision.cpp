@@ -315,7 +315,7 @@ std::vector<std::string> baseline_failures(const PrecisionResult& r, const Preci
     failures.push_back(name + "no row in thresholds.tsv (run fixel-sim precision DIR --update)");
   else
     for (const std::string& line : failed_thresholds(r.compare, as_thresholds(limits->second, r.compare)))
-      failures.push_back(name + "threshold " + line);
+      failures.push_back(name + "threshold " += line);
   const auto golden = baseline.golden.find(r.scene);
   if (golden == baseline.golden.end())
     failures.push_back(name + "no row in golden.tsv (run fixel-sim precision DIR --update)");
@@ -332,7 +332,7 @@ std::vector<std::string> target_failures(const PrecisionResult& r) {
                        ", " + std::to_string(r.background[1]) + ", " + std::to_string(r.background[2]) + ")");
   if (r.standard)
     for (const std::string& line : failed_thresholds(r.compare, standard_targets(r.shading)))
-      failures.push_back(name + "standard target " + line);
+      failures.push_back(name + "standard target " += line);
   return failures;
 }
 

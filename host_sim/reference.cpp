@@ -320,6 +320,7 @@ ReferenceFrame render_reference(const platform::Scene& scene, const HostMesh& me
     const std::vector<Vertex> polygon = clip_near(triangle, camera.near);
     if (polygon.size() < 3) continue;
     std::vector<std::array<double, 2>> screen;
+    screen.reserve(polygon.size());
     for (const Vertex& v : polygon) screen.push_back(to_screen(v.clip));
 
     // Backface test on the whole clipped polygon (shoelace). Screen y points down, so a polygon counter-clockwise

@@ -22,25 +22,25 @@ using namespace fixel;
 using namespace fixel::platform;
 
 int main(int argc, char** argv) {
-  CLI::App app{"fixel-run: render a scene with firmware_core on the Linux framebuffer or an SPI panel"};
-  app.set_config("--config", "", "Read options from a TOML file (keys are the long option names)");
-  std::string scene_path;
-  DisplayOptions display_options;
-  RunOptions run;
-  bool quiet = false;
-  SceneOverrides overrides;
-  app.add_option("scene", scene_path, "Scene file (TOML, baked .fxm mesh); default: a spinning icosphere");
-  add_display_options(app, display_options);
-  app.add_option("--frames", run.frames, "Stop after this many frames (0: run until SIGINT or SIGTERM)")
-      ->check(CLI::NonNegativeNumber);
-  app.add_option("--max-fps", run.max_fps, "Cap the frame rate (0: no cap)")->check(CLI::NonNegativeNumber);
-  app.add_flag("--quiet", quiet, "No once-a-second report of fps, frame time and bytes per frame");
-  add_scene_options(app, overrides);
-  // The scene's frame count is fixel-sim's animation length; here --frames is the frame limit above.
-  CLI::App* scene_group = app.get_option_group("Scene overrides");
-  scene_group->remove_option(scene_group->get_option("--frames"));
-  CLI11_PARSE(app, argc, argv);
   try {
+    CLI::App app{"fixel-run: render a scene with firmware_core on the Linux framebuffer or an SPI panel"};
+    app.set_config("--config", "", "Read options from a TOML file (keys are the long option names)");
+    std::string scene_path;
+    DisplayOptions display_options;
+    RunOptions run;
+    bool quiet = false;
+    SceneOverrides overrides;
+    app.add_option("scene", scene_path, "Scene file (TOML, baked .fxm mesh); default: a spinning icosphere");
+    add_display_options(app, display_options);
+    app.add_option("--frames", run.frames, "Stop after this many frames (0: run until SIGINT or SIGTERM)")
+        ->check(CLI::NonNegativeNumber);
+    app.add_option("--max-fps", run.max_fps, "Cap the frame rate (0: no cap)")->check(CLI::NonNegativeNumber);
+    app.add_flag("--quiet", quiet, "No once-a-second report of fps, frame time and bytes per frame");
+    add_scene_options(app, overrides);
+    // The scene's frame count is fixel-sim's animation length; here --frames is the frame limit above.
+    CLI::App* scene_group = app.get_option_group("Scene overrides");
+    scene_group->remove_option(scene_group->get_option("--frames"));
+    CLI11_PARSE(app, argc, argv);
     Scene scene = scene_path.empty() ? default_scene() : load_scene(scene_path);
     scene = apply_overrides(scene, overrides);
     const std::string name = scene_path.empty() ? "default scene" : scene_path;

@@ -1,0 +1,103 @@
+// Fuzz target (b): a baked mesh (.fxm) through the validator, and whatever it accepts dequantized, baked again and
+// rendered under watch (render_check.h).
+//
+// Input: 8 bytes of render parameters, then the blob.
+//   0: shading (mod 3), culling (/3 mod 3), dither (/9 mod 2)   1: pixel format (mod 7), stride padding (>> 5)
+//   2, 3: width - 1, height - 1                                  4: band height (mod height, + 1)
+//   5, 6, 7: the model's rotation about x, y, z (1/256 turn)
+// The camera looks at the mesh's bounding sphere, as the header states it, from three radii away.
+#pragma once
+#include <cstring>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "bake.h"
+#include "baked_mesh_file.h"
+#include "fuzz_common.h"
+#include "render_check.h"
+#include "tool_error.h"
+
+namespace fixel::fuzz {
+
+inline int baked_mesh(const uint8_t* data, size_t size) {
+  Bytes in(data, size);
+  const uint8_t modes = in.u8(), format = in.u8();
+  const int32_t width = 1 + in.u8(), height = 1 + in.u8();
+  const int32_t band_height = 1 + in.u8() % height;
+  const uint8_t angles[3] = {in.u8(), in.u8(), in.u8()};
+  const std::span<const uint8_t> blob = in.rest();
+
+  {  // Never accepted at an address that is not 4-byte aligned.
+    std::vector<uint32_t> words(blob.size() / 4 + 2);
+    uint8_t* odd = reinterpret_cast<uint8_t*>(words.data()) + 1;
+    if (!blob.empty()) std::memcpy(odd, blob.data(), blob.size());
+    MeshView ignored;
+    FIXEL_FUZZ_CHECK(validate_mesh(odd, blob.size(), &ignored) != MeshError::ok);
+  }
+  std::optional<platform::BakedMeshFile> file;
+  try {
+    file.emplace(blob.data(), blob.size(), "fuzz.fxm");
+  } catch (const platform::MeshFileError& e) {
+    FIXEL_FUZZ_CHECK(std::string(e.what()).starts_with("fuzz.fxm: "));
+    return 0;
+  }
+  const MeshView& mesh = file->view();
+  const MeshHeader& h = *mesh.header;
+  FIXEL_FUZZ_CHECK(h.total_bytes == blob.size() && (mesh.colors != nullptr) == ((h.flags & mesh_has_colors) != 0));
+  for (uint32_t i = 0; i < 3 * h.triangle_count; ++i) FIXEL_FUZZ_CHECK(mesh.index(i) < h.vertex_count);
+
+  // The host's view of it: dequantized, and baked again when its values fit the format.
+  const host::HostMesh host = host::dequantize(mesh);
+  FIXEL_FUZZ_CHECK(host.positions.size() == h.vertex_count && host.normals.size() == h.vertex_count &&
+                   host.triangles.size() == h.triangle_count);
+  try {
+    const std::vector<uint8_t> again = host::bake_mesh(host, "fuzz");
+    std::vector<uint32_t> words((again.size() + 3) / 4);
+    std::memcpy(words.data(), again.data(), again.size());
+    MeshView view;
+    FIXEL_FUZZ_CHECK(validate_mesh(words.data(), again.size(), &view) == MeshError::ok);
+    FIXEL_FUZZ_CHECK(view.vertex_count() == h.vertex_count && view.triangle_count() == h.triangle_count);
+  } catch (const host::ToolError& e) {
+    FIXEL_FUZZ_CHECK(std::string(e.what()).starts_with("fuzz: "));
+  }
+
+  // The mesh drawn: model = translate(0, 0, -distance) · Rz · Ry · Rx · translate(-bound centre), camera at the
+  // origin looking down -Z, a directional and a point light with specular.
+  FrameCase c;
+  c.width = width;
+  c.height = height;
+  c.band_height = band_height;
+  c.format = static_cast<PixelFormat>(format % pixel_format_count);
+  c.stride_padding = format >> 5;
+  const int64_t radius = h.bound_radius;
+  const int32_t distance = int32_t(std::clamp<int64_t>(3 * radius, 1 << 10, int64_t{1} << 28));
+  c.setup.camera = {{}, make_vec3(0, 0, -q16::one_raw), make_vec3(0, q16::one_raw, 0), Angle{0x2AAAAAAB},
+                    q16::from_raw(distance / 8), q16::from_raw(distance * 4)};
+  c.setup.background = {q30::ratio(1, 10), q30::ratio(2, 10), q30::ratio(3, 10)};
+  c.setup.dither = (modes / 9) % 2 != 0;
+  c.setup.light_count = 2;
+  c.lights[0].vector = make_vec3(q16::one_raw, q16::one_raw, q16::one_raw);
+  c.lights[0].ambient = {q30::ratio(1, 10), q30::ratio(1, 10), q30::ratio(1, 10)};
+  c.lights[0].diffuse = {q30::ratio(7, 10), q30::ratio(7, 10), q30::ratio(7, 10)};
+  c.lights[0].specular = {q30::ratio(1, 2), q30::ratio(1, 2), q30::ratio(1, 2)};
+  c.lights[1].kind = LightKind::point;
+  c.lights[1].vector = make_vec3(-distance, distance / 2, 0);
+  c.lights[1].diffuse = {q30::ratio(1, 2), q30::ratio(1, 4), q30::ratio(1, 4)};
+  c.lights[1].specular = {q30::ratio(1, 2), q30::ratio(1, 2), q30::ratio(1, 2)};
+  DrawCall d;
+  d.mesh = mesh;
+  d.model = translate(make_vec3(0, 0, -distance)) * rotate_z(Angle{uint32_t{angles[2]} << 24}) *
+            rotate_y(Angle{uint32_t{angles[1]} << 24}) * rotate_x(Angle{uint32_t{angles[0]} << 24}) *
+            translate(-make_vec3(h.bound_center[0], h.bound_center[1], h.bound_center[2]));
+  d.material.ambient = d.material.diffuse = {q30::one(), q30::ratio(3, 4), q30::ratio(45, 100)};
+  d.material.specular = {q30::ratio(1, 2), q30::ratio(1, 2), q30::ratio(1, 2)};
+  d.shading = static_cast<Shading>(modes % 3);
+  d.culling = static_cast<Culling>((modes / 3) % 3);
+  c.draws.push_back(d);
+  const FrameOutcome out = check_frame(c);
+  FIXEL_FUZZ_CHECK(out.begin == Status::ok && out.draws[0] == Status::ok);
+  return 0;
+}
+
+}  // namespace fixel::fuzz

@@ -1,0 +1,105 @@
+// Fuzz target (c): scene files (platform/scene_file.h) parsed from any text; a scene the parser accepts must pass
+// validate_scene again, and, when its values fit the fixed-point formats (scene_setup.h), render: made at most
+// 64 × 48 pixels, its first and last frames are drawn from a built-in icosphere under watch (render_check.h) and
+// through SceneRenderer, which must agree bit for bit.
+//
+// Input: the scene file's text.
+#pragma once
+#include <algorithm>
+#include <string>
+#include <string_view>
+
+#include "bake.h"
+#include "baked_mesh_file.h"
+#include "fuzz_common.h"
+#include "mesh_gen.h"
+#include "render_check.h"
+#include "scene_file.h"
+#include "scene_renderer.h"
+#include "scene_setup.h"
+
+namespace fixel::fuzz {
+
+namespace detail {
+
+inline const MeshView& scene_mesh() {
+  static const platform::BakedMeshFile mesh = [] {
+    const std::vector<uint8_t> blob = host::bake_mesh(host::make_icosphere(1, 1.0), "icosphere-1");
+    return platform::BakedMeshFile(blob.data(), blob.size(), "icosphere-1");
+  }();
+  return mesh.view();
+}
+
+// Frame `frame` of the scene, through the watched renderer and through SceneRenderer.
+inline void check_scene_frame(const platform::Scene& scene, const platform::SceneSetup& setup, int frame) {
+  const std::string name = "fuzz.toml";
+  DrawCall d;
+  try {
+    d.model = platform::model_matrix(scene, frame);
+  } catch (const platform::SceneError& e) {  // a model transform beyond the fixed-point range
+    FIXEL_FUZZ_CHECK(std::string(e.what()).starts_with("scene model: "));
+    return;
+  }
+  d.mesh = scene_mesh();
+  d.material = setup.material;
+  d.shading = setup.shading;
+  d.culling = setup.culling;
+  FrameCase c;
+  c.width = scene.width;
+  c.height = scene.height;
+  c.band_height = setup.band_height;
+  c.format = setup.format;
+  c.setup = setup.frame;
+  std::copy(std::begin(setup.lights), std::end(setup.lights), c.lights.begin());
+  c.draws.push_back(d);
+  const FrameOutcome watched = check_frame(c);
+  // A camera valid in real numbers can still break renderer.h's Camera contract once rounded to fixed point (a field
+  // of view below the angle step, eye and target within 2^-16 of each other): begin_frame must then say so, and only
+  // then.
+  const Camera& cam = c.setup.camera;
+  const bool degenerate = cam.fovy.turns == 0 || cam.fovy.turns >= 1u << 31 || cam.eye == cam.target ||
+                          cam.near.raw <= 0 || cam.far <= cam.near || (int64_t{cam.far.raw} >> 20) > cam.near.raw;
+  FIXEL_FUZZ_CHECK(watched.begin == (degenerate ? Status::bad_camera : Status::ok));
+  if (degenerate) return;
+
+  platform::SceneRenderer renderer(scene, scene_mesh(), name);
+  platform::FrameImage image;
+  const Status status = renderer.render(frame, image);
+  FIXEL_FUZZ_CHECK(status == (watched.draws[0] != Status::ok ? watched.draws[0] : watched.end));
+  FIXEL_FUZZ_CHECK(image.pixels == watched.color && image.depth == watched.depth);
+}
+
+}  // namespace detail
+
+inline int scene_file(const uint8_t* data, size_t size) {
+  const std::string name = "fuzz.toml";
+  const std::string_view text(reinterpret_cast<const char*>(data), size);
+  platform::Scene scene;
+  try {
+    scene = platform::parse_scene(text, name, "/fuzz/scenes");
+  } catch (const platform::SceneError& e) {
+    const std::string message = e.what();
+    FIXEL_FUZZ_CHECK(message.starts_with(name + ": ") && message.find('\n') == std::string::npos);
+    return 0;
+  }
+  platform::validate_scene(scene, name);  // what the parser returns is valid
+  FIXEL_FUZZ_CHECK(!scene.mesh.empty() && !scene.lights.empty());
+
+  // Small enough to render often; the camera, model, lights and material as the file says.
+  scene.width = std::min(scene.width, 64);
+  scene.height = std::min(scene.height, 48);
+  scene.band_height = std::min(scene.band_height, scene.height);
+  platform::validate_scene(scene, name);
+  platform::SceneSetup setup;
+  try {
+    setup = platform::make_scene_setup(scene, name);
+  } catch (const platform::SceneError& e) {  // values beyond the fixed-point formats
+    FIXEL_FUZZ_CHECK(std::string(e.what()).starts_with(name + ": "));
+    return 0;
+  }
+  detail::check_scene_frame(scene, setup, 0);
+  if (scene.frames > 1) detail::check_scene_frame(scene, setup, scene.frames - 1);
+  return 0;
+}
+
+}  // namespace fixel::fuzz

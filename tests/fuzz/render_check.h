@@ -1,0 +1,223 @@
+// Rendering under watch, for the fuzz targets that draw: firmware_core's Renderer over colour, depth and scratch
+// memory fenced by guard bytes, every band checked as it arrives, the frame statistics checked against what
+// renderer.h promises, and the frame rendered again in one band, which must give the same bits (renderer.h: "the
+// output is bit-identical for every band height").
+#pragma once
+#include <fixel/renderer.h>
+
+#include <algorithm>
+#include <array>
+#include <cstring>
+#include <memory>
+#include <vector>
+
+#include "fuzz_common.h"
+
+namespace fixel::fuzz {
+
+// Memory with guard bytes on both sides holding a known pattern (and the payload starting out with it too):
+// intact() is false once anything outside the payload was written. The payload is 8-byte aligned.
+class Guarded {
+ public:
+  static constexpr size_t guard_bytes = 64;
+  static constexpr uint8_t pattern = 0xA5;
+
+  explicit Guarded(size_t bytes) : bytes_(bytes), words_((2 * guard_bytes + bytes + 7) / 8) {
+    std::memset(words_.data(), pattern, words_.size() * 8);
+  }
+  uint8_t* data() { return base() + guard_bytes; }
+  size_t size() const { return bytes_; }
+  bool intact() const {
+    const uint8_t* b = reinterpret_cast<const uint8_t*>(words_.data());
+    const auto clean = [b](size_t from, size_t to) {
+      for (size_t i = from; i < to; ++i)
+        if (b[i] != pattern) return false;
+      return true;
+    };
+    return clean(0, guard_bytes) && clean(guard_bytes + bytes_, words_.size() * 8);
+  }
+
+ private:
+  uint8_t* base() { return reinterpret_cast<uint8_t*>(words_.data()); }
+  size_t bytes_;
+  std::vector<uint64_t> words_;
+};
+
+// The bytes after each row's pixels, up to the stride: no stage may write there either.
+inline bool row_padding_intact(const uint8_t* rows, int32_t count, int32_t stride, int32_t row_bytes) {
+  for (int32_t y = 0; y < count; ++y)
+    for (int32_t x = row_bytes; x < stride; ++x)
+      if (rows[size_t(y) * size_t(stride) + size_t(x)] != Guarded::pattern) return false;
+  return true;
+}
+
+// The level a channel value v = raw / 2^30 in [0, 1] becomes: round(v · max) (README "colour quantization").
+inline uint32_t level_of(q30 v, int32_t max) {
+  return uint32_t((int64_t{v.raw} * max + (int64_t{1} << 29)) >> 30);
+}
+
+struct DrawCall {
+  MeshView mesh;
+  mat4 model;
+  Material material;
+  Shading shading = Shading::gouraud;
+  Culling culling = Culling::back;
+};
+
+struct FrameCase {
+  int32_t width = 1, height = 1, band_height = 1;
+  PixelFormat format = PixelFormat::rgb565;
+  int32_t stride_padding = 0;  // bytes after each row of the colour band
+  FrameSetup setup;            // setup.lights is pointed at `lights` for the render
+  std::array<Light, max_lights> lights{};
+  std::vector<DrawCall> draws;
+  uint8_t scratch_share = 255;  // scratch memory as a share (of 255) of what the draws can need, at least the minimum
+};
+
+struct FrameOutcome {
+  Status begin = Status::ok, end = Status::ok;
+  std::vector<Status> draws;
+  FrameStats stats;
+  std::vector<uint8_t> color;  // the whole frame, width · bytes per pixel a row
+  std::vector<uint16_t> depth;
+};
+
+namespace detail {
+
+struct BandWatch {
+  const FrameCase* frame;
+  Guarded* color;
+  Guarded* depth;
+  Guarded* scratch;
+  int32_t band_height, stride;
+  int32_t next_row = 0;
+  FrameOutcome* out;
+};
+
+inline void watch_band(void* user, const Band& band) {
+  BandWatch& w = *static_cast<BandWatch*>(user);
+  const FrameCase& c = *w.frame;
+  const int32_t row_bytes = c.width * bytes_per_pixel(c.format);
+  FIXEL_FUZZ_CHECK(w.color->intact() && w.depth->intact() && w.scratch->intact());
+  FIXEL_FUZZ_CHECK(row_padding_intact(w.color->data(), w.band_height, w.stride, row_bytes));
+  // Bands arrive in order, each band_height rows (the last one what is left), in the configured memory.
+  FIXEL_FUZZ_CHECK(band.y_begin == w.next_row);
+  FIXEL_FUZZ_CHECK(band.y_end == std::min(band.y_begin + w.band_height, c.height));
+  FIXEL_FUZZ_CHECK(band.color->pixels == w.color->data() && band.color->width == c.width &&
+                   band.color->height == band.y_end - band.y_begin && band.color->stride == w.stride &&
+                   band.color->format == c.format);
+  FIXEL_FUZZ_CHECK(band.depth == reinterpret_cast<const uint16_t*>(w.depth->data()));
+  w.next_row = band.y_end;
+  for (int32_t y = band.y_begin; y < band.y_end; ++y) {
+    const size_t local = size_t(y - band.y_begin);
+    std::memcpy(w.out->color.data() + size_t(y) * size_t(row_bytes), band.color->pixels + local * size_t(w.stride),
+                size_t(row_bytes));
+    std::memcpy(w.out->depth.data() + size_t(y) * size_t(c.width), band.depth + local * size_t(c.width),
+                size_t(c.width) * 2);
+  }
+}
+
+}  // namespace detail
+
+// Renders the case in bands of band_height rows, checking memory and bands on the way and the statistics at the end.
+inline FrameOutcome render_watched(const FrameCase& c, int32_t band_height) {
+  const int bpp = bytes_per_pixel(c.format);
+  const int32_t stride = c.width * bpp + c.stride_padding;
+  uint32_t vertices = 0, triangles = 0;
+  for (const DrawCall& d : c.draws) {
+    vertices += d.mesh.vertex_count();
+    triangles += d.mesh.triangle_count();
+  }
+  const size_t least = scratch_bytes(0, 0, 0);
+  const size_t most = scratch_bytes(vertices, triangles, triangles);
+  const size_t share = least + (most - least) * c.scratch_share / 255;
+
+  Guarded color(size_t(stride) * size_t(band_height));
+  Guarded depth(2 * size_t(c.width) * size_t(band_height));
+  Guarded scratch(share);
+  RendererConfig config;
+  config.width = c.width;
+  config.height = c.height;
+  config.format = c.format;
+  config.band_height = band_height;
+  config.color = color.data();
+  config.color_stride = stride;
+  config.depth = reinterpret_cast<uint16_t*>(depth.data());
+  config.scratch = scratch.data();
+  config.scratch_bytes = scratch.size();
+  const auto renderer = std::make_unique<Renderer>();
+  FIXEL_FUZZ_CHECK(renderer->init(config) == Status::ok);
+
+  FrameOutcome out;
+  out.color.assign(size_t(c.width) * size_t(bpp) * size_t(c.height), 0);
+  out.depth.assign(size_t(c.width) * size_t(c.height), 0);
+  FrameSetup setup = c.setup;
+  setup.lights = c.lights.data();
+  out.begin = renderer->begin_frame(setup);
+  uint32_t submitted = 0;
+  for (const DrawCall& d : c.draws) {
+    out.draws.push_back(renderer->draw(d.mesh, d.model, d.material, d.shading, d.culling));
+    if (out.draws.back() == Status::ok || out.draws.back() == Status::scratch_full) submitted += d.mesh.triangle_count();
+  }
+  detail::BandWatch watch{&c, &color, &depth, &scratch, band_height, stride, 0, &out};
+  out.end = renderer->end_frame(detail::watch_band, &watch);
+  out.stats = renderer->stats();
+  FIXEL_FUZZ_CHECK(color.intact() && depth.intact() && scratch.intact());
+
+  const FrameStats& s = out.stats;
+  if (out.begin != Status::ok) {  // nothing was drawn, and every later call says so
+    for (const Status d : out.draws) FIXEL_FUZZ_CHECK(d == Status::not_in_frame);
+    FIXEL_FUZZ_CHECK(out.end == Status::not_in_frame && watch.next_row == 0);
+    return out;
+  }
+  FIXEL_FUZZ_CHECK(out.end == Status::ok && watch.next_row == c.height);
+  FIXEL_FUZZ_CHECK(s.bands == uint32_t((c.height + band_height - 1) / band_height));
+  // Every triangle submitted ends up in exactly one of the four outcomes when every draw succeeded; the clipped
+  // ones are also counted in one of them.
+  const bool all_drawn = std::all_of(out.draws.begin(), out.draws.end(), [](Status d) { return d == Status::ok; });
+  const uint64_t outcomes = uint64_t{s.rejected_frustum} + s.rejected_backface + s.rejected_degenerate + s.rasterized;
+  FIXEL_FUZZ_CHECK(s.triangles_submitted == submitted);
+  FIXEL_FUZZ_CHECK(all_drawn ? outcomes == s.triangles_submitted : outcomes <= s.triangles_submitted);
+  FIXEL_FUZZ_CHECK(s.clipped <= s.triangles_submitted);
+  FIXEL_FUZZ_CHECK(s.pixels_written + s.pixels_depth_rejected == s.pixels_tested);
+  FIXEL_FUZZ_CHECK(s.rasterized > 0 || s.pixels_tested == 0);
+
+  // A pixel still at the clear depth was never written, so it shows the background; every written pixel has a
+  // nearer code (depth.h: every surface in range has a code below the clear value).
+  const ChannelMax m = channel_max(c.format);
+  const Levels background{level_of(c.setup.background.r, m.r), level_of(c.setup.background.g, m.g),
+                          level_of(c.setup.background.b, m.b)};
+  const Target frame{out.color.data(), c.width, c.height, c.width * bpp, c.format};
+  uint64_t drawn = 0;
+  for (int32_t y = 0; y < c.height; ++y)
+    for (int32_t x = 0; x < c.width; ++x) {
+      if (out.depth[size_t(y) * size_t(c.width) + size_t(x)] != depth_clear) {
+        ++drawn;
+        continue;
+      }
+      const Levels l = load_pixel(frame, x, y);
+      FIXEL_FUZZ_CHECK(l.r == background.r && l.g == background.g && l.b == background.b);
+    }
+  FIXEL_FUZZ_CHECK(drawn <= s.pixels_written && (drawn == 0) == (s.pixels_written == 0));
+  return out;
+}
+
+// Renders the case at its band height and, if that is not the whole frame, again in one band: same bits, same
+// statistics (but for the band count).
+inline FrameOutcome check_frame(const FrameCase& c) {
+  FrameOutcome banded = render_watched(c, c.band_height);
+  if (c.band_height == c.height) return banded;
+  const FrameOutcome whole = render_watched(c, c.height);
+  FIXEL_FUZZ_CHECK(banded.begin == whole.begin && banded.end == whole.end && banded.draws == whole.draws);
+  const FrameStats& a = banded.stats;
+  const FrameStats& b = whole.stats;
+  FIXEL_FUZZ_CHECK(a.triangles_submitted == b.triangles_submitted && a.rejected_frustum == b.rejected_frustum &&
+                   a.rejected_backface == b.rejected_backface && a.rejected_degenerate == b.rejected_degenerate &&
+                   a.clipped == b.clipped && a.rasterized == b.rasterized);
+  FIXEL_FUZZ_CHECK(a.pixels_tested == b.pixels_tested && a.pixels_written == b.pixels_written);
+  FIXEL_FUZZ_CHECK(banded.color == whole.color);
+  FIXEL_FUZZ_CHECK(banded.depth == whole.depth);
+  return banded;
+}
+
+}  // namespace fixel::fuzz
