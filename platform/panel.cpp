@@ -39,7 +39,14 @@ PanelDisplay::PanelDisplay(const PanelType& type, const PanelOptions& options, s
   const bool quarter = r == 90 || r == 270;
   width_ = quarter ? type.height : type.width;
   height_ = quarter ? type.width : type.height;
-  if (partial_) previous_.resize(2 * size_t(width_) * size_t(height_));
+  if (partial_) {
+    previous_.resize(2 * size_t(width_) * size_t(height_));
+    // A row has fewer than width runs, and each rectangle holds one at least: sized once, frames allocate nothing
+    // (tests/test_soak.cpp found them growing at frames 75 and 281 of an animation).
+    runs_.reserve(size_t(width_));
+    open_.reserve(size_t(width_));
+    growing_.reserve(size_t(width_));
+  }
   staging_.resize(std::max<size_t>(bus_->max_transfer(), 1));
 
   if (lines_.backlight) lines_.backlight->set(false);

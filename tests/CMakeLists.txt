@@ -19,7 +19,11 @@ foreach(source ${FIXEL_TEST_SOURCES})
   target_compile_options(${name} PRIVATE ${FIXEL_WARNINGS})
   target_compile_definitions(${name} PRIVATE FIXEL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                              FIXEL_BINARY_DIR="${PROJECT_BINARY_DIR}")
-  catch_discover_tests(${name} TEST_PREFIX "${name}: ")
+  set(properties "")
+  if(name STREQUAL "test_soak")
+    set(properties PROPERTIES LABELS soak)  # 2,000 frames a backend; tools/soak.sh runs 100,000
+  endif()
+  catch_discover_tests(${name} TEST_PREFIX "${name}: " ${properties})
 endforeach()
 
 # firmware_core's object code must reference no heap and no exception runtime. The probe library (which does
