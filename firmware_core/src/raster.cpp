@@ -327,6 +327,17 @@ FIXEL_SCALAR void rasterize(const FrameVertex* const in[3], const int32_t flat[3
       }
     }
   }
+  // A gradient beyond g8_limit (an attribute changing by more than 2^31 units a pixel: a sliver far thinner than a
+  // pixel whose vertices differ) was clamped, and its plane would run far outside the vertices' values across the
+  // triangle; the attribute is then taken as constant, the mean of its vertex values.
+  FIXEL_UNROLL
+  for (int i = 0; i < n; ++i)
+    if (dx8[i] == g8_limit || dx8[i] == -g8_limit || dy8[i] == g8_limit || dy8[i] == -g8_limit) {
+      const int k = source_attribute<Span>(i - 1);
+      value_a[i] = i == 0 ? (int64_t{a.s} + b.s + c.s) / 3
+                          : (int64_t{va->v.attr[k]} + vb->v.attr[k] + vc->v.attr[k]) / 3;
+      dx8[i] = dy8[i] = 0;
+    }
   uint32_t step[n];  // per pixel along a span: g8 rounded to whole units
   FIXEL_UNROLL
   for (int i = 0; i < n; ++i) step[i] = uint32_t(saturate32(round_shift(dx8[i], 8)));

@@ -85,7 +85,8 @@ NormalMatrix normal_matrix(const mat4& mv) {
   const bool flip = det < 0;
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) {
-      int64_t v = shift >= 0 ? round_shift(c[i][j], shift) : c[i][j] * (int64_t{1} << -shift);
+      // Rounded as round_shift does, without adding the half to a cofactor that may be within 2^32 of 2^63.
+      const int64_t v = shift > 0 ? ((c[i][j] >> (shift - 1)) + 1) >> 1 : c[i][j] * (int64_t{1} << -shift);
       n.m[i][j] = q30::from_raw(saturate32(flip ? -v : v));
     }
   return n;
