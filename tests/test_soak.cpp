@@ -228,7 +228,11 @@ void report_and_check(const char* name, const Soak& s, long frames, long wrong_p
   if (FIXEL_SOAK_COUNTS_MEMORY) {
     CHECK(s.late.heap_blocks == s.early.heap_blocks);
     CHECK(s.late.heap_bytes == s.early.heap_bytes);
+    // Under qemu-user (the cross suites) the resident set is the emulator's, translation cache included: it is
+    // printed, not checked; the heap still is.
+#if !defined(FIXEL_UNDER_EMULATOR)
     CHECK(s.late.rss_kib == s.early.rss_kib);
+#endif
   }
 }
 
