@@ -56,7 +56,7 @@ last=$(grep -E '^#[0-9]+: cov:' "$log" | tail -n 1 || true)
 echo "target:     $target (fuzzer exit status $status; log $log)"
 echo "executions: $(sed -E 's/^#([0-9]+):.*/\1/' <<<"$last") in ${elapsed}s"
 echo "coverage:   $(sed -E 's/.*cov: ([0-9]+) ft: ([0-9]+).*/\1 edges, \2 features/' <<<"$last")"
-echo "corpus:     $(find "$corpus" -type f | wc -l) inputs, $(du -sh "$corpus" | cut -f1) in $corpus"
+echo "corpus:     $(find "$corpus" -type f | wc -l) inputs, $(du -sh --apparent-size "$corpus" | cut -f1) in $corpus"
 echo "problems:   $(sed -E 's/.*oom\/timeout\/crash: ([0-9\/]+).*/\1 (out of memory \/ timeouts \/ crashes)/' <<<"$last")"
 found=$(find "$crashes" -type f | sort)
 if [ -n "$found" ]; then

@@ -64,7 +64,6 @@ class Bytes {
   }
 
   std::span<const uint8_t> rest() const { return {data_ + pos_, size_ - pos_}; }
-  size_t left() const { return size_ - pos_; }
 
  private:
   const uint8_t* data_;
