@@ -15,6 +15,11 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
+# The host tools' float arithmetic (baking, the reference renderer) must round alike on every architecture: GCC fuses
+# a*b+c into one FMA on aarch64 by default (C++ is not covered by its ISO-mode exception), which moved reference
+# pixels on arm64 by up to 2 levels. firmware_core has no floating point; this keeps its references comparable.
+add_compile_options(-ffp-contract=off)
+
 option(FIXEL_SANITIZE "Build everything with -fsanitize=address,undefined" OFF)
 if(FIXEL_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
