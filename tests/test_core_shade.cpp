@@ -15,6 +15,8 @@ q16 q(double v) { return q16::from_raw(int32_t(std::lround(v * 65536))); }
 q30 c30(double v) { return q30::from_raw(int32_t(std::lround(v * 1073741824.0))); }
 double value(q30 v) { return v.raw / 1073741824.0; }
 unit3 unit(glm::dvec3 v) { return {c30(v.x), c30(v.y), c30(v.z)}; }
+// A camera at the origin looking down −Z: world space is eye space, lights stay where they are given.
+View camera_at_origin() { return make_view(vec3{}, make_vec3(0, 0, -65536), make_vec3(0, 65536, 0)); }
 
 struct LightD {
   bool point;
@@ -73,7 +75,7 @@ TEST_CASE("shade matches the lighting equation within 1e-7 of full scale (measur
                        std::round((pos(rng) - 8) * 65536) / 65536);
     for (LightD& l : lights)
       l.vector = glm::round(l.vector * 65536.0) / 65536.0, l.ambient = glm::round(l.ambient * 1073741824.0) / 1073741824.0;
-    const ShadeContext ctx = make_shade_context(fl, count, identity(), m, q(0.5));
+    const ShadeContext ctx = make_shade_context(fl, count, camera_at_origin(), identity(), m, q(0.5));
     const SurfacePoint sp{{int64_t(std::llround(p.x * 65536)), int64_t(std::llround(p.y * 65536)),
                            int64_t(std::llround(p.z * 65536))},
                           0};
@@ -97,7 +99,7 @@ TEST_CASE("vertex colours multiply ambient and diffuse, not specular") {
   m.ambient = m.diffuse = {c30(1), c30(1), c30(1)};
   m.specular = {c30(1), c30(1), c30(1)};
   m.shininess = 8;
-  const ShadeContext ctx = make_shade_context(&l, 1, identity(), m, q(1));
+  const ShadeContext ctx = make_shade_context(&l, 1, camera_at_origin(), identity(), m, q(1));
   const uint8_t rgba[4] = {255, 0, 51, 255};
   const uint8_t* const corners[1] = {rgba};
   const Rgb red = vertex_color_mean(corners, 1);

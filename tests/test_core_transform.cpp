@@ -59,7 +59,7 @@ TEST_CASE("rotate, scale, translate and their products match GLM") {
   }
 }
 
-TEST_CASE("look_at and perspective match glm::lookAt and glm::perspective") {
+TEST_CASE("the view (model_view of the identity) and perspective match glm::lookAt and glm::perspective") {
   std::mt19937 rng(8);
   std::uniform_real_distribution<double> pos(-20, 20), fov(5, 170), nearv(0.05, 2);
   for (int i = 0; i < 2000; ++i) {
@@ -68,8 +68,9 @@ TEST_CASE("look_at and perspective match glm::lookAt and glm::perspective") {
     const glm::dvec3 up(0, 1, 0);
     if (std::abs(glm::dot(glm::normalize(target - eye), up)) > 0.99) continue;
     const glm::dmat4 g = glm::lookAt(eye, target, up);
-    const mat4 m = look_at(v3(eye.x, eye.y, eye.z), v3(target.x, target.y, target.z), v3(0, 1, 0));
-    // Rotation rows are unit vectors rounded from Q1.30 to Q15.16; the translation is their dot with the eye.
+    const View view = make_view(v3(eye.x, eye.y, eye.z), v3(target.x, target.y, target.z), v3(0, 1, 0));
+    const mat4 m = model_view(view, identity());
+    // Rotation rows are unit vectors rounded from Q1.30 to Q15.16; the translation is their dot with −eye.
     REQUIRE(difference(m, g) < 1e-4 * (1 + glm::length(eye)));
 
     const double fovy = fov(rng), n = nearv(rng), f = n * (2 + 100 * (i % 7));
@@ -78,6 +79,52 @@ TEST_CASE("look_at and perspective match glm::lookAt and glm::perspective") {
     const mat4 p = perspective(degrees(fovy), w, h, q(n), q(f));
     for (int r = 0; r < 4; ++r)
       for (int c = 0; c < 4; ++c) REQUIRE(std::abs(value(p.m[r][c]) - gp[c][r]) < 2e-4 * (1 + std::abs(gp[c][r])));
+  }
+}
+
+TEST_CASE("model_view places a mesh beside a camera far from the origin as precisely as beside one at the origin") {
+  // The camera anywhere within ±32,000 units, the mesh's origin within 5 units of it, turned and scaled: the
+  // model-view's translation (where the mesh is) is exact but for one rounding, however far both are from the origin.
+  std::mt19937 rng(10);
+  std::uniform_real_distribution<double> far(-32000, 32000), near(-5, 5), angle(-180, 180), s(0.2, 3);
+  for (int i = 0; i < 2000; ++i) {
+    const glm::dvec3 eye(far(rng), far(rng), far(rng));
+    const glm::dvec3 target = eye + glm::dvec3(near(rng), near(rng), near(rng));
+    if (glm::length(target - eye) < 0.5 || std::abs(glm::normalize(target - eye).y) > 0.99) continue;
+    const glm::dvec3 t = eye + glm::dvec3(near(rng), near(rng), near(rng));
+    const double ay = angle(rng), sc = s(rng);
+    // The inputs as firmware_core holds them, so that the comparison sees only the arithmetic.
+    const vec3 fe = v3(eye.x, eye.y, eye.z), ft = v3(target.x, target.y, target.z), fo = v3(t.x, t.y, t.z);
+    const glm::dvec3 qe(value(fe.x), value(fe.y), value(fe.z)), qt(value(ft.x), value(ft.y), value(ft.z)),
+        qo(value(fo.x), value(fo.y), value(fo.z));
+    const mat4 model = translate(fo) * rotate_y(degrees(ay)) * scale(v3(sc, sc, sc));
+    const mat4 mv = model_view(make_view(fe, ft, v3(0, 1, 0)), model);
+    glm::dmat4 g = glm::lookAt(qe, qt, glm::dvec3(0, 1, 0)) * glm::translate(glm::dmat4(1), qo);
+    g = glm::rotate(g, glm::radians(ay), glm::dvec3(0, 1, 0));
+    g = glm::scale(g, glm::dvec3(sc));
+    for (int r = 0; r < 3; ++r) REQUIRE(std::abs(value(mv.m[r][3]) - g[3][r]) < 1e-4);  // glm's lookAt: ~0.1 off
+    REQUIRE(difference(mv, g) < 1e-4 * 4);
+  }
+}
+
+TEST_CASE("a point light lands where a mesh vertex at the same world point lands") {
+  // Lights and vertices carry the same rounding, so the vector from a surface to a light nearby keeps its direction.
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> far(-20000, 20000), near(-3, 3), angle(-180, 180);
+  for (int i = 0; i < 2000; ++i) {
+    const glm::dvec3 eye(far(rng), far(rng), far(rng));
+    const vec3 fe = v3(eye.x, eye.y, eye.z);
+    const View view = make_view(fe, v3(eye.x + near(rng), eye.y - 4, eye.z + near(rng)), v3(0, 1, 0));
+    const vec3 origin = v3(eye.x + near(rng), eye.y + near(rng), eye.z + near(rng));
+    const mat4 model = translate(origin) * rotate_y(degrees(angle(rng)));
+    const vec3 vertex = v3(near(rng), near(rng), near(rng));  // model space
+    const vec3 world = transform_point(model, vertex);
+    const vec3 by_mesh = transform_point(model_view(view, model), vertex);
+    const vec3 by_light = to_eye_space(view, model, world);
+    // model·vertex and model_view·vertex each round once more than the light's path: measured at most 3 steps.
+    REQUIRE(std::abs(by_mesh.x.raw - by_light.x.raw) <= 4);
+    REQUIRE(std::abs(by_mesh.y.raw - by_light.y.raw) <= 4);
+    REQUIRE(std::abs(by_mesh.z.raw - by_light.z.raw) <= 4);
   }
 }
 

@@ -114,14 +114,14 @@ void require_within(const host::CompareResult& c, const Measured& m) {
   CHECK(c.depth_disagreements <= l.max_depth_disagreements);
 }
 
-// The screen positions firmware_core gives the mesh's vertices, by the steps Renderer::draw takes (look_at, the
+// The screen positions firmware_core gives the mesh's vertices, by the steps Renderer::draw takes (make_view, the
 // model-view, mesh_transform, to_clip, to_screen); for vertices inside the guard band, which are not clipped.
 std::vector<ScreenPos> firmware_screen(const platform::Scene& scene, const MeshView& mesh) {
   const platform::SceneSetup setup = platform::make_scene_setup(scene, "screen");
   const Camera& c = setup.frame.camera;
   const Projection p = make_projection(c.fovy, scene.width, scene.height, c.near, c.far);
   const MeshTransform t =
-      mesh_transform(look_at(c.eye, c.target, c.up) * platform::model_matrix(scene, 0), *mesh.header);
+      mesh_transform(model_view(make_view(c.eye, c.target, c.up), platform::model_matrix(scene, 0)), *mesh.header);
   std::vector<ScreenPos> out;
   for (uint32_t i = 0; i < mesh.vertex_count(); ++i)
     out.push_back(to_screen(p, to_clip(p, transform_quantized(t, mesh.positions + 3 * size_t{i}))));
@@ -233,8 +233,8 @@ TEST_CASE("a camera inside a closed mesh sees its inner faces fill the frame, or
   scene.camera.near = 0.1;
   const std::pair<platform::Shading, Measured> modes[] = {
       {platform::Shading::flat, {999, 0, 0, 0, 0, 0}},         // measured: identical
-      {platform::Shading::gouraud, {90.96, 1, 0, 0, 0, 0}},    // measured: 90.96 dB, max 1
-      {platform::Shading::phong, {92.72, 1, 0, 0, 0, 0}},      // measured: 92.72 dB, max 1
+      {platform::Shading::gouraud, {89.71, 1, 0, 0, 0, 0}},    // measured: 89.71 dB, max 1 (3 pixels off by 1)
+      {platform::Shading::phong, {89.71, 1, 0, 0, 0, 0}},      // measured: 89.71 dB, max 1
   };
   for (const auto& [shading, measured] : modes) {
     scene.shading = shading;
@@ -498,28 +498,20 @@ TEST_CASE("a camera 32,000 units from the origin on every axis sees a mesh besid
   const platform::BakedMeshFile sphere = test::baked(host::make_icosphere(3, 1.0));
   const Rendered r = render_both(far_camera_scene({32000, -32000, 32000}, {0, 0, -1}), sphere);
   REQUIRE(r.reference_covered > 2000);
-  require_within(r.compare, {67.09, 1, 0, 0, 0, 0});  // measured: 67.09 dB, max 1 (72.64 dB from the origin)
+  require_within(r.compare, {72.64, 1, 0, 0, 0, 0});  // measured: 72.64 dB, max 1, the same as from the origin
 }
 
-// The same unit sphere 4 units ahead, the camera looking along the diagonal from farther and farther along it. The
-// limits are the figures measured with the camera at the origin (74.02 dB, max 1). Measured now: from 17,321 units
-// (10,000 on each axis, inside Q15.16) 44.4 dB, max 11, 123 pixels of coverage mismatch, 42 depth disagreements;
-// from 31,177 units (18,000 on each axis) 39.8 dB, max 14, 221 pixels; from 51,962 units nothing is drawn. Renderer::
-// draw forms mv = view · model: its translation R·t_model + (−R·eye) is two terms of 17,000 units cancelling, the
-// first with R rounded to Q15.16 (2^-17 an entry), so the mesh moves by a tenth of a unit; past |eye| = 32,768
-// look_at's −R·eye saturates besides.
-TEST_CASE("a camera far from the origin on a diagonal sees a mesh beside it as from the origin, or is refused",
-          "[!mayfail]") {
+// The same unit sphere 4 units ahead, the camera looking along the diagonal from farther and farther along it, up
+// to 51,962 units from the origin (30,000 on each axis). The limits are the figures measured with the camera at the
+// origin (74.02 dB, max 1); measured: 74.27 dB, max 1, from each distance. Before View placed meshes by
+// R · (t − eye), view · model's translation R·t_model + (−R·eye) cancelled two terms of 17,000 units, the first with
+// R rounded to Q15.16: from 17,321 units 44.4 dB, max 11, 123 pixels of coverage mismatch; from 51,962 nothing drawn.
+TEST_CASE("a camera far from the origin on a diagonal sees a mesh beside it as from the origin") {
   const platform::BakedMeshFile sphere = test::baked(host::make_icosphere(3, 1.0));
   const double d = -1 / std::sqrt(3.0);
   for (const double k : {10000.0, 18000.0, 30000.0}) {
     INFO("eye at " << k << " on each axis");
     const platform::Scene scene = far_camera_scene({k, k, k}, {d, d, d});
-    platform::SceneRenderer renderer(scene, sphere.view(), "far camera");
-    platform::FrameImage frame;
-    const Status status = renderer.render(0, frame);
-    if (k > 32768 / std::sqrt(3.0) && status == Status::bad_camera) continue;  // beyond Q15.16: refusing is honest
-    REQUIRE(status == Status::ok);
     const Rendered r = render_both(scene, sphere);
     REQUIRE(r.reference_covered > 2000);
     require_within(r.compare, {74.02, 1, 0, 0, 0, 0});

@@ -109,7 +109,7 @@ Status Renderer::begin_frame(const FrameSetup& s) {
       s.light_count > max_lights)
     return Status::bad_camera;
   setup_ = s;
-  view_ = look_at(cam.eye, cam.target, cam.up);
+  view_ = make_view(cam.eye, cam.target, cam.up);
   projection_ = make_projection(cam.fovy, config_.width, config_.height, cam.near, cam.far);
   guard_ = make_guard_band(config_.width, config_.height);
   depth_ = make_depth_params(cam.near, cam.far);
@@ -193,7 +193,7 @@ Status Renderer::draw(const MeshView& mesh, const mat4& model, const Material& m
   const MeshHeader& h = *mesh.header;
   stats_.triangles_submitted += h.triangle_count;
 
-  const mat4 mv = view_ * model;
+  const mat4 mv = model_view(view_, model);
   {  // Whole-mesh rejection: the bounding sphere, its radius scaled by the largest column of the model-view.
     const vec3 c = transform_point(mv, make_vec3(h.bound_center[0], h.bound_center[1], h.bound_center[2]));
     uint64_t largest = 0;
@@ -214,7 +214,7 @@ Status Renderer::draw(const MeshView& mesh, const mat4& model, const Material& m
   Draw& d = draws_[draw_index];
   d.mesh = mesh;
   d.normals = normal_matrix(mv);
-  d.shade = make_shade_context(setup_.lights, setup_.light_count, view_, material, setup_.camera.near);
+  d.shade = make_shade_context(setup_.lights, setup_.light_count, view_, model, material, setup_.camera.near);
   d.raster.depth = depth_;
   d.raster.shade = shading == Shading::phong ? &d.shade : nullptr;
   d.raster.frame_height = config_.height;

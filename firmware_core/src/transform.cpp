@@ -7,29 +7,64 @@ namespace fixel {
 
 namespace {
 
-q16 to_q16(q30 v) { return v.as<16>(); }
+// Row `row` of the rotation applied to a vector v of Q15.16 raw values, |v| < 2^32 (a difference of two Q15.16
+// points): exactly, in Q.46 (each row a unit vector: below sqrt(3) · 2^62), and with the row rounded to Q15.16, in
+// Q.32 (below 3 · 2^48).
+int64_t rotate_exact(const View& view, int row, const int64_t v[3]) {
+  const unit3 r = view.rows[row];
+  return int64_t{r.x.raw} * v[0] + int64_t{r.y.raw} * v[1] + int64_t{r.z.raw} * v[2];
+}
+int64_t rotate_q16(const View& view, int row, const int64_t v[3]) {
+  const unit3 r = view.rows[row];
+  return int64_t{r.x.as<16>().raw} * v[0] + int64_t{r.y.as<16>().raw} * v[1] + int64_t{r.z.as<16>().raw} * v[2];
+}
 
-// a · b for a unit vector and a Q15.16 point: Q15.16.
-q16 dot_unit(unit3 a, vec3 b) {
-  const int64_t s = int64_t{a.x.raw} * b.x.raw + int64_t{a.y.raw} * b.y.raw + int64_t{a.z.raw} * b.z.raw;
-  return q16::from_raw(saturate32(round_shift(s, 30)));
+// The model's origin (its translation column), in world and in eye space (raw Q15.16).
+struct Origin {
+  int64_t world[3];
+  int32_t eye[3];
+};
+Origin model_origin(const View& view, const mat4& model) {
+  Origin o;
+  for (int k = 0; k < 3; ++k) o.world[k] = model.m[k][3].raw;
+  const int64_t moved[3] = {o.world[0] - view.eye.x.raw, o.world[1] - view.eye.y.raw, o.world[2] - view.eye.z.raw};
+  for (int i = 0; i < 3; ++i) o.eye[i] = saturate32(round_shift(rotate_exact(view, i, moved), 30));
+  return o;
 }
 
 }  // namespace
 
-mat4 look_at(vec3 eye, vec3 target, vec3 up) {
+View make_view(vec3 eye, vec3 target, vec3 up) {
   const unit3 f = normalize(target - eye);
   const unit3 s = normalize(cross(f, normalize(up)));
   const unit3 u = cross(s, f);
-  mat4 r = identity();
-  const unit3 rows[3] = {s, u, -f};
+  return {{s, u, -f}, eye};
+}
+
+mat4 model_view(const View& view, const mat4& model) {
+  mat4 r = model;  // row 3 (0, 0, 0, 1 for an affine model) passes through
+  const Origin origin = model_origin(view, model);
   for (int i = 0; i < 3; ++i) {
-    r.m[i][0] = to_q16(rows[i].x);
-    r.m[i][1] = to_q16(rows[i].y);
-    r.m[i][2] = to_q16(rows[i].z);
-    r.m[i][3] = -dot_unit(rows[i], eye);
+    for (int j = 0; j < 3; ++j) {
+      const int64_t column[3] = {model.m[0][j].raw, model.m[1][j].raw, model.m[2][j].raw};
+      r.m[i][j] = q16::from_raw(saturate32(round_shift(rotate_q16(view, i, column), 16)));
+    }
+    r.m[i][3] = q16::from_raw(origin.eye[i]);
   }
   return r;
+}
+
+vec3 to_eye_space(const View& view, const mat4& model, vec3 p) {
+  const Origin origin = model_origin(view, model);
+  const int64_t offset[3] = {p.x.raw - origin.world[0], p.y.raw - origin.world[1], p.z.raw - origin.world[2]};
+  int32_t out[3];
+  for (int i = 0; i < 3; ++i) out[i] = saturate32(origin.eye[i] + round_shift(rotate_q16(view, i, offset), 16));
+  return make_vec3(out[0], out[1], out[2]);
+}
+
+unit3 to_eye_direction(const View& view, vec3 d) {
+  const int64_t v[3] = {d.x.raw, d.y.raw, d.z.raw};
+  return normalize64(rotate_q16(view, 0, v), rotate_q16(view, 1, v), rotate_q16(view, 2, v));
 }
 
 mat4 perspective(Angle fovy, int32_t width, int32_t height, q16 near, q16 far) {

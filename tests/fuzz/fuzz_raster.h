@@ -113,7 +113,7 @@ inline RasterCase read_raster_case(Bytes& in) {
     material.diffuse = colour(in);
     material.specular = colour(in);
     material.shininess = uint16_t(in.range(0, 1024));
-    c.shade = make_shade_context(lights, count, identity(), material, near);
+    c.shade = make_shade_context(lights, count, make_view(vec3{}, make_vec3(0, 0, -65536), make_vec3(0, 65536, 0)), identity(), material, near);
   }
 
   const int count = in.range(1, 4);

@@ -6,6 +6,7 @@
 //
 // Overflow: products accumulate in 64 bits and are rounded once, then saturated to int32 (see fixed.h).
 #pragma once
+#include <bit>
 #include <cstdint>
 
 #include "fixel/fixed.h"
@@ -69,6 +70,17 @@ constexpr unit3 normalize_raw(int32_t x, int32_t y, int32_t z) {
 template <int F>
 constexpr unit3 normalize(Vec3<Fixed<F>> v) {
   return normalize_raw(v.x.raw, v.y.raw, v.z.raw);
+}
+
+// Unit vector along a 64-bit vector: shifted down to 30 bits first, so any magnitude works. Inline: it runs per lit
+// vertex and, for point lights and specular, per Phong pixel.
+constexpr unit3 normalize64(int64_t x, int64_t y, int64_t z) {
+  auto magnitude = [](int64_t v) { return v < 0 ? -v : v; };
+  const uint64_t largest = uint64_t(magnitude(x) | magnitude(y) | magnitude(z));
+  const int bits = 64 - std::countl_zero(largest);
+  const int shift = bits > 30 ? bits - 30 : 0;  // keep each component within 30 bits: the squares sum below 2^62
+  return normalize_raw(static_cast<int32_t>(x >> shift), static_cast<int32_t>(y >> shift),
+                       static_cast<int32_t>(z >> shift));
 }
 
 constexpr mat4 identity() {

@@ -140,7 +140,7 @@ class Renderer {
   bool ready_ = false;
   bool in_frame_ = false;
   FrameSetup setup_{};
-  mat4 view_{};
+  View view_{};
   Projection projection_{};
   GuardBand guard_{};
   DepthParams depth_{};

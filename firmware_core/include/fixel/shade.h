@@ -7,11 +7,11 @@
 // accumulate in 64 bits; the result is clamped to [0, 1]. Flat shading calls shade() once per triangle, Gouraud once
 // per vertex and Phong once per pixel (raster.cpp) — the same code, so the modes differ only in where they sample.
 #pragma once
-#include <bit>
 #include <cstdint>
 
 #include "fixel/fixed.h"
 #include "fixel/linalg.h"
+#include "fixel/transform.h"
 
 namespace fixel {
 
@@ -63,19 +63,10 @@ struct SurfacePoint {
 };
 inline constexpr int phong_position_bits = 20;  // p/w in Q11.20: |x/w|, |y/w| < 2048 (saturated beyond: frusta over 178°)
 
-// Unit vector along a 64-bit vector: shifted down to 31 bits first, so any magnitude works. Inline: it runs per lit
-// vertex and, for point lights and specular, per Phong pixel.
-inline unit3 normalize64(int64_t x, int64_t y, int64_t z) {
-  auto magnitude = [](int64_t v) { return v < 0 ? -v : v; };
-  const uint64_t largest = uint64_t(magnitude(x) | magnitude(y) | magnitude(z));
-  const int bits = 64 - std::countl_zero(largest);
-  const int shift = bits > 30 ? bits - 30 : 0;  // keep each component within 30 bits: the squares sum below 2^62
-  return normalize_raw(static_cast<int32_t>(x >> shift), static_cast<int32_t>(y >> shift),
-                       static_cast<int32_t>(z >> shift));
-}
-
-ShadeContext make_shade_context(const Light* lights, int light_count, const mat4& view, const Material& material,
-                                q16 near);
+// The lights of one draw in eye space: point lights placed as a vertex of the mesh drawn with `model` would be (see
+// View), so that the two carry the same rounding.
+ShadeContext make_shade_context(const Light* lights, int light_count, const View& view, const mat4& model,
+                                const Material& material, q16 near);
 
 // Lit colour at a point, clamped to [0, 1]. vertex_color multiplies ambient and diffuse; nullptr for none.
 Rgb shade(const ShadeContext& ctx, unit3 normal, const SurfacePoint& point, const Rgb* vertex_color);

@@ -14,8 +14,27 @@
 
 namespace fixel {
 
-// glm::lookAt(eye, target, up). eye != target and up not parallel to the view direction (else identity rotation).
-mat4 look_at(vec3 eye, vec3 target, vec3 up);
+// The camera: its rotation (rows right, up, backward, unit vectors in Q1.30) and its position.
+//
+// Where a mesh is, the model-view's translation, is R · (t − eye), t the model's origin: the difference exact in 64
+// bits and R at full precision, so a mesh beside a camera far from the origin is placed as precisely as one beside a
+// camera at the origin. (glm::lookAt's R · t − R · eye cancels two large products, 17,000 units each for a camera at
+// 10,000 on each axis, the first rounded with R in Q15.16: a tenth of a unit off.) Offsets from the mesh's origin,
+// its vertices and the point lights, turn with R rounded to Q15.16, the precision of the model-view's 3×3: meshes
+// and lights carry the same rounding, so a light 5 cm above a floor stays 5 cm above it.
+struct View {
+  unit3 rows[3];
+  vec3 eye;
+};
+// eye != target and up not parallel to the view direction (else an identity rotation).
+View make_view(vec3 eye, vec3 target, vec3 up);
+// view · model for an affine model matrix (model_view(view, identity()) is glm::lookAt's matrix), each entry rounded
+// once to Q15.16 and saturated (a mesh origin beyond ±32768 eye-space units saturates).
+mat4 model_view(const View& view, const mat4& model);
+// A world point in eye space as a vertex of a mesh drawn with `model` would be: the model-view's translation plus
+// the turned offset from the model's origin.
+vec3 to_eye_space(const View& view, const mat4& model, vec3 world_point);
+unit3 to_eye_direction(const View& view, vec3 world_direction);  // normalized
 
 // glm::perspective(fovy, width / height, near, far); 0 < fovy < 180 degrees, 0 < near < far.
 mat4 perspective(Angle fovy, int32_t width, int32_t height, q16 near, q16 far);
