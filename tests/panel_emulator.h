@@ -118,7 +118,7 @@ class PanelEmulator {
         if (rotation == 270) gc = vy, gr = gh - 1 - vx;
         const int col = m_.glass_x + (m_.mirror_x ? gw - 1 - gc : gc);
         const int row = m_.glass_y + (m_.mirror_y ? gh - 1 - gr : gr);
-        out[size_t(vy * w + vx)] = seen(ram(col, row));
+        out[size_t(vy) * size_t(w) + size_t(vx)] = seen(ram(col, row));
       }
     return out;
   }
@@ -132,7 +132,7 @@ class PanelEmulator {
   uint8_t colmod() const { return colmod_; }
   int hardware_resets() const { return hardware_resets_; }
   uint64_t pixels_written() const { return pixels_written_; }
-  uint16_t ram(int col, int row) const { return ram_[size_t(row * m_.ram_width + col)]; }
+  uint16_t ram(int col, int row) const { return ram_[size_t(row) * size_t(m_.ram_width) + size_t(col)]; }
   int64_t now_us() const { return now_; }
   const std::vector<Command>& commands() const { return commands_; }
   const std::vector<std::string>& errors() const { return errors_; }
@@ -273,7 +273,7 @@ class PanelEmulator {
     if (col < 0 || col >= m_.ram_width || row < 0 || row >= m_.ram_height)
       error("pixel outside RAM at counters (" + std::to_string(col_) + ", " + std::to_string(row_) + ")");
     else
-      ram_[size_t(row * m_.ram_width + col)] = word;
+      ram_[size_t(row) * size_t(m_.ram_width) + size_t(col)] = word;
     ++pixels_written_;
     if (++col_ > xe_) {
       col_ = xs_;

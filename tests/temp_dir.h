@@ -32,7 +32,7 @@ class TempDir {
 
   // Writes `bytes` to `name`, creating the folders on the way; returns its path.
   std::string write(const std::string& name, const std::string& bytes) const {
-    const std::string p = file(name);
+    std::string p = file(name);
     std::filesystem::create_directories(std::filesystem::path(p).parent_path());
     std::ofstream out(p, std::ios::binary);
     out << bytes;

@@ -98,13 +98,13 @@ TEST_CASE("a jittered grid tiling a rectangle covers each pixel exactly once") {
         P p{x0 + (x1 - x0) * c / cols, y0 + (y1 - y0) * r / rows};
         if (c > 0 && c < cols) p.x += jitter(rng);  // boundary points move only along the boundary
         if (r > 0 && r < rows) p.y += jitter(rng);
-        grid[size_t(r * (cols + 1) + c)] = p;
+        grid[size_t(r) * size_t(cols + 1) + size_t(c)] = p;
       }
     std::vector<int> count(W * H, 0);
     for (int r = 0; r < rows; ++r)
       for (int c = 0; c < cols; ++c) {
-        const P p00 = grid[size_t(r * (cols + 1) + c)], p10 = grid[size_t(r * (cols + 1) + c + 1)];
-        const P p01 = grid[size_t((r + 1) * (cols + 1) + c)], p11 = grid[size_t((r + 1) * (cols + 1) + c + 1)];
+        const P p00 = grid[size_t(r) * size_t(cols + 1) + size_t(c)], p10 = grid[size_t(r) * size_t(cols + 1) + size_t(c) + 1];
+        const P p01 = grid[size_t(r + 1) * size_t(cols + 1) + size_t(c)], p11 = grid[size_t(r + 1) * size_t(cols + 1) + size_t(c) + 1];
         const bool diagonal = (rng() & 1u) != 0;
         const P tris[2][3] = {{p00, p10, diagonal ? p11 : p01}, {diagonal ? p00 : p10, p11, p01}};
         for (const auto& t : tris) {
@@ -139,8 +139,8 @@ TEST_CASE("a fan around a shared vertex covers each pixel of its polygon exactly
       const std::vector<uint8_t> got = rasterize_alone(a, b, c);
       for (int j = 0; j < H; ++j)
         for (int i = 0; i < W; ++i) {
-          count[size_t(j * W + i)] += got[size_t(j * W + i)];
-          expected[size_t(j * W + i)] += covers(a, b, c, i, j);
+          count[size_t(j) * size_t(W) + size_t(i)] += got[size_t(j) * size_t(W) + size_t(i)];
+          expected[size_t(j) * size_t(W) + size_t(i)] += covers(a, b, c, i, j);
         }
     }
     for (size_t k = 0; k < count.size(); ++k) {

@@ -85,6 +85,7 @@ void write_raw(const std::string& path, int width, int height, int bit_depth, in
                const std::vector<png_color>& palette = {}, const std::vector<png_byte>& trans = {}) {
   const size_t row_bytes = packed.size() / size_t(height);
   std::vector<png_bytep> rows;
+  rows.reserve(size_t(height));
   for (int y = 0; y < height; ++y) rows.push_back(packed.data() + size_t(y) * row_bytes);
   REQUIRE(write_raw_png(path.c_str(), png_uint_32(width), png_uint_32(height), bit_depth, color_type, interlace,
                         rows.data(), palette.empty() ? nullptr : palette.data(), int(palette.size()),
@@ -152,7 +153,7 @@ TEST_CASE("16-bit samples are rounded to 8 bits as (v * 255 + 32767) / 65535") {
   REQUIRE(image.rgb.size() == 3 * 65536);
   int wrong = 0;
   for (int v = 0; v < 65536; ++v)
-    for (int c = 0; c < 3; ++c) wrong += image.rgb[size_t(3 * v + c)] != reduce_16(v);
+    for (int c = 0; c < 3; ++c) wrong += image.rgb[3 * size_t(v) + size_t(c)] != reduce_16(v);
   CHECK(wrong == 0);
 }
 

@@ -289,7 +289,7 @@ TEST_CASE("generate writes the named mesh as an OBJ file") {
         for (size_t k = 0; k < 3; ++k) {
           fields >> corner;
           const std::string index = std::to_string(mesh.triangles[f][k] + 1);
-          REQUIRE(corner == index + "//" + index);
+          REQUIRE(corner == std::string(index).append("//").append(index));
         }
         ++f;
       }

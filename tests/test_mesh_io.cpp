@@ -98,6 +98,7 @@ std::string binary_stl(const std::vector<std::array<Vec3, 3>>& triangles) {
 
 std::string tetra_stl() {
   std::vector<std::array<Vec3, 3>> triangles;
+  triangles.reserve(tetra_faces.size());
   for (const auto& f : tetra_faces)
     triangles.push_back({tetra[size_t(f[0])], tetra[size_t(f[1])], tetra[size_t(f[2])]});
   return binary_stl(triangles);

@@ -370,7 +370,7 @@ TEST_CASE("the emulator addresses RAM as the datasheet's memory data access cont
   // ST7735R datasheet 9.11.2 (132 × 162 RAM): MX → column 131 − c, MY → row 161 − r, MV → CASET addresses rows.
   PanelEmulator e(test::panel_module("st7735r-greentab"));
   send(e, 0x3A, {0x05});
-  const auto write = [&](uint8_t madctl, int xs, int xe, int ys, int ye, std::vector<uint8_t> pixels) {
+  const auto write = [&](uint8_t madctl, int xs, int xe, int ys, int ye, const std::vector<uint8_t>& pixels) {
     send(e, 0x36, {madctl});
     window(e, xs, xe, ys, ye);
     send(e, 0x2C, pixels);

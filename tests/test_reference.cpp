@@ -90,7 +90,7 @@ std::array<double, 2> project(const Scene& scene, Vec3 p) {
   return {(p[0] / (w * aspect * tan_half) + 1) * scene.width / 2, (1 - p[1] / (w * tan_half)) * scene.height / 2};
 }
 
-size_t at(const ReferenceFrame& frame, int x, int y) { return static_cast<size_t>(y * frame.width + x); }
+size_t at(const ReferenceFrame& frame, int x, int y) { return static_cast<size_t>(y) * static_cast<size_t>(frame.width) + static_cast<size_t>(x); }
 
 std::set<Pixel> pixel_set(const std::vector<CoveredPixel>& pixels) {
   std::set<Pixel> set;
@@ -122,7 +122,7 @@ std::vector<int> coverage_count(const std::vector<ScreenTriangle>& triangles, in
   std::vector<int> count(static_cast<size_t>(width * height), 0);
   for (const ScreenTriangle& t : triangles)
     for (const CoveredPixel& p : reference_covered_pixels(t, width, height))
-      ++count[static_cast<size_t>(p.y * width + p.x)];
+      ++count[static_cast<size_t>(p.y) * static_cast<size_t>(width) + static_cast<size_t>(p.x)];
   return count;
 }
 
@@ -224,6 +224,7 @@ TEST_CASE("triangles sharing edges cover each pixel exactly once") {
     const int n = 13;
     const double cx = 20.3, cy = 19.7, r = 15.1;
     std::vector<std::array<double, 2>> ring;
+    ring.reserve(n);
     for (int i = 0; i < n; ++i) ring.push_back({cx + r * std::cos(2 * pi * i / n), cy + r * std::sin(2 * pi * i / n)});
     std::vector<ScreenTriangle> fan;
     for (size_t i = 0; i < ring.size(); ++i) fan.push_back({{{cx, cy}, ring[i], ring[(i + 1) % ring.size()]}});
@@ -233,7 +234,7 @@ TEST_CASE("triangles sharing edges cover each pixel exactly once") {
     int inside = 0;
     for (int y = 0; y < 40; ++y)
       for (int x = 0; x < 40; ++x) {
-        const int c = count[static_cast<size_t>(y * 40 + x)];
+        const int c = count[static_cast<size_t>(y) * 40 + static_cast<size_t>(x)];
         CHECK(c <= 1);
         if (std::hypot(x + 0.5 - cx, y + 0.5 - cy) < apothem - 1e-6) {
           CHECK(c == 1);

@@ -45,7 +45,7 @@ Result render_fenced(const platform::Scene& scene, const MeshView& mesh, int ban
   REQUIRE(r.begin_frame(setup.frame) == Status::ok);
   REQUIRE(r.draw(mesh, platform::model_matrix(scene, 0), setup.material, setup.shading, setup.culling) == Status::ok);
   Result result;
-  result.covered.assign(size_t(w * h), 0);
+  result.covered.assign(size_t(w) * size_t(h), 0);
   struct Sink {
     Result* result;
     int width;
@@ -79,7 +79,7 @@ void require_same_coverage(const std::vector<uint8_t>& got, const host::Referenc
   long mismatches = 0, covered = 0;
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
-      const size_t i = size_t(y * w + x);
+      const size_t i = size_t(y) * size_t(w) + size_t(x);
       covered += ref.covered[i];
       if (bool(got[i]) == bool(ref.covered[i])) continue;
       ++mismatches;
@@ -87,7 +87,7 @@ void require_same_coverage(const std::vector<uint8_t>& got, const host::Referenc
       const int dx[4] = {1, -1, 0, 0}, dy[4] = {0, 0, 1, -1};
       for (int k = 0; k < 4; ++k) {
         const int nx = x + dx[k], ny = y + dy[k];
-        if (nx >= 0 && ny >= 0 && nx < w && ny < h && ref.covered[size_t(ny * w + nx)] != ref.covered[i]) on_edge = true;
+        if (nx >= 0 && ny >= 0 && nx < w && ny < h && ref.covered[size_t(ny) * size_t(w) + size_t(nx)] != ref.covered[i]) on_edge = true;
       }
       INFO("pixel " << x << "," << y << " firmware " << int(got[i]) << " reference " << int(ref.covered[i]));
       REQUIRE(on_edge);

@@ -69,7 +69,7 @@ long check(const platform::Scene& scene, double za, double sxa, double sya, doub
   long decided = 0;
   for (int j = 0; j < scene.height; ++j)
     for (int i = 0; i < scene.width; ++i) {
-      const size_t k = size_t(j * scene.width + i);
+      const size_t k = size_t(j) * size_t(scene.width) + size_t(i);
       if (!ref_a.covered[k] || !ref_b.covered[k]) continue;
       const double wa = ref_a.w[k], wb = ref_b.w[k];
       const double step = host::fixel_depth_step(scene.camera.near, scene.camera.far, std::min(wa, wb));

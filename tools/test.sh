@@ -1,11 +1,13 @@
 #!/usr/bin/env bash
-# Builds and runs every test, in four builds:
-#   native    build/           the whole suite
-#   sanitize  build-sanitize/  the whole suite under AddressSanitizer + UBSan
+# Builds and runs every test, in four builds, and clang-tidy:
+#   native    build/           the whole suite (g++)
+#   sanitize  build-sanitize/  the whole suite under AddressSanitizer + UBSan (clang++-14), and each libFuzzer
+#                              target for FIXEL_FUZZ_SECONDS on its corpus (label fuzz)
 #   armhf     build-armhf/     the whole suite cross-compiled, run under qemu-arm
 #   arm64     build-arm64/     the same under qemu-aarch64, and the emulated arm64 board (label vm)
+#   tidy      build/           tools/tidy.sh: clang-tidy 14 over every translation unit, clean or it fails
 # Both cross suites include the precision scenes' golden checksums: the output is bit-exact on all three.
-#   tools/test.sh [native|sanitize|armhf|arm64]...    (no argument: all four, in that order)
+#   tools/test.sh [native|sanitize|armhf|arm64|tidy]...    (no argument: all five, in that order)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=$(nproc)
@@ -17,15 +19,19 @@ run() {  # DIR CMAKE-ARGS...
   ctest --test-dir "$dir" --output-on-failure -j"$jobs"
 }
 builds=("$@")
-[ ${#builds[@]} -gt 0 ] || builds=(native sanitize armhf arm64)
+[ ${#builds[@]} -gt 0 ] || builds=(native sanitize armhf arm64 tidy)
 for v in "${builds[@]}"; do
   case $v in
     native) run build -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFIXEL_SANITIZE=OFF ;;
-    sanitize) run build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFIXEL_SANITIZE=ON ;;
+    sanitize)  # clang, for libFuzzer; a build tree configured with another compiler is made afresh
+      grep -qs 'CMAKE_CXX_COMPILER:.*clang' build-sanitize/CMakeCache.txt || rm -rf build-sanitize
+      CC=clang-14 CXX=clang++-14 run build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFIXEL_SANITIZE=ON \
+        -DFIXEL_FUZZ=ON -DFIXEL_FUZZ_SECONDS="${FIXEL_FUZZ_SECONDS:-45}" ;;
     armhf | arm64)
       tools/cross/sysroot.sh "$v" "build-sysroot/$v"
       run "build-$v" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_TOOLCHAIN_FILE="cmake/toolchains/$v.cmake" \
         -DFIXEL_SYSROOT="$PWD/build-sysroot/$v" ;;
-    *) echo "tools/test.sh: unknown build '$v' (native, sanitize, armhf or arm64)" >&2; exit 2 ;;
+    tidy) tools/tidy.sh build ;;
+    *) echo "tools/test.sh: unknown build '$v' (native, sanitize, armhf, arm64 or tidy)" >&2; exit 2 ;;
   esac
 done

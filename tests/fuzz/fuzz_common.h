@@ -80,7 +80,7 @@ class ScratchFolder {
   }
   // Writes `bytes` to the file `name` in the folder (replacing it) and returns its path.
   static std::string write(const std::string& name, std::span<const uint8_t> bytes) {
-    const std::string file = path() + "/" + name;
+    std::string file = path() + "/" + name;
     std::ofstream out(file, std::ios::binary | std::ios::trunc);
     out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
     out.close();

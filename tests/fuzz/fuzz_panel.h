@@ -129,10 +129,10 @@ inline int panel(const uint8_t* data, size_t size) {
         for (int32_t y = 0; y < rows; ++y) {
           const size_t from = 2 * size_t(y0 + y) * size_t(w);
           std::memcpy(rows_memory.data() + size_t(y) * size_t(stride), frame.bytes.data() + from, 2 * size_t(w));
-          changes = changes || !known[size_t(y0 + y)] ||
+          changes = changes || !known[size_t(y0) + size_t(y)] ||
                     std::memcmp(shown.bytes.data() + from, frame.bytes.data() + from, 2 * size_t(w)) != 0;
           std::memcpy(shown.bytes.data() + from, frame.bytes.data() + from, 2 * size_t(w));
-          known[size_t(y0 + y)] = true;
+          known[size_t(y0) + size_t(y)] = true;
         }
         const Target target{rows_memory.data(), w, rows, stride, PixelFormat::rgb565_be};
         display.band(Band{&target, nullptr, y0, y0 + rows});
