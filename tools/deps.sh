@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages that the build and the whole test suite need: the host libraries, the armhf and
 # arm64 cross compilers with qemu-user (cross suites), arm-none-eabi (bare metal), qemu-system-arm (the emulated
-# board). The cross builds' own libraries are not installed but unpacked by tools/cross/sysroot.sh, which needs the
-# two foreign architectures known to dpkg and apt (added here). Used by tools/setup.sh and .ci/run.
+# board), clang-14 with libFuzzer and clang-tidy-14 (the sanitizer and fuzz build, tools/tidy.sh). The cross builds'
+# own libraries are not installed but unpacked by tools/cross/sysroot.sh, which needs the two foreign architectures
+# known to dpkg and apt (added here). Used by tools/setup.sh and .ci/run.
 set -euo pipefail
 sudo=""
 [ "$(id -u)" -eq 0 ] || sudo="sudo"
@@ -15,4 +16,5 @@ $sudo apt-get install -y -qq --no-install-recommends \
   nlohmann-json3-dev libgpiod-dev assimp-testmodels valgrind \
   crossbuild-essential-armhf crossbuild-essential-arm64 qemu-user \
   gcc-arm-none-eabi libstdc++-arm-none-eabi-newlib binutils-arm-none-eabi \
-  qemu-system-arm kmod cpio xz-utils >/dev/null
+  qemu-system-arm kmod cpio xz-utils \
+  clang-14 libclang-rt-14-dev clang-tidy-14 >/dev/null

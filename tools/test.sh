@@ -26,7 +26,7 @@ for v in "${builds[@]}"; do
     sanitize)  # clang, for libFuzzer; a build tree configured with another compiler is made afresh
       grep -qs 'CMAKE_CXX_COMPILER:.*clang' build-sanitize/CMakeCache.txt || rm -rf build-sanitize
       CC=clang-14 CXX=clang++-14 run build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFIXEL_SANITIZE=ON \
-        -DFIXEL_FUZZ=ON -DFIXEL_FUZZ_SECONDS="${FIXEL_FUZZ_SECONDS:-45}" ;;
+        -DFIXEL_FUZZ=ON -DFIXEL_FUZZ_SECONDS="${FIXEL_FUZZ_SECONDS:-60}" ;;
     armhf | arm64)
       tools/cross/sysroot.sh "$v" "build-sysroot/$v"
       run "build-$v" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_TOOLCHAIN_FILE="cmake/toolchains/$v.cmake" \

@@ -7,7 +7,7 @@ endif()
 if(NOT FIXEL_SANITIZE)
   message(FATAL_ERROR "FIXEL_FUZZ needs FIXEL_SANITIZE=ON: the targets run under AddressSanitizer and UBSan")
 endif()
-set(FIXEL_FUZZ_SECONDS 50 CACHE STRING "Seconds CTest runs each fuzz target")
+set(FIXEL_FUZZ_SECONDS 60 CACHE STRING "Seconds CTest runs each fuzz target")
 
 # Coverage feedback comes from the code under test. The targets' own code (the checks, the panel emulator) is left
 # uninstrumented: its per-pixel comparisons would otherwise take most of the time, and guide nothing.
