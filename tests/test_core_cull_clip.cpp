@@ -40,23 +40,34 @@ TEST_CASE("the bounding-sphere test rejects only spheres wholly outside the frus
   REQUIRE(rejected > 10000);
 }
 
-TEST_CASE("outcodes match the clip-space inequalities") {
-  const Projection p = make_projection(degrees(70), 200, 100, q(0.5), q(50));
-  const GuardBand g = make_guard_band(200, 100);
-  std::mt19937 rng(32);
-  std::uniform_real_distribution<double> u(-200, 200), wd(-5, 80);
-  for (int i = 0; i < 100000; ++i) {
-    const ClipPos c{q(u(rng)), q(u(rng)), q(wd(rng))};
-    const double x = value(c.x), y = value(c.y), w = value(c.w);
-    const uint16_t code = outcode(p, g, c);
-    REQUIRE(bool(code & outside_near) == (w < 0.5));
-    REQUIRE(bool(code & outside_far) == (w > 50));
-    REQUIRE(bool(code & outside_left) == (x < -w));
-    REQUIRE(bool(code & outside_right) == (x > w));
-    REQUIRE(bool(code & outside_bottom) == (y < -w));
-    REQUIRE(bool(code & outside_top) == (y > w));
-    const double kx = value(g.kx), ky = value(g.ky);
-    REQUIRE(bool(code & outside_guard) == (std::abs(x) > kx * w || std::abs(y) > ky * w));
+TEST_CASE("outcodes match the clip-space inequalities, also where clip coordinates leave Q15.16") {
+  // ClipPos holds eye units; clip x = p00·x rounded once to Q.16 (as round_shift rounds: half up), not saturated. At
+  // fovy 10° p00 is 11.4: eye x of ±30,000 is clip x of ±343,000, past Q15.16, inside the guard band for w > 20,200.
+  struct Case {
+    double fovy, coordinate, w_low, w_high;
+  };
+  for (const Case k : {Case{70, 200, -5, 80}, Case{10, 30000, -5, 32000}}) {
+    const Projection p = make_projection(degrees(k.fovy), 200, 100, q(0.5), q(k.w_high * 0.6));
+    const GuardBand g = make_guard_band(200, 100);
+    std::mt19937 rng(32);
+    std::uniform_real_distribution<double> u(-k.coordinate, k.coordinate), wd(k.w_low, k.w_high);
+    int beyond_q16 = 0;
+    for (int i = 0; i < 100000; ++i) {
+      const ClipPos c{q(u(rng)), q(u(rng)), q(wd(rng))};
+      const auto clip = [](q16 factor, q16 v) { return std::floor(double(factor.raw) * v.raw / 65536.0 + 0.5) / 65536; };
+      const double x = clip(p.p00, c.x), y = clip(p.p11, c.y), w = value(c.w);
+      beyond_q16 += std::abs(x) >= 32768;
+      const uint16_t code = outcode(p, g, c);
+      REQUIRE(bool(code & outside_near) == (w < 0.5));
+      REQUIRE(bool(code & outside_far) == (w > value(p.far)));
+      REQUIRE(bool(code & outside_left) == (x < -w));
+      REQUIRE(bool(code & outside_right) == (x > w));
+      REQUIRE(bool(code & outside_bottom) == (y < -w));
+      REQUIRE(bool(code & outside_top) == (y > w));
+      const double kx = value(g.kx), ky = value(g.ky);
+      REQUIRE(bool(code & outside_guard) == (std::abs(x) > kx * w || std::abs(y) > ky * w));
+    }
+    REQUIRE((k.coordinate < 1000 || beyond_q16 > 50000));
   }
 }
 
@@ -70,7 +81,7 @@ TEST_CASE("clipping keeps the part in front of the near plane and inside the gua
     ClipVertex in[3];
     for (auto& v : in) {
       v.clip = {q(u(rng)), q(u(rng)), q(wd(rng))};
-      // An attribute that is a linear function of the clip position: clipping must keep it so.
+      // An attribute that is a linear function of the clip position (eye units): clipping must keep it so.
       v.attr[0] = saturate32(int64_t{v.clip.x.raw} + 2 * int64_t{v.clip.y.raw} - v.clip.w.raw);
     }
     ClipVertex out[max_clip_vertices];
@@ -79,10 +90,10 @@ TEST_CASE("clipping keeps the part in front of the near plane and inside the gua
     REQUIRE((n == 0 || n >= 3));
     if (n != 3) ++clipped;
     for (int k = 0; k < n; ++k) {
-      const double x = value(out[k].clip.x), y = value(out[k].clip.y), w = value(out[k].clip.w);
+      const double x = value(out[k].clip.x), y = value(out[k].clip.y), w = value(out[k].clip.w);  // eye units
       REQUIRE(w >= 1.0);
-      REQUIRE(std::abs(x) <= value(g.kx) * w + 1e-3);
-      REQUIRE(std::abs(y) <= value(g.ky) * w + 1e-3);
+      REQUIRE(std::abs(x * value(p.p00)) <= value(g.kx) * w + 1e-3);
+      REQUIRE(std::abs(y * value(p.p11)) <= value(g.ky) * w + 1e-3);
       REQUIRE(std::abs(out[k].attr[0] / 65536.0 - (x + 2 * y - w)) < 1e-3);
     }
     bool all_inside = true;

@@ -178,9 +178,10 @@ TEST_CASE("to_screen follows the viewport convention with row 0 at the top") {
   const ScreenPos c = to_screen(p, ClipPos{q(0), q(0), q(2)});
   REQUIRE(c.x == 160 * 256);
   REQUIRE(c.y == 120 * 256);
-  const ScreenPos top_right = to_screen(p, ClipPos{q(2), q(2), q(2)});
-  REQUIRE(top_right.x == 320 * 256);
-  REQUIRE(top_right.y == 0);
+  // Clip x = y = w: ClipPos holds eye units, clip x = p00·x (exact to 2^-16 here, a tenth of a 1/256 pixel).
+  const ScreenPos top_right = to_screen(p, ClipPos{q(2 / value(p.p00)), q(2 / value(p.p11)), q(2)});
+  REQUIRE(std::abs(top_right.x - 320 * 256) <= 1);
+  REQUIRE(std::abs(top_right.y) <= 1);
   REQUIRE(c.s == (1u << 30));  // s = near / w = 1/2 in Q1.31
   const ScreenPos at_near = to_screen(p, ClipPos{q(0), q(0), q(1)});
   REQUIRE(at_near.s == (1u << 31));

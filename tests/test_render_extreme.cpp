@@ -124,7 +124,7 @@ std::vector<ScreenPos> firmware_screen(const platform::Scene& scene, const MeshV
       mesh_transform(model_view(make_view(c.eye, c.target, c.up), platform::model_matrix(scene, 0)), *mesh.header);
   std::vector<ScreenPos> out;
   for (uint32_t i = 0; i < mesh.vertex_count(); ++i)
-    out.push_back(to_screen(p, to_clip(p, transform_quantized(t, mesh.positions + 3 * size_t{i}))));
+    out.push_back(to_screen(p, to_clip(transform_quantized(t, mesh.positions + 3 * size_t{i}))));
   return out;
 }
 
@@ -438,14 +438,13 @@ TEST_CASE("meshes whose coordinates reach the baked format's limits render as th
 }
 
 // The wall of the test above with fovy 30° (p00 = p11 = 3.73), side 32,767.9 and 20,000 to 32,700 units deep: every
-// eye-space coordinate is inside Q15.16, but the off-screen corners' clip x, y = 3.73 · eye x, y reach ±61,147 and
-// saturate in to_clip (they are inside the guard band, |x| <= 17·w, so nothing clips them): the corners move and the
-// colours and depths across the visible wall with them. Measured now: flat identical (16 depth disagreements),
-// Gouraud 26.7 dB max 36, Phong 23.9 dB max 60, 93% of the pixels off by more than 1 level. The limits are the
-// figures of the same scene at half its size (flat identical, Gouraud 87.84 dB, Phong 65.31 dB, max 1; the same at
-// a quarter), where no clip coordinate leaves Q15.16.
-TEST_CASE("off-screen vertices whose clip coordinates leave Q15.16 are placed where the reference places them",
-          "[!mayfail]") {
+// eye-space coordinate is inside Q15.16, but the off-screen corners' clip x, y = 3.73 · eye x, y reach ±61,147,
+// inside the guard band (|x| <= 17·w, so nothing clips them). When ClipPos held clip x, y in Q15.16 they saturated
+// and the corners moved, the colours and depths across the visible wall with them: Gouraud 26.7 dB max 36, Phong
+// 23.9 dB max 60. ClipPos holds eye units now (transform.h). The limits are the figures of the same scene at half its
+// size, where no clip coordinate ever left Q15.16 (flat identical, Gouraud 87.84 dB, Phong 65.31 dB, max 1);
+// measured now: the same.
+TEST_CASE("off-screen vertices whose clip coordinates leave Q15.16 are placed where the reference places them") {
   const double c = 32767.9 / 2;
   const platform::BakedMeshFile mesh = test::baked(wall(c, 32767.9, 20000, 12700));
   platform::Scene scene = wall_scene(c, 30);

@@ -11,7 +11,7 @@ enum class Plane { near, left, right, bottom, top };
 
 // Signed distance inside the plane (>= 0 is kept), Q32.
 int64_t distance(Plane plane, const ClipVertex& v, const Projection& p, const GuardBand& g) {
-  const int64_t x = int64_t{v.clip.x.raw} << 16, y = int64_t{v.clip.y.raw} << 16, w = v.clip.w.raw;
+  const int64_t x = clip_x(p, v.clip) << 16, y = clip_y(p, v.clip) << 16, w = v.clip.w.raw;  // below 2^62
   switch (plane) {
     case Plane::near: return (w - p.near.raw) << 16;
     case Plane::left: return g.kx.raw * w + x;
@@ -29,14 +29,15 @@ int32_t lerp(int32_t a, int32_t b, int64_t t_q30) {
 // The point where the edge a→b crosses the plane: t = da / (da − db), with da >= 0 > db.
 ClipVertex intersect(const ClipVertex& a, const ClipVertex& b, int64_t da, int64_t db, int attr_count,
                      uint16_t screen_linear) {
-  int64_t num = da, den = da - db;  // 0 <= num < den
-  const int excess = 64 - std::countl_zero(uint64_t(den)) - 32;
+  // 0 <= num < den; each distance is below 2^62 + 2^51 in magnitude, so den is taken unsigned.
+  uint64_t num = uint64_t(da), den = uint64_t(da) + uint64_t(-db);
+  const int excess = 64 - std::countl_zero(den) - 32;
   if (excess > 0) {  // keep den below 2^32 so num << 30 cannot overflow
     num >>= excess;
     den >>= excess;
     if (den == 0) den = 1;
   }
-  const int64_t t = (num << 30) / den;
+  const int64_t t = int64_t((num << 30) / den);
   ClipVertex r;
   r.clip = {q16::from_raw(lerp(a.clip.x.raw, b.clip.x.raw, t)), q16::from_raw(lerp(a.clip.y.raw, b.clip.y.raw, t)),
             q16::from_raw(lerp(a.clip.w.raw, b.clip.w.raw, t))};

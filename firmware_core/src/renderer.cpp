@@ -230,7 +230,7 @@ Status Renderer::draw(const MeshView& mesh, const mat4& model, const Material& m
   for (uint32_t i = 0; i < h.vertex_count; ++i) {
     FrameVertex& v = fv[i];
     const vec3 eye = transform_quantized(mt, mesh.positions + 3 * size_t{i});
-    v.v.clip = to_clip(projection_, eye);
+    v.v.clip = to_clip(eye);
     v.outcode = outcode(projection_, guard_, v.v.clip);
     v.flags = 0;
     if ((v.outcode & outcodes_clip) == 0) {

@@ -36,18 +36,16 @@ struct GuardBand {
 GuardBand make_guard_band(int32_t width, int32_t height);
 
 inline uint16_t outcode(const Projection& p, const GuardBand& g, ClipPos c) {
-  const int32_t x = c.x.raw, y = c.y.raw, w = c.w.raw;
-  const int32_t minus_w = (-c.w).raw;  // saturated, as q16 negation is
+  const int64_t x = clip_x(p, c), y = clip_y(p, c), w = c.w.raw;  // |x|, |y| < 2^46
   uint16_t code = 0;
   if (w < p.near.raw) code |= outside_near;
   if (w > p.far.raw) code |= outside_far;
-  if (x < minus_w) code |= outside_left;
+  if (x < -w) code |= outside_left;
   if (x > w) code |= outside_right;
-  if (y < minus_w) code |= outside_bottom;
+  if (y < -w) code |= outside_bottom;
   if (y > w) code |= outside_top;
-  // |coordinate| > k·w, compared in Q32 (64-bit); the magnitude saturated as q16 negation does.
-  const int64_t ax = x < 0 ? (x == int32_min ? int32_max : -int64_t{x}) : x;
-  const int64_t ay = y < 0 ? (y == int32_min ? int32_max : -int64_t{y}) : y;
+  // |coordinate| > k·w, compared in Q32: below 2^62.
+  const int64_t ax = x < 0 ? -x : x, ay = y < 0 ? -y : y;
   if ((ax << 16) > int64_t{g.kx.raw} * w || (ay << 16) > int64_t{g.ky.raw} * w) code |= outside_guard;
   return code;
 }

@@ -77,28 +77,42 @@ struct Projection {
 };
 Projection make_projection(Angle fovy, int32_t width, int32_t height, q16 near, q16 far);
 
+// A vertex of clip space kept in eye units: x and y are eye-space x and y, w = −z_eye, all Q15.16. Clip x and y
+// proper (p00·x, p11·y) are formed in 64 bits by clip_x / clip_y where a test or the divide needs them: with a
+// narrow field of view p00 = cot(fovy/2) is large (3.73 at 30°), and clip coordinates of off-screen vertices in big
+// scenes (3.73 · 17,000 units) would leave Q15.16 and saturate, moving the vertex, though eye space holds them.
+// Clipping interpolates eye x and y as it would clip x and y: along an edge both are linear in the same parameter.
 struct ClipPos {
   q16 x, y, w;
 };
-inline ClipPos to_clip(const Projection& p, vec3 eye) { return {eye.x * p.p00, eye.y * p.p11, -eye.z}; }
+inline ClipPos to_clip(vec3 eye) { return {eye.x, eye.y, -eye.z}; }
+
+// Clip x and y in Q.16 as int64: p00·x rounded once, as q16 multiplication would round it but not saturated.
+// |p00|, |x| < 2^31, so the product is below 2^62.
+inline int64_t clip_x(const Projection& p, ClipPos c) { return round_shift(int64_t{p.p00.raw} * c.x.raw, 16); }
+inline int64_t clip_y(const Projection& p, ClipPos c) { return round_shift(int64_t{p.p11.raw} * c.y.raw, 16); }
 
 // Screen position in 1/256 pixel, plus s = near / w in Q1.31 (unsigned: 2^31 = 1.0 at the near plane).
 struct ScreenPos {
   int32_t x, y;
   uint32_t s;
 };
-// For w >= near and |x|, |y| <= w · (guard band factor): the clip stage guarantees both before it calls this.
-// x_s = (x/w + 1) · width/2 and y_s = (1 − y/w) · height/2, in 1/256 pixel, each rounded to nearest (ties away from
-// zero): the numerators are below 2^31 · 2^19 = 2^50 for targets up to 4096 pixels; w > 0, so the rounding needs
-// no sign of the divisor.
+// For w >= near and clip |x|, |y| <= w · (guard band factor, at most 17): the clip stage guarantees both before it
+// calls this. x_s = (x/w + 1) · width/2 and y_s = (1 − y/w) · height/2, in 1/256 pixel, each rounded to nearest
+// (ties away from zero): the numerators are below 17 · 2^31 · 2^19 < 2^55 for targets up to 4096 pixels; w > 0, so
+// the rounding needs no sign of the divisor.
 inline ScreenPos to_screen(const Projection& p, ClipPos c) {
   const int64_t w = c.w.raw, half = w / 2;
   auto divide = [&](int64_t a) { return (a + (a < 0 ? -half : half)) / w; };
   const int64_t half_w = int64_t{p.width} * 128;
   const int64_t half_h = int64_t{p.height} * 128;
+  // The guard band keeps vertices within raster.h's bound, |x|, |y| < 2^21 (8192 pixels); one the clip stage puts
+  // on a guard plane may pass it by a rounding step of eye x (times p00 / w): it is held at the bound.
+  constexpr int64_t limit = (int64_t{1} << 21) - 1;
+  auto held = [&](int64_t v) { return static_cast<int32_t>(v < -limit ? -limit : v > limit ? limit : v); };
   ScreenPos s;
-  s.x = saturate32(half_w + divide(int64_t{c.x.raw} * half_w));
-  s.y = saturate32(half_h - divide(int64_t{c.y.raw} * half_h));
+  s.x = held(half_w + divide(clip_x(p, c) * half_w));
+  s.y = held(half_h - divide(clip_y(p, c) * half_h));
   const int64_t ratio = divide(int64_t{p.near.raw} << 31);
   s.s = ratio >= (int64_t{1} << 31) ? (1u << 31) : static_cast<uint32_t>(ratio);
   return s;
