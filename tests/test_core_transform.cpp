@@ -82,6 +82,24 @@ TEST_CASE("the view (model_view of the identity) and perspective match glm::look
   }
 }
 
+TEST_CASE("matrix products whose partial sums pass int64 come out as the exact sum rounds and saturates") {
+  // Entries at the ends of int32: each product is up to 2^62, so four of them summed in int64 would overflow.
+  const q16 lo = q16::from_raw(int32_min), hi = q16::from_raw(int32_max);
+  mat4 a{};
+  for (int j = 0; j < 4; ++j) a.m[0][j] = lo;  // row 0: four products of 2^62 = 2^64
+  a.m[1][0] = a.m[1][1] = lo;  // row 1: 2·2^62 − 2·(2^62 − 2^31) = 2^32
+  a.m[1][2] = a.m[1][3] = hi;
+  const vec4 v{lo, lo, lo, lo};
+  const vec4 r = a * v;
+  REQUIRE(r.x.raw == int32_max);  // 2^64 / 2^16 saturated
+  REQUIRE(r.y.raw == 65536);      // 2^32 / 2^16, exactly
+  mat4 b{};
+  for (int k = 0; k < 4; ++k) b.m[k][0] = lo;
+  const mat4 p = a * b;
+  REQUIRE(p.m[0][0].raw == int32_max);
+  REQUIRE(p.m[1][0].raw == 65536);
+}
+
 TEST_CASE("model_view places a mesh beside a camera far from the origin as precisely as beside one at the origin") {
   // The camera anywhere within ±32,000 units, the mesh's origin within 5 units of it, turned and scaled: the
   // model-view's translation (where the mesh is) is exact but for one rounding, however far both are from the origin.

@@ -79,6 +79,9 @@ inline std::array<int32_t, 3> levels_q20(Bytes& in, PixelFormat format) {
 
 inline q30 unit_channel(Bytes& in) { return q30::from_raw(in.range(0, q30::one_raw)); }
 inline Rgb colour(Bytes& in) { return {unit_channel(in), unit_channel(in), unit_channel(in)}; }
+// Every read of the input is sequenced (braced lists, separate statements): the order of a function's arguments is
+// unspecified, and gcc and clang differ, so a regression input would replay as another case in the gcc builds.
+inline vec3 raw3(Bytes& in) { return {q16::from_raw(in.i32()), q16::from_raw(in.i32()), q16::from_raw(in.i32())}; }
 
 inline RasterCase read_raster_case(Bytes& in) {
   RasterCase c;
@@ -103,7 +106,7 @@ inline RasterCase read_raster_case(Bytes& in) {
     const int count = in.range(0, max_lights);
     for (Light& l : lights) {
       l.kind = in.pick<LightKind>(2);
-      l.vector = make_vec3(in.i32(), in.i32(), in.i32());
+      l.vector = raw3(in);
       l.ambient = colour(in);
       l.diffuse = colour(in);
       l.specular = colour(in);
@@ -332,12 +335,13 @@ inline std::vector<uint32_t> read_mesh(Bytes& in, uint8_t wild, MeshView* view) 
 
 inline q16 small(Bytes& in, int32_t units) { return q16::from_raw(in.range(-units * q16::one_raw, units * q16::one_raw)); }
 inline vec3 small3(Bytes& in, int32_t units) { return {small(in, units), small(in, units), small(in, units)}; }
-inline vec3 raw3(Bytes& in) { return make_vec3(in.i32(), in.i32(), in.i32()); }
 
 inline mat4 read_model(Bytes& in, bool wild) {
-  if (!wild)
-    return translate(small3(in, 8)) * rotate_z(Angle{in.u32()}) * rotate_y(Angle{in.u32()}) *
-           rotate_x(Angle{in.u32()}) * scale(small3(in, 4));
+  if (!wild) {
+    const vec3 t = small3(in, 8);
+    const Angle z{in.u32()}, y{in.u32()}, x{in.u32()};
+    return translate(t) * rotate_z(z) * rotate_y(y) * rotate_x(x) * scale(small3(in, 4));
+  }
   mat4 m = identity();
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 4; ++j) m.m[i][j] = q16::from_raw(in.i32());
@@ -357,7 +361,8 @@ inline void raster_pipeline(Bytes& in) {
   if (wild & wild_camera) {
     cam = {raw3(in), raw3(in), raw3(in), Angle{in.u32()}, q16::from_raw(in.i32()), q16::from_raw(in.i32())};
   } else {
-    cam.eye = small3(in, 2) + make_vec3(0, 0, in.range(q16::one_raw, 16 * q16::one_raw));
+    cam.eye = small3(in, 2);
+    cam.eye.z += q16::from_raw(in.range(q16::one_raw, 16 * q16::one_raw));
     cam.target = small3(in, 1);
     cam.up = make_vec3(0, q16::one_raw, 0) + small3(in, 1);
     cam.fovy = Angle{uint32_t(in.range(0x02000000, 0x60000000))};

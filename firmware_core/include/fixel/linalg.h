@@ -89,13 +89,26 @@ constexpr mat4 identity() {
   return r;
 }
 
+// Four Q15.16 products summed and rounded once to Q15.16, saturated. Each product of two int32 is below 2^62, so
+// four of them can pass int64: each is split at bit 16 and the halves are summed apart (below 2^48 and 2^18). The
+// result is what the exact sum rounds to (round_shift's rule), whatever the inputs.
+struct ProductSum {
+  int64_t high = 0, low = 0;
+  constexpr void add(q16 a, q16 b) {
+    const int64_t p = int64_t{a.raw} * b.raw;
+    high += p >> 16;
+    low += p & 0xFFFF;
+  }
+  constexpr q16 rounded() const { return q16::from_raw(saturate32(high + ((low + 0x8000) >> 16))); }
+};
+
 constexpr mat4 operator*(const mat4& a, const mat4& b) {
   mat4 r{};
   for (int i = 0; i < 4; ++i)
     for (int j = 0; j < 4; ++j) {
-      int64_t s = 0;
-      for (int k = 0; k < 4; ++k) s += int64_t{a.m[i][k].raw} * b.m[k][j].raw;
-      r.m[i][j] = q16::from_raw(saturate32(round_shift(s, 16)));
+      ProductSum s;
+      for (int k = 0; k < 4; ++k) s.add(a.m[i][k], b.m[k][j]);
+      r.m[i][j] = s.rounded();
     }
   return r;
 }
@@ -104,9 +117,9 @@ constexpr vec4 operator*(const mat4& a, vec4 v) {
   const q16 in[4] = {v.x, v.y, v.z, v.w};
   q16 out[4];
   for (int i = 0; i < 4; ++i) {
-    int64_t s = 0;
-    for (int k = 0; k < 4; ++k) s += int64_t{a.m[i][k].raw} * in[k].raw;
-    out[i] = q16::from_raw(saturate32(round_shift(s, 16)));
+    ProductSum s;
+    for (int k = 0; k < 4; ++k) s.add(a.m[i][k], in[k]);
+    out[i] = s.rounded();
   }
   return {out[0], out[1], out[2], out[3]};
 }
