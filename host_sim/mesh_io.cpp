@@ -123,10 +123,12 @@ class Scanner {
     while (pos_ < text_.size() && !is_space(text_[pos_])) ++pos_;
     return text_.substr(start, pos_ - start);
   }
-  // The rest of the current line, through its '\n'.
-  void skip_line() {
+  // The rest of the current line, through its '\n'; returns it without the '\n'.
+  std::string_view skip_line() {
     const size_t eol = text_.find('\n', pos_);
+    const std::string_view rest = text_.substr(pos_, eol == std::string_view::npos ? std::string_view::npos : eol - pos_);
     pos_ = eol == std::string_view::npos ? text_.size() : eol + 1;
+    return rest;
   }
 
  private:
@@ -237,6 +239,24 @@ void prescan_stl(const std::string& path, std::string_view bytes) {
 
 // --- OFF -------------------------------------------------------------------------------------------------------
 
+// The colour OpenMesh's OFF reader takes from the rest of a vertex line (its getColorType): the items counted by
+// their single spaces after trimming, less two texture coordinates with ST; three or four items whose first holds a
+// '.' are float channels, which it turns into bytes as (unsigned char)(c · 255 + 0.5): undefined behaviour outside
+// about [0, 1], and for what its stream leaves after a failed read. Integer channels convert without harm.
+void check_off_colour(const std::string& path, const std::string& where, std::string_view rest, bool texcoords) {
+  while (!rest.empty() && std::isspace(static_cast<unsigned char>(rest.front()))) rest.remove_prefix(1);
+  while (!rest.empty() && std::isspace(static_cast<unsigned char>(rest.back()))) rest.remove_suffix(1);
+  if (rest.empty()) return;
+  int items = 1 + int(std::count(rest.begin(), rest.end(), ' ')) - (texcoords ? 2 : 0);
+  if ((items != 3 && items != 4) || rest.substr(0, rest.find(' ')).find('.') == std::string_view::npos) return;
+  std::istringstream channels{std::string(rest)};
+  for (int k = 0; k < items; ++k) {
+    float c = 0;
+    channels >> c;
+    if (channels.fail() || !(c >= 0 && c <= 1)) fail(path, where + ": float colour channels must be numbers in [0, 1]");
+  }
+}
+
 // OpenMesh's ASCII OFF reader: header line [ST][C][N]OFF; counts "V F E" after it; per vertex 3 numbers (6 with
 // N) then the rest of the line; per face "k i1 .. ik" (then the rest of the line with C). It checks none of the
 // counts against the data, so this does.
@@ -245,7 +265,8 @@ void prescan_off(const std::string& path, std::string_view text) {
   std::string_view header = text.substr(0, eol);
   while (!header.empty() && is_space(header.back())) header.remove_suffix(1);
   std::string_view keyword = header;
-  if (keyword.substr(0, 2) == "ST") keyword.remove_prefix(2);
+  const bool texcoords = keyword.substr(0, 2) == "ST";
+  if (texcoords) keyword.remove_prefix(2);
   const bool colors = !keyword.empty() && keyword[0] == 'C';
   if (colors) keyword.remove_prefix(1);
   const bool normals = !keyword.empty() && keyword[0] == 'N';
@@ -266,8 +287,10 @@ void prescan_off(const std::string& path, std::string_view text) {
 
   const int coordinates = normals ? 6 : 3;
   for (uint64_t v = 0; v < *vertices; ++v) {
-    for (int k = 0; k < coordinates; ++k) expect_float(path, in.token(), "vertex " + std::to_string(v));
-    in.skip_line();
+    const std::string where = "vertex " + std::to_string(v);
+    for (int k = 0; k < coordinates; ++k) expect_float(path, in.token(), where);
+    const std::string_view rest = in.skip_line();
+    if (colors) check_off_colour(path, where, rest, texcoords);
   }
   for (uint64_t f = 0; f < *faces; ++f) {
     const std::string_view count_token = in.token();

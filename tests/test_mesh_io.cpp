@@ -257,6 +257,15 @@ TEST_CASE("files OpenMesh would mishandle are refused, naming the file", "[mesh_
   require_rejected(dir.write("nan.off", "OFF\n3 1 0\n0 0 0\nnan 0 0\n0 1 0\n3 0 1 2\n"), "vertex 1");
   require_rejected(dir.write("inline.off", "OFF 3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"));
   require_rejected(dir.write("binary.off", "OFF BINARY\n"), "binary OFF");
+  // COFF float colours outside [0, 1] (undefined behaviour in OpenMesh's float-to-byte cast), or not numbers.
+  const std::string coff_faces = "1 0 0\n0 1 0\n3 0 1 2\n";
+  require_rejected(dir.write("bright.off", "COFF\n3 1 0\n0 0 0 1.5 0.5 0\n" + coff_faces), "vertex 0: float colour");
+  require_rejected(dir.write("dark.off", "COFF\n3 1 0\n0 0 0 0.5 -0.1 0 1\n" + coff_faces), "vertex 0: float colour");
+  require_rejected(dir.write("word.off", "COFF\n3 1 0\n0 0 0 0.5 red 0\n" + coff_faces), "vertex 0: float colour");
+  {  // in range, and integer channels (0..255, converted without harm), load
+    const std::string ok = dir.write("colours.off", "COFF\n3 1 0\n0 0 0 1.0 0.5 0\n1 0 0 255 128 0\n0 1 0 0.25 1 1\n3 0 1 2\n");
+    REQUIRE(load_mesh(ok).colors.size() == 3);
+  }
 
   // OBJ: out-of-range, zero and too-negative indices, a broken vertex line.
   require_rejected(dir.write("range.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n"), "beyond");
