@@ -240,17 +240,19 @@ void prescan_stl(const std::string& path, std::string_view bytes) {
 // --- OFF -------------------------------------------------------------------------------------------------------
 
 // The colour OpenMesh's OFF reader takes from the rest of a vertex line (its getColorType): the items counted by
-// their single spaces after trimming, less two texture coordinates with ST; three or four items whose first holds a
-// '.' are float channels, which it turns into bytes as (unsigned char)(c · 255 + 0.5): undefined behaviour outside
-// about [0, 1], and for what its stream leaves after a failed read. Integer channels convert without harm.
+// their single spaces after trimming, less two texture coordinates with ST. Three or four items are integer channels
+// unless the first holds a '.'; five or six (sic) are read as three or four float channels. Float channels become
+// bytes as (unsigned char)(c · 255 + 0.5): undefined behaviour outside about [0, 1], and for what the stream leaves
+// after a failed read. Integer channels convert without harm.
 void check_off_colour(const std::string& path, const std::string& where, std::string_view rest, bool texcoords) {
   while (!rest.empty() && std::isspace(static_cast<unsigned char>(rest.front()))) rest.remove_prefix(1);
   while (!rest.empty() && std::isspace(static_cast<unsigned char>(rest.back()))) rest.remove_suffix(1);
   if (rest.empty()) return;
-  int items = 1 + int(std::count(rest.begin(), rest.end(), ' ')) - (texcoords ? 2 : 0);
-  if ((items != 3 && items != 4) || rest.substr(0, rest.find(' ')).find('.') == std::string_view::npos) return;
+  const int items = 1 + int(std::count(rest.begin(), rest.end(), ' ')) - (texcoords ? 2 : 0);
+  const bool point = rest.substr(0, rest.find(' ')).find('.') != std::string_view::npos;
+  const int floats = (items == 3 || items == 4) ? (point ? items : 0) : (items == 5 || items == 6) ? items - 2 : 0;
   std::istringstream channels{std::string(rest)};
-  for (int k = 0; k < items; ++k) {
+  for (int k = 0; k < floats; ++k) {
     float c = 0;
     channels >> c;
     if (channels.fail() || !(c >= 0 && c <= 1)) fail(path, where + ": float colour channels must be numbers in [0, 1]");

@@ -262,6 +262,8 @@ TEST_CASE("files OpenMesh would mishandle are refused, naming the file", "[mesh_
   require_rejected(dir.write("bright.off", "COFF\n3 1 0\n0 0 0 1.5 0.5 0\n" + coff_faces), "vertex 0: float colour");
   require_rejected(dir.write("dark.off", "COFF\n3 1 0\n0 0 0 0.5 -0.1 0 1\n" + coff_faces), "vertex 0: float colour");
   require_rejected(dir.write("word.off", "COFF\n3 1 0\n0 0 0 0.5 red 0\n" + coff_faces), "vertex 0: float colour");
+  // Five or six items are read as three or four floats, whatever they look like.
+  require_rejected(dir.write("five.off", "COFF\n3 1 0\n0 0 0 12 1 0 5 1\n" + coff_faces), "vertex 0: float colour");
   {  // in range, and integer channels (0..255, converted without harm), load
     const std::string ok = dir.write("colours.off", "COFF\n3 1 0\n0 0 0 1.0 0.5 0\n1 0 0 255 128 0\n0 1 0 0.25 1 1\n3 0 1 2\n");
     REQUIRE(load_mesh(ok).colors.size() == 3);
