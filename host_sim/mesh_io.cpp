@@ -245,8 +245,8 @@ void prescan_stl(const std::string& path, std::string_view bytes) {
 // bytes as (unsigned char)(c · 255 + 0.5): undefined behaviour outside about [0, 1], and for what the stream leaves
 // after a failed read. Integer channels convert without harm.
 void check_off_colour(const std::string& path, const std::string& where, std::string_view rest, bool texcoords) {
-  while (!rest.empty() && std::isspace(static_cast<unsigned char>(rest.front()))) rest.remove_prefix(1);
-  while (!rest.empty() && std::isspace(static_cast<unsigned char>(rest.back()))) rest.remove_suffix(1);
+  while (!rest.empty() && is_space(rest.front())) rest.remove_prefix(1);  // is_space: std::isspace's set
+  while (!rest.empty() && is_space(rest.back())) rest.remove_suffix(1);
   if (rest.empty()) return;
   const int items = 1 + int(std::count(rest.begin(), rest.end(), ' ')) - (texcoords ? 2 : 0);
   const bool point = rest.substr(0, rest.find(' ')).find('.') != std::string_view::npos;

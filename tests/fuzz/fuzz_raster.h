@@ -116,7 +116,8 @@ inline RasterCase read_raster_case(Bytes& in) {
     material.diffuse = colour(in);
     material.specular = colour(in);
     material.shininess = uint16_t(in.range(0, 1024));
-    c.shade = make_shade_context(lights, count, make_view(vec3{}, make_vec3(0, 0, -65536), make_vec3(0, 65536, 0)), identity(), material, near);
+    const View camera_at_origin = make_view(vec3{}, make_vec3(0, 0, -q16::one_raw), make_vec3(0, q16::one_raw, 0));
+    c.shade = make_shade_context(lights, count, camera_at_origin, identity(), material, near);
   }
 
   const int count = in.range(1, 4);
