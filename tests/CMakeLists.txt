@@ -47,6 +47,11 @@ target_include_directories(readme_example PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_options(readme_example PRIVATE ${FIXEL_WARNINGS})
 add_test(NAME readme_example COMMAND readme_example)
 
+# The emulated board's SPI record replayed into the panel emulator (run by tools/board-vm/run.sh).
+add_executable(panel-replay panel_replay.cpp)
+target_link_libraries(panel-replay PRIVATE fixel_host)
+target_compile_options(panel-replay PRIVATE ${FIXEL_WARNINGS})
+
 # firmware_core with one pixel format compiled in, as the bare-metal firmware builds it.
 get_target_property(core_sources fixel_core SOURCES)
 add_executable(core_format_subset core_format_subset.cpp ${core_sources})
@@ -107,8 +112,10 @@ endif()
 
 # The emulated arm64 board (tools/board-vm/run.sh, label vm): a Debian arm64 kernel in qemu-system-aarch64 with a
 # virtio-gpu display; fixel-run's frame on the kernel's framebuffer must equal fixel-sim's (this build's, through
-# qemu-user), and a SIGTERM run must leave the console in text mode. Arm64 cross builds only; the kernel and busybox
-# packages are downloaded once into the build tree.
+# qemu-user), and a SIGTERM run must leave the console in text mode; an SPI panel on simulated wires (board_sim.c)
+# through the kernel's spidev and GPIO chip must show the same frame, hold and release its lines, and refuse what
+# the controller refuses. Arm64 cross builds only; the kernel, headers and busybox packages are downloaded once into
+# the build tree.
 if(CMAKE_CROSSCOMPILING AND CMAKE_SYSTEM_PROCESSOR STREQUAL "aarch64")
   find_program(FIXEL_QEMU_AARCH64 qemu-system-aarch64)
   if(FIXEL_QEMU_AARCH64)
@@ -117,7 +124,8 @@ if(CMAKE_CROSSCOMPILING AND CMAKE_SYSTEM_PROCESSOR STREQUAL "aarch64")
              COMMAND ${PROJECT_SOURCE_DIR}/tools/board-vm/run.sh --lib-path ${vm_libs}:/usr/${FIXEL_CROSS_TRIPLE}/lib
                      $<TARGET_FILE:fixel-run> ${PROJECT_SOURCE_DIR}/scenes/demo.toml
                      ${PROJECT_SOURCE_DIR}/meshes/icosphere-3.fxm ${CMAKE_BINARY_DIR}/board-vm
-                     -- ${CMAKE_CROSSCOMPILING_EMULATOR} $<TARGET_FILE:fixel-sim>)
+                     -- ${CMAKE_CROSSCOMPILING_EMULATOR} $<TARGET_FILE:fixel-sim>
+                     -- ${CMAKE_CROSSCOMPILING_EMULATOR} $<TARGET_FILE:panel-replay>)
     # Two processors: the guest's TCG thread, and fixel-sim rendering the reference while the guest boots.
     set_tests_properties(board_vm PROPERTIES LABELS vm TIMEOUT 900 PROCESSORS 2)
   else()

@@ -6,7 +6,15 @@
 #      host's screendump; then it waits for the host to say it has taken it.
 #   2. fixel-run without a frame limit, stopped with SIGTERM after its first report; the console mode is read
 #      before, during and after (TEXT, GRAPHICS, TEXT when fixel-run switches and restores it).
-# Settings come from /board-vm.conf (FRAMES, ACK_TIMEOUT).
+# Then an SPI panel on the wires fixel_board_sim.ko simulates (board_sim.c), through the kernel's spidev and GPIO
+# character device:
+#   3. fixel-run --panel --frames N, with the wires recorded; the record goes to the raw disk /dev/vda for the host
+#      to replay into the panel emulator.
+#   4. fixel-run --panel --blank-on-exit without a frame limit; while it holds the lines a second fixel-run must
+#      find them busy; then SIGTERM: the lines must be released, the backlight off.
+#   5. Refusals: SPI mode and clock the controller refuses, a missing spidev, GPIO chip and line. Each must exit
+#      non-zero with one message, holding no line afterwards.
+# Settings come from /board-vm.conf (FRAMES, ACK_TIMEOUT, PANEL, ROTATE, SPI_HZ).
 
 # No /dev/console node in an image built without root: mount devtmpfs first, then take the console as stdio.
 /bin/busybox mount -t devtmpfs dev /dev
@@ -71,5 +79,87 @@ status=$?
 show_log run2 /tmp/run2.log
 say run2 exit $status
 say run2 mode_after "$(kdmode)"
+
+# The panel's wires: bind the simulated controller's device to spidev (as spidev.rst says, by driver_override).
+mount -t debugfs debugfs /sys/kernel/debug || fail "cannot mount debugfs"
+sim=/sys/kernel/debug/fixel_board_sim
+spi=
+for dev in /sys/bus/spi/devices/*; do
+  [ "$(cat "$dev/modalias" 2>/dev/null)" = spi:fixel-panel ] && spi=$(basename "$dev")
+done
+[ -n "$spi" ] || fail "no fixel-panel SPI device: fixel_board_sim.ko did not load"
+echo spidev >"/sys/bus/spi/devices/$spi/driver_override"
+echo "$spi" >/sys/bus/spi/drivers/spidev/bind || fail "spidev does not bind $spi"
+spidev=/dev/spidev${spi#spi}
+chip=$(basename /sys/devices/platform/fixel_board_sim/gpiochip*)
+tries=0
+while [ ! -c "$spidev" ] || [ ! -c "/dev/$chip" ]; do
+  tries=$((tries + 1))
+  [ $tries -le 100 ] || fail "no $spidev or /dev/$chip 10 s after binding"
+  sleep 0.1
+done
+say panel "$PANEL on $spidev, lines 0 1 2 of $chip"
+# fixel-run on the panel: SPI DEVICE, CLOCK, MODE, GPIO CHIP, D/C LINE, then more options. With PANEL_EXEC=exec
+# (in a background subshell) fixel-run replaces the subshell, so that $! is fixel-run's own pid.
+panel() {
+  p_spi=$1 p_hz=$2 p_mode=$3 p_chip=$4 p_dc=$5
+  shift 5
+  $PANEL_EXEC fixel-run /scene.toml --mesh /mesh.fxm --panel "$PANEL" --rotate "$ROTATE" --spi "$p_spi" \
+    --spi-hz "$p_hz" --spi-mode "$p_mode" --gpiochip "$p_chip" --dc "$p_dc" --reset 1 --backlight 2 "$@"
+}
+# The lines fixel-run holds, from the kernel's own account of GPIO consumers.
+held() { grep -c '|fixel-run' /sys/kernel/debug/gpio; }
+
+# 3: the recorded frames.
+echo >$sim/wire
+say run3 start
+panel "$spidev" "$SPI_HZ" 0 "$chip" 0 --frames "$FRAMES" 2>/tmp/run3.log
+status=$?
+show_log run3 /tmp/run3.log
+say run3 exit $status
+say run3 lines "$(cat $sim/lines) held $(held)"
+cat $sim/wire >/dev/vda || fail "cannot write the record to /dev/vda"
+sync
+say run3 wire "$(wc -c <$sim/wire) bytes, $(cat $sim/dropped) dropped"
+
+# 4: busy lines while a run holds them, then SIGTERM.
+PANEL_EXEC=
+(
+  PANEL_EXEC=exec
+  panel "$spidev" "$SPI_HZ" 0 "$chip" 0 --blank-on-exit 2>/tmp/run4.log
+) &
+pid=$!
+tries=0
+until grep -q fps /tmp/run4.log; do
+  kill -0 $pid 2>/dev/null || fail "fixel-run on the panel stopped before its first report: $(cat /tmp/run4.log)"
+  tries=$((tries + 1))
+  [ $tries -le 600 ] || fail "fixel-run on the panel printed no report within 60 s"
+  sleep 0.1
+done
+say run4 held_during "$(held)"
+panel "$spidev" "$SPI_HZ" 0 "$chip" 0 --frames 1 2>/tmp/busy.log
+status=$?
+say refuse busy $status "$(wc -l </tmp/busy.log)" "$(tr '\n' ' ' </tmp/busy.log)"
+kill -TERM $pid
+wait $pid
+status=$?
+show_log run4 /tmp/run4.log
+say run4 exit $status
+say run4 lines_after "$(cat $sim/lines) held $(held)"
+
+# 5: refusals, each with nothing held afterwards.
+refuse() {  # NAME ARGS...
+  name=$1
+  shift
+  panel "$@" --frames 1 2>/tmp/refuse.log
+  status=$?
+  say refuse "$name" $status "$(wc -l </tmp/refuse.log)" "$(tr '\n' ' ' </tmp/refuse.log)"
+  say refuse_held "$name" "$(held)"
+}
+refuse mode "$spidev" "$SPI_HZ" 3 "$chip" 0
+refuse clock "$spidev" 500000 0 "$chip" 0
+refuse no_spidev /dev/spidev9.0 "$SPI_HZ" 0 "$chip" 0
+refuse no_chip "$spidev" "$SPI_HZ" 0 gpiochip9 0
+refuse no_line "$spidev" "$SPI_HZ" 0 "$chip" 7
 say done
 poweroff -f

@@ -2,19 +2,25 @@
 # The emulated arm64 board, end to end: a Debian arm64 kernel booted in qemu-system-aarch64 (virt, TCG) with a
 # virtio-gpu display, the cross-built fixel-run drawing a scene on /dev/fb0 through the kernel's DRM fbdev emulation,
 # a screendump through the QEMU monitor compared pixel for pixel with fixel-sim's render of the same frame, and a
-# second run stopped with SIGTERM after which the console must be back in text mode (init.sh says what the guest does).
+# second run stopped with SIGTERM after which the console must be back in text mode; then an SPI panel on simulated
+# wires (board_sim.c, a kernel module built here against Debian's headers for that kernel) through the kernel's own
+# spidev and GPIO character device: the recorded bytes replayed into the panel emulator must show fixel-sim's frame,
+# busy lines and refused SPI settings must give fixel-run's messages (init.sh says what the guest does).
 #
-#   tools/board-vm/run.sh [--frames N] [--lib-path DIR:DIR...] [--timeout S] FIXEL_RUN SCENE MESH WORK_DIR -- SIM...
+#   tools/board-vm/run.sh [--frames N] [--lib-path DIR:DIR...] [--timeout S] FIXEL_RUN SCENE MESH WORK_DIR \
+#       -- SIM... -- REPLAY...
 #
 # FIXEL_RUN  the arm64 fixel-run; its shared libraries and loader are copied into the guest from --lib-path
 #            (default /usr/aarch64-linux-gnu/lib; add the sysroot's lib folders for libtomlplusplus and the like)
 # SCENE MESH the scene file and its baked mesh (given apart: the guest holds them as /scene.toml and /mesh.fxm)
 # WORK_DIR   downloads and unpacked packages are kept here, so a second run downloads nothing; run/ is redone
 # SIM...     the command that runs fixel-sim: a native build/bin/fixel-sim, or the arm64 one behind qemu-aarch64
+# REPLAY...  the command that runs panel-replay (tests/panel_replay.cpp), likewise
 #
 # fixel-run draws frames 0..N-1 (--frames, default 3) and the screen must equal fixel-sim's frame N-1 exactly, and
-# differ from frame N-2. Needs apt with arm64 known to dpkg (for `apt-get download`), qemu-system-aarch64, kmod,
-# cpio and aarch64-linux-gnu-gcc. Every wait has a deadline; --timeout (default 300 s) bounds the whole boot.
+# differ from frame N-2; so must the panel's glass after its N frames. Needs apt with arm64 known to dpkg (for
+# `apt-get download`), qemu-system-aarch64, kmod, cpio, make and aarch64-linux-gnu-gcc. Every wait has a deadline;
+# --timeout (default 300 s) bounds the whole boot.
 set -euo pipefail
 trap 'echo "board-vm: unexpected failure at line $LINENO of $0" >&2' ERR
 export PATH="$PATH:/usr/sbin:/sbin"  # depmod and modprobe, for users whose PATH lacks them
@@ -24,7 +30,9 @@ die() {
   echo "board-vm: $*" >&2
   exit 1
 }
-usage() { die "usage: run.sh [--frames N] [--lib-path DIRS] [--timeout S] FIXEL_RUN SCENE MESH WORK_DIR -- SIM..."; }
+usage() {
+  die "usage: run.sh [--frames N] [--lib-path DIRS] [--timeout S] FIXEL_RUN SCENE MESH WORK_DIR -- SIM... -- REPLAY..."
+}
 now() { echo "$EPOCHREALTIME"; }
 since() { awk -v a="$1" -v b="$(now)" 'BEGIN { printf "%.1f", b - a }'; }
 
@@ -44,30 +52,38 @@ done
 [ $# -ge 6 ] && [ "$5" = "--" ] || usage
 fixel_run=$(realpath "$1") scene=$(realpath "$2") mesh=$(realpath "$3") work=$(realpath -m "$4")
 shift 5
-sim=("$@")
+sim=() replay=()
+while [ $# -gt 0 ] && [ "$1" != -- ]; do sim+=("$1"); shift; done
+[ $# -ge 2 ] && [ ${#sim[@]} -gt 0 ] || usage
+shift
+replay=("$@")
 case $frames in '' | *[!0-9]* | 0) die "--frames must be a positive whole number, not '$frames'" ;; esac
 for f in "$fixel_run" "$scene" "$mesh"; do [ -f "$f" ] || die "$f: no such file"; done
 cross=aarch64-linux-gnu-
-for tool in qemu-system-aarch64 ${cross}gcc ${cross}readelf ${cross}strip apt-get apt-cache dpkg-deb depmod modprobe \
-  cpio timeout; do
+for tool in qemu-system-aarch64 ${cross}gcc ${cross}gcc-12 ${cross}readelf ${cross}strip apt-get apt-cache dpkg-deb \
+  depmod modprobe cpio make timeout; do
   command -v "$tool" >/dev/null ||
-    die "$tool not found (apt-get install qemu-system-arm crossbuild-essential-arm64 kmod cpio)"
+    die "$tool not found (apt-get install qemu-system-arm crossbuild-essential-arm64 kmod cpio make)"
 done
 here=$(cd "$(dirname "$0")" && pwd)
 started=$(now)
 # The display the guest gets, and so the size fixel-sim renders at: fixel-run takes the framebuffer's size and format.
 width=1280 height=800
+# The SPI panel: an ILI9341 turned to landscape (320x240), its lines 0, 1, 2 of the simulated chip (board_sim.c).
+panel=ili9341 rotate=90 panel_width=320 panel_height=240 spi_hz=62500000
 
 # --- Guest packages, downloaded once into WORK_DIR/downloads and unpacked once into WORK_DIR/unpacked.
 downloads=$work/downloads
 mkdir -p "$downloads" "$work/unpacked"
 newest() { ls -v "$@" 2>/dev/null | tail -n 1 || true; }  # FILES... -> the one of highest version, or nothing
-fetch() {  # PACKAGE: sets `deb` to the path of its .deb
-  deb=$(newest "$downloads/$1"_*_arm64.deb)
+fetch() {  # PACKAGE [ARCH [VERSION]]: sets `deb` to the path of its .deb (ARCH default arm64, VERSION the newest)
+  local arch=${2:-arm64} version=${3:-*}  # unquoted below: * is a pattern, a version is itself
+  deb=$(newest "$downloads/$1_"$version"_$arch.deb")
   if [ -z "$deb" ]; then
-    (cd "$downloads" && timeout 600 apt-get download -q -o APT::Sandbox::User=root "$1:arm64" >&2) ||
-      die "cannot download $1:arm64 (is arm64 added with dpkg --add-architecture arm64, and apt-get update run?)"
-    deb=$(newest "$downloads/$1"_*_arm64.deb)
+    (cd "$downloads" && timeout 600 apt-get download -q -o APT::Sandbox::User=root "$1:$arch${3:+=$3}" >&2) ||
+      die "cannot download $1:$arch${3:+ $3} (is arm64 added with dpkg --add-architecture arm64, and" \
+        "apt-get update run? A kernel whose headers left the archive: empty $downloads)"
+    deb=$(newest "$downloads/$1_"$version"_$arch.deb")
   fi
 }
 unpack() {  # DEB: sets `unpacked` to the folder it is unpacked in
@@ -87,6 +103,7 @@ if [ -z "$kernel_pkg" ]; then
   [ -n "$kernel_pkg" ] || die "apt knows no linux-image-arm64:arm64 (dpkg --add-architecture arm64; apt-get update)"
 fi
 fetch "$kernel_pkg"
+kernel_version=$(basename "$deb" | cut -d_ -f2)
 unpack "$deb"
 kernel=$unpacked
 fetch busybox-static
@@ -95,10 +112,20 @@ busybox=$unpacked
 kver=$(ls "$kernel/lib/modules" | head -n 1)
 [ -f "$kernel/boot/vmlinuz-$kver" ] || die "$kernel_pkg holds no boot/vmlinuz-$kver"
 [ -f "$kernel/lib/modules/$kver/modules.dep" ] || depmod -b "$kernel" "$kver" || die "depmod failed on $kernel"
-if grep -q '^CONFIG_GPIO_SIM=[ym]' "$kernel/boot/config-$kver"; then
-  gpio_note="kernel $kver has gpio-sim, but this script does not drive it yet"
-else
-  gpio_note="kernel $kver lacks gpio-sim (CONFIG_GPIO_SIM is not set): no GPIO check"
+
+# The headers of that kernel and the host's kbuild tools, unpacked into one tree (their links are relative to it).
+kbuild_root=$work/unpacked/kbuild-$kver
+if [ ! -f "$kbuild_root/.complete" ]; then
+  rm -rf "$kbuild_root"
+  fetch "linux-headers-$kver" arm64 "$kernel_version"
+  dpkg-deb -x "$deb" "$kbuild_root" || die "$deb: cannot unpack"
+  fetch "linux-headers-${kver%-arm64}-common" all "$kernel_version"
+  dpkg-deb -x "$deb" "$kbuild_root" || die "$deb: cannot unpack"
+  fetch "linux-kbuild-${kver%%.*}.$(echo "$kver" | cut -d. -f2)" "$(dpkg --print-architecture)" "$kernel_version"
+  dpkg-deb -x "$deb" "$kbuild_root" || die "$deb: cannot unpack"
+  # The headers' Makefile names the common half by its installed path: point it into this tree.
+  sed -i "s|^include /usr/src/|include $kbuild_root/usr/src/|" "$kbuild_root/usr/src/linux-headers-$kver/Makefile"
+  touch "$kbuild_root/.complete"
 fi
 downloaded=$(since "$started")
 
@@ -111,7 +138,8 @@ cp "$busybox/bin/busybox" "$root/bin/"
 ln -s busybox "$root/bin/sh"  # for /init's #!; init.sh installs the other applets
 cp "$here/init.sh" "$root/init"
 chmod 755 "$root/init"
-printf 'FRAMES=%s\nACK_TIMEOUT=120\n' "$frames" >"$root/board-vm.conf"
+printf 'FRAMES=%s\nACK_TIMEOUT=120\nPANEL=%s\nROTATE=%s\nSPI_HZ=%s\n' "$frames" $panel $rotate $spi_hz \
+  >"$root/board-vm.conf"
 ${cross}gcc -static -O2 -Wall -Wextra -Werror -o "$root/bin/kdmode" "$here/kdmode.c" || die "cannot build kdmode.c"
 ${cross}strip -o "$root/bin/fixel-run" "$fixel_run" || die "$fixel_run: not an arm64 executable"
 cp "$scene" "$root/scene.toml"
@@ -142,22 +170,38 @@ if [ -n "$interpreter" ]; then
   cp -L "$path" "$root$interpreter"
 fi
 
-# virtio-gpu and the PCI transport, with what they need, in load order; built-in ones are left out.
-modprobe -d "$kernel" -S "$kver" -a --show-depends virtio_pci virtio-gpu | sed -n 's/^insmod \([^ ]*\).*/\1/p' |
-  awk '!seen[$0]++' >"$run/modules.txt"
+# virtio-gpu, virtio-blk (the disk the panel's record comes out on) and the PCI transport, with what they need, in
+# load order; built-in ones are left out.
+modprobe -d "$kernel" -S "$kver" -a --show-depends virtio_pci virtio-gpu virtio_blk |
+  sed -n 's/^insmod \([^ ]*\).*/\1/p' | awk '!seen[$0]++' >"$run/modules.txt"
 [ -s "$run/modules.txt" ] || die "modprobe found no virtio-gpu module in $kernel"
 while read -r ko; do
   cp "$ko" "$root/modules/"
   basename "$ko" >>"$root/modules/order"
 done <"$run/modules.txt"
+# The simulated wires, built against the headers of the kernel it goes into (CC is the kernel's own gcc-12).
+mkdir -p "$run/board_sim"
+cp "$here/board_sim.c" "$run/board_sim/fixel_board_sim.c"
+echo 'obj-m := fixel_board_sim.o' >"$run/board_sim/Kbuild"
+make -s -C "$kbuild_root/usr/src/linux-headers-$kver" M="$run/board_sim" ARCH=arm64 CROSS_COMPILE=$cross W=1 \
+  KCFLAGS=-Werror modules >"$run/board_sim/build.log" 2>&1 ||
+  die "cannot build board_sim.c against linux-headers-$kver: $(tail -n 5 "$run/board_sim/build.log")"
+cp "$run/board_sim/fixel_board_sim.ko" "$root/modules/"
+echo fixel_board_sim.ko >>"$root/modules/order"
 (cd "$root" && find . | cpio -o -H newc -R 0:0 --quiet) >"$run/initramfs.cpio" || die "cpio failed"
 image_mb=$(du -m "$run/initramfs.cpio" | cut -f1)
 
 # --- fixel-sim's frames, rendered while the guest boots (qemu's TCG thread takes one core, this the other).
-"${sim[@]}" render "$scene" --mesh "$mesh" --width $width --height $height --pixel-format xrgb8888 \
-  --frames "$frames" -o "$run/ref.png" >"$run/sim.log" 2>&1 &
+{
+  "${sim[@]}" render "$scene" --mesh "$mesh" --width $width --height $height --pixel-format xrgb8888 \
+    --frames "$frames" -o "$run/ref.png" &&
+    "${sim[@]}" render "$scene" --mesh "$mesh" --width $panel_width --height $panel_height --pixel-format rgb565 \
+      --frames "$frames" -o "$run/panel-ref.png"
+} >"$run/sim.log" 2>&1 &
 sim_pid=$!
-frame_png() { if [ "$frames" -gt 1 ]; then printf '%s/ref-%04d.png' "$run" "$1"; else echo "$run/ref.png"; fi; }
+frame_png() {  # NAME FRAME: fixel-sim's output file of that frame
+  if [ "$frames" -gt 1 ]; then printf '%s/%s-%04d.png' "$run" "$1" "$2"; else echo "$run/$1.png"; fi
+}
 
 # --- Boot. Serial console and monitor are FIFO pairs (NAME.in, NAME.out): the host writes to the guest's console
 # (to let it go on after the screendump) and to the monitor with nothing but the shell.
@@ -172,11 +216,13 @@ cleanup() {
   for pid in $qemu_pid $sim_pid $serial_cat $monitor_cat; do kill "$pid" 2>/dev/null || true; done
 }
 trap cleanup EXIT
+truncate -s 64M "$run/wire.img"  # the raw disk the guest writes the panel's record to
 boot_start=$(now)
 timeout "$timeout_s" qemu-system-aarch64 -machine virt -cpu cortex-a53 -smp 1 -m 256 -accel tcg \
   -kernel "$kernel/boot/vmlinuz-$kver" -initrd "$run/initramfs.cpio" \
   -append "console=ttyAMA0 rdinit=/init panic=-1 loglevel=4 vt.global_cursor_default=0" \
   -device virtio-gpu-pci,romfile=,xres=$width,yres=$height -display none -nic none -no-reboot \
+  -drive file="$run/wire.img",format=raw,if=none,id=wire -device virtio-blk-pci,drive=wire,romfile= \
   -serial pipe:"$run/serial" -monitor pipe:"$run/monitor" </dev/null 2>"$run/qemu.log" &
 qemu_pid=$!
 
@@ -238,6 +284,32 @@ wait_for "run2 exit" 30
 status=$found
 wait_for "run2 mode_after" 30
 after=$found
+
+# --- The panel (in the guest meanwhile): the recorded run, the busy lines and SIGTERM, the refusals.
+wait_for panel 30
+panel_wiring=$found
+wait_for "run3 exit" 300
+status3=$found
+wait_for "run3 lines" 10
+lines3=$found
+wait_for "run3 wire" 60
+wire3=$found
+wait_for "run4 held_during" 120
+held4=$found
+wait_for "refuse busy" 60
+busy=$found
+wait_for "run4 exit" 30
+status4=$found
+wait_for "run4 lines_after" 10
+lines4=$found
+refusals="mode clock no_spidev no_chip no_line"
+declare -A refused refused_held
+for name in $refusals; do
+  wait_for "refuse $name" 60
+  refused[$name]=$found
+  wait_for "refuse_held $name" 10
+  refused_held[$name]=$found
+done
 wait_for done 10
 run2_log=$(serial | sed -n 's/^BOARD_VM run2: //p')
 summary2=$(echo "$run2_log" | grep ' frames in ' | tail -n 1) || true
@@ -253,13 +325,13 @@ t_boot_total=$(since "$boot_start")
 # before must differ, or the check could not tell which frame is on the screen.
 wait "$sim_pid" || die "fixel-sim render failed: $(tail -n 3 "$run/sim.log")"
 sim_pid=
-last=$(frame_png $((frames - 1)))
+last=$(frame_png ref $((frames - 1)))
 "${sim[@]}" compare "$last" "$run/screen.png" --max-error 0 >"$run/compare.txt" 2>&1 ||
   die "the screen ($run/screen.png) differs from fixel-sim's frame $((frames - 1)) ($last):
 $(cat "$run/compare.txt")"
 match="the screendump equals fixel-sim's frame $((frames - 1)) in all $((width * height)) pixels"
 if [ "$frames" -gt 1 ]; then
-  previous=$(frame_png $((frames - 2)))
+  previous=$(frame_png ref $((frames - 2)))
   if cmp -s "$previous" "$last"; then
     match="$match (the scene does not move: frame $((frames - 2)) is the same)"
   elif "${sim[@]}" compare "$previous" "$run/screen.png" --max-error 0 >/dev/null 2>&1; then
@@ -268,6 +340,56 @@ if [ "$frames" -gt 1 ]; then
     match="$match and differs from frame $((frames - 2))"
   fi
 fi
+
+# --- The panel's frames: the record replayed into the emulator must show fixel-sim's frame N-1, not N-2.
+run3_log=$(serial | sed -n 's/^BOARD_VM run3: //p')
+[ "$status3" = 0 ] || die "fixel-run --panel --frames $frames exited with status $status3: $run3_log"
+case $wire3 in
+  *" bytes, 0 dropped") wire_bytes=${wire3%% *} ;;
+  *) die "the panel's record is incomplete: $wire3 (board_sim.c's wire_bytes is too small)" ;;
+esac
+head -c "$wire_bytes" "$run/wire.img" >"$run/panel.wire"
+"${replay[@]}" "$run/panel.wire" --panel $panel --rotate $rotate --dc 0 --reset 1 --backlight 2 --spi-hz $spi_hz \
+  -o "$run/glass.png" >"$run/replay.txt" 2>&1 || die "the panel's record does not replay cleanly:
+$(cat "$run/replay.txt")"
+last=$(frame_png panel-ref $((frames - 1)))
+"${sim[@]}" compare "$last" "$run/glass.png" --max-error 0 >"$run/panel-compare.txt" 2>&1 ||
+  die "the panel ($run/glass.png) differs from fixel-sim's frame $((frames - 1)) ($last):
+$(cat "$run/panel-compare.txt")"
+panel_match="the panel's glass equals fixel-sim's frame $((frames - 1)) in all $((panel_width * panel_height)) pixels"
+if [ "$frames" -gt 1 ]; then
+  previous=$(frame_png panel-ref $((frames - 2)))
+  if ! cmp -s "$previous" "$last" &&
+    "${sim[@]}" compare "$previous" "$run/glass.png" --max-error 0 >/dev/null 2>&1; then
+    die "the panel also passes as frame $((frames - 2)), which differs from frame $((frames - 1)): compare is broken"
+  fi
+  cmp -s "$previous" "$last" || panel_match="$panel_match and differs from frame $((frames - 2))"
+fi
+# Lines: D/C, reset, backlight, spare. After a run without --blank-on-exit reset and backlight stay high; after
+# --blank-on-exit the backlight is off; after every run the kernel lists no line held by fixel-run.
+[[ $lines3 == ?11?" held 0" ]] ||
+  die "after the panel run the lines are '$lines3', not reset and backlight high, none held"
+[ "$held4" = 3 ] || die "while fixel-run drives the panel the kernel lists $held4 of its lines held, not 3"
+[ "$status4" = 0 ] || die "fixel-run --panel exited with status $status4 after SIGTERM"
+[[ $lines4 == ??0?" held 0" ]] ||
+  die "after SIGTERM with --blank-on-exit the lines are '$lines4', not backlight low, none held"
+# Refusals: "STATUS LINES MESSAGE": non-zero, one line, naming the device and the problem.
+check_refusal() {  # NAME FOUND EXPECTED-FRAGMENT
+  local status=${2%% *} rest=${2#* }
+  local lines=${rest%% *} message=${rest#* }
+  [ "$status" != 0 ] || die "fixel-run did not fail for $1: $message"
+  [ "$lines" = 1 ] || die "fixel-run said $lines lines for $1, not one: $message"
+  [[ $message == *"$3"* ]] || die "fixel-run's message for $1 lacks '$3': $message"
+}
+check_refusal "busy lines" "$busy" "line 0 is in use by fixel-run"
+check_refusal "SPI mode 3" "${refused[mode]}" "/dev/spidev0.0: SPI mode 3 refused (Invalid argument)"
+check_refusal "a 500 kHz clock" "${refused[clock]}" "/dev/spidev0.0: SPI clock 500000 Hz refused (Invalid argument)"
+check_refusal "a missing spidev" "${refused[no_spidev]}" "/dev/spidev9.0: no such device"
+check_refusal "a missing GPIO chip" "${refused[no_chip]}" "gpiochip9: no such GPIO chip"
+check_refusal "a missing line" "${refused[no_line]}" "line 7 does not exist"
+for name in $refusals; do
+  [ "${refused_held[$name]}" = 0 ] || die "after the $name refusal the kernel lists ${refused_held[$name]} lines held"
+done
 
 # --- The SIGTERM run.
 [ "$before" = TEXT ] || die "the console was in mode $before before the SIGTERM run, not TEXT"
@@ -285,5 +407,8 @@ say "framebuffer: $fb; $report2"
 say "boot: /init at $t_init s after qemu started, fixel-run started at $t_run1 s, first frame done at ~$t_first s"
 say "$match"
 say "SIGTERM: console $before -> $during -> $after, exit status 0, \"$summary2\""
-say "$gpio_note"
+say "panel: $panel_wiring; $(head -n 1 "$run/replay.txt" | sed 's|^.*/panel.wire: ||')"
+say "$panel_match"
+say "panel lines: held 3 while drawing, released after SIGTERM (backlight off); busy lines, SPI mode 3, a 500 kHz" \
+  "clock, missing spidev, chip and line refused with one message each, no line held after"
 say "passed: downloads and unpacking $downloaded s, qemu $t_boot_total s, total $(since "$started") s"
