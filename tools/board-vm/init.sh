@@ -14,6 +14,8 @@
 #      find them busy; then SIGTERM: the lines must be released, the backlight off.
 #   5. Refusals: SPI mode and clock the controller refuses, a missing spidev, GPIO chip and line. Each must exit
 #      non-zero with one message, holding no line afterwards.
+#   6. As a user who is not root: permission denied for spidev, then for the GPIO chip, until the user is in
+#      groups spi and gpio; then fixel-run draws.
 # Settings come from /board-vm.conf (FRAMES, ACK_TIMEOUT, PANEL, ROTATE, SPI_HZ).
 
 # No /dev/console node in an image built without root: mount devtmpfs first, then take the console as stdio.
@@ -161,5 +163,24 @@ refuse clock "$spidev" 500000 0 "$chip" 0
 refuse no_spidev /dev/spidev9.0 "$SPI_HZ" 0 "$chip" 0
 refuse no_chip "$spidev" "$SPI_HZ" 0 gpiochip9 0
 refuse no_line "$spidev" "$SPI_HZ" 0 "$chip" 7
+
+# 6: a user who is not root, as the README's set-up has it: refused until in groups spi and gpio, then it draws.
+mkdir -p /etc
+echo 'fixel:x:1000:1000::/tmp:/bin/sh' >/etc/passwd
+chgrp 990 "$spidev" && chmod 660 "$spidev" && chgrp 991 "/dev/$chip" && chmod 660 "/dev/$chip" ||
+  fail "cannot give $spidev and /dev/$chip to groups spi and gpio"
+as_user() {  # NAME GROUPS-OF-fixel: one fixel-run as user fixel, in those of groups spi and gpio
+  spi_members= gpio_members=
+  case " $2 " in *" spi "*) spi_members=fixel ;; esac
+  case " $2 " in *" gpio "*) gpio_members=fixel ;; esac
+  printf 'fixel:x:1000:\nspi:x:990:%s\ngpio:x:991:%s\n' "$spi_members" "$gpio_members" >/etc/group
+  su -s /bin/sh fixel -c "exec fixel-run /scene.toml --mesh /mesh.fxm --panel $PANEL --rotate $ROTATE \
+    --spi $spidev --spi-hz $SPI_HZ --gpiochip $chip --dc 0 --reset 1 --backlight 2 --frames 1" 2>/tmp/user.log
+  status=$?
+  say user "$1" $status "$(wc -l </tmp/user.log)" "$(tr '\n' ' ' </tmp/user.log)"
+}
+as_user no_groups ""
+as_user spi_only spi
+as_user spi_gpio "spi gpio"
 say done
 poweroff -f

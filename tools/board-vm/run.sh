@@ -310,6 +310,11 @@ for name in $refusals; do
   wait_for "refuse_held $name" 10
   refused_held[$name]=$found
 done
+declare -A user
+for name in no_groups spi_only spi_gpio; do
+  wait_for "user $name" 60
+  user[$name]=$found
+done
 wait_for done 10
 run2_log=$(serial | sed -n 's/^BOARD_VM run2: //p')
 summary2=$(echo "$run2_log" | grep ' frames in ' | tail -n 1) || true
@@ -390,6 +395,11 @@ check_refusal "a missing line" "${refused[no_line]}" "line 7 does not exist"
 for name in $refusals; do
   [ "${refused_held[$name]}" = 0 ] || die "after the $name refusal the kernel lists ${refused_held[$name]} lines held"
 done
+# Not root: the device files belong to groups spi and gpio (mode 660), as udev gives them on Raspberry Pi OS.
+check_refusal "a user in neither group spi nor gpio" "${user[no_groups]}" \
+  "/dev/spidev0.0: permission denied — add the user to group spi"
+check_refusal "a user in group spi only" "${user[spi_only]}" ": permission denied — add the user to group gpio"
+[[ ${user[spi_gpio]} == "0 "* ]] || die "fixel-run as a user in groups spi and gpio failed: ${user[spi_gpio]}"
 
 # --- The SIGTERM run.
 [ "$before" = TEXT ] || die "the console was in mode $before before the SIGTERM run, not TEXT"
@@ -411,4 +421,5 @@ say "panel: $panel_wiring; $(head -n 1 "$run/replay.txt" | sed 's|^.*/panel.wire
 say "$panel_match"
 say "panel lines: held 3 while drawing, released after SIGTERM (backlight off); busy lines, SPI mode 3, a 500 kHz" \
   "clock, missing spidev, chip and line refused with one message each, no line held after"
+say "not root: spidev refused outside group spi, the GPIO chip outside group gpio; in both, fixel-run draws"
 say "passed: downloads and unpacking $downloaded s, qemu $t_boot_total s, total $(since "$started") s"
