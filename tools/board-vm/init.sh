@@ -33,6 +33,24 @@ fail() {
 }
 # Each line of a fixel-run log, prefixed, so the host can tell it from kernel messages.
 show_log() { sed "s/^/BOARD_VM $1: /" "$2"; }
+# Stops the fixel-run of PID with SIGTERM, shows its log (/tmp/NAME.log) and says "NAME exit STATUS".
+sigterm() {
+  kill -TERM "$2"
+  wait "$2"
+  status=$?
+  show_log "$1" "/tmp/$1.log"
+  say "$1" exit $status
+}
+# Waits until the fixel-run of PID has written its first once-a-second report to LOG.
+first_report() {
+  tries=0
+  until grep -q fps "$2"; do
+    kill -0 "$1" 2>/dev/null || fail "fixel-run stopped before its first report: $(cat "$2")"
+    tries=$((tries + 1))
+    [ $tries -le 600 ] || fail "fixel-run printed no report within 60 s"
+    sleep 0.1
+  done
+}
 
 say init
 while read -r module; do
@@ -67,19 +85,9 @@ kdmode text || fail "cannot switch /dev/tty0 back to text mode"
 say run2 mode_before "$(kdmode)"
 $run 2>/tmp/run2.log &
 pid=$!
-tries=0
-until grep -q fps /tmp/run2.log; do
-  kill -0 $pid 2>/dev/null || fail "fixel-run stopped before its first report: $(cat /tmp/run2.log)"
-  tries=$((tries + 1))
-  [ $tries -le 600 ] || fail "fixel-run printed no report within 60 s"
-  sleep 0.1
-done
+first_report $pid /tmp/run2.log
 say run2 mode_during "$(kdmode)"
-kill -TERM $pid
-wait $pid
-status=$?
-show_log run2 /tmp/run2.log
-say run2 exit $status
+sigterm run2 $pid
 say run2 mode_after "$(kdmode)"
 
 # The panel's wires: bind the simulated controller's device to spidev (as spidev.rst says, by driver_override).
@@ -131,22 +139,12 @@ PANEL_EXEC=
   panel "$spidev" "$SPI_HZ" 0 "$chip" 0 --blank-on-exit 2>/tmp/run4.log
 ) &
 pid=$!
-tries=0
-until grep -q fps /tmp/run4.log; do
-  kill -0 $pid 2>/dev/null || fail "fixel-run on the panel stopped before its first report: $(cat /tmp/run4.log)"
-  tries=$((tries + 1))
-  [ $tries -le 600 ] || fail "fixel-run on the panel printed no report within 60 s"
-  sleep 0.1
-done
+first_report $pid /tmp/run4.log
 say run4 held_during "$(held)"
 panel "$spidev" "$SPI_HZ" 0 "$chip" 0 --frames 1 2>/tmp/busy.log
 status=$?
 say refuse busy $status "$(wc -l </tmp/busy.log)" "$(tr '\n' ' ' </tmp/busy.log)"
-kill -TERM $pid
-wait $pid
-status=$?
-show_log run4 /tmp/run4.log
-say run4 exit $status
+sigterm run4 $pid
 say run4 lines_after "$(cat $sim/lines) held $(held)"
 
 # 5: refusals, each with nothing held afterwards.
