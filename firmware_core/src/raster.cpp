@@ -147,55 +147,31 @@ struct SpanConstants {
 // depth test in front: s below s_far is beyond the far plane, otherwise code < stored wins. Value 0 of `start` and
 // `step` is s; the attributes follow. Each counts its pixels as tested and written up front and takes a rejected one
 // back from `written` (rare, and through memory, so no register is held for it).
-template <PixelFormat F, bool Dither>
-struct FlatSpan {
-  static constexpr int attribute_count = 0;
-  static constexpr uint32_t start_bias(int) { return 0; }
-  static void fill(uint8_t* crow, uint16_t* zrow, int32_t x0, int32_t x1, int32_t row, const uint32_t* start,
-                   const uint32_t* step, const SpanConstants& k, RasterCounters& counters) {
-    const DepthParams& depth = *k.depth;
-    const uint32_t fr = uint32_t(k.flat[0]) + Rounding<Dither>::at_start;
-    const uint32_t fg = uint32_t(k.flat[1]) + Rounding<Dither>::at_start;
-    const uint32_t fb = uint32_t(k.flat[2]) + Rounding<Dither>::at_start;
-    uint32_t s = start[0];
-    const uint32_t ds = step[0];
-    counters.tested += uint64_t(x1 - x0);
-    counters.written += uint64_t(x1 - x0);
-    uint8_t* const cend = crow + x1 * bytes_per_pixel(F);  // as in GouraudSpan
-    uint16_t* const zend = zrow + x1;
-    for (ptrdiff_t i = x0 - x1; i != 0; ++i, s += ds) {
-      if (s < depth.s_far) {
-        --counters.written;
-        continue;
-      }
-      const uint32_t code = depth_code(depth, s);
-      if (code >= zend[i]) {
-        --counters.written;
-        continue;
-      }
-      zend[i] = static_cast<uint16_t>(code);
-      const uint32_t o = Rounding<Dither>::at_pixel(x1 + int32_t(i), row);
-      store_pixel<F>(cend + i * bytes_per_pixel(F), 0, (fr + o) >> color_fraction_bits, (fg + o) >> color_fraction_bits,
-                     (fb + o) >> color_fraction_bits);
-    }
-  }
-};
-
-template <PixelFormat F, bool Dither>
-struct GouraudSpan {
-  static constexpr int attribute_count = 3;
+// Flat and Gouraud share one loop: Gouraud steps the colour along the span; flat holds the triangle's colour, its
+// steps the constant 0, which the compiler folds away, so each is its own loop with nothing of the other in it.
+template <PixelFormat F, bool Dither, bool Interpolated>
+struct ColorSpan {
+  static constexpr int attribute_count = Interpolated ? 3 : 0;
   static constexpr uint32_t start_bias(int i) { return i == 0 ? 0 : Rounding<Dither>::at_start; }
   static void fill(uint8_t* crow, uint16_t* zrow, int32_t x0, int32_t x1, int32_t row, const uint32_t* start,
                    const uint32_t* step, const SpanConstants& k, RasterCounters& counters) {
     const DepthParams& depth = *k.depth;
-    uint32_t s = start[0], r = start[1], g = start[2], b = start[3];
-    const uint32_t ds = step[0], dr = step[1], dg = step[2], db = step[3];
+    uint32_t s = start[0], r, g, b, dr = 0, dg = 0, db = 0;
+    const uint32_t ds = step[0];
+    if constexpr (Interpolated) {
+      r = start[1], g = start[2], b = start[3];
+      dr = step[1], dg = step[2], db = step[3];
+    } else {
+      r = uint32_t(k.flat[0]) + Rounding<Dither>::at_start;
+      g = uint32_t(k.flat[1]) + Rounding<Dither>::at_start;
+      b = uint32_t(k.flat[2]) + Rounding<Dither>::at_start;
+    }
     counters.tested += uint64_t(x1 - x0);
     counters.written += uint64_t(x1 - x0);
     // x runs as a negative offset from the span's end: one increment and test per pixel, one index for both rows.
     uint8_t* const cend = crow + x1 * bytes_per_pixel(F);
     uint16_t* const zend = zrow + x1;
-    for (ptrdiff_t i = x0 - x1; i != 0; ++i, s += ds, r += dr, g += dg, b += db) {
+    for (ptrdiff_t i = x0 - x1; i != 0; ++i, s += ds, r += dr, g += dg, b += db) {  // flat: d* are 0, folded away
       if (s < depth.s_far) {
         --counters.written;
         continue;
@@ -405,8 +381,8 @@ template <PixelFormat F, bool Dither>
 TriangleRasterizer for_format(Shading shading, bool vertex_colors) {
   if constexpr (pixel_format_compiled(F)) {
     switch (shading) {
-      case Shading::flat: return &rasterize<FlatSpan<F, Dither>>;
-      case Shading::gouraud: return &rasterize<GouraudSpan<F, Dither>>;
+      case Shading::flat: return &rasterize<ColorSpan<F, Dither, false>>;
+      case Shading::gouraud: return &rasterize<ColorSpan<F, Dither, true>>;
       case Shading::phong:
         return vertex_colors ? &rasterize<PhongSpan<F, Dither, true>> : &rasterize<PhongSpan<F, Dither, false>>;
     }
