@@ -8,8 +8,9 @@
 // and the row counter to the RAM column; MX then mirrors the RAM column, MY the RAM row; pixels outside RAM are
 // ignored. None of this is taken from the driver's rotation tables, so a wrong MADCTL or offset shows as a wrong image.
 //
-// Timing is checked against the datasheets' rules, on a clock advanced by the recorded sleeps only (the time the
-// bytes take on the wire is not counted, so the checks are on the safe side): a reset pulse is at least 10 µs low;
+// Timing is checked against the datasheets' rules, on a clock (in ns) advanced by sleep() only: by the recorded
+// sleeps, or by a record's real elapsed time (the time the bytes take on the wire is not counted, so the checks are
+// on the safe side): a reset pulse is at least 10 µs low;
 // no command within 5 ms of a reset, SWRESET or SLPOUT; no SLPOUT within 120 ms of a hardware reset, or of a SWRESET
 // sent while awake; no SLPIN within 120 ms of SLPOUT. A hardware reset and SWRESET restore the registers' defaults;
 // RAM after power-on and a hardware reset holds noise, so a pixel the driver never wrote shows.
@@ -67,7 +68,7 @@ class PanelEmulator {
   }
 
   // Inputs: time passing, the reset and backlight lines, bytes on the bus.
-  void sleep(std::chrono::microseconds d) { now_ += d.count(); }
+  void sleep(std::chrono::nanoseconds d) { now_ += d.count(); }
   void reset_line(bool high) {
     if (high == reset_high_) return;
     reset_high_ = high;
@@ -75,16 +76,16 @@ class PanelEmulator {
       reset_low_at_ = now_;
       return;
     }
-    if (now_ - reset_low_at_ < 10) {
-      error("reset pulse of " + std::to_string(now_ - reset_low_at_) + " µs is under 10 µs");
+    if (now_ - reset_low_at_ < 10'000) {
+      error("reset pulse of " + us(now_ - reset_low_at_) + " µs is under 10 µs");
       return;
     }
     end_command();
     fill_noise();
     defaults();
     ++hardware_resets_;
-    busy_until_ = now_ + 5'000;
-    slpout_not_before_ = now_ + 120'000;
+    busy_until_ = now_ + 5'000'000;
+    slpout_not_before_ = now_ + 120'000'000;
   }
   void backlight_line(bool high) { backlight_ = high; }
   void receive(const uint8_t* data, size_t n, bool dc) {
@@ -133,7 +134,7 @@ class PanelEmulator {
   int hardware_resets() const { return hardware_resets_; }
   uint64_t pixels_written() const { return pixels_written_; }
   uint16_t ram(int col, int row) const { return ram_[size_t(row) * size_t(m_.ram_width) + size_t(col)]; }
-  int64_t now_us() const { return now_; }
+  int64_t now_us() const { return now_ / 1000; }
   const std::vector<Command>& commands() const { return commands_; }
   const std::vector<std::string>& errors() const { return errors_; }
 
@@ -144,7 +145,12 @@ class PanelEmulator {
   static constexpr uint8_t my = 0x80, mx = 0x40, mv = 0x20, bgr = 0x08;
 
   void error(const std::string& what) {
-    if (errors_.size() < 50) errors_.push_back("t=" + std::to_string(now_) + " µs: " + what);
+    if (errors_.size() < 50) errors_.push_back("t=" + us(now_) + " µs: " + what);
+  }
+  static std::string us(int64_t ns) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.3f", double(ns) * 1e-3);
+    return text;
   }
   static std::string hex(uint8_t v) {
     char text[8];
@@ -172,21 +178,21 @@ class PanelEmulator {
   void begin_command(uint8_t code) {
     end_command();
     if (now_ < busy_until_)
-      error("command " + hex(code) + " " + std::to_string(busy_until_ - now_) + " µs too early after reset/SLPOUT");
+      error("command " + hex(code) + " " + us(busy_until_ - now_) + " µs too early after reset/SLPOUT");
     if (code == slpout && now_ < slpout_not_before_)
-      error("SLPOUT " + std::to_string(slpout_not_before_ - now_) + " µs too early");
+      error("SLPOUT " + us(slpout_not_before_ - now_) + " µs too early");
     if (code == slpin && now_ < slpin_not_before_) error("SLPIN within 120 ms of SLPOUT");
-    commands_.push_back({now_, code, {}});
+    commands_.push_back({now_ / 1000, code, {}});
     switch (code) {
       case swreset:
-        if (awake_) slpout_not_before_ = now_ + 120'000;
+        if (awake_) slpout_not_before_ = now_ + 120'000'000;
         defaults();
-        busy_until_ = now_ + 5'000;
+        busy_until_ = now_ + 5'000'000;
         break;
       case slpout:
         awake_ = true;
-        busy_until_ = now_ + 5'000;
-        slpin_not_before_ = now_ + 120'000;
+        busy_until_ = now_ + 5'000'000;
+        slpin_not_before_ = now_ + 120'000'000;
         break;
       case slpin: awake_ = false; break;
       case invoff: inversion_ = false; break;
@@ -290,7 +296,7 @@ class PanelEmulator {
 
   PanelModule m_;
   std::vector<uint16_t> ram_;
-  int64_t now_ = 0;
+  int64_t now_ = 0;  // ns
   bool reset_high_ = true;
   int64_t reset_low_at_ = 0;
   int64_t busy_until_ = 0, slpout_not_before_ = 0, slpin_not_before_ = 0;

@@ -3,9 +3,10 @@
 // on the recorded clock. Writes the glass as a PNG widened as fixel-sim widens an rgb565 frame, so that fixel-sim's
 // compare can set it beside fixel-sim's render. Exit 1, with the emulator's findings, when the record breaks a
 // datasheet rule (timing, command order), when a transfer ran at another clock or SPI mode than expected, or when
-// the record is malformed.
+// the record is malformed; with --showing also when the panel is dark at the end. The glass is written either way:
+// a dark panel still holds its last frame in RAM.
 //
-//   panel-replay WIRE --panel TYPE --rotate DEG --dc N [--reset N] [--backlight N] --spi-hz HZ -o GLASS.png
+//   panel-replay WIRE --panel TYPE --rotate DEG --dc N [--reset N] [--backlight N] --spi-hz HZ [--showing] -o GLASS.png
 #include <CLI/CLI.hpp>
 
 #include <cstdint>
@@ -29,6 +30,7 @@ struct Options {
   std::string wire, panel, out;
   int rotate = 0, dc = 0, reset = -1, backlight = -1;
   uint32_t spi_hz = 0;
+  bool showing = false;
 };
 
 // One record as board_sim.c writes it (24 bytes, little-endian), with the bytes of a transfer.
@@ -93,9 +95,10 @@ int replay(const Options& o) {
   std::vector<std::string> problems;
   uint64_t transfers = 0, bytes = 0;
   const uint64_t start_ns = records.empty() ? 0 : records.front().time_ns;
+  uint64_t previous_ns = start_ns;
   for (const Record& r : records) {
-    // The emulator's clock counts whole µs since the first record; rounding down keeps its checks on the safe side.
-    panel.sleep(std::chrono::microseconds(int64_t((r.time_ns - start_ns) / 1000) - panel.now_us()));
+    panel.sleep(std::chrono::nanoseconds(int64_t(r.time_ns - previous_ns)));  // the kernel's clock, exactly
+    previous_ns = r.time_ns;
     if (r.kind == 'G') {
       if (r.line == o.reset) panel.reset_line(level(r.lines, o.reset));
       if (r.line == o.backlight) panel.backlight_line(level(r.lines, o.backlight));
@@ -111,6 +114,10 @@ int replay(const Options& o) {
     bytes += r.length;
   }
   for (const std::string& e : panel.errors()) problems.push_back("panel: " + e);
+  if (o.showing && !panel.showing())
+    problems.push_back(std::string("the panel is dark at the end: ") + (panel.awake() ? "" : "asleep, ") +
+                       (panel.display_on() ? "" : "display off, ") + (panel.backlight() ? "" : "backlight off, ") +
+                       "not showing its RAM");
 
   size_t ramwr = 0;
   for (const PanelEmulator::Command& c : panel.commands()) ramwr += c.code == 0x2C;
@@ -155,6 +162,7 @@ int main(int argc, char** argv) {
     app.add_option("--backlight", o.backlight, "Backlight line number, -1 for none")->check(CLI::Range(-1, 7));
     app.add_option("--spi-hz", o.spi_hz, "The clock every transfer must have run at")->required();
     app.add_option("-o", o.out, "The glass as a PNG")->required();
+    app.add_flag("--showing", o.showing, "Fail unless the panel is lit at the end (awake, display on, backlight on)");
     CLI11_PARSE(app, argc, argv);
     return replay(o);
   } catch (const std::exception& e) {

@@ -148,8 +148,10 @@ static int sim_spi_setup(struct spi_device *spi)
 
 static int sim_transfer_one(struct spi_controller *ctlr, struct spi_device *spi, struct spi_transfer *xfer)
 {
+	if (xfer->rx_buf)
+		memset(xfer->rx_buf, 0xff, xfer->len); /* MISO idles high: a panel that is only written answers nothing */
 	if (!xfer->tx_buf)
-		return 0; /* a read: the panel answers nothing here */
+		return 0;
 	mutex_lock(&sim.lock);
 	record('S', 0, spi, xfer->tx_buf, xfer->len, xfer->speed_hz);
 	mutex_unlock(&sim.lock);

@@ -13,7 +13,8 @@
 #   4. fixel-run --panel --blank-on-exit without a frame limit; while it holds the lines a second fixel-run must
 #      find them busy; then SIGTERM: the lines must be released, the backlight off.
 #   5. Refusals: SPI mode and clock the controller refuses, a missing spidev, GPIO chip and line. Each must exit
-#      non-zero with one message, holding no line afterwards.
+#      non-zero with one message, having sent nothing and set no line (the record stays empty, the levels as
+#      they were).
 #   6. As a user who is not root: permission denied for spidev, then for the GPIO chip, until the user is in
 #      groups spi and gpio; then fixel-run draws.
 # Settings come from /board-vm.conf (FRAMES, ACK_TIMEOUT, PANEL, ROTATE, SPI_HZ).
@@ -111,13 +112,15 @@ done
 say panel "$PANEL on $spidev, lines 0 1 2 of $chip"
 # fixel-run on the panel: SPI DEVICE, CLOCK, MODE, GPIO CHIP, D/C LINE, then more options. With PANEL_EXEC=exec
 # (in a background subshell) fixel-run replaces the subshell, so that $! is fixel-run's own pid.
+PANEL_EXEC=
 panel() {
   p_spi=$1 p_hz=$2 p_mode=$3 p_chip=$4 p_dc=$5
   shift 5
   $PANEL_EXEC fixel-run /scene.toml --mesh /mesh.fxm --panel "$PANEL" --rotate "$ROTATE" --spi "$p_spi" \
     --spi-hz "$p_hz" --spi-mode "$p_mode" --gpiochip "$p_chip" --dc "$p_dc" --reset 1 --backlight 2 "$@"
 }
-# The lines fixel-run holds, from the kernel's own account of GPIO consumers.
+# The lines a running fixel-run holds, from the kernel's own account of GPIO consumers. (Once it has exited the
+# kernel has released them whatever fixel-run did, so this is asked only while one runs.)
 held() { grep -c '|fixel-run' /sys/kernel/debug/gpio; }
 
 # 3: the recorded frames.
@@ -127,13 +130,12 @@ panel "$spidev" "$SPI_HZ" 0 "$chip" 0 --frames "$FRAMES" 2>/tmp/run3.log
 status=$?
 show_log run3 /tmp/run3.log
 say run3 exit $status
-say run3 lines "$(cat $sim/lines) held $(held)"
+say run3 lines "$(cat $sim/lines)"
 cat $sim/wire >/dev/vda || fail "cannot write the record to /dev/vda"
 sync
 say run3 wire "$(wc -c <$sim/wire) bytes, $(cat $sim/dropped) dropped"
 
 # 4: busy lines while a run holds them, then SIGTERM.
-PANEL_EXEC=
 (
   PANEL_EXEC=exec
   panel "$spidev" "$SPI_HZ" 0 "$chip" 0 --blank-on-exit 2>/tmp/run4.log
@@ -145,16 +147,18 @@ panel "$spidev" "$SPI_HZ" 0 "$chip" 0 --frames 1 2>/tmp/busy.log
 status=$?
 say refuse busy $status "$(wc -l </tmp/busy.log)" "$(tr '\n' ' ' </tmp/busy.log)"
 sigterm run4 $pid
-say run4 lines_after "$(cat $sim/lines) held $(held)"
+say run4 lines_after "$(cat $sim/lines)"
 
-# 5: refusals, each with nothing held afterwards.
+# 5: refusals, each on a fresh record: "refuse_wire NAME BYTES LEVELS-BEFORE LEVELS-AFTER".
 refuse() {  # NAME ARGS...
   name=$1
   shift
+  echo >$sim/wire
+  levels=$(cat $sim/lines)
   panel "$@" --frames 1 2>/tmp/refuse.log
   status=$?
   say refuse "$name" $status "$(wc -l </tmp/refuse.log)" "$(tr '\n' ' ' </tmp/refuse.log)"
-  say refuse_held "$name" "$(held)"
+  say refuse_wire "$name" "$(wc -c <$sim/wire) $levels $(cat $sim/lines)"
 }
 refuse mode "$spidev" "$SPI_HZ" 3 "$chip" 0
 refuse clock "$spidev" 500000 0 "$chip" 0

@@ -303,12 +303,12 @@ status4=$found
 wait_for "run4 lines_after" 10
 lines4=$found
 refusals="mode clock no_spidev no_chip no_line"
-declare -A refused refused_held
+declare -A refused refused_wire
 for name in $refusals; do
   wait_for "refuse $name" 60
   refused[$name]=$found
-  wait_for "refuse_held $name" 10
-  refused_held[$name]=$found
+  wait_for "refuse_wire $name" 10
+  refused_wire[$name]=$found
 done
 declare -A user
 for name in no_groups spi_only spi_gpio; do
@@ -355,7 +355,7 @@ case $wire3 in
 esac
 head -c "$wire_bytes" "$run/wire.img" >"$run/panel.wire"
 "${replay[@]}" "$run/panel.wire" --panel $panel --rotate $rotate --dc 0 --reset 1 --backlight 2 --spi-hz $spi_hz \
-  -o "$run/glass.png" >"$run/replay.txt" 2>&1 || die "the panel's record does not replay cleanly:
+  --showing -o "$run/glass.png" >"$run/replay.txt" 2>&1 || die "the panel's record does not replay cleanly:
 $(cat "$run/replay.txt")"
 last=$(frame_png panel-ref $((frames - 1)))
 "${sim[@]}" compare "$last" "$run/glass.png" --max-error 0 >"$run/panel-compare.txt" 2>&1 ||
@@ -371,13 +371,11 @@ if [ "$frames" -gt 1 ]; then
   cmp -s "$previous" "$last" || panel_match="$panel_match and differs from frame $((frames - 2))"
 fi
 # Lines: D/C, reset, backlight, spare. After a run without --blank-on-exit reset and backlight stay high; after
-# --blank-on-exit the backlight is off; after every run the kernel lists no line held by fixel-run.
-[[ $lines3 == ?11?" held 0" ]] ||
-  die "after the panel run the lines are '$lines3', not reset and backlight high, none held"
+# --blank-on-exit the backlight is off. While a run draws, the kernel lists its three lines as held by fixel-run.
+[[ $lines3 == ?11? ]] || die "after the panel run the lines are '$lines3', not reset and backlight high"
 [ "$held4" = 3 ] || die "while fixel-run drives the panel the kernel lists $held4 of its lines held, not 3"
 [ "$status4" = 0 ] || die "fixel-run --panel exited with status $status4 after SIGTERM"
-[[ $lines4 == ??0?" held 0" ]] ||
-  die "after SIGTERM with --blank-on-exit the lines are '$lines4', not backlight low, none held"
+[[ $lines4 == ??0? ]] || die "after SIGTERM with --blank-on-exit the lines are '$lines4', not backlight low"
 # Refusals: "STATUS LINES MESSAGE": non-zero, one line, naming the device and the problem.
 check_refusal() {  # NAME FOUND EXPECTED-FRAGMENT
   local status=${2%% *} rest=${2#* }
@@ -392,8 +390,10 @@ check_refusal "a 500 kHz clock" "${refused[clock]}" "/dev/spidev0.0: SPI clock 5
 check_refusal "a missing spidev" "${refused[no_spidev]}" "/dev/spidev9.0: no such device"
 check_refusal "a missing GPIO chip" "${refused[no_chip]}" "gpiochip9: no such GPIO chip"
 check_refusal "a missing line" "${refused[no_line]}" "line 7 does not exist"
-for name in $refusals; do
-  [ "${refused_held[$name]}" = 0 ] || die "after the $name refusal the kernel lists ${refused_held[$name]} lines held"
+for name in $refusals; do  # "BYTES BEFORE AFTER": nothing recorded, the levels as they were
+  read -r bytes levels_before levels_after <<<"${refused_wire[$name]}"
+  [ "$bytes" = 0 ] && [ "$levels_before" = "$levels_after" ] ||
+    die "the $name refusal touched the wires: $bytes bytes recorded, lines $levels_before -> $levels_after"
 done
 # Not root: the device files belong to groups spi and gpio (mode 660), as udev gives them on Raspberry Pi OS.
 check_refusal "a user in neither group spi nor gpio" "${user[no_groups]}" \
@@ -419,7 +419,7 @@ say "$match"
 say "SIGTERM: console $before -> $during -> $after, exit status 0, \"$summary2\""
 say "panel: $panel_wiring; $(head -n 1 "$run/replay.txt" | sed 's|^.*/panel.wire: ||')"
 say "$panel_match"
-say "panel lines: held 3 while drawing, released after SIGTERM (backlight off); busy lines, SPI mode 3, a 500 kHz" \
-  "clock, missing spidev, chip and line refused with one message each, no line held after"
+say "panel lines: held 3 while drawing, backlight off after SIGTERM; busy lines, SPI mode 3, a 500 kHz clock," \
+  "missing spidev, chip and line refused with one message each, nothing sent and no line set"
 say "not root: spidev refused outside group spi, the GPIO chip outside group gpio; in both, fixel-run draws"
 say "passed: downloads and unpacking $downloaded s, qemu $t_boot_total s, total $(since "$started") s"
