@@ -117,12 +117,11 @@ kver=$(ls "$kernel/lib/modules" | head -n 1)
 kbuild_root=$work/unpacked/kbuild-$kver
 if [ ! -f "$kbuild_root/.complete" ]; then
   rm -rf "$kbuild_root"
-  fetch "linux-headers-$kver" arm64 "$kernel_version"
-  dpkg-deb -x "$deb" "$kbuild_root" || die "$deb: cannot unpack"
-  fetch "linux-headers-${kver%-arm64}-common" all "$kernel_version"
-  dpkg-deb -x "$deb" "$kbuild_root" || die "$deb: cannot unpack"
-  fetch "linux-kbuild-${kver%%.*}.$(echo "$kver" | cut -d. -f2)" "$(dpkg --print-architecture)" "$kernel_version"
-  dpkg-deb -x "$deb" "$kbuild_root" || die "$deb: cannot unpack"
+  for package in "linux-headers-$kver arm64" "linux-headers-${kver%-arm64}-common all" \
+    "linux-kbuild-$(echo "$kver" | cut -d. -f1,2) $(dpkg --print-architecture)"; do
+    fetch $package "$kernel_version"  # NAME ARCH, split
+    dpkg-deb -x "$deb" "$kbuild_root" || die "$deb: cannot unpack"
+  done
   # The headers' Makefile names the common half by its installed path: point it into this tree.
   sed -i "s|^include /usr/src/|include $kbuild_root/usr/src/|" "$kbuild_root/usr/src/linux-headers-$kver/Makefile"
   touch "$kbuild_root/.complete"
@@ -330,21 +329,25 @@ t_boot_total=$(since "$boot_start")
 # before must differ, or the check could not tell which frame is on the screen.
 wait "$sim_pid" || die "fixel-sim render failed: $(tail -n 3 "$run/sim.log")"
 sim_pid=
-last=$(frame_png ref $((frames - 1)))
-"${sim[@]}" compare "$last" "$run/screen.png" --max-error 0 >"$run/compare.txt" 2>&1 ||
-  die "the screen ($run/screen.png) differs from fixel-sim's frame $((frames - 1)) ($last):
-$(cat "$run/compare.txt")"
-match="the screendump equals fixel-sim's frame $((frames - 1)) in all $((width * height)) pixels"
-if [ "$frames" -gt 1 ]; then
-  previous=$(frame_png ref $((frames - 2)))
+check_frame() {  # NAME IMAGE WHAT PIXELS: IMAGE against fixel-sim's NAME frames; sets `shown` to what was found
+  local last previous
+  last=$(frame_png "$1" $((frames - 1)))
+  "${sim[@]}" compare "$last" "$2" --max-error 0 >"$2.compare.txt" 2>&1 ||
+    die "$3 ($2) differs from fixel-sim's frame $((frames - 1)) ($last):
+$(cat "$2.compare.txt")"
+  shown="$3 equals fixel-sim's frame $((frames - 1)) in all $4 pixels"
+  [ "$frames" -gt 1 ] || return 0
+  previous=$(frame_png "$1" $((frames - 2)))
   if cmp -s "$previous" "$last"; then
-    match="$match (the scene does not move: frame $((frames - 2)) is the same)"
-  elif "${sim[@]}" compare "$previous" "$run/screen.png" --max-error 0 >/dev/null 2>&1; then
-    die "the screen also passes as frame $((frames - 2)), which differs from frame $((frames - 1)): compare is broken"
+    shown="$shown (the scene does not move: frame $((frames - 2)) is the same)"
+  elif "${sim[@]}" compare "$previous" "$2" --max-error 0 >/dev/null 2>&1; then
+    die "$3 also passes as frame $((frames - 2)), which differs from frame $((frames - 1)): compare is broken"
   else
-    match="$match and differs from frame $((frames - 2))"
+    shown="$shown and differs from frame $((frames - 2))"
   fi
-fi
+}
+check_frame ref "$run/screen.png" "the screendump" $((width * height))
+match=$shown
 
 # --- The panel's frames: the record replayed into the emulator must show fixel-sim's frame N-1, not N-2.
 run3_log=$(serial | sed -n 's/^BOARD_VM run3: //p')
@@ -357,19 +360,8 @@ head -c "$wire_bytes" "$run/wire.img" >"$run/panel.wire"
 "${replay[@]}" "$run/panel.wire" --panel $panel --rotate $rotate --dc 0 --reset 1 --backlight 2 --spi-hz $spi_hz \
   --showing -o "$run/glass.png" >"$run/replay.txt" 2>&1 || die "the panel's record does not replay cleanly:
 $(cat "$run/replay.txt")"
-last=$(frame_png panel-ref $((frames - 1)))
-"${sim[@]}" compare "$last" "$run/glass.png" --max-error 0 >"$run/panel-compare.txt" 2>&1 ||
-  die "the panel ($run/glass.png) differs from fixel-sim's frame $((frames - 1)) ($last):
-$(cat "$run/panel-compare.txt")"
-panel_match="the panel's glass equals fixel-sim's frame $((frames - 1)) in all $((panel_width * panel_height)) pixels"
-if [ "$frames" -gt 1 ]; then
-  previous=$(frame_png panel-ref $((frames - 2)))
-  if ! cmp -s "$previous" "$last" &&
-    "${sim[@]}" compare "$previous" "$run/glass.png" --max-error 0 >/dev/null 2>&1; then
-    die "the panel also passes as frame $((frames - 2)), which differs from frame $((frames - 1)): compare is broken"
-  fi
-  cmp -s "$previous" "$last" || panel_match="$panel_match and differs from frame $((frames - 2))"
-fi
+check_frame panel-ref "$run/glass.png" "the panel's glass" $((panel_width * panel_height))
+panel_match=$shown
 # Lines: D/C, reset, backlight, spare. After a run without --blank-on-exit reset and backlight stay high; after
 # --blank-on-exit the backlight is off. While a run draws, the kernel lists its three lines as held by fixel-run.
 [[ $lines3 == ?11? ]] || die "after the panel run the lines are '$lines3', not reset and backlight high"
