@@ -26,7 +26,13 @@ if(FIXEL_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-set(FIXEL_WARNINGS -Wall -Wextra -Wconversion -Wshadow -Werror)
+# Warnings as errors are the project's own check (tools/test.sh and CI turn it on), not every user's build: a newer
+# compiler's new warning must not break someone's build of a release.
+option(FIXEL_WERROR "Treat warnings as errors" OFF)
+set(FIXEL_WARNINGS -Wall -Wextra -Wconversion -Wshadow)
+if(FIXEL_WERROR)
+  list(APPEND FIXEL_WARNINGS -Werror)
+endif()
 
 # libFuzzer targets (tests/fuzz): needs clang; combine with FIXEL_SANITIZE, as tools/test.sh's sanitize build does.
 option(FIXEL_FUZZ "Build the libFuzzer targets in tests/fuzz (clang only)" OFF)

@@ -1,4 +1,4 @@
-// spidev transport: open and configure /dev/spidevB.C, write through SPI_IOC_MESSAGE in pieces of at most bufsiz.
+// spidev transport: open and configure /dev/spidevB.C, one SPI_IOC_MESSAGE per transfer of at most bufsiz.
 #include "spi.h"
 
 #include <fcntl.h>
@@ -62,21 +62,16 @@ SpidevBus::~SpidevBus() {
 }
 
 void SpidevBus::transfer(const uint8_t* data, size_t n) {
-  while (n > 0) {
-    const size_t piece = std::min(n, bufsiz_);
-    spi_ioc_transfer t{};
-    t.tx_buf = reinterpret_cast<uintptr_t>(data);
-    t.len = uint32_t(piece);
-    t.speed_hz = config_.speed_hz;
-    t.bits_per_word = 8;
-    if (::ioctl(fd_, SPI_IOC_MESSAGE(1), &t) < 0) {
-      const int err = errno;
-      throw DisplayError(config_.device + ": SPI transfer of " + std::to_string(piece) + " bytes failed (" +
-                         std::strerror(err) + ")" +
-                         (err == EMSGSIZE ? " — over spidev's bufsiz: check /sys/module/spidev/parameters/bufsiz" : ""));
-    }
-    data += piece;
-    n -= piece;
+  spi_ioc_transfer t{};
+  t.tx_buf = reinterpret_cast<uintptr_t>(data);
+  t.len = uint32_t(n);
+  t.speed_hz = config_.speed_hz;
+  t.bits_per_word = 8;
+  if (::ioctl(fd_, SPI_IOC_MESSAGE(1), &t) < 0) {
+    const int err = errno;
+    throw DisplayError(config_.device + ": SPI transfer of " + std::to_string(n) + " bytes failed (" +
+                       std::strerror(err) + ")" +
+                       (err == EMSGSIZE ? " — over spidev's bufsiz: check /sys/module/spidev/parameters/bufsiz" : ""));
   }
 }
 

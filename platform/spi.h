@@ -10,8 +10,9 @@ namespace fixel::platform {
 class SpiBus {
  public:
   virtual ~SpiBus() = default;
+  // One transfer of n bytes, 0 < n <= max_transfer().
   virtual void transfer(const uint8_t* data, size_t n) = 0;
-  // The largest transfer the bus takes in one go: callers split longer data into pieces of at most this size.
+  // The largest transfer the bus takes in one go: callers (PanelDisplay::write) split longer data into pieces.
   virtual size_t max_transfer() const { return 4096; }
 };
 
@@ -24,7 +25,7 @@ struct SpiConfig {
 // spidev's per-message limit from its module parameter file (the kernel's bufsiz), 4096 when it cannot be read.
 size_t spidev_bufsiz(const std::string& path = "/sys/module/spidev/parameters/bufsiz");
 
-// /dev/spidevB.C, set to the configured mode, 8 bits per word and clock. Transfers longer than bufsiz are split.
+// /dev/spidevB.C, set to the configured mode, 8 bits per word and clock; max_transfer() is spidev's bufsiz.
 // Throws DisplayError naming the device and the fix: SPI not enabled, permission, mode or speed refused.
 class SpidevBus : public SpiBus {
  public:

@@ -21,7 +21,8 @@ foreach(source ${FIXEL_TEST_SOURCES})
     target_compile_definitions(${name} PRIVATE FIXEL_UNDER_EMULATOR)
   endif()
   target_compile_definitions(${name} PRIVATE FIXEL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-                                             FIXEL_BINARY_DIR="${PROJECT_BINARY_DIR}")
+                                             FIXEL_BINARY_DIR="${PROJECT_BINARY_DIR}"
+                                             FIXEL_TEST_CXX="${CMAKE_CXX_COMPILER}")
   set(properties "")
   if(name STREQUAL "test_soak")
     set(properties PROPERTIES LABELS soak)  # 2,000 frames a backend; tools/soak.sh runs 100,000
@@ -91,7 +92,8 @@ else()
            COMMAND ${CMAKE_CTEST_COMMAND} --build-and-test ${board_dir} ${board_build}/build
                    --build-generator ${CMAKE_GENERATOR} --build-makeprogram ${CMAKE_MAKE_PROGRAM} --build-noclean
                    --build-options -DCMAKE_TOOLCHAIN_FILE=${PROJECT_SOURCE_DIR}/cmake/toolchains/cortex-m4.cmake
-                                   -DFIXEL_MESH_HEADER=${board_mesh} -DFIXEL_MESH_SYMBOL=torus1k_mesh)
+                                   -DFIXEL_MESH_HEADER=${board_mesh} -DFIXEL_MESH_SYMBOL=torus1k_mesh
+                                   -DFIXEL_WERROR=${FIXEL_WERROR})
   set_tests_properties(bare_metal_build PROPERTIES FIXTURES_SETUP bare_metal ENVIRONMENT CMAKE_BUILD_PARALLEL_LEVEL=2)
   add_test(NAME bare_metal_link_check_catches_new
            COMMAND ${CMAKE_COMMAND} -DNM=${FIXEL_ARM_NM} -DELF=${board_build}/build/alloc_probe.elf

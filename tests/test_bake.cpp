@@ -257,18 +257,15 @@ TEST_CASE("baked files and headers hold the blob", "[bake]") {
   }
   CHECK(bytes == blob);
 
-  // And it is C++ a compiler accepts, holding those bytes (skipped where no compiler is on the PATH).
-  if (std::system("command -v c++ > /dev/null 2>&1") == 0) {
-    const std::string check = dir.path + "/check.cpp";
-    std::ofstream(check) << "#include \"m.h\"\n"
-                         << "static_assert(sizeof(test_mesh) == test_mesh_size);\n"
-                         << "static_assert(test_mesh[0] == 0x46 && test_mesh[test_mesh_size - 1] == "
-                         << int(blob.back()) << ");\n";
-    CHECK(std::system(("c++ -std=c++17 -fsyntax-only -Wall -Werror " + check).c_str()) == 0);
-    fs::remove(check);
-  } else {
-    WARN("no c++ on the PATH: the header was not compiled");
-  }
+  // And it is C++ a compiler accepts, holding those bytes: the compiler this suite was built with, so the check
+  // runs wherever the tests do.
+  const std::string check = dir.path + "/check.cpp";
+  std::ofstream(check) << "#include \"m.h\"\n"
+                       << "static_assert(sizeof(test_mesh) == test_mesh_size);\n"
+                       << "static_assert(test_mesh[0] == 0x46 && test_mesh[test_mesh_size - 1] == " << int(blob.back())
+                       << ");\n";
+  CHECK(std::system((std::string(FIXEL_TEST_CXX) + " -std=c++17 -fsyntax-only -Wall -Werror " + check).c_str()) == 0);
+  fs::remove(check);
 
   CHECK_THROWS_AS(write_baked_header(dir.path + "/x.h", blob, "2bad"), ToolError);
   CHECK_THROWS_AS(write_baked_header(dir.path + "/x.h", blob, "no-dash"), ToolError);

@@ -47,7 +47,6 @@ std::vector<uint8_t> rasterize_alone(P a, P b, P c, RasterCounters* counters = n
   const FrameVertex* const pv[3] = {&v[0], &v[1], &v[2]};
   RasterState st;
   st.depth = make_depth_params(q16::from_int(1), q16::from_int(10));
-  st.frame_height = H;
   BandBuffers band{{color.data(), W, H, W * 3, PixelFormat::rgb888}, depth.data(), 0, H};
   const int32_t flat[3] = {200 << color_fraction_bits, 100 << color_fraction_bits, 50 << color_fraction_bits};
   RasterCounters local;

@@ -63,9 +63,11 @@ TEST_CASE("rendering frames allocates nothing, in every mode") {
       platform::FrameImage frame;
       REQUIRE(renderer.render(0, frame) == Status::ok);  // sizes the output image (allocates, before the trap)
       caught = 0;
+      Status status[3];
       trap = true;
-      for (int f = 1; f < 4; ++f) renderer.render(f, frame);
+      for (int f = 1; f < 4; ++f) status[f - 1] = renderer.render(f, frame);
       trap = false;
+      for (const Status s : status) REQUIRE(s == Status::ok);
       REQUIRE(renderer.stats().pixels_written > 0);
       REQUIRE(renderer.stats().clipped > 0);
       REQUIRE(caught.load() == 0);

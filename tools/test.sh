@@ -4,9 +4,11 @@
 #   sanitize  build-sanitize/  the whole suite under AddressSanitizer + UBSan (clang++-14), and each libFuzzer
 #                              target for FIXEL_FUZZ_SECONDS on its corpus (label fuzz)
 #   armhf     build-armhf/     the whole suite cross-compiled, run under qemu-arm
-#   arm64     build-arm64/     the same under qemu-aarch64, and the emulated arm64 board (label vm)
+#   arm64     build-arm64/     the same under qemu-aarch64, and the emulated arm64 board (label vm); built as Release
+#                              (-O3), the other builds RelWithDebInfo (-O2 -g), so both optimization levels are tested
 #   tidy      build/           tools/tidy.sh: clang-tidy 14 over every translation unit, clean or it fails
-# Both cross suites include the precision scenes' golden checksums: the output is bit-exact on all three.
+# Every build treats warnings as errors (FIXEL_WERROR). Both cross suites include the precision scenes' golden
+# checksums: the output is bit-exact on all three.
 #   tools/test.sh [native|sanitize|armhf|arm64|tidy]...    (no argument: all five, in that order)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -14,7 +16,7 @@ jobs=$(nproc)
 run() {  # DIR CMAKE-ARGS...
   local dir=$1
   shift
-  cmake -S . -B "$dir" "$@" >/dev/null
+  cmake -S . -B "$dir" -DFIXEL_WERROR=ON "$@" >/dev/null
   cmake --build "$dir" -j"$jobs"
   ctest --test-dir "$dir" --output-on-failure -j"$jobs"
 }
@@ -29,7 +31,9 @@ for v in "${builds[@]}"; do
         -DFIXEL_FUZZ=ON -DFIXEL_FUZZ_SECONDS="${FIXEL_FUZZ_SECONDS:-60}" ;;
     armhf | arm64)
       tools/cross/sysroot.sh "$v" "build-sysroot/$v"
-      run "build-$v" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_TOOLCHAIN_FILE="cmake/toolchains/$v.cmake" \
+      type=RelWithDebInfo
+      [ "$v" = arm64 ] && type=Release
+      run "build-$v" -DCMAKE_BUILD_TYPE=$type -DCMAKE_TOOLCHAIN_FILE="cmake/toolchains/$v.cmake" \
         -DFIXEL_SYSROOT="$PWD/build-sysroot/$v" ;;
     tidy) tools/tidy.sh build ;;
     *) echo "tools/test.sh: unknown build '$v' (native, sanitize, armhf, arm64 or tidy)" >&2; exit 2 ;;

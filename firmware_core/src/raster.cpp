@@ -19,9 +19,6 @@ constexpr int64_t floor_div(int64_t a, int64_t b) {  // b > 0
 }
 constexpr int64_t ceil_div(int64_t a, int64_t b) { return -floor_div(-a, b); }
 
-// ceil((y − 128) / 256): the first pixel row whose centre is at or below y (1/256 pixel).
-constexpr int32_t row_at_or_below(int32_t y) { return static_cast<int32_t>((int64_t{y} + 127) >> 8); }
-
 // Inlined: a call per gradient costs as much as the gradient (GCC leaves it out of line in the large rasterizers).
 #if defined(__GNUC__)
 #define FIXEL_INLINE inline __attribute__((always_inline))

@@ -24,7 +24,6 @@ namespace {
 
 constexpr uint16_t vertex_lit = 1u << 0;        // Gouraud colour computed
 constexpr uint16_t vertex_projected = 1u << 1;  // screen position valid
-constexpr uint16_t vertex_phong_ready = 1u << 2;  // Phong attributes rewritten for the rasterizer
 
 
 int attribute_count(Shading s, bool colors) {
@@ -39,9 +38,6 @@ int attribute_count(Shading s, bool colors) {
 int32_t levels_q20(q30 v, int32_t max) { return saturate32(round_shift(int64_t{v.raw} * max, 30 - color_fraction_bits)); }
 
 uint32_t to_level(q30 v, int32_t max) { return uint32_t(round_shift(int64_t{v.raw} * max, 30)); }
-
-// ceil((y - 128) / 256): the first pixel row whose centre is at or below y (1/256 pixel).
-int32_t row_at_or_below(int32_t y) { return static_cast<int32_t>((int64_t{y} + 127) >> 8); }
 
 // The first row value by value, the others copied from it: a row-sized copy, where one memset of the whole band
 // would be a byte-counted `rep stosb` on x86 (and no faster on small cores).
@@ -158,7 +154,6 @@ void Renderer::project_phong(FrameVertex& fv) const {
   const int64_t w = fv.v.clip.w.raw;
   fv.v.attr[3] = saturate32(round_div(int64_t{fv.v.attr[3]} * (int64_t{1} << phong_position_bits), w));
   fv.v.attr[4] = saturate32(round_div(int64_t{fv.v.attr[4]} * (int64_t{1} << phong_position_bits), w));
-  fv.flags |= vertex_phong_ready;
 }
 
 bool Renderer::add_triangle(uint32_t i0, uint32_t i1, uint32_t i2, const int32_t flat[3], uint16_t draw) {
@@ -217,7 +212,6 @@ Status Renderer::draw(const MeshView& mesh, const mat4& model, const Material& m
   d.shade = make_shade_context(setup_.lights, setup_.light_count, view_, model, material, setup_.camera.near);
   d.raster.depth = depth_;
   d.raster.shade = shading == Shading::phong ? &d.shade : nullptr;
-  d.raster.frame_height = config_.height;
   const bool colors = mesh.colors != nullptr;
   d.rasterizer = select_rasterizer(shading, config_.format, setup_.dither, colors);
   const int attrs = attribute_count(shading, colors);

@@ -100,7 +100,6 @@ inline RasterCase read_raster_case(Bytes& in) {
   const q16 near = q16::from_raw(in.range(1, int32_max / 2));
   const q16 far = q16::from_raw(int32_t(std::min<int64_t>(int64_t{near.raw} * in.range(2, 1 << 20), int32_max)));
   c.state.depth = make_depth_params(near, far);
-  c.state.frame_height = c.height;
   if (c.shading == Shading::phong) {
     Light lights[max_lights];
     const int count = in.range(0, max_lights);

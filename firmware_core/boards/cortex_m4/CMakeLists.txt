@@ -23,7 +23,11 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE RelWithDebInfo)  # -O2 -g, as the host builds; -g adds nothing that is loaded
 endif()
-set(FIXEL_WARNINGS -Wall -Wextra -Wconversion -Wshadow -Werror)
+option(FIXEL_WERROR "Treat warnings as errors (tools/test.sh and CI)" OFF)
+set(FIXEL_WARNINGS -Wall -Wextra -Wconversion -Wshadow)
+if(FIXEL_WERROR)
+  list(APPEND FIXEL_WARNINGS -Werror)
+endif()
 
 set(repository ${CMAKE_CURRENT_SOURCE_DIR}/../../..)
 cmake_path(ABSOLUTE_PATH repository NORMALIZE)

@@ -39,6 +39,10 @@ namespace fixel {
 inline constexpr int subpixel_bits = 8;
 inline constexpr int color_fraction_bits = 20;  // Gouraud colours: channel levels (0..max) in Q.20
 
+// ceil((y − 128) / 256): the first pixel row whose centre is at or below y (1/256 pixel). Binning (renderer.cpp)
+// and the edge walk (raster.cpp) must agree on it, or a triangle's rows would fall between bands.
+constexpr int32_t row_at_or_below(int32_t y) { return static_cast<int32_t>((int64_t{y} + 127) >> 8); }
+
 enum class Shading : uint8_t { flat, gouraud, phong };
 
 // A vertex as the frame holds it: clip-space position and attributes (clipping interpolates these), its screen
@@ -65,7 +69,6 @@ struct BandBuffers {
 struct RasterState {
   DepthParams depth;
   const ShadeContext* shade = nullptr;  // Phong
-  int32_t frame_height = 0;
 };
 
 struct RasterCounters {
