@@ -182,7 +182,10 @@ TEST_CASE("normals and colours in the file are kept", "[mesh_io]") {
       obj += line("v", tetra[i][0], tetra[i][1], tetra[i][2]) + line("vn", normals[i][0], normals[i][1], normals[i][2]);
     for (const auto& f : tetra_faces) {
       obj += "f";
-      for (int v : f) obj += " " + std::to_string(v + 1) + "//" + std::to_string(v + 1);
+      for (int v : f) {  // appended piece by piece: GCC 12 -O3 sees `" " + std::string` as an overlapping memcpy
+        const std::string index = std::to_string(v + 1);
+        obj.append(" ").append(index).append("//").append(index);
+      }
       obj += "\n";
     }
     bool had_normals = false;
