@@ -10,6 +10,7 @@
 #include <limits>
 
 #include "atomic_file.h"
+#include "baked_mesh_file.h"
 #include "mesh_io.h"
 #include "tool_error.h"
 
@@ -31,6 +32,9 @@ int32_t to_q16_rounded(double x) {
 
 int16_t to_int16(double x) { return static_cast<int16_t>(std::clamp<long long>(std::llround(x), -32768, 32767)); }
 
+// uint16 indices reach vertex 65535 at most.
+bool needs_wide_indices(size_t vertices) { return vertices > 65535; }
+
 void check_bakeable(const HostMesh& mesh, const std::string& name) {
   const size_t vertices = mesh.positions.size();
   if (vertices == 0 || mesh.triangles.empty()) fail(name, "cannot bake a mesh without vertices and triangles");
@@ -39,6 +43,12 @@ void check_bakeable(const HostMesh& mesh, const std::string& name) {
   if (mesh.triangles.size() > mesh_max_triangles)
     fail(name, std::to_string(mesh.triangles.size()) + " triangles; a baked mesh holds at most " +
                    std::to_string(mesh_max_triangles));
+  const auto triangles = static_cast<uint32_t>(mesh.triangles.size());
+  const std::string too_large = platform::baked_mesh_too_large(
+      baked_mesh_size(uint32_t(vertices), triangles, !mesh.colors.empty(), needs_wide_indices(vertices)));
+  if (!too_large.empty())
+    fail(name, std::to_string(vertices) + " vertices and " + std::to_string(triangles) + " triangles bake to " +
+                   too_large);
   if (mesh.normals.size() != vertices) fail(name, "needs exactly one normal per vertex");
   if (!mesh.colors.empty() && mesh.colors.size() != vertices) fail(name, "needs one colour per vertex, or none");
   for (size_t i = 0; i < vertices; ++i)
@@ -76,7 +86,7 @@ std::vector<uint8_t> bake_mesh(const HostMesh& mesh, const std::string& name) {
   const auto vertices = static_cast<uint32_t>(mesh.positions.size());
   const auto triangles = static_cast<uint32_t>(mesh.triangles.size());
   const bool has_colors = !mesh.colors.empty();
-  const bool wide = vertices > 65535;
+  const bool wide = needs_wide_indices(vertices);
 
   MeshHeader h{};
   h.magic = mesh_magic;

@@ -9,12 +9,18 @@
 
 namespace fixel::platform {
 
+std::string baked_mesh_too_large(size_t bytes) {
+  if (bytes <= max_baked_mesh_bytes) return "";
+  return std::to_string(bytes) + " bytes, more than the " + std::to_string(max_baked_mesh_bytes) + " (" +
+         std::to_string(max_baked_mesh_bytes >> 20) + " MiB) a baked mesh may be";
+}
+
 BakedMeshFile::BakedMeshFile(const std::string& path) {
   struct stat st {};
   if (stat(path.c_str(), &st) != 0) throw MeshFileError(path + ": " + std::strerror(errno));
   if (!S_ISREG(st.st_mode)) throw MeshFileError(path + ": not a regular file");
   if (st.st_size == 0) throw MeshFileError(path + ": empty file");
-  if (size_t(st.st_size) > max_baked_mesh_bytes) throw MeshFileError(path + ": larger than 256 MiB");
+  if (const std::string e = baked_mesh_too_large(size_t(st.st_size)); !e.empty()) throw MeshFileError(path + ": " + e);
   size_ = size_t(st.st_size);
   words_.resize((size_ + 3) / 4);
   std::FILE* f = std::fopen(path.c_str(), "rb");
@@ -26,7 +32,7 @@ BakedMeshFile::BakedMeshFile(const std::string& path) {
 }
 
 BakedMeshFile::BakedMeshFile(const uint8_t* data, size_t size, const std::string& name) {
-  if (size > max_baked_mesh_bytes) throw MeshFileError(name + ": larger than 256 MiB");
+  if (const std::string e = baked_mesh_too_large(size); !e.empty()) throw MeshFileError(name + ": " + e);
   size_ = size;
   words_.resize((size + 3) / 4);
   if (size) std::memcpy(words_.data(), data, size);

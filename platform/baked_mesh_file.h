@@ -14,7 +14,12 @@ struct MeshFileError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// The largest baked mesh fixel-run and fixel-sim load, and so the largest `fixel-sim mesh` bakes.
 inline constexpr size_t max_baked_mesh_bytes = size_t{1} << 28;
+
+// "" when a baked mesh of `bytes` may be loaded; otherwise "N bytes, more than the ... a baked mesh may be": the one
+// rule, in the same words, for the loader and the baker.
+std::string baked_mesh_too_large(size_t bytes);
 
 class BakedMeshFile {
  public:

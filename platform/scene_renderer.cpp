@@ -1,15 +1,19 @@
 // Scene renderer: buffers sized from the scene and the mesh, then begin_frame / draw / end_frame per frame.
 #include "scene_renderer.h"
 
+#include <algorithm>
 #include <cstring>
+#include <new>
 
 namespace fixel::platform {
 
 namespace {
 
-// Triangles that may be clipped at the near plane or the guard band: all of them at worst, which for the meshes a
-// host renders is affordable and makes scratch_full impossible.
-uint32_t clip_budget(const MeshView& mesh) { return mesh.triangle_count(); }
+// Clipping room to start with: in ordinary scenes only a sliver of the mesh crosses the near plane or the guard band.
+// A frame that needs more grows it (draw_frame); room for every triangle, the most any frame can need, is the cap.
+uint32_t initial_clip_budget(const MeshView& mesh) {
+  return std::min(mesh.triangle_count(), mesh.triangle_count() / 32 + 64);
+}
 
 void copy_band(void* user, const Band& band) {
   FrameImage& out = *static_cast<FrameImage*>(user);
@@ -26,13 +30,20 @@ void copy_band(void* user, const Band& band) {
 }  // namespace
 
 SceneRenderer::SceneRenderer(const Scene& scene, const MeshView& mesh, const std::string& name, bool direct)
-    : scene_(scene), setup_(make_scene_setup(scene, name)), mesh_(mesh) {
+    : scene_(scene), name_(name), setup_(make_scene_setup(scene, name)), mesh_(mesh),
+      clip_budget_(initial_clip_budget(mesh)) {
   setup_.frame.lights = setup_.lights;
   const int32_t w = scene.width, h = scene.height, band = setup_.band_height;
   const int bpp = bytes_per_pixel(setup_.format);
-  color_.resize(size_t(w) * size_t(band) * size_t(bpp));
-  depth_.resize(size_t(w) * size_t(direct ? h : band));
-  scratch_.resize(scratch_bytes(mesh.vertex_count(), mesh.triangle_count(), clip_budget(mesh), band_count(h, band)) / 8);
+  const size_t color_bytes = size_t(w) * size_t(band) * size_t(bpp);
+  const size_t depth_count = size_t(w) * size_t(direct ? h : band);
+  try {
+    color_.resize(color_bytes);
+    depth_.resize(depth_count);
+  } catch (const std::bad_alloc&) {
+    throw out_of_memory(color_bytes + depth_count * sizeof(uint16_t) + scratch_size(clip_budget_));
+  }
+  allocate_scratch();
   RendererConfig cfg;
   cfg.width = w;
   cfg.height = h;
@@ -48,10 +59,33 @@ SceneRenderer::SceneRenderer(const Scene& scene, const MeshView& mesh, const std
   banded_ = cfg;
 }
 
-Status SceneRenderer::render(int frame, BandSink sink, void* user) {
-  if (renderer_.init(banded_) != Status::ok) return Status::bad_config;  // back to the own buffers (cheap: checks)
-  return draw_frame(frame, sink, user);
+size_t SceneRenderer::memory_bytes() const {
+  return color_.size() + depth_.size() * sizeof(uint16_t) + scratch_.size() * sizeof(uint64_t);
 }
+
+size_t SceneRenderer::scratch_size(uint32_t clip_budget) const {
+  return scratch_bytes(mesh_.vertex_count(), mesh_.triangle_count(), clip_budget,
+                       band_count(scene_.height, setup_.band_height));
+}
+
+SceneError SceneRenderer::out_of_memory(size_t bytes) const {
+  return SceneError(name_ + ": needs " + std::to_string(bytes) + " bytes to render (" + std::to_string(scene_.width) +
+                    "x" + std::to_string(scene_.height) + ", " + std::to_string(mesh_.vertex_count()) + " vertices, " +
+                    std::to_string(mesh_.triangle_count()) + " triangles, clipping room for " +
+                    std::to_string(clip_budget_) + "); not enough memory");
+}
+
+void SceneRenderer::allocate_scratch() {
+  const size_t bytes = scratch_size(clip_budget_);
+  scratch_ = {};  // it holds nothing between frames: only the new size need fit
+  try {
+    scratch_.resize(bytes / sizeof(uint64_t));  // scratch_bytes() is a multiple of 32
+  } catch (const std::bad_alloc&) {
+    throw out_of_memory(color_.size() + depth_.size() * sizeof(uint16_t) + bytes);
+  }
+}
+
+Status SceneRenderer::render(int frame, BandSink sink, void* user) { return draw_frame(frame, banded_, sink, user); }
 
 Status SceneRenderer::render(int frame, const Target& into) {
   if (into.width != banded_.width || into.height != banded_.height || into.format != banded_.format ||
@@ -61,16 +95,24 @@ Status SceneRenderer::render(int frame, const Target& into) {
   cfg.band_height = into.height;
   cfg.color = into.pixels;
   cfg.color_stride = into.stride;
-  const Status s = renderer_.init(cfg);
-  return s != Status::ok ? s : draw_frame(frame, nullptr, nullptr);
+  return draw_frame(frame, cfg, nullptr, nullptr);
 }
 
-Status SceneRenderer::draw_frame(int frame, BandSink sink, void* user) {
-  Status s = renderer_.begin_frame(setup_.frame);
-  if (s != Status::ok) return s;
-  s = renderer_.draw(mesh_, model_matrix(scene_, frame), setup_.material, setup_.shading, setup_.culling);
-  const Status end = renderer_.end_frame(sink, user);
-  return s != Status::ok ? s : end;
+// draw() only fills the scratch memory; bands are rendered and handed on by end_frame(). So a frame whose clipping
+// overflows the scratch is drawn again with more room before anything reaches the sink or the target.
+Status SceneRenderer::draw_frame(int frame, RendererConfig cfg, BandSink sink, void* user) {
+  for (;;) {
+    cfg.scratch = scratch_.data();
+    cfg.scratch_bytes = scratch_.size() * sizeof(uint64_t);
+    Status s = renderer_.init(cfg);  // cheap: checks
+    if (s == Status::ok) s = renderer_.begin_frame(setup_.frame);
+    if (s == Status::ok)
+      s = renderer_.draw(mesh_, model_matrix(scene_, frame), setup_.material, setup_.shading, setup_.culling);
+    if (s == Status::ok) return renderer_.end_frame(sink, user);
+    if (s != Status::scratch_full || clip_budget_ == mesh_.triangle_count()) return s;
+    clip_budget_ = uint32_t(std::min(uint64_t{mesh_.triangle_count()}, uint64_t{clip_budget_} * 2));
+    allocate_scratch();
+  }
 }
 
 Status SceneRenderer::render(int frame, FrameImage& out) {

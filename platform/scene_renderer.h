@@ -1,7 +1,10 @@
 // Scene renderer: a scene, a mesh and the buffers firmware_core renders them with, frame after frame.
 //
 // fixel-run's loop, fixel-sim's render command and the tests all draw through this one class, so what the simulator
-// shows is what the board does. Buffers are allocated once here; rendering a frame allocates nothing.
+// shows is what the board does. Buffers are allocated at construction. The scratch memory starts with clipping room
+// for a fraction of the triangles (few cross the near plane or the guard band) and doubles, up to room for all of
+// them, whenever a frame needs more: that frame's geometry is then drawn again before any band is rendered, so the
+// output is the same and no sink sees a band twice. Other frames allocate nothing.
 #pragma once
 #include <fixel/renderer.h>
 
@@ -24,12 +27,14 @@ struct FrameImage {
 
 class SceneRenderer {
  public:
-  // `mesh` must outlive the renderer. Throws SceneError when the scene cannot be set up. With `direct`, the depth
-  // buffer covers the whole frame so that frames can also be rendered straight into a display's memory.
+  // `mesh` must outlive the renderer. Throws SceneError when the scene cannot be set up or its buffers not allocated
+  // (the message states the bytes needed). With `direct`, the depth buffer covers the whole frame so that frames can
+  // also be rendered straight into a display's memory.
   SceneRenderer(const Scene& scene, const MeshView& mesh, const std::string& name, bool direct = false);
   SceneRenderer(const SceneRenderer&) = delete;
   SceneRenderer& operator=(const SceneRenderer&) = delete;
 
+  // Each render() throws SceneError when the frame needs more clipping room than memory allows.
   // Renders frame `frame` of the animation band by band into the sink.
   Status render(int frame, BandSink sink, void* user);
   // Renders frame `frame` and assembles the bands into `out` (sized on first use).
@@ -40,13 +45,21 @@ class SceneRenderer {
 
   const FrameStats& stats() const { return renderer_.stats(); }
   const SceneSetup& setup() const { return setup_; }
+  // Bytes held for rendering: band (or whole-frame) colour and depth buffers and the geometry scratch.
+  size_t memory_bytes() const;
 
  private:
-  Status draw_frame(int frame, BandSink sink, void* user);
+  Status draw_frame(int frame, RendererConfig config, BandSink sink, void* user);
+  size_t scratch_size(uint32_t clip_budget) const;
+  SceneError out_of_memory(size_t bytes) const;
+  void allocate_scratch();
+
 
   Scene scene_;
+  std::string name_;
   SceneSetup setup_;
   MeshView mesh_;
+  uint32_t clip_budget_ = 0;  // triangles the scratch has clipping room for
   std::vector<uint8_t> color_;
   std::vector<uint16_t> depth_;
   std::vector<uint64_t> scratch_;
