@@ -10,6 +10,8 @@
 #include <glm/glm.hpp>
 #include <glm/gtc/matrix_transform.hpp>
 
+#include "scene_file.h"
+#include "scene_setup.h"
 #include "tool_error.h"
 
 namespace fixel::host {
@@ -107,7 +109,7 @@ Lighting eye_lighting(const platform::Scene& scene, const dmat4& view) {
     EyeLight eye;
     eye.directional = light.kind == platform::LightKind::directional;
     // The view matrix is a rotation plus a translation: directions turn by its 3x3, positions take all of it.
-    eye.vector = eye.directional ? normalize_or_zero(dmat3(view) * to_dvec3(light.vector))
+    eye.vector = eye.directional ? normalize_or_zero(dmat3(view) * to_dvec3(platform::scaled_direction(light.vector)))
                                  : dvec3(view * dvec4(to_dvec3(light.vector), 1));
     eye.ambient = to_dvec3(light.ambient);
     eye.diffuse = to_dvec3(light.diffuse);
@@ -187,7 +189,11 @@ void check_inputs(const platform::Scene& scene, const HostMesh& mesh) {
   const platform::Camera& camera = scene.camera;
   if (!(camera.near > 0) || !(camera.far > camera.near) || !std::isfinite(camera.far))
     fail("scene", "camera needs 0 < near < far");
-  if (!(camera.fovy_degrees > 0 && camera.fovy_degrees < 180)) fail("scene", "camera fovy must be in (0, 180) degrees");
+  // The range firmware_core's projection holds (scene_file.h), so that the two renderers draw the same scene.
+  if (!(camera.fovy_degrees >= platform::min_fovy_degrees(scene.width, scene.height) &&
+        camera.fovy_degrees <= platform::scene_max_fovy_degrees))
+    fail("scene", "camera fovy must be in [" + std::to_string(platform::min_fovy_degrees(scene.width, scene.height)) +
+                      ", 179] degrees");
   const std::string name = scene.mesh.empty() ? "mesh" : scene.mesh;
   const size_t count = mesh.positions.size();
   if (mesh.normals.size() != count) fail(name, "normal count differs from position count");
@@ -274,7 +280,8 @@ ReferenceFrame render_reference(const platform::Scene& scene, const HostMesh& me
   const Quantizer quantizer{max_level, scene.dither && max_level[1] == 63};
 
   // ---- transforms (README "Model matrix", "Camera", "Normals")
-  const dmat4 view = glm::lookAt(to_dvec3(camera.eye), to_dvec3(camera.target), to_dvec3(camera.up));
+  const dmat4 view = glm::lookAt(to_dvec3(camera.eye), to_dvec3(camera.target),
+                                     to_dvec3(platform::scaled_direction(camera.up)));  // any length, as in firmware
   const dmat4 projection =
       glm::perspective(glm::radians(camera.fovy_degrees), double(width) / double(height), camera.near, camera.far);
   const dmat4 view_model = view * model_matrix(scene.model, frame_index * scene.spin_y_degrees);

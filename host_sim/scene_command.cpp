@@ -14,8 +14,8 @@
 namespace fixel::host {
 
 void add_scene_command_options(CLI::App& command, SceneCommandOptions& options) {
-  command.add_option("scene", options.scene_path, "Scene file (TOML); without one, the default scene and --mesh")
-      ->check(CLI::ExistingPath);
+  // Not checked here: load_scene says why a path cannot be read (CLI11 says "does not exist" for a symlink loop too).
+  command.add_option("scene", options.scene_path, "Scene file (TOML); without one, the default scene and --mesh");
   command.add_option("-o,--output", options.output, "Output PNG (numbered per frame with --frames > 1)")->required();
   command.add_option("--depth-out", options.depth_output, "Also write the depth buffer as a 16-bit grey PNG");
   platform::add_scene_options(command, options.overrides);

@@ -1,6 +1,8 @@
 // Scene files: TOML to Scene (with toml++), and validate_scene, the rules shared with command-line overrides.
 #include "scene_file.h"
 
+#include "scene_setup.h"
+
 #include <toml++/toml.h>
 
 #include <algorithm>
@@ -52,12 +54,15 @@ std::string format_vec3(const Vec3d& v) {
   return text;
 }
 
+constexpr double pi = 3.14159265358979323846;
+
 double dot(const Vec3d& a, const Vec3d& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 Vec3d cross(const Vec3d& a, const Vec3d& b) {
   return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
 }
 Vec3d operator-(const Vec3d& a, const Vec3d& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
 bool is_zero(const Vec3d& v) { return v[0] == 0 && v[1] == 0 && v[2] == 0; }
+double largest(const Vec3d& v) { return std::max({std::abs(v[0]), std::abs(v[1]), std::abs(v[2])}); }
 
 // Checks against one scene, each failure naming its key.
 struct Validator {
@@ -80,35 +85,62 @@ struct Validator {
       fail(name,
            key + " must be in " + std::to_string(lo) + ".." + std::to_string(hi) + " (got " + std::to_string(v) + ")");
   }
-  void camera(const Camera& c) const {
-    finite("camera.eye", c.eye);
-    finite("camera.target", c.target);
+  void coordinates(const std::string& key, const Vec3d& v) const {
+    finite(key, v);
+    if (largest(v) > scene_max_coordinate)
+      fail(name, key + " must be within +-32767 on each axis, the fixed-point world (got " + format_vec3(v) + ")");
+  }
+  void camera(const Camera& c, int width, int height) const {
+    coordinates("camera.eye", c.eye);
+    coordinates("camera.target", c.target);
     finite("camera.up", c.up);
     finite("camera.fovy", c.fovy_degrees);
     finite("camera.near", c.near);
     finite("camera.far", c.far);
     const Vec3d view = c.target - c.eye;
-    if (is_zero(view)) fail(name, "camera.target must differ from camera.eye (both " + format_vec3(c.eye) + ")");
+    coordinates("camera.target - camera.eye", view);
+    // A difference of a step or more rounds to different fixed-point positions.
+    if (largest(view) < scene_min_step)
+      fail(name, "camera.target must be at least 2^-16 from camera.eye on some axis (eye " + format_vec3(c.eye) +
+                     ", target " + format_vec3(c.target) + ")");
     if (is_zero(c.up)) fail(name, "camera.up must not be zero-length");
-    // sin(angle between up and view) below 1e-6: lookAt would have no sideways axis.
-    const Vec3d side = cross(c.up, view);
-    if (dot(side, side) <= 1e-12 * dot(c.up, c.up) * dot(view, view))
+    // sin(angle between up and view) below 1e-6: lookAt would have no sideways axis. Scaled first, so that no length
+    // underflows or overflows.
+    const Vec3d up = scaled_direction(c.up), forward = scaled_direction(view);
+    const Vec3d side = cross(up, forward);
+    if (dot(side, side) <= 1e-12 * dot(up, up) * dot(forward, forward))
       fail(name, "camera.up " + format_vec3(c.up) + " must not be parallel to the view direction " + format_vec3(view));
-    if (!(c.fovy_degrees > 0 && c.fovy_degrees < 180))
-      fail(name, "camera.fovy must be in (0, 180) degrees (got " + format_number(c.fovy_degrees) + ")");
-    if (!(c.near > 0)) fail(name, "camera.near must be > 0 (got " + format_number(c.near) + ")");
-    if (!(c.far > c.near))
-      fail(name, "camera.far must be > camera.near (got far " + format_number(c.far) + ", near " +
+    const double fovy_min = min_fovy_degrees(width, height);
+    if (!(c.fovy_degrees >= fovy_min && c.fovy_degrees <= scene_max_fovy_degrees))
+      fail(name, "camera.fovy must be in [" + format_number(fovy_min) + ", " + format_number(scene_max_fovy_degrees) +
+                     "] degrees at " + std::to_string(width) + "x" + std::to_string(height) + " (got " +
+                     format_number(c.fovy_degrees) + ")");
+    if (!(c.near >= scene_min_step))
+      fail(name, "camera.near must be at least 2^-16 (1.5e-05), the fixed-point step (got " + format_number(c.near) + ")");
+    if (!(c.far - c.near >= scene_min_step))
+      fail(name, "camera.far must exceed camera.near by at least 2^-16 (got far " + format_number(c.far) + ", near " +
                      format_number(c.near) + ")");
+    if (c.far > scene_max_coordinate)
+      fail(name, "camera.far must be at most 32767, the fixed-point world (got " + format_number(c.far) + ")");
     if (c.far / c.near > 1e6)
       fail(name, "camera.far / camera.near must be <= 1e6 (got " + format_number(c.far / c.near) + ")");
+  }
+  void angle(const std::string& key, double degrees) const {
+    if (std::abs(degrees) > scene_max_angle_degrees)
+      fail(name, key + " must be within +-1e7 degrees, where fixed-point and float rotations agree (got " +
+                     format_number(degrees) + ")");
   }
   void model(const ModelTransform& m) const {
     finite("model.scale", m.scale);
     finite("model.rotate", m.rotate_degrees);
-    finite("model.translate", m.translate);
+    coordinates("model.translate", m.translate);
     for (double s : m.scale)
-      if (s == 0) fail(name, "model.scale components must not be 0 (got " + format_vec3(m.scale) + ")");
+      if (!(std::abs(s) >= scene_min_step && std::abs(s) <= scene_max_coordinate))
+        fail(name, "model.scale components must be in [2^-16, 32767] in magnitude, the fixed-point range (got " +
+                       format_vec3(m.scale) + ")");
+    angle("model.rotate", m.rotate_degrees[0]);
+    angle("model.rotate", m.rotate_degrees[1]);
+    angle("model.rotate", m.rotate_degrees[2]);
   }
   void material(const Material& m) const {
     colour("material.ambient", m.ambient);
@@ -122,7 +154,7 @@ struct Validator {
       finite(key + "direction", l.vector);
       if (is_zero(l.vector)) fail(name, key + "direction must not be zero-length");
     } else {
-      finite(key + "position", l.vector);
+      coordinates(key + "position", l.vector);
     }
     colour(key + "ambient", l.ambient);
     colour(key + "diffuse", l.diffuse);
@@ -313,7 +345,7 @@ void validate_scene(const Scene& s, const std::string& name) {
   v.int_range("width", s.width, 1, 4096);
   v.int_range("height", s.height, 1, 4096);
   v.colour("background", s.background);
-  v.camera(s.camera);
+  v.camera(s.camera, s.width, s.height);
   v.model(s.model);
   v.material(s.material);
   if (s.lights.size() > scene_max_lights)
@@ -326,6 +358,12 @@ void validate_scene(const Scene& s, const std::string& name) {
   v.int_range("band_height", s.band_height, 0, s.height);
   v.int_range("frames", s.frames, 1, 100000);
   v.finite("spin_y", s.spin_y_degrees);
+  v.angle("spin_y * (frames - 1)", s.spin_y_degrees * (s.frames - 1));
+}
+
+double min_fovy_degrees(int width, int height) {
+  const double tall = width > 0 && height > width ? double(height) / double(width) : 1.0;
+  return std::max(0.01, 2 * std::atan(tall / scene_max_coordinate) * 180 / pi);
 }
 
 Scene parse_scene(std::string_view text, const std::string& name, const std::string& base_dir) {

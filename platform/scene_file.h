@@ -14,17 +14,17 @@
 //   dither = false                      # ordered dithering when reducing to 565
 //   band_height = 0                     # rows per band, 0..height; 0 renders the whole frame at once
 //   frames = 1                          # animation length, 1..100000
-//   spin_y = 0.0                        # degrees added to model.rotate[1] per frame
+//   spin_y = 0.0                        # degrees added to model.rotate[1] per frame; |spin_y| * (frames - 1) <= 1e7
 //   [camera]
 //   eye = [0, 0, 0]                     # world position of the camera
-//   target = [0, 0, -1]                 # world point it looks at; != eye
-//   up = [0, 1, 0]                      # not zero, not parallel to target - eye
-//   fovy = 60.0                         # vertical field of view, degrees, in (0, 180)
-//   near = 1.0                          # > 0
-//   far = 10.0                          # > near, far / near <= 1e6
+//   target = [0, 0, -1]                 # world point it looks at; at least 2^-16 from eye on some axis
+//   up = [0, 1, 0]                      # not zero, not parallel to target - eye; any length
+//   fovy = 60.0                         # vertical field of view, degrees, in [min_fovy_degrees(), 179]
+//   near = 1.0                          # >= 2^-16
+//   far = 10.0                          # >= near + 2^-16, far / near <= 1e6
 //   [model]                             # model matrix = translate * Rz * Ry * Rx * scale
-//   scale = [1, 1, 1]                   # or one number for all three axes; no component 0
-//   rotate = [0, 0, 0]                  # degrees about x, y, z
+//   scale = [1, 1, 1]                   # or one number for all three axes; each |component| in [2^-16, 32767]
+//   rotate = [0, 0, 0]                  # degrees about x, y, z, each within +-1e7
 //   translate = [0, 0, 0]
 //   [material]
 //   ambient = [1, 1, 1]                 # colours
@@ -33,7 +33,7 @@
 //   shininess = 16                      # integer Phong exponent, 0..1024
 //   [[light]]                           # up to scene_max_lights of these
 //   type = "directional"                # directional | point
-//   direction = [0, 0, 1]               # directional only: world direction toward the light, not zero
+//   direction = [0, 0, 1]               # directional only: world direction toward the light, not zero, any length
 //   position = [0, 0, 1]                # point only: world position (no attenuation)
 //   ambient = [0, 0, 0]                 # colours
 //   diffuse = [1, 1, 1]
@@ -41,6 +41,10 @@
 //
 // A scene with no [[light]] gets default_light(): directional toward (1, 1, 1), ambient 0.15, diffuse 0.85,
 // specular 0 (grey). Files larger than scene_max_file_bytes are rejected unread.
+//
+// Positions (eye, target, translate, light positions, near, far, and target - eye) are within +-scene_max_coordinate,
+// the Q15.16 world of scene_setup.h. The ranges above are where firmware_core's fixed-point setup represents the
+// scene as the float reference (host_sim/reference.cpp) draws it; the reference checks them too.
 #pragma once
 #include <array>
 #include <cstddef>
@@ -57,6 +61,15 @@ namespace fixel::platform {
 
 inline constexpr int scene_max_lights = fixel::max_lights;
 inline constexpr std::size_t scene_max_file_bytes = std::size_t{1} << 20;
+inline constexpr double scene_max_coordinate = 32767.0;  // Q15.16
+inline constexpr double scene_min_step = 1.0 / 65536;    // the Q15.16 step: smaller distances round to nothing
+// Angles in 2^-32 turns (to_angle) and the reference's sin(degrees · pi / 180) agree to that step up to 1e7 degrees.
+inline constexpr double scene_max_angle_degrees = 1e7;
+inline constexpr double scene_max_fovy_degrees = 179;  // cot(fovy / 2) keeps 9 bits in Q15.16
+
+// The narrowest field of view for a frame: 0.01 degrees, or more when the frame is over 2.86 times taller than wide,
+// so that cot(fovy / 2) · height / width, the projection's x scale, stays within Q15.16.
+double min_fovy_degrees(int width, int height);
 
 // Names as written in scene files and on the command line, indexed by the enum's value.
 inline constexpr std::array<std::string_view, 3> shading_names{"flat", "gouraud", "phong"};

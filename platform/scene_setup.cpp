@@ -3,6 +3,7 @@
 
 #include "scene_file.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -10,10 +11,8 @@ namespace fixel::platform {
 
 namespace {
 
-constexpr double q16_limit = 32767.0;
-
 q16 checked_q16(double v, const std::string& name, const char* what) {
-  if (!std::isfinite(v) || std::abs(v) > q16_limit)
+  if (!std::isfinite(v) || std::abs(v) > scene_max_coordinate)
     throw SceneError(name + ": " + what + " is beyond the fixed-point range (|value| < 32767)");
   return to_q16(v);
 }
@@ -34,6 +33,13 @@ fixel::Rgb to_rgb_rounding_up(const platform::Rgb& c) {
 
 }  // namespace
 
+Vec3d scaled_direction(const Vec3d& v) {
+  const double largest = std::max({std::abs(v[0]), std::abs(v[1]), std::abs(v[2])});
+  if (largest == 0) return v;
+  const int e = std::ilogb(largest);
+  return {std::ldexp(v[0], -e), std::ldexp(v[1], -e), std::ldexp(v[2], -e)};
+}
+
 q16 to_q16(double v) { return q16::from_raw(static_cast<int32_t>(std::lround(v * 65536.0))); }
 q30 to_q30(double v) { return q30::from_raw(static_cast<int32_t>(std::lround(v * 1073741824.0))); }
 
@@ -51,7 +57,7 @@ SceneSetup make_scene_setup(const Scene& scene, const std::string& name) {
   s.culling = static_cast<fixel::Culling>(scene.culling);
   const platform::Camera& c = scene.camera;
   s.frame.camera = fixel::Camera{checked_vec3(c.eye, name, "camera.eye"), checked_vec3(c.target, name, "camera.target"),
-                    checked_vec3(c.up, name, "camera.up"), to_angle(c.fovy_degrees),
+                    checked_vec3(scaled_direction(c.up), name, "camera.up"), to_angle(c.fovy_degrees),
                     checked_q16(c.near, name, "camera.near"), checked_q16(c.far, name, "camera.far")};
   if (s.frame.camera.near.raw <= 0) throw SceneError(name + ": camera.near is below the fixed-point step (2^-16)");
   s.frame.light_count = static_cast<int>(scene.lights.size());
@@ -59,7 +65,8 @@ SceneSetup make_scene_setup(const Scene& scene, const std::string& name) {
     const platform::Light& l = scene.lights[i];
     fixel::Light& f = s.lights[i];
     f.kind = l.kind == LightKind::point ? fixel::LightKind::point : fixel::LightKind::directional;
-    f.vector = checked_vec3(l.vector, name, "light position or direction");
+    f.vector = l.kind == LightKind::point ? checked_vec3(l.vector, name, "light position")
+                                          : checked_vec3(scaled_direction(l.vector), name, "light direction");
     f.ambient = to_rgb(l.ambient);
     f.diffuse = to_rgb(l.diffuse);
     f.specular = to_rgb(l.specular);

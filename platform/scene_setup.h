@@ -26,6 +26,11 @@ SceneSetup make_scene_setup(const Scene& scene, const std::string& name);
 // The model matrix for frame `frame` of the scene's animation (spin about +Y added per frame).
 mat4 model_matrix(const Scene& scene, int frame);
 
+// `v` scaled by a power of two, exactly, so that its largest component is in [1, 2) (zero stays zero): a direction
+// of any length, as precise as Q15.16 holds one. Up and light directions are converted through it (scene.h: their
+// length does not matter), so a direction such as [1e-6, 0, 0] does not round to zero.
+Vec3d scaled_direction(const Vec3d& v);
+
 q16 to_q16(double v);           // rounded; |v| < 32768
 q30 to_q30(double v);           // rounded; |v| < 2
 Angle to_angle(double degrees);  // any real angle, wrapped to a turn

@@ -3,7 +3,11 @@
 
 #include <CLI/CLI.hpp>
 
+#include <unistd.h>  // symlink
+
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -11,7 +15,9 @@
 #include <vector>
 
 #include "scene_cli.h"
+#include "scene_command.h"
 #include "scene_file.h"
+#include "scene_setup.h"
 #include "temp_dir.h"
 
 using namespace fixel::platform;
@@ -556,4 +562,63 @@ TEST_CASE("vector and colour overrides: their syntax and default in the help, th
     }
     CHECK_THAT(message, Contains(std::string("expected three numbers ") + c.syntax + ", got \"1,2\""));
   }
+}
+
+TEST_CASE("values the fixed-point setup cannot hold are refused at load, naming the key and the range") {
+  struct Case {
+    const char* text;
+    const char* key;
+    const char* range;  // must appear in the message too
+  };
+  const Case cases[] = {
+      {"[camera]\nfovy = 1e-300", "camera.fovy", "[0.01, 179]"},  // rounded to a zero angle: "bad camera" at frame 0
+      {"[camera]\nfovy = 179.5", "camera.fovy", "[0.01, 179]"},
+      {"width = 10\nheight = 4000\n[camera]\nfovy = 1", "camera.fovy", "10x4000"},  // x scale beyond Q15.16
+      {"[camera]\neye = [0, 0, 1e300]", "camera.eye", "32767"},  // said "camera.up must not be parallel"
+      {"[camera]\neye = [-30000, 0, 0]\ntarget = [30000, 0, 0]", "camera.target - camera.eye", "32767"},
+      {"[camera]\ntarget = [0, 0, 1e-9]\neye = [0, 0, 0]", "camera.target", "2^-16"},
+      {"[camera]\nnear = 1e-9", "camera.near", "2^-16"},
+      {"[camera]\nnear = 1\nfar = 1.000000001", "camera.far", "2^-16"},
+      {"[camera]\nnear = 100\nfar = 40000", "camera.far", "32767"},
+      {"[model]\ntranslate = [0, 0, 1e6]", "model.translate", "32767"},  // said "scene model: ..." at frame 0
+      {"[model]\nscale = 1e-9", "model.scale", "2^-16"},
+      {"[model]\nscale = [1, 40000, 1]", "model.scale", "32767"},
+      {"[model]\nrotate = [0, 1e300, 0]", "model.rotate", "1e7"},  // fixed point and the reference disagreed
+      {"frames = 3\nspin_y = 1e300", "spin_y", "1e7"},
+      {"[[light]]\ntype = \"point\"\nposition = [0, 1e5, 0]", "light[0].position", "32767"},
+  };
+  for (const auto& c : cases) {
+    INFO(c.text);
+    CHECK_THAT(error_of(c.text), StartsWith(file_name + ": ") && Contains(c.key) && Contains(c.range) &&
+                                     !Contains("parallel"));
+  }
+  // The bounds themselves are accepted.
+  CHECK_NOTHROW(parse("mesh = \"m.fxm\"\n[camera]\nfovy = 0.01\n"));
+  CHECK_NOTHROW(parse("mesh = \"m.fxm\"\n[camera]\nfovy = 179\n"));
+  CHECK_NOTHROW(parse("mesh = \"m.fxm\"\nframes = 11\nspin_y = 1e6\n[model]\nrotate = [-1e7, 1e7, 0]\n"));
+}
+
+TEST_CASE("up and light directions of any non-zero length mean their direction") {
+  const Scene tiny = parse(
+      "mesh = \"m.fxm\"\n[camera]\nup = [0, 1e-300, 0]\n[[light]]\ndirection = [1e-6, 0, 0]\n");  // up: "parallel"
+  const SceneSetup setup = make_scene_setup(tiny, file_name);
+  const fixel::vec3 up = setup.frame.camera.up, light = setup.lights[0].vector;
+  CHECK((up.x.raw == 0 && up.y.raw >= 65536 && up.z.raw == 0));  // along +y with 16 bits or more
+  CHECK((light.x.raw >= 65536 && light.y.raw == 0 && light.z.raw == 0));  // rounded to zero: the light lit nothing
+  // Exactly zero is no direction at all.
+  CHECK_THAT(error_of("[[light]]\ndirection = [0, 0, 0]"), Contains("light[0].direction") && Contains("zero"));
+  CHECK_THAT(error_of("[camera]\nup = [0, 0, 0]"), Contains("camera.up") && Contains("zero"));
+}
+
+TEST_CASE("a scene path in a symlink loop is reported as one, not as missing") {
+  TempDir dir;
+  const std::string loop = dir.file("a.toml");
+  REQUIRE(symlink("b.toml", loop.c_str()) == 0);
+  REQUIRE(symlink("a.toml", dir.file("b.toml").c_str()) == 0);
+  CLI::App app;
+  fixel::host::SceneCommandOptions options;
+  fixel::host::add_scene_command_options(app, options);
+  app.parse(loop + " -o out.png", false);
+  CHECK_THAT(scene_error([&] { fixel::host::resolve_scene(options); }),
+             StartsWith(loop + ": ") && Contains(std::strerror(ELOOP)));
 }
