@@ -34,12 +34,7 @@ inline const MeshView& scene_mesh() {
 inline void check_scene_frame(const platform::Scene& scene, const platform::SceneSetup& setup, int frame) {
   const std::string name = "fuzz.toml";
   DrawCall d;
-  try {
-    d.model = platform::model_matrix(scene, frame);
-  } catch (const platform::SceneError& e) {  // a model transform beyond the fixed-point range
-    FIXEL_FUZZ_CHECK(std::string(e.what()).starts_with("scene model: "));
-    return;
-  }
+  d.model = platform::model_matrix(scene, frame);  // never throws for a scene the parser accepted: ranges are checked
   d.mesh = scene_mesh();
   d.material = setup.material;
   d.shading = setup.shading;
