@@ -10,23 +10,31 @@
 
 namespace fixel::host {
 
-// PSNR reported for identical colours (infinite) or when no pixel is covered in both images.
+// PSNR reported for identical colours (infinite).
 inline constexpr double kPsnrCap = 999.0;
 
-// Errors are per channel, in 8-bit levels. A pixel is "covered" in an image when its colour differs from the
-// background; colour statistics are over the pixels covered in both images ("shared" pixels).
+// Colour error over a set of pixels, per channel, in 8-bit levels.
+struct ColourStats {
+  long pixels = 0;                           // how many pixels the figures are over
+  double psnr = kPsnrCap;                    // 10·log10(255² / MSE) over all channels, capped
+  int max_error = 0;                         // largest channel difference
+  double mean_abs_error = 0;                 // mean channel difference
+  double share_over_1 = 0, share_over_4 = 0; // shares of the pixels whose largest channel difference is > 1, > 4
+  std::array<int, 3> channel_max_error{};    // r, g, b
+  std::array<double, 3> channel_bias{};      // mean signed difference B − A, r, g, b
+};
+
+// A pixel is "covered" in an image when its colour differs from the background. The colour figures come twice:
+// over the whole frame (a pixel covered in one image only counts with its whole colour difference, so an empty image
+// cannot match a render), and over the pixels covered in both images, which measure shading alone but see nothing of
+// the rest: they are only meaningful beside the coverage mismatch.
 struct CompareResult {
   int width = 0, height = 0;
-  double psnr = kPsnrCap;                    // 10·log10(255² / MSE) over all channels of the shared pixels, capped
-  int max_error = 0;                         // largest channel difference of a shared pixel
-  double mean_abs_error = 0;                 // mean channel difference over the shared pixels
-  double share_over_1 = 0, share_over_4 = 0; // shares of shared pixels whose largest channel difference is > 1, > 4
-  std::array<int, 3> channel_max_error{};    // r, g, b
-  std::array<double, 3> channel_bias{};      // mean signed difference B − A over the shared pixels, r, g, b
-  long covered_pixels = 0;                   // shared pixels
-  long coverage_mismatch = 0;                // pixels covered in exactly one image
-  double coverage_mismatch_share = 0;        // ... relative to all pixels
-  long depth_pairs = 0;           // 4-neighbour pixel pairs shared in both images, when depth images are given
+  ColourStats whole;                   // every pixel
+  ColourStats in_both;                 // the pixels covered in both images; in_both.pixels may be 0
+  long coverage_mismatch = 0;          // pixels covered in exactly one image
+  double coverage_mismatch_share = 0;  // ... relative to all pixels
+  long depth_pairs = 0;           // 4-neighbour pixel pairs covered in both images, when depth images are given
   long depth_disagreements = 0;   // ... that A orders strictly one way and B strictly the other
 };
 
@@ -36,11 +44,19 @@ struct CompareResult {
 CompareResult compare_images(const Image& a, const Image& b, std::array<uint8_t, 3> background,
                              const DepthImage* da, const DepthImage* db, Image* diff_out);
 
-// Pass/fail limits of `compare`; an unset limit is not checked.
-struct Thresholds {
+// Limits on one set of colour figures.
+struct ColourLimits {
   std::optional<double> min_psnr;
   std::optional<int> max_error;
   std::optional<double> max_share_over_1, max_share_over_4;
+  bool any() const;
+};
+
+// Pass/fail limits of `compare`; an unset limit is not checked. A limit over the pixels covered in both images
+// (in_both, depth disagreements) fails when there is no such pixel (pair): an empty image must not pass it.
+struct Thresholds {
+  ColourLimits whole;    // --min-psnr, --max-error, --max-share-over-1, --max-share-over-4
+  ColourLimits in_both;  // the same options ending in -in-both
   std::optional<double> max_coverage_mismatch;  // a share of all pixels
   std::optional<long> max_depth_disagreements;
   bool any() const;

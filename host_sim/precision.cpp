@@ -10,6 +10,7 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <set>
 #include <sstream>
 
 #include <fixel/depth.h>
@@ -37,13 +38,32 @@ constexpr double kMaxMinPsnr = 90.0;
 // The .tsv files are small; anything larger is not one of ours.
 constexpr std::uintmax_t kMaxTsvBytes = std::uintmax_t{1} << 20;
 
-const std::vector<std::string> kMeasuredHeader{
-    "scene",          "psnr",        "max_error", "share_over_1", "share_over_4", "coverage_mismatch",
-    "coverage_mismatch_share", "depth_disagreements", "covered_pixels", "depth_pairs", "checksum"};
-const std::vector<std::string> kThresholdsHeader{
-    "scene",           "min_psnr",    "max_error", "max_share_over_1", "max_share_over_4", "max_coverage_mismatch",
-    "max_depth_disagreements"};
+const std::vector<std::string> kMeasuredHeader{"scene",
+                                               "psnr_whole_frame",
+                                               "max_error_whole_frame",
+                                               "share_over_1_whole_frame",
+                                               "share_over_4_whole_frame",
+                                               "psnr_in_both",
+                                               "max_error_in_both",
+                                               "share_over_1_in_both",
+                                               "share_over_4_in_both",
+                                               "covered_in_both",
+                                               "coverage_mismatch",
+                                               "coverage_mismatch_share",
+                                               "depth_disagreements",
+                                               "depth_pairs",
+                                               "checksum"};
+constexpr size_t kMeasuredPsnrWhole = 1, kMeasuredPsnrInBoth = 5;  // the columns psnr_drops compares
+const std::vector<std::string> kThresholdsHeader{"scene",
+                                                 "min_psnr_whole_frame",
+                                                 "min_psnr_in_both",
+                                                 "max_error_in_both",
+                                                 "max_share_over_1_in_both",
+                                                 "max_share_over_4_in_both",
+                                                 "max_coverage_mismatch",
+                                                 "max_depth_disagreements"};
 const std::vector<std::string> kGoldenHeader{"scene", "checksum"};
+const std::vector<std::string> kFloorsHeader{"scene", "min_psnr_whole_frame", "min_psnr_in_both"};
 
 std::string format(const char* pattern, double value) {
   char text[64];
@@ -71,10 +91,11 @@ void require_background_unused(const std::string& path, const Image& image, cons
 
 Thresholds as_thresholds(const PrecisionLimits& l, const CompareResult& measured) {
   Thresholds t;
-  t.min_psnr = l.min_psnr;
-  t.max_error = l.max_error;
-  t.max_share_over_1 = l.max_share_over_1;
-  t.max_share_over_4 = l.max_share_over_4;
+  t.whole.min_psnr = l.min_psnr_whole_frame;
+  t.in_both.min_psnr = l.min_psnr_in_both;
+  t.in_both.max_error = l.max_error_in_both;
+  t.in_both.max_share_over_1 = l.max_share_over_1_in_both;
+  t.in_both.max_share_over_4 = l.max_share_over_4_in_both;
   // The same division compare_images makes, so a count at the limit compares equal.
   const size_t pixels = size_t(measured.width) * size_t(measured.height);
   t.max_coverage_mismatch = static_cast<double>(l.max_coverage_mismatch) / static_cast<double>(pixels);
@@ -145,23 +166,35 @@ void require_new_scene(const std::string& path, const TsvRow& row, bool inserted
 
 // ---- tables
 
-// One table row as cells: scene, standard, PSNR, max error, > 1, > 4, mismatch, its share, depth, checksum.
+std::string psnr_cell(double psnr) { return psnr >= kPsnrCap ? "inf" : format("%.2f", psnr); }
+
+// One table row as cells: scene, standard, PSNR whole frame, then in both with max error, > 1, > 4, mismatch, its
+// share, depth, checksum.
 std::vector<std::string> table_cells(const PrecisionResult& r) {
   const CompareResult& c = r.compare;
   return {r.scene,
           r.standard ? "yes" : "",
-          c.psnr >= kPsnrCap ? "inf" : format("%.2f", c.psnr),
-          std::to_string(c.max_error),
-          format("%.3f%%", 100 * c.share_over_1),
-          format("%.3f%%", 100 * c.share_over_4),
+          psnr_cell(c.whole.psnr),
+          psnr_cell(c.in_both.psnr),
+          std::to_string(c.in_both.max_error),
+          format("%.3f%%", 100 * c.in_both.share_over_1),
+          format("%.3f%%", 100 * c.in_both.share_over_4),
           std::to_string(c.coverage_mismatch),
           format("%.3f%%", 100 * c.coverage_mismatch_share),
           std::to_string(c.depth_disagreements),
           hex(r.checksum)};
 }
-const std::vector<std::string> kTableHeader{
-    "scene",          "standard",    "PSNR dB",   "max error",    "> 1 level",    "> 4 levels",
-    "coverage mismatch", "mismatch share", "depth disagreements", "checksum"};
+const std::vector<std::string> kTableHeader{"scene",
+                                            "standard",
+                                            "PSNR dB whole frame",
+                                            "PSNR dB in both",
+                                            "max error in both",
+                                            "> 1 level in both",
+                                            "> 4 levels in both",
+                                            "coverage mismatch",
+                                            "mismatch share",
+                                            "depth disagreements",
+                                            "checksum"};
 
 }  // namespace
 
@@ -247,12 +280,14 @@ uint64_t frame_checksum(const platform::FrameImage& frame) {
 }
 
 PrecisionLimits derive_limits(const CompareResult& m) {
-  const double two_pixels = 2.0 / static_cast<double>(std::max(m.covered_pixels, 1L));
+  const ColourStats& in_both = m.in_both;
+  const double two_pixels = 2.0 / static_cast<double>(std::max(in_both.pixels, 1L));
   PrecisionLimits l;
-  l.min_psnr = std::min(m.psnr - 0.3, kMaxMinPsnr);
-  l.max_error = m.max_error + 1;
-  l.max_share_over_1 = m.share_over_1 * 1.1 + two_pixels;
-  l.max_share_over_4 = m.share_over_4 * 1.1 + two_pixels;
+  l.min_psnr_whole_frame = std::min(m.whole.psnr - 0.3, kMaxMinPsnr);
+  l.min_psnr_in_both = std::min(in_both.psnr - 0.3, kMaxMinPsnr);
+  l.max_error_in_both = in_both.max_error + 1;
+  l.max_share_over_1_in_both = in_both.share_over_1 * 1.1 + two_pixels;
+  l.max_share_over_4_in_both = in_both.share_over_4 * 1.1 + two_pixels;
   l.max_coverage_mismatch = m.coverage_mismatch + 2;
   l.max_depth_disagreements = m.depth_disagreements + 2;
   return l;
@@ -261,9 +296,20 @@ PrecisionLimits derive_limits(const CompareResult& m) {
 Thresholds standard_targets(platform::Shading shading) {
   Thresholds t;
   t.max_coverage_mismatch = 0.001;
-  t.max_share_over_1 = 0.01;
-  if (shading != platform::Shading::flat) t.min_psnr = 45.0;
+  t.in_both.max_share_over_1 = 0.01;
+  if (shading != platform::Shading::flat) t.in_both.min_psnr = 45.0;
   return t;
+}
+
+// The two PSNR columns of a file's rows, by scene.
+std::map<std::string, PsnrPair> read_psnr_pairs(const std::string& path, const std::vector<std::string>& header,
+                                                size_t whole_frame, size_t in_both) {
+  std::map<std::string, PsnrPair> pairs;
+  for (const TsvRow& row : read_tsv(path, header)) {
+    const PsnrPair p{parse_cell<double>(path, row, whole_frame, header), parse_cell<double>(path, row, in_both, header)};
+    require_new_scene(path, row, pairs.emplace(row.cells[0], p).second);
+  }
+  return pairs;
 }
 
 PrecisionBaseline read_precision_baseline(const std::string& dir) {
@@ -272,34 +318,67 @@ PrecisionBaseline read_precision_baseline(const std::string& dir) {
   for (const TsvRow& row : read_tsv(thresholds, kThresholdsHeader)) {
     const auto& h = kThresholdsHeader;
     PrecisionLimits l;
-    l.min_psnr = parse_cell<double>(thresholds, row, 1, h);
-    l.max_error = parse_cell<int>(thresholds, row, 2, h);
-    l.max_share_over_1 = parse_cell<double>(thresholds, row, 3, h);
-    l.max_share_over_4 = parse_cell<double>(thresholds, row, 4, h);
-    l.max_coverage_mismatch = parse_cell<long>(thresholds, row, 5, h);
-    l.max_depth_disagreements = parse_cell<long>(thresholds, row, 6, h);
+    l.min_psnr_whole_frame = parse_cell<double>(thresholds, row, 1, h);
+    l.min_psnr_in_both = parse_cell<double>(thresholds, row, 2, h);
+    l.max_error_in_both = parse_cell<int>(thresholds, row, 3, h);
+    l.max_share_over_1_in_both = parse_cell<double>(thresholds, row, 4, h);
+    l.max_share_over_4_in_both = parse_cell<double>(thresholds, row, 5, h);
+    l.max_coverage_mismatch = parse_cell<long>(thresholds, row, 6, h);
+    l.max_depth_disagreements = parse_cell<long>(thresholds, row, 7, h);
     require_new_scene(thresholds, row, b.limits.emplace(row.cells[0], l).second);
   }
   for (const TsvRow& row : read_tsv(golden, kGoldenHeader)) {
     const auto checksum = parse_cell<uint64_t>(golden, row, 1, kGoldenHeader, 16);
     require_new_scene(golden, row, b.golden.emplace(row.cells[0], checksum).second);
   }
+  b.measured = read_psnr_pairs(dir + "/measured.tsv", kMeasuredHeader, kMeasuredPsnrWhole, kMeasuredPsnrInBoth);
   return b;
+}
+
+std::map<std::string, PsnrPair> read_precision_floors(const std::string& dir) {
+  return read_psnr_pairs(dir + "/floors.tsv", kFloorsHeader, 1, 2);
+}
+
+std::multimap<std::string, std::string> psnr_drops(const std::vector<PrecisionResult>& results,
+                                                   const std::map<std::string, PsnrPair>& measured) {
+  std::multimap<std::string, std::string> drops;
+  for (const PrecisionResult& r : results) {
+    const auto before = measured.find(r.scene);
+    if (before == measured.end()) continue;
+    auto compare = [&](const char* figure, double was, double is) {
+      if (was - is > kMaxUnnamedPsnrDrop)
+        drops.emplace(r.scene, r.scene + ": PSNR " + figure + " " + format("%.2f", was) + " -> " +
+                                   format("%.2f", is) + " dB, a drop of " + format("%.2f", was - is) + " dB");
+    };
+    compare("over the whole frame", before->second.whole_frame, r.compare.whole.psnr);
+    compare("covered in both", before->second.in_both, r.compare.in_both.psnr);
+  }
+  return drops;
 }
 
 void write_precision_baseline(const std::string& dir, const std::vector<PrecisionResult>& results) {
   std::string measured = tsv_line(kMeasuredHeader), thresholds = tsv_line(kThresholdsHeader),
               golden = tsv_line(kGoldenHeader);
+  auto figures = [](const ColourStats& s) {
+    return std::vector<std::string>{format("%.4f", s.psnr), std::to_string(s.max_error), format("%.6g", s.share_over_1),
+                                    format("%.6g", s.share_over_4)};
+  };
   for (const PrecisionResult& r : results) {
     const CompareResult& c = r.compare;
-    measured += tsv_line({r.scene, format("%.4f", c.psnr), std::to_string(c.max_error), format("%.6g", c.share_over_1),
-                          format("%.6g", c.share_over_4), std::to_string(c.coverage_mismatch),
-                          format("%.6g", c.coverage_mismatch_share), std::to_string(c.depth_disagreements),
-                          std::to_string(c.covered_pixels), std::to_string(c.depth_pairs), hex(r.checksum)});
+    std::vector<std::string> row{r.scene};
+    for (const ColourStats* s : {&c.whole, &c.in_both}) {
+      const std::vector<std::string> cells = figures(*s);
+      row.insert(row.end(), cells.begin(), cells.end());
+    }
+    row.insert(row.end(), {std::to_string(c.in_both.pixels), std::to_string(c.coverage_mismatch),
+                           format("%.6g", c.coverage_mismatch_share), std::to_string(c.depth_disagreements),
+                           std::to_string(c.depth_pairs), hex(r.checksum)});
+    measured += tsv_line(row);
     const PrecisionLimits l = derive_limits(c);
-    thresholds += tsv_line({r.scene, format("%.3f", l.min_psnr), std::to_string(l.max_error),
-                            format("%.6g", l.max_share_over_1), format("%.6g", l.max_share_over_4),
-                            std::to_string(l.max_coverage_mismatch), std::to_string(l.max_depth_disagreements)});
+    thresholds += tsv_line({r.scene, format("%.3f", l.min_psnr_whole_frame), format("%.3f", l.min_psnr_in_both),
+                            std::to_string(l.max_error_in_both), format("%.6g", l.max_share_over_1_in_both),
+                            format("%.6g", l.max_share_over_4_in_both), std::to_string(l.max_coverage_mismatch),
+                            std::to_string(l.max_depth_disagreements)});
     golden += tsv_line({r.scene, hex(r.checksum)});
   }
   write_file_atomic(dir + "/measured.tsv", measured);
@@ -324,12 +403,21 @@ std::vector<std::string> baseline_failures(const PrecisionResult& r, const Preci
   return failures;
 }
 
-std::vector<std::string> target_failures(const PrecisionResult& r) {
+std::vector<std::string> target_failures(const PrecisionResult& r, const std::map<std::string, PsnrPair>& floors) {
   std::vector<std::string> failures;
   const std::string name = r.scene + ": ";
   if (!r.background_agrees)
     failures.push_back(name + "the reference's background is not firmware_core's (" + std::to_string(r.background[0]) +
                        ", " + std::to_string(r.background[1]) + ", " + std::to_string(r.background[2]) + ")");
+  const auto floor = floors.find(r.scene);
+  if (floor == floors.end()) {
+    failures.push_back(name + "no row in floors.tsv (choose its floors by hand, see tests/precision/README.md)");
+  } else {
+    Thresholds t;
+    t.whole.min_psnr = floor->second.whole_frame;
+    t.in_both.min_psnr = floor->second.in_both;
+    for (const std::string& line : failed_thresholds(r.compare, t)) failures.push_back(name + "floor " += line);
+  }
   if (r.standard)
     for (const std::string& line : failed_thresholds(r.compare, standard_targets(r.shading)))
       failures.push_back(name + "standard target " += line);
@@ -337,16 +425,15 @@ std::vector<std::string> target_failures(const PrecisionResult& r) {
 }
 
 std::vector<std::string> stale_baseline_scenes(const PrecisionBaseline& baseline,
+                                               const std::map<std::string, PsnrPair>& floors,
                                                const std::vector<PrecisionResult>& results) {
-  auto measured = [&results](const std::string& scene) {
-    return std::any_of(results.begin(), results.end(), [&scene](const PrecisionResult& r) { return r.scene == scene; });
-  };
-  std::vector<std::string> stale;
-  for (const auto& entry : baseline.limits)
-    if (!measured(entry.first)) stale.push_back(entry.first);
-  for (const auto& entry : baseline.golden)
-    if (!measured(entry.first) && !baseline.limits.count(entry.first)) stale.push_back(entry.first);
-  return stale;
+  std::set<std::string> listed;
+  for (const auto& entry : baseline.limits) listed.insert(entry.first);
+  for (const auto& entry : baseline.golden) listed.insert(entry.first);
+  for (const auto& entry : baseline.measured) listed.insert(entry.first);
+  for (const auto& entry : floors) listed.insert(entry.first);
+  for (const PrecisionResult& r : results) listed.erase(r.scene);
+  return {listed.begin(), listed.end()};
 }
 
 std::string precision_table_text(const std::vector<PrecisionResult>& results) {
@@ -374,11 +461,11 @@ std::string precision_table_markdown(const std::vector<PrecisionResult>& results
     for (const std::string& cell : cells) out += " " + cell + " |";
     return out + "\n";
   };
-  std::string out = line(kTableHeader) + "|---|---|---:|---:|---:|---:|---:|---:|---:|---|\n";
+  std::string out = line(kTableHeader) + "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---|\n";
   for (const PrecisionResult& r : results) {
     std::vector<std::string> cells = table_cells(r);
-    cells[0] = "`" + cells[0] + "`";
-    cells[9] = "`" + cells[9] + "`";
+    cells.front() = "`" + cells.front() + "`";
+    cells.back() = "`" + cells.back() + "`";
     out += line(cells);
   }
   return out;
@@ -389,6 +476,7 @@ namespace {
 struct PrecisionOptions {
   std::string dir;
   bool update = false;
+  std::vector<std::string> accept_drop;  // scene names
   std::string images;
 };
 
@@ -399,9 +487,59 @@ void write_images(const std::string& dir, const std::string& scene, const Precis
   write_png(stem + "-diff.png", images.diff);
 }
 
+// Every --accept-drop must name a scene of the folder (a misspelt name would accept nothing).
+void require_scenes(const std::vector<std::string>& names, const std::vector<std::string>& paths,
+                    const std::string& dir) {
+  for (const std::string& name : names)
+    if (std::none_of(paths.begin(), paths.end(),
+                     [&name](const std::string& path) { return fs::path(path).filename() == name; }))
+      throw CLI::ValidationError("--accept-drop", name + " is not a scene of " + dir);
+}
+
+// --update: refuses PSNR drops not accepted by name, notes what the previous files would have failed, then writes.
+void record(const PrecisionOptions& o, const std::vector<PrecisionResult>& results) {
+  if (fs::exists(o.dir + "/measured.tsv")) {
+    const PrecisionBaseline previous = read_precision_baseline(o.dir);
+    for (const PrecisionResult& r : results)
+      for (const std::string& line : baseline_failures(r, previous))
+        std::cerr << "fixel-sim precision: note: " << line << " (previous baseline)\n";
+    bool refused = false;
+    for (const auto& [scene, line] : psnr_drops(results, previous.measured)) {
+      const bool accepted = std::count(o.accept_drop.begin(), o.accept_drop.end(), scene) > 0;
+      std::cerr << "fixel-sim precision: " << (accepted ? "accepted (--accept-drop): " : "refused: ") << line << "\n";
+      refused = refused || !accepted;
+    }
+    if (refused) {
+      std::cerr << "fixel-sim precision: nothing written: a PSNR fell by more than " << kMaxUnnamedPsnrDrop
+                << " dB; pass --accept-drop SCENE for each drop to record\n";
+      throw CLI::RuntimeError(1);
+    }
+  }
+  write_precision_baseline(o.dir, results);
+  std::cout << "\nwrote " << o.dir << "/measured.tsv, thresholds.tsv and golden.tsv\n\n"
+            << precision_table_markdown(results);
+}
+
+// The failures against the recorded files.
+std::vector<std::string> check(const PrecisionOptions& o, const std::vector<PrecisionResult>& results,
+                               const std::map<std::string, PsnrPair>& floors) {
+  std::vector<std::string> failures;
+  const PrecisionBaseline baseline = read_precision_baseline(o.dir);
+  for (const PrecisionResult& r : results) {
+    const std::vector<std::string> lines = baseline_failures(r, baseline);
+    failures.insert(failures.end(), lines.begin(), lines.end());
+  }
+  for (const std::string& scene : stale_baseline_scenes(baseline, floors, results))
+    failures.push_back(scene + ": in the baseline but not a scene of " + o.dir + " (run --update)");
+  return failures;
+}
+
 void run_precision(const PrecisionOptions& o) {
+  const std::vector<std::string> paths = precision_scene_paths(o.dir);
+  require_scenes(o.accept_drop, paths, o.dir);
+  const std::map<std::string, PsnrPair> floors = read_precision_floors(o.dir);
   std::vector<PrecisionResult> results;
-  for (const std::string& path : precision_scene_paths(o.dir)) {
+  for (const std::string& path : paths) {
     PrecisionImages images;
     results.push_back(evaluate_precision_scene(path, o.images.empty() ? nullptr : &images));
     if (!o.images.empty()) write_images(o.images, results.back().scene, images);
@@ -409,28 +547,12 @@ void run_precision(const PrecisionOptions& o) {
   std::cout << precision_table_text(results);
 
   std::vector<std::string> failures;
-  if (o.update) {
-    // What the previous thresholds would have said, so that a regression --update accepts is at least seen.
-    if (fs::exists(o.dir + "/thresholds.tsv") && fs::exists(o.dir + "/golden.tsv")) {
-      const PrecisionBaseline previous = read_precision_baseline(o.dir);
-      for (const PrecisionResult& r : results)
-        for (const std::string& line : baseline_failures(r, previous))
-          std::cerr << "fixel-sim precision: note: " << line << " (previous baseline)\n";
-    }
-    write_precision_baseline(o.dir, results);
-    std::cout << "\nwrote " << o.dir << "/measured.tsv, thresholds.tsv and golden.tsv\n\n"
-              << precision_table_markdown(results);
-  } else {
-    const PrecisionBaseline baseline = read_precision_baseline(o.dir);
-    for (const PrecisionResult& r : results) {
-      const std::vector<std::string> lines = baseline_failures(r, baseline);
-      failures.insert(failures.end(), lines.begin(), lines.end());
-    }
-    for (const std::string& scene : stale_baseline_scenes(baseline, results))
-      failures.push_back(scene + ": in the baseline but not a scene of " + o.dir + " (run --update)");
-  }
+  if (o.update)
+    record(o, results);
+  else
+    failures = check(o, results, floors);
   for (const PrecisionResult& r : results) {
-    const std::vector<std::string> lines = target_failures(r);
+    const std::vector<std::string> lines = target_failures(r, floors);
     failures.insert(failures.end(), lines.begin(), lines.end());
   }
   std::cout.flush();
@@ -447,8 +569,14 @@ void add_precision_command(CLI::App& app) {
   sub->add_option("dir", o->dir, "folder of scenes and their .tsv files (tests/precision)")
       ->required()
       ->check(CLI::ExistingDirectory);
-  sub->add_flag("--update", o->update,
-                "record this run: write measured.tsv, thresholds.tsv and golden.tsv, print the Markdown table");
+  CLI::Option* update = sub->add_flag(
+      "--update", o->update,
+      "record this run: write measured.tsv, thresholds.tsv and golden.tsv, print the Markdown table; refused when a "
+      "PSNR fell by more than " + format("%g", kMaxUnnamedPsnrDrop) +
+          " dB since measured.tsv, unless --accept-drop names the scene");
+  sub->add_option("--accept-drop", o->accept_drop, "let --update record this scene's PSNR drop (repeatable)")
+      ->type_name("SCENE")
+      ->needs(update);
   sub->add_option("--images", o->images, "also write NAME-reference.png, NAME-firmware.png, NAME-diff.png here")
       ->check(CLI::ExistingDirectory);
   sub->callback([o] { run_precision(*o); });

@@ -8,6 +8,9 @@
 //   measured.tsv    the table the last `--update` measured
 //   thresholds.tsv  per scene, the limits derived from that measurement with a small slack (derive_limits)
 //   golden.tsv      per scene, the checksum of firmware_core's frame (frame_checksum)
+//   floors.tsv      per scene, the PSNRs it must keep whatever was measured; written by hand, never by --update
+// Every column names the figure it holds: _whole_frame (every pixel, compare.h) or _in_both (the pixels covered in
+// both images, which the coverage mismatch columns complete).
 #pragma once
 #include <array>
 #include <cstdint>
@@ -58,31 +61,50 @@ uint64_t frame_checksum(const platform::FrameImage& frame);
 
 // One row of thresholds.tsv.
 struct PrecisionLimits {
-  double min_psnr = 0;
-  int max_error = 0;
-  double max_share_over_1 = 0, max_share_over_4 = 0;  // shares of the pixels covered in both images
-  long max_coverage_mismatch = 0;                     // pixels
+  double min_psnr_whole_frame = 0;
+  double min_psnr_in_both = 0;
+  int max_error_in_both = 0;
+  double max_share_over_1_in_both = 0, max_share_over_4_in_both = 0;
+  long max_coverage_mismatch = 0;  // pixels
   long max_depth_disagreements = 0;
 };
 
 // The limits a measurement sets for later runs, with the slack firmware_core's changes may use without counting as
-// a regression: PSNR − 0.3 dB (at most 90 dB, so that an exact match may lose a pixel or two as the other limits
+// a regression: each PSNR − 0.3 dB (at most 90 dB, so that an exact match may lose a pixel or two as the other limits
 // allow), max error + 1, each share × 1.1 + 2 pixels' worth, coverage mismatch + 2 pixels, depth disagreements + 2.
 PrecisionLimits derive_limits(const CompareResult& measured);
 
 // The absolute targets every standard scene must meet whatever was measured before: coverage mismatch at most 0.1%
-// of all pixels, at least 99% of the covered pixels within ±1 (8-bit) level in every channel, and for Gouraud and
-// Phong a PSNR of at least 45 dB.
+// of all pixels, and over the pixels covered in both images at least 99% within ±1 (8-bit) level in every channel
+// and, for Gouraud and Phong, a PSNR of at least 45 dB.
 Thresholds standard_targets(platform::Shading shading);
+
+// A scene's two PSNRs, as measured.tsv and floors.tsv hold them.
+struct PsnrPair {
+  double whole_frame = 0, in_both = 0;
+};
 
 // What was recorded by the last --update.
 struct PrecisionBaseline {
   std::map<std::string, PrecisionLimits> limits;  // thresholds.tsv
   std::map<std::string, uint64_t> golden;         // golden.tsv
+  std::map<std::string, PsnrPair> measured;       // measured.tsv, its PSNRs
 };
 
-// Reads DIR/thresholds.tsv and DIR/golden.tsv; ToolError "FILE: problem" when either is missing or malformed.
+// Reads DIR/thresholds.tsv, DIR/golden.tsv and DIR/measured.tsv; ToolError "FILE: problem" when one is missing or
+// malformed.
 PrecisionBaseline read_precision_baseline(const std::string& dir);
+
+// DIR/floors.tsv: per scene, the lowest PSNRs allowed (min_psnr_whole_frame, min_psnr_in_both). ToolError as above.
+std::map<std::string, PsnrPair> read_precision_floors(const std::string& dir);
+
+// The largest fall of a PSNR that --update records without being told to (--accept-drop SCENE).
+inline constexpr double kMaxUnnamedPsnrDrop = 0.5;
+
+// One line per PSNR of a result that fell by more than kMaxUnnamedPsnrDrop from the measurement recorded for its
+// scene, keyed by the scene's name; scenes without a recorded measurement are not compared.
+std::multimap<std::string, std::string> psnr_drops(const std::vector<PrecisionResult>& results,
+                                                   const std::map<std::string, PsnrPair>& measured);
 
 // Writes DIR/measured.tsv, DIR/thresholds.tsv (derive_limits) and DIR/golden.tsv, each atomically.
 void write_precision_baseline(const std::string& dir, const std::vector<PrecisionResult>& results);
@@ -91,12 +113,15 @@ void write_precision_baseline(const std::string& dir, const std::vector<Precisio
 // a threshold of its row (or no row), the golden checksum (or none). Empty when it matches.
 std::vector<std::string> baseline_failures(const PrecisionResult& result, const PrecisionBaseline& baseline);
 
-// The ways the result falls short whatever was recorded: the two renderers' backgrounds differ, or a standard scene
-// misses an absolute target (standard_targets). Empty when it passes.
-std::vector<std::string> target_failures(const PrecisionResult& result);
+// The ways the result falls short whatever was recorded: the two renderers' backgrounds differ, a PSNR is below
+// the scene's floor (or it has none), or a standard scene misses an absolute target (standard_targets). Empty when
+// it passes.
+std::vector<std::string> target_failures(const PrecisionResult& result, const std::map<std::string, PsnrPair>& floors);
 
-// Names the baseline holds that are none of the results' scenes (left over from a removed or renamed scene).
+// Names the baseline or the floors hold that are none of the results' scenes (left over from a removed or renamed
+// scene), sorted.
 std::vector<std::string> stale_baseline_scenes(const PrecisionBaseline& baseline,
+                                               const std::map<std::string, PsnrPair>& floors,
                                                const std::vector<PrecisionResult>& results);
 
 // The results as a table: aligned text for the terminal, or Markdown for README.
