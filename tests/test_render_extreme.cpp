@@ -84,7 +84,8 @@ Rendered render_both(const platform::Scene& scene, const platform::BakedMeshFile
   return r;
 }
 
-// A comparison as it was measured when its case was written (PSNR 999: identical colours).
+// A comparison as it was measured when its case was written (PSNR 999: identical colours); the colour figures are
+// those over the pixels covered in both images, as the precision suite's thresholds hold them.
 struct Measured {
   double psnr;
   int max_error;
@@ -96,20 +97,21 @@ struct Measured {
 // 90), max error + 1, each share × 1.1 + 2 pixels' worth, coverage mismatch and depth disagreements + 2.
 void require_within(const host::CompareResult& c, const Measured& m) {
   host::CompareResult recorded = c;  // the sizes and the covered pixels of this run: the "2 pixels' worth"
-  recorded.psnr = m.psnr;
-  recorded.max_error = m.max_error;
-  recorded.share_over_1 = m.share_over_1;
-  recorded.share_over_4 = m.share_over_4;
+  recorded.in_both.psnr = m.psnr;
+  recorded.in_both.max_error = m.max_error;
+  recorded.in_both.share_over_1 = m.share_over_1;
+  recorded.in_both.share_over_4 = m.share_over_4;
   recorded.coverage_mismatch = m.coverage_mismatch;
   recorded.depth_disagreements = m.depth_disagreements;
   const host::PrecisionLimits l = host::derive_limits(recorded);
-  INFO("measured: PSNR " << c.psnr << " dB, max error " << c.max_error << ", > 1 level " << c.share_over_1
-                         << ", > 4 levels " << c.share_over_4 << ", coverage mismatch " << c.coverage_mismatch
-                         << ", depth disagreements " << c.depth_disagreements << ", covered " << c.covered_pixels);
-  CHECK(c.psnr >= l.min_psnr);
-  CHECK(c.max_error <= l.max_error);
-  CHECK(c.share_over_1 <= l.max_share_over_1);
-  CHECK(c.share_over_4 <= l.max_share_over_4);
+  const host::ColourStats& b = c.in_both;
+  INFO("measured: PSNR " << b.psnr << " dB, max error " << b.max_error << ", > 1 level " << b.share_over_1
+                         << ", > 4 levels " << b.share_over_4 << ", coverage mismatch " << c.coverage_mismatch
+                         << ", depth disagreements " << c.depth_disagreements << ", covered " << b.pixels);
+  CHECK(b.psnr >= l.min_psnr_in_both);
+  CHECK(b.max_error <= l.max_error_in_both);
+  CHECK(b.share_over_1 <= l.max_share_over_1_in_both);
+  CHECK(b.share_over_4 <= l.max_share_over_4_in_both);
   CHECK(c.coverage_mismatch <= l.max_coverage_mismatch);
   CHECK(c.depth_disagreements <= l.max_depth_disagreements);
 }
