@@ -306,7 +306,8 @@ std::map<std::string, PsnrPair> read_psnr_pairs(const std::string& path, const s
                                                 size_t whole_frame, size_t in_both) {
   std::map<std::string, PsnrPair> pairs;
   for (const TsvRow& row : read_tsv(path, header)) {
-    const PsnrPair p{parse_cell<double>(path, row, whole_frame, header), parse_cell<double>(path, row, in_both, header)};
+    const PsnrPair p{parse_cell<double>(path, row, whole_frame, header),
+                     parse_cell<double>(path, row, in_both, header)};
     require_new_scene(path, row, pairs.emplace(row.cells[0], p).second);
   }
   return pairs;
@@ -493,7 +494,7 @@ void require_scenes(const std::vector<std::string>& names, const std::vector<std
   for (const std::string& name : names)
     if (std::none_of(paths.begin(), paths.end(),
                      [&name](const std::string& path) { return fs::path(path).filename() == name; }))
-      throw CLI::ValidationError("--accept-drop", name + " is not a scene of " + dir);
+      throw CLI::ValidationError("--accept-drop", std::string(name).append(" is not a scene of ").append(dir));
 }
 
 // --update: refuses PSNR drops not accepted by name, notes what the previous files would have failed, then writes.

@@ -423,11 +423,12 @@ TEST_CASE("compare refuses a threshold that is not a number in its range, naming
   TempDir temp;
   const std::string a = temp.file("a.png");
   write_png(a, filled(4, 4, {9, 9, 9}));
+  const std::string images = "compare " + a + " " + a + " ";
   for (const char* option : {"--min-psnr nan", "--min-psnr inf", "--min-psnr -1", "--max-error -1", "--max-error 256",
                              "--max-share-over-1 nan", "--max-share-over-4 1.5", "--max-coverage-mismatch -0.1",
                              "--max-coverage-mismatch nan", "--min-psnr-in-both nan --max-coverage-mismatch 0"}) {
     INFO(option);
-    const Run refused = fixel_sim("compare " + a + " " + a + " " + option);
+    const Run refused = fixel_sim(images + option);
     CHECK(refused.code > 1);  // a usage error, not a failed threshold (1)
     const std::string name(option, std::string(option).find(' '));
     CHECK(refused.err.find(name + ": \"") != std::string::npos);

@@ -376,7 +376,7 @@ int run_precision(const std::string& args, std::string& err) {
 
 }  // namespace
 
-TEST_CASE("--update refuses a PSNR drop of more than 0.5 dB unless the scene is named with --accept-drop") {
+TEST_CASE("precision --update refuses a PSNR drop of more than 0.5 dB unless the scene is named with --accept-drop") {
   TempDir temp;
   const std::string& dir = temp.path;
   write_text(dir + "/s.toml", "mesh = \"" FIXEL_SOURCE_DIR "/meshes/icosphere-2.fxm\"\nwidth = 80\nheight = 64\n"
@@ -435,8 +435,8 @@ TEST_CASE("the precision tables name the figure each column holds") {
     while (std::getline(cells, cell, '\t')) {
       INFO(file << ": " << cell);
       const bool figure = cell.find("_whole_frame") != std::string::npos || cell.find("_in_both") != std::string::npos;
-      const bool own = cell.find("coverage_mismatch") != std::string::npos || cell.find("depth_") != std::string::npos ||
-                       cell == "checksum";
+      const bool own = cell.find("coverage_mismatch") != std::string::npos ||
+                       cell.find("depth_") != std::string::npos || cell == "checksum";
       CHECK((figure || own));
     }
   }
