@@ -2,10 +2,16 @@
 // end_frame, pacing, and the once-a-second report.
 #include "run_loop.h"
 
-#include <csignal>
+#include <fcntl.h>
+#include <poll.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <chrono>
+#include <csignal>
+#include <stdexcept>
 #include <string>
-#include <thread>
+#include <system_error>
 
 #include "console.h"
 
@@ -13,15 +19,27 @@ namespace fixel::platform {
 
 namespace {
 
+using clock = std::chrono::steady_clock;
+
+constexpr int stop_signals[] = {SIGINT, SIGTERM, SIGHUP, SIGQUIT};
+
 // The process-wide state of fixel-run: what a signal handler may touch.
 volatile std::sig_atomic_t stop_flag = 0;
 volatile std::sig_atomic_t signalled = 0;
+// The pacing sleep's wake-up: the handler writes a byte (write(2) is async-signal-safe) that the sleep polls for,
+// with the time left as the timeout. The byte is never read, so a signal that comes between the flag check and the
+// poll still ends the sleep at once. Chosen over blocking the signals and sleeping in ppoll with them unblocked: the
+// signals must stay deliverable during the frame, for the second-signal way out of a stuck driver call.
+int wake_pipe[2] = {-1, -1};
 
-// Async-signal-safe calls only: restore_now, sigaction, raise.
+// Async-signal-safe calls only: write, restore_now, sigaction, raise.
 void on_signal(int sig) {
   stop_flag = 1;
   if (!signalled) {
     signalled = 1;
+    const int saved = errno;  // the interrupted code may be about to read errno
+    [[maybe_unused]] const ssize_t written = ::write(wake_pipe[1], "s", 1);  // one byte, into an empty pipe
+    errno = saved;
     return;
   }
   ConsoleGraphicsMode::restore_now();
@@ -34,28 +52,43 @@ void on_signal(int sig) {
 
 void to_display(void* user, const Band& band) { static_cast<Display*>(user)->band(band); }
 
+// Until `deadline` or, sooner, until a stop signal. A signal interrupts ppoll (EINTR) or makes the pipe readable.
+void sleep_unless_stopped(clock::time_point deadline) {
+  for (;;) {
+    const auto left = deadline - clock::now();
+    if (stop_requested() || left <= clock::duration::zero()) return;
+    const auto seconds = std::chrono::duration_cast<std::chrono::seconds>(left);
+    const timespec timeout{seconds.count(), long(std::chrono::nanoseconds(left - seconds).count())};
+    pollfd wake{wake_pipe[0], POLLIN, 0};  // without stop handlers the fd is -1, which poll ignores
+    ::ppoll(&wake, 1, &timeout, nullptr);
+  }
+}
+
 }  // namespace
 
 void install_stop_handlers() {
+  if (wake_pipe[0] < 0 && ::pipe2(wake_pipe, O_CLOEXEC | O_NONBLOCK) != 0)
+    throw std::system_error(errno, std::generic_category(), "stop handlers: pipe");
   struct sigaction action {};
   action.sa_handler = on_signal;
   sigemptyset(&action.sa_mask);
-  sigaction(SIGINT, &action, nullptr);
-  sigaction(SIGTERM, &action, nullptr);
+  for (const int sig : stop_signals) sigaddset(&action.sa_mask, sig);  // one handler at a time: no nesting
+  for (const int sig : stop_signals) sigaction(sig, &action, nullptr);
 }
 
-void request_stop() { stop_flag = 1; }
+bool valid_frame_rate_cap(double fps) { return fps == 0 || (fps >= min_frame_rate_cap && fps <= max_frame_rate_cap); }
+
 bool stop_requested() { return stop_flag != 0; }
 
 RunResult run_scene(SceneRenderer& renderer, Display& display, const RunOptions& options) {
-  using clock = std::chrono::steady_clock;
   const auto start = clock::now();
   auto report_start = start;
   long report_frames = 0;
   double report_busy = 0;
   RunResult result;
-  const auto frame_budget = options.max_fps > 0 ? std::chrono::duration<double>(1.0 / options.max_fps)
-                                                 : std::chrono::duration<double>(0);
+  if (!valid_frame_rate_cap(options.max_fps)) throw std::invalid_argument("run_scene: max_fps out of range");
+  const auto frame_budget = std::chrono::duration_cast<clock::duration>(
+      std::chrono::duration<double>(options.max_fps > 0 ? 1.0 / options.max_fps : 0.0));
   while (!stop_requested() && (options.frames == 0 || result.frames < options.frames)) {
     const auto t0 = clock::now();
     display.begin_frame();
@@ -68,7 +101,7 @@ RunResult run_scene(SceneRenderer& renderer, Display& display, const RunOptions&
     ++result.frames;
     ++report_frames;
     report_busy += std::chrono::duration<double>(t1 - t0).count();
-    if (frame_budget.count() > 0) std::this_thread::sleep_until(t0 + frame_budget);
+    if (frame_budget.count() > 0) sleep_unless_stopped(t0 + frame_budget);
     const double since = std::chrono::duration<double>(clock::now() - report_start).count();
     if (options.report && since >= 1.0) {
       const std::string extra = display.report();

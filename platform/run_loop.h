@@ -8,9 +8,16 @@
 
 namespace fixel::platform {
 
+// A frame-rate cap is 0 (none) or 0.01 to 1000 frames a second: from a frame every 100 s (a slowly refreshed still)
+// to a frame a millisecond, a cap no frame this renderer draws on a board comes near. Beyond either end it is
+// surely a typing error, and at 1e-12 the frame period (3e4 years) no longer fits the clock.
+constexpr double min_frame_rate_cap = 0.01;
+constexpr double max_frame_rate_cap = 1000;
+bool valid_frame_rate_cap(double fps);
+
 struct RunOptions {
   long frames = 0;        // 0: until stopped
-  double max_fps = 0;     // 0: as fast as it goes
+  double max_fps = 0;     // 0: as fast as it goes; else valid_frame_rate_cap
   std::FILE* report = nullptr;  // once a second: fps, frame time, the display's figures; nullptr for none
 };
 
@@ -19,14 +26,16 @@ struct RunResult {
   double seconds = 0;
 };
 
-// SIGINT and SIGTERM set the stop flag; the loop finishes the frame it is in and returns, and the display's
-// destructor restores the console and releases the lines. A second signal, for a run the first could not end (a
-// display stuck in a driver call), puts the console back at once (ConsoleGraphicsMode::restore_now) and ends the
-// process by that signal; the kernel then releases the lines with the process's files.
+// SIGINT, SIGTERM, SIGHUP (a closed ssh session) and SIGQUIT set the stop flag; the loop finishes the frame it is
+// in and returns, and the display's destructor restores the console and releases the lines. A pacing sleep ends at
+// the signal, so the run stops within a frame whatever the cap. A second signal, for a run the first could not end
+// (a display stuck in a driver call), puts the console back at once (ConsoleGraphicsMode::restore_now) and ends the
+// process by that signal; the kernel then releases the lines with the process's files. Throws std::system_error when
+// the wake-up pipe cannot be made.
 void install_stop_handlers();
-void request_stop();
 bool stop_requested();
 
+// Throws std::invalid_argument for a max_fps out of range, DisplayError for a render that fails.
 RunResult run_scene(SceneRenderer& renderer, Display& display, const RunOptions& options);
 
 }  // namespace fixel::platform

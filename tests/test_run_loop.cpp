@@ -1,21 +1,25 @@
-// fixel-run's loop under real signals. Each signal case runs in a forked child, so a real SIGINT or SIGTERM hits a
-// real process and the process-wide, sticky stop flag is set in that child only; the child reports through a pipe
-// and its exit status. The frame in progress is finished; then the displays' destructors restore the console (the
-// framebuffer with a recording console) and release the lines (an SPI panel in the emulator); a second signal
-// restores the console at once and ends the process. And a frame limit and a frame-rate cap are kept.
+// fixel-run's loop under real signals. Each signal case runs in a forked child, so a real SIGINT, SIGTERM, SIGHUP or
+// SIGQUIT hits a real process and the process-wide, sticky stop flag is set in that child only; the child reports
+// through a pipe and its exit status. The frame in progress is finished; then the displays' destructors restore the
+// console (the framebuffer with a recording console) and release the lines (an SPI panel in the emulator); a second
+// signal restores the console at once and ends the process. A signal during the pacing sleep of the slowest cap
+// ends the run within 100 ms. And a frame limit and a frame-rate cap are kept.
 #include <catch2/catch.hpp>
 
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
+#include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <functional>
 #include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "display_factory.h"
@@ -36,6 +40,11 @@ using test::TempDir;
 
 namespace {
 
+using clock = std::chrono::steady_clock;
+
+// The signals that stop fixel-run.
+constexpr int stop_signals[] = {SIGINT, SIGTERM, SIGHUP, SIGQUIT};
+
 // One line to the parent; a pipe takes a write under PIPE_BUF whole.
 void tell(int fd, const std::string& line) {
   const std::string text = line + "\n";
@@ -49,6 +58,7 @@ void report(int fd, const std::string& key, long value) { tell(fd, key + "=" + s
 struct ChildRun {
   std::vector<std::string> lines;
   int status = 0;  // as waitpid gives it
+  clock::time_point ended;  // when waitpid returned
 
   bool exited_cleanly() const { return WIFEXITED(status) && WEXITSTATUS(status) == 0; }
   bool killed_by(int signal) const { return WIFSIGNALED(status) && WTERMSIG(status) == signal; }
@@ -74,8 +84,10 @@ struct ChildRun {
 };
 
 // Runs body(report_fd) in a forked child with fixel-run's stop handlers installed. The child exits 0 when body
-// returns and 1 when it throws (a failed REQUIRE included); one that hangs is ended by SIGALRM.
-ChildRun run_in_child(const std::function<void(int report_fd)>& body) {
+// returns and 1 when it throws (a failed REQUIRE included); one that hangs is ended by SIGALRM. `watch`, if given,
+// sees each line as it comes, with the child's pid (to signal it).
+ChildRun run_in_child(const std::function<void(int report_fd)>& body,
+                      const std::function<void(pid_t child, const std::string& line)>& watch = {}) {
   REQUIRE_FALSE(stop_requested());  // signals reach children only: this process's flag is clear
   int fds[2];
   REQUIRE(::pipe(fds) == 0);
@@ -85,6 +97,8 @@ ChildRun run_in_child(const std::function<void(int report_fd)>& body) {
   if (pid == 0) {
     ::close(fds[0]);
     ::alarm(60);
+    const rlimit no_core{0, 0};
+    ::setrlimit(RLIMIT_CORE, &no_core);  // SIGQUIT's default action dumps core
     int code = 0;
     try {
       install_stop_handlers();
@@ -100,6 +114,7 @@ ChildRun run_in_child(const std::function<void(int report_fd)>& body) {
     ::_exit(code);  // not exit(): the parent's Catch session must not run on in the child
   }
   ::close(fds[1]);
+  ChildRun run;
   std::string text;
   char buffer[4096];
   for (;;) {
@@ -108,12 +123,14 @@ ChildRun run_in_child(const std::function<void(int report_fd)>& body) {
     if (n < 0 && errno == EINTR) continue;
     REQUIRE(n > 0);
     text.append(buffer, size_t(n));
+    for (size_t end; (end = text.find('\n')) != std::string::npos; text.erase(0, end + 1)) {
+      run.lines.push_back(text.substr(0, end));
+      if (watch) watch(pid, run.lines.back());
+    }
   }
   ::close(fds[0]);
-  ChildRun run;
   REQUIRE(::waitpid(pid, &run.status, 0) == pid);
-  for (size_t start = 0, end; (end = text.find('\n', start)) != std::string::npos; start = end + 1)
-    run.lines.push_back(text.substr(start, end - start));
+  run.ended = clock::now();
   return run;
 }
 
@@ -164,8 +181,8 @@ FrameImage render_direct(const Scene& scene, const MeshView& mesh, int n) {
 
 }  // namespace
 
-TEST_CASE("SIGINT and SIGTERM end the run once the frame in progress is finished") {
-  for (const int signal : {SIGINT, SIGTERM}) {
+TEST_CASE("SIGINT, SIGTERM, SIGHUP and SIGQUIT end the run once the frame in progress is finished") {
+  for (const int signal : stop_signals) {
     INFO("signal " << signal);
     const ChildRun child = run_in_child([signal](int out) {
       Scene scene = test::standard_scene();
@@ -250,33 +267,134 @@ TEST_CASE("SIGTERM on the framebuffer: the frame is finished, then the console r
 TEST_CASE("a second signal, for a display stuck in a driver call, restores the console and ends the process") {
   const BakedMeshFile mesh = test::baked(host::make_torus(1.0, 0.35, 24, 12));
   const Scene scene = turning_torus(int32_t(test::frame_w), int32_t(test::frame_h), "rgb565");
-  TempDir dir;
-  FakeFramebuffer fb = test::fake_device(dir.path, test::rgb565, 1);
-  const ChildRun child = run_in_child([&](int out) {
-    FakeConsole console;
-    console.report_fd = out;
-    int presented = 0;
-    fb.on_vsync = [&presented, out] {
-      if (++presented != 2) return;
-      ::kill(::getpid(), SIGTERM);  // the run is asked to stop, but the driver call does not come back
-      tell(out, "first signal handled");
-      ::kill(::getpid(), SIGTERM);
-      tell(out, "alive after the second signal");
-    };
-    SceneRenderer renderer(scene, mesh.view(), "run", true);
-    DisplayOptions options;
-    options.fb = "/dev/fb0";
-    const std::unique_ptr<Display> display = open_framebuffer(options, fb, console);
-    run_scene(renderer, *display, RunOptions{});
-    tell(out, "run ended");
+  for (const int signal : stop_signals) {
+    INFO("signal " << signal);
+    TempDir dir;
+    FakeFramebuffer fb = test::fake_device(dir.path, test::rgb565, 1);
+    const ChildRun child = run_in_child([&](int out) {
+      FakeConsole console;
+      console.report_fd = out;
+      int presented = 0;
+      fb.on_vsync = [&presented, out, signal] {
+        if (++presented != 2) return;
+        ::kill(::getpid(), signal);  // the run is asked to stop, but the driver call does not come back
+        tell(out, "first signal handled");
+        ::kill(::getpid(), signal);
+        tell(out, "alive after the second signal");
+      };
+      SceneRenderer renderer(scene, mesh.view(), "run", true);
+      DisplayOptions options;
+      options.fb = "/dev/fb0";
+      const std::unique_ptr<Display> display = open_framebuffer(options, fb, console);
+      run_scene(renderer, *display, RunOptions{});
+      tell(out, "run ended");
+    });
+    INFO(child.text());
+    REQUIRE(child.killed_by(signal));
+    CHECK(child.told("first signal handled"));
+    CHECK_FALSE(child.told("alive after the second signal"));
+    // Exactly graphics, then text, once: the handler's restore; the process died before any destructor could run.
+    CHECK(child.console() ==
+          Log{"open /dev/tty0", "get", "set " + std::to_string(KD_GRAPHICS), "set " + std::to_string(KD_TEXT)});
+  }
+}
+
+namespace {
+
+// Runs body in a child and sends it `signal` 50 ms after it tells "shown" (its first frame is out, and it is in the
+// pacing sleep); the milliseconds from the signal to the child's end are in `ms`.
+ChildRun signal_after_first_frame(int signal, double& ms, const std::function<void(int report_fd)>& body) {
+  clock::time_point sent{};
+  const ChildRun child = run_in_child(body, [&](pid_t pid, const std::string& line) {
+    if (line != "shown" || sent != clock::time_point{}) return;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    sent = clock::now();
+    ::kill(pid, signal);
   });
-  INFO(child.text());
-  REQUIRE(child.killed_by(SIGTERM));
-  CHECK(child.told("first signal handled"));
-  CHECK_FALSE(child.told("alive after the second signal"));
-  // Exactly graphics, then text, once: the handler's restore; the process died before any destructor could run.
-  CHECK(child.console() ==
-        Log{"open /dev/tty0", "get", "set " + std::to_string(KD_GRAPHICS), "set " + std::to_string(KD_TEXT)});
+  REQUIRE(sent != clock::time_point{});
+  ms = std::chrono::duration<double, std::milli>(child.ended - sent).count();
+  return child;
+}
+
+// A frame every 100 s: the signal comes in the pacing sleep.
+RunOptions slowest_cap() {
+  RunOptions run;
+  run.max_fps = min_frame_rate_cap;
+  return run;
+}
+
+}  // namespace
+
+TEST_CASE("each stop signal ends a framebuffer run at the slowest cap within 100 ms, the console restored") {
+  const BakedMeshFile mesh = test::baked(host::make_torus(1.0, 0.35, 24, 12));
+  for (const int signal : stop_signals) {
+    INFO("signal " << signal);
+    const Scene scene = turning_torus(int32_t(test::frame_w), int32_t(test::frame_h), "rgb565");
+    TempDir dir;
+    FakeFramebuffer fb = test::fake_device(dir.path, test::rgb565, 2);
+    double ms = 0;
+    const ChildRun child = signal_after_first_frame(signal, ms, [&](int out) {
+      FakeConsole console;
+      console.report_fd = out;
+      fb.on_vsync = [out] { tell(out, "shown"); };
+      SceneRenderer renderer(scene, mesh.view(), "run", true);
+      DisplayOptions options;
+      options.fb = "/dev/fb0";
+      RunResult r;
+      {
+        const std::unique_ptr<Display> display = open_framebuffer(options, fb, console);
+        r = run_scene(renderer, *display, slowest_cap());
+      }
+      report(out, "frames", r.frames);
+      report(out, "handles", fb.open_handles);
+    });
+    INFO(child.text());
+    REQUIRE(child.exited_cleanly());
+    CHECK(ms < 100);
+    CHECK(child.number("frames") == 1);
+    CHECK(child.number("handles") == 0);
+    CHECK(child.console() == Log{"open /dev/tty0", "get", "set " + std::to_string(KD_GRAPHICS),
+                                 "set " + std::to_string(KD_TEXT), "close"});
+  }
+}
+
+TEST_CASE("each stop signal ends an SPI panel run at the slowest cap within 100 ms, the lines released") {
+  const BakedMeshFile mesh = test::baked(host::make_torus(1.0, 0.35, 24, 12));
+  for (const int signal : stop_signals) {
+    INFO("signal " << signal);
+    const PanelType* type = find_panel_type("st7735r-redtab");
+    REQUIRE(type != nullptr);
+    const Scene scene = turning_torus(type->width, type->height, "rgb565_be");
+    const uint64_t pixels = uint64_t(type->width) * uint64_t(type->height);
+    double ms = 0;
+    const ChildRun child = signal_after_first_frame(signal, ms, [&](int out) {
+      PanelBench bench(test::panel_module(type->name));
+      bool told = false;
+      bench.on_transfer = [&] {
+        if (!told && bench.emulator.pixels_written() >= pixels) tell(out, "shown");
+        told = told || bench.emulator.pixels_written() >= pixels;
+      };
+      PanelOptions options;
+      options.partial = false;
+      SceneRenderer renderer(scene, mesh.view(), "run", true);
+      RunResult r;
+      {
+        PanelDisplay display(*type, options, bench.bus(), bench.lines(), bench.sleeper());
+        r = run_scene(renderer, display, slowest_cap());
+      }
+      report(out, "frames", r.frames);
+      report(out, "pixels", long(bench.emulator.pixels_written()));
+      for (const auto line : {PanelBench::Line::dc, PanelBench::Line::reset, PanelBench::Line::backlight})
+        report(out, "held " + std::to_string(int(line)), bench.held(line));
+    });
+    INFO(child.text());
+    REQUIRE(child.exited_cleanly());
+    CHECK(ms < 100);
+    CHECK(child.number("frames") == 1);
+    CHECK(child.number("pixels") == long(pixels));
+    for (const auto line : {PanelBench::Line::dc, PanelBench::Line::reset, PanelBench::Line::backlight})
+      CHECK(child.number("held " + std::to_string(int(line))) == 0);
+  }
 }
 
 TEST_CASE("SIGTERM on an SPI panel: the frame is finished, the lines released, the panel blanked if asked") {
