@@ -9,6 +9,7 @@
 // is the function to count under callgrind (README gives the command).
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -16,6 +17,7 @@
 #include <vector>
 
 #include "bake.h"
+#include "command_line.h"
 #include "fixel/renderer.h"
 #include "mesh_gen.h"
 #include "meshes/icosphere4_mesh.h"
@@ -146,24 +148,23 @@ int main(int argc, char** argv) {
     app.add_option("--only", only, "Run only the case of this name");
     app.add_option("--frames", frames, "Frames per case (default 30; the mesh turns 2 degrees a frame)")
         ->check(CLI::Range(1, 100000));
-    CLI11_PARSE(app, argc, argv);
+    if (const auto status = fixel::platform::parse_command_line(app, argc, argv, "fixel-bench")) return *status;
     if (list) {
       for (const Case& c : cases()) std::printf("%-9s %s\n", c.name.c_str(), c.description.c_str());
       return 0;
     }
-    bool found = false;
+    const bool found = only.empty() || std::any_of(cases().begin(), cases().end(), [&](const Case& c) {
+      return c.name == only;
+    });
+    if (!found) {
+      std::fprintf(stderr, "fixel-bench: --only: no case named '%s' (see --list)\n", only.c_str());
+      return fixel::platform::usage_error_status;
+    }
     std::printf("%-9s %8s %8s %12s %12s %9s  frame statistics (per frame)\n", "case", "median", "mean", "triangles/s",
                 "pixels/s", "RAM");
     std::printf("%-9s %8s %8s %12s %12s %9s\n", "", "ms", "ms", "", "", "bytes");
     for (const Case& c : cases())
-      if (only.empty() || only == c.name) {
-        found = true;
-        run(c, frames);
-      }
-    if (!found) {
-      std::fprintf(stderr, "fixel-bench: no case named '%s' (see --list)\n", only.c_str());
-      return 1;
-    }
+      if (only.empty() || only == c.name) run(c, frames);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "fixel-bench: %s\n", e.what());
     return 1;

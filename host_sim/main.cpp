@@ -1,9 +1,11 @@
-// fixel-sim: the host simulator and tools. Every failure is one line on stderr and a non-zero exit.
+// fixel-sim: the host simulator and tools. Every failure is one line on stderr and a non-zero exit: 2 for a usage
+// error, 1 for the rest.
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
 #include <exception>
 
+#include "command_line.h"
 #include "commands.h"
 
 int main(int argc, char** argv) {
@@ -18,7 +20,7 @@ int main(int argc, char** argv) {
     fixel::host::add_generate_command(app);
     fixel::host::add_precision_command(app);
     fixel::host::add_depth_resolution_command(app);
-    CLI11_PARSE(app, argc, argv);
+    if (const auto status = fixel::platform::parse_command_line(app, argc, argv, "fixel-sim")) return *status;
   } catch (const std::exception& e) {  // ToolError's message names the file and the problem
     std::fprintf(stderr, "fixel-sim: %s\n", e.what());
     return 1;

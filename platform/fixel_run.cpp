@@ -4,14 +4,17 @@
 //   fixel-run SCENE --panel ili9341 --spi /dev/spidev0.0 --spi-hz 62500000 --gpiochip gpiochip0 --dc 24 --reset 25
 //             --backlight 18 --rotate 90
 //
-// Every option can also come from a config file (--config FILE, TOML keys named as the long options). SIGINT and
-// SIGTERM finish the frame, restore the console, release the lines and (with --blank-on-exit) blank the panel.
+// Every option can also come from a config file (--config FILE, TOML keys named as the long options). SIGINT,
+// SIGTERM, SIGHUP and SIGQUIT finish the frame, restore the console, release the lines and (with --blank-on-exit)
+// blank the panel.
 #include <CLI/CLI.hpp>
 
+#include <charconv>
 #include <cstdio>
 #include <memory>
 
 #include "baked_mesh_file.h"
+#include "command_line.h"
 #include "display_factory.h"
 #include "meshes/icosphere4_mesh.h"
 #include "run_loop.h"
@@ -21,33 +24,80 @@
 using namespace fixel;
 using namespace fixel::platform;
 
+namespace {
+
+// The one line for a mesh fixel-run cannot draw: an original (OBJ, PLY, OFF, STL) it would have to bake.
+void require_baked(const std::string& mesh) {
+  if (!mesh.ends_with(".fxm"))
+    throw SceneError(mesh + ": fixel-run draws baked meshes; bake it first: fixel-sim mesh " + mesh + " -o MESH.fxm");
+}
+
+// The scene the positional argument names: a scene file, or a baked mesh drawn in the default scene.
+Scene scene_from_argument(const std::string& path) {
+  if (path.empty()) return default_scene();
+  for (const char* original : {".obj", ".ply", ".off", ".stl"})
+    if (path.ends_with(original)) require_baked(path);
+  if (!path.ends_with(".fxm")) return load_scene(path);
+  Scene scene = default_scene();
+  scene.mesh = path;
+  return scene;
+}
+
+// `text` is a T, whole.
+template <class T>
+bool parses_as(const std::string& text, T& value) {
+  const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+  return error == std::errc{} && end == text.data() + text.size();
+}
+
+// --frames: a count of 0 or more.
+const CLI::Validator frame_count(
+    [](const std::string& text) {
+      long n = 0;
+      return parses_as(text, n) && n >= 0 ? "" : "a frame count, 0 (until stopped) or more, got " + text;
+    },
+    "");
+
+// --max-fps: 0, or in the range run_scene takes.
+const CLI::Validator frame_rate_cap(
+    [](const std::string& text) {
+      double fps = 0;
+      if (parses_as(text, fps) && valid_frame_rate_cap(fps)) return std::string();
+      char range[64];
+      std::snprintf(range, sizeof range, "0 (no cap) or %g to %g frames a second", min_frame_rate_cap,
+                    max_frame_rate_cap);
+      return std::string(range) + ", got " + text;
+    },
+    "");
+
+}  // namespace
+
 int main(int argc, char** argv) {
   try {
     CLI::App app{"fixel-run: render a scene with firmware_core on the Linux framebuffer or an SPI panel"};
-    app.set_config("--config", "", "Read options from a TOML file (keys are the long option names)");
+    add_toml_config(app, "--config", "Read options from a TOML file (keys are the long option names)");
     std::string scene_path;
     DisplayOptions display_options;
     RunOptions run;
     bool quiet = false;
     SceneOverrides overrides;
-    app.add_option("scene", scene_path, "Scene file (TOML, baked .fxm mesh); default: a spinning icosphere");
+    app.add_option("scene", scene_path,
+                   "Scene file (TOML), or a baked .fxm mesh to draw in the default scene; default: a spinning "
+                   "icosphere");
     add_display_options(app, display_options);
     app.add_option("--frames", run.frames, "Stop after this many frames (0: run until SIGINT or SIGTERM)")
-        ->check(CLI::NonNegativeNumber);
-    app.add_option("--max-fps", run.max_fps, "Cap the frame rate (0: no cap)")->check(CLI::NonNegativeNumber);
+        ->check(frame_count);
+    app.add_option("--max-fps", run.max_fps, "Cap the frame rate: 0 (no cap) or 0.01 to 1000 frames a second")
+        ->check(frame_rate_cap);
     app.add_flag("--quiet", quiet, "No once-a-second report of fps, frame time and bytes per frame");
     add_scene_options(app, overrides);
     // The scene's frame count is fixel-sim's animation length; here --frames is the frame limit above.
     CLI::App* scene_group = app.get_option_group("Scene overrides");
     scene_group->remove_option(scene_group->get_option("--frames"));
-    CLI11_PARSE(app, argc, argv);
-    Scene scene = scene_path.empty() ? default_scene() : load_scene(scene_path);
-    scene = apply_overrides(scene, overrides);
+    if (const std::optional<int> status = parse_command_line(app, argc, argv, "fixel-run")) return *status;
+    Scene scene = apply_overrides(scene_from_argument(scene_path), overrides);
     const std::string name = scene_path.empty() ? "default scene" : scene_path;
-    const bool baked = scene.mesh.size() > 4 && scene.mesh.compare(scene.mesh.size() - 4, 4, ".fxm") == 0;
-    if (!scene.mesh.empty() && !baked)
-      throw SceneError(scene.mesh + ": fixel-run draws baked meshes; bake it first: fixel-sim mesh " + scene.mesh +
-                       " -o MESH.fxm");
+    if (!scene.mesh.empty()) require_baked(scene.mesh);
     std::unique_ptr<BakedMeshFile> mesh =
         scene.mesh.empty() ? std::make_unique<BakedMeshFile>(icosphere4_mesh, icosphere4_mesh_size, "built-in icosphere")
                            : std::make_unique<BakedMeshFile>(scene.mesh);

@@ -1,0 +1,188 @@
+// The command lines of the built tools, run as a user runs them (build/bin): every usage error is one line on stderr
+// that names the option or file and what is wrong, and exit status 2; a bad file or device stays 1; --help exits 0
+// and states the defaults that apply.
+#include <catch2/catch.hpp>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <vector>
+
+#include "temp_dir.h"
+
+using fixel::test::TempDir;
+
+namespace {
+
+struct ToolRun {
+  int status = -1;  // the exit status; -1 when the tool did not exit (a signal)
+  std::string out, err;
+
+  bool one_line_naming(const std::string& what) const {
+    return std::count(err.begin(), err.end(), '\n') == 1 && err.back() == '\n' &&
+           err.find(what) != std::string::npos;
+  }
+};
+
+// All of `fd` until its end.
+std::string read_all(int fd) {
+  std::string text;
+  char buffer[4096];
+  for (;;) {
+    const ssize_t n = ::read(fd, buffer, sizeof buffer);
+    if (n == 0) return text;
+    if (n < 0 && errno == EINTR) continue;
+    REQUIRE(n > 0);
+    text.append(buffer, size_t(n));
+  }
+}
+
+// Runs build/bin/TOOL ARGS in `dir`; standard output to a file there, standard error through a pipe.
+ToolRun run(const std::string& dir, const std::string& tool, const std::vector<std::string>& args) {
+  const std::string path = std::string(FIXEL_BINARY_DIR) + "/bin/" + tool;
+  const std::string out_file = dir + "/stdout.txt";
+  std::vector<char*> argv{const_cast<char*>(path.c_str())};
+  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  int err[2];
+  REQUIRE(::pipe(err) == 0);
+  const pid_t pid = ::fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) {
+    ::dup2(err[1], 2);
+    if (!std::freopen(out_file.c_str(), "w", stdout) || ::chdir(dir.c_str()) != 0) ::_exit(126);
+    ::execv(path.c_str(), argv.data());
+    ::_exit(127);
+  }
+  ::close(err[1]);
+  ToolRun r;
+  r.err = read_all(err[0]);
+  ::close(err[0]);
+  int status = 0;
+  REQUIRE(::waitpid(pid, &status, 0) == pid);
+  if (WIFEXITED(status)) r.status = WEXITSTATUS(status);
+  std::ifstream out(out_file);
+  r.out.assign(std::istreambuf_iterator<char>(out), {});
+  return r;
+}
+
+std::string mesh() { return std::string(FIXEL_SOURCE_DIR) + "/meshes/icosphere-2.fxm"; }
+
+}  // namespace
+
+TEST_CASE("fixel-sim: flags take no value, options no empty value; usage errors exit 2 with one line") {
+  TempDir dir;
+  struct Case {
+    std::vector<std::string> args;
+    std::string named;
+  };
+  const std::vector<Case> cases = {
+      {{"render", "--mesh", mesh(), "--dither=maybe", "-o", "a.png"}, "--dither: a flag, it takes no value"},
+      {{"render", "--mesh", mesh(), "--no-dither=yes", "-o", "a.png"}, "--no-dither: a flag, it takes no value"},
+      {{"render", "--mesh", mesh(), "--width", "", "-o", "a.png"}, "--width: needs a value"},
+      {{"render", "--mesh", mesh(), "--fovy", "", "-o", "a.png"}, "--fovy: needs a value"},
+      {{"render", "--mesh", mesh()}, "--output is required"},
+      {{"render", "--mesh", mesh(), "-o", "a.png", "--no-such-option"}, "--no-such-option"},
+      {{"no-such-command"}, "A subcommand is required"},  // CLI11 checks that before the unexpected argument
+  };
+  for (const Case& c : cases) {
+    INFO(c.named);
+    const ToolRun r = run(dir.path, "fixel-sim", c.args);
+    INFO(r.err);
+    CHECK(r.status == 2);
+    CHECK(r.one_line_naming("fixel-sim: "));
+    CHECK(r.one_line_naming(c.named));
+    CHECK_FALSE(std::filesystem::exists(dir.file("a.png")));
+  }
+}
+
+TEST_CASE("fixel-sim: a bad file and a failed comparison exit 1, help 0") {
+  TempDir dir;
+  const std::string bad = dir.write("bad.toml", "mesh = \n");
+  ToolRun r = run(dir.path, "fixel-sim", {"render", bad, "-o", "a.png"});
+  CHECK(r.status == 1);
+  CHECK(r.one_line_naming(bad));
+  REQUIRE(run(dir.path, "fixel-sim", {"render", "--mesh", mesh(), "-o", "a.png"}).status == 0);
+  REQUIRE(run(dir.path, "fixel-sim", {"render", "--mesh", mesh(), "--translate", "0,0,-4", "-o", "b.png"}).status == 0);
+  r = run(dir.path, "fixel-sim", {"compare", "a.png", "b.png", "--max-error", "0"});
+  CHECK(r.status == 1);  // compare's own failure, not a usage error
+  CHECK(run(dir.path, "fixel-sim", {"--help"}).status == 0);
+  CHECK(run(dir.path, "fixel-sim", {"render", "--help"}).status == 0);
+}
+
+TEST_CASE("fixel-sim render --help states the defaults the built-in scene uses") {
+  TempDir dir;
+  const ToolRun r = run(dir.path, "fixel-sim", {"render", "--help"});
+  REQUIRE(r.status == 0);
+  INFO(r.out);
+  // The built-in scene (without a scene file) is at z = -3 and turns 2 degrees a frame; a scene file's default
+  // (a key left out) is scene.h's.
+  CHECK(r.out.find("default 0,0,0; without a scene file 0,0,-3]") != std::string::npos);
+  CHECK(r.out.find("default 0; without a scene file 2]") != std::string::npos);
+}
+
+TEST_CASE("fixel-run: range, config and mesh messages name the option or file, in one line") {
+  TempDir dir;
+  dir.write("some.png", std::string("\x89PNG\r\n\x1a\n\0\0\0\rIHDR", 16));
+  dir.write("underscore.toml", "spi_mode = 7\n");
+  dir.write("unknown.toml", "fb = \"/dev/fb0\"\nbogus = 1\n");
+  dir.write("flag-false.toml", "quiet = false\n");
+  dir.write("empty-width.toml", "width = \"\"\n");
+  dir.write("teapot.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+  struct Case {
+    std::vector<std::string> args;
+    std::string named;
+  };
+  const std::vector<Case> usage = {
+      {{"--frames", "-1"}, "--frames: a frame count, 0 (until stopped) or more, got -1"},
+      {{"--max-fps", "1e-12"}, "--max-fps: 0 (no cap) or 0.01 to 1000 frames a second, got 1e-12"},
+      {{"--max-fps", "nan"}, "--max-fps:"},
+      {{"--max-fps", "1001"}, "--max-fps:"},
+      {{"--config", "some.png"}, "some.png: not a TOML file of options"},
+      {{"--config", "underscore.toml"}, "underscore.toml: unknown key spi_mode (keys are the long option names, here "
+                                        "spi-mode)"},
+      {{"--config", "unknown.toml"}, "unknown.toml: unknown key bogus"},
+      {{"--config", "flag-false.toml"}, "flag-false.toml: quiet: a flag, set with `quiet = true` or left out"},
+      {{"--config", "empty-width.toml"}, "--width: needs a value"},
+      {{"--width", ""}, "--width: needs a value"},
+      {{"--spi-hz", ""}, "--spi-hz: needs a value"},
+      {{"--no-dither=yes"}, "--no-dither: a flag, it takes no value"},
+  };
+  for (const Case& c : usage) {
+    INFO(c.named);
+    const ToolRun r = run(dir.path, "fixel-run", c.args);
+    INFO(r.err);
+    CHECK(r.status == 2);
+    CHECK(r.one_line_naming("fixel-run: "));
+    CHECK(r.one_line_naming(c.named));
+    CHECK(r.err.size() < 200);
+  }
+  // A mesh to bake first says so whether it is the scene argument or --mesh, in the same words.
+  const ToolRun positional = run(dir.path, "fixel-run", {"teapot.obj"});
+  const ToolRun option = run(dir.path, "fixel-run", {"--mesh", "teapot.obj"});
+  CHECK(positional.status == 1);
+  CHECK(positional.one_line_naming("teapot.obj: fixel-run draws baked meshes; bake it first"));
+  CHECK(positional.err == option.err);
+  // A baked mesh as the scene argument is drawn in the default scene: what stops this run is the missing display.
+  const ToolRun baked = run(dir.path, "fixel-run", {mesh()});
+  CHECK(baked.status == 1);
+  CHECK(baked.one_line_naming("fixel-run: no display"));
+}
+
+TEST_CASE("fixel-bench: usage errors exit 2 with one line") {
+  TempDir dir;
+  ToolRun r = run(dir.path, "fixel-bench", {"--frames", "0"});
+  CHECK(r.status == 2);
+  CHECK(r.one_line_naming("fixel-bench: --frames"));
+  r = run(dir.path, "fixel-bench", {"--only", "no-such-case"});
+  CHECK(r.status == 2);
+  CHECK(r.one_line_naming("fixel-bench: --only: no case named 'no-such-case'"));
+  CHECK(r.out.empty());
+  CHECK(run(dir.path, "fixel-bench", {"--list"}).status == 0);
+}
