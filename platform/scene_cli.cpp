@@ -79,6 +79,19 @@ std::string str(double v) {
   return text;
 }
 std::string str(const Vec3d& v) { return str(v[0]) + "," + str(v[1]) + "," + str(v[2]); }
+std::string str(int v) { return std::to_string(v); }
+std::string str(bool v) { return v ? "on" : "off"; }
+std::string str(const std::string& v) { return v; }
+std::string str(Shading v) { return std::string(shading_names[static_cast<std::size_t>(v)]); }
+std::string str(Culling v) { return std::string(culling_names[static_cast<std::size_t>(v)]); }
+
+// A default as the help states it: scene.h's, which a scene file leaves alone, and the built-in scene's
+// (default_scene) when that is not the same, since fixel-sim and fixel-run use it without a scene file.
+template <class T>
+std::string shown(const T& in_file, const T& built_in) {
+  const std::string file_text = str(in_file), built_in_text = str(built_in);
+  return file_text == built_in_text ? file_text : file_text + "; without a scene file " + built_in_text;
+}
 
 // "TEXT [KEY, default DEFAULT]": what the option is, which scene-file key it replaces, and the value with neither.
 std::string help(const std::string& text, const std::string& key, const std::string& default_value) {
@@ -107,71 +120,82 @@ constexpr const char* rgb = "R,G,B";
 
 // A vector or colour option (`syntax` xyz or rgb) that sets the scene-file key `key`, whose default is `value`.
 void add_triple(CLI::App& group, const std::string& flag, std::optional<Vec3d>& out, const char* syntax,
-                const std::string& text, const std::string& key, const Vec3d& value) {
-  add_parsed<Vec3d>(group, flag, out, parse_vec3, syntax, help(text, key, str(value)),
+                const std::string& text, const std::string& key, const std::string& value) {
+  add_parsed<Vec3d>(group, flag, out, parse_vec3, syntax, help(text, key, value),
                     std::string("three numbers ") + syntax);
 }
 
 }  // namespace
 
 void add_scene_options(CLI::App& cmd, SceneOverrides& o) {
-  const Scene d;  // scene.h's defaults, quoted in the help so it cannot go stale
+  const Scene d, b = default_scene();  // scene.h's defaults and the built-in scene, quoted so the help cannot go stale
   auto& g = *cmd.add_option_group("Scene overrides",
                                   "Each replaces a value of the scene; [key] is the scene-file key it sets, and the "
                                   "default is what applies when neither sets it. Colours are linear, channels 0..1.");
   add_parsed<std::string>(
       g, "--mesh", o.mesh, [](std::string_view t) { return t.empty() ? std::nullopt : std::optional<std::string>(t); },
       "PATH", "Mesh file (.fxm) to draw, relative to the working directory [mesh]", "a path");
-  g.add_option("--width", o.width, help("Image width, pixels, 1..4096", "width", std::to_string(d.width)));
-  g.add_option("--height", o.height, help("Image height, pixels, 1..4096", "height", std::to_string(d.height)));
-  add_triple(g, "--background", o.background, rgb, "Background colour", "background", d.background);
+  g.add_option("--width", o.width, help("Image width, pixels, 1..4096", "width", shown(d.width, b.width)));
+  g.add_option("--height", o.height, help("Image height, pixels, 1..4096", "height", shown(d.height, b.height)));
+  add_triple(g, "--background", o.background, rgb, "Background colour", "background",
+             shown(d.background, b.background));
   add_parsed<Shading>(g, "--shading", o.shading, enum_parser<Shading>(shading_names), "NAME",
-                      help("Shading: " + name_list(shading_names), "shading",
-                           std::string(shading_names[static_cast<std::size_t>(d.shading)])),
+                      help("Shading: " + name_list(shading_names), "shading", shown(d.shading, b.shading)),
                       "one of " + name_list(shading_names));
   add_parsed<Culling>(g, "--culling", o.culling, enum_parser<Culling>(culling_names), "NAME",
                       help("Faces dropped: " + name_list(culling_names) + " (counter-clockwise faces are front)",
-                           "culling", std::string(culling_names[static_cast<std::size_t>(d.culling)])),
+                           "culling", shown(d.culling, b.culling)),
                       "one of " + name_list(culling_names));
   add_parsed<std::string>(
       g, "--pixel-format", o.pixel_format,
       [](std::string_view t) {
         return enum_from_name<int>(pixel_format_names, t) ? std::optional<std::string>(t) : std::nullopt;
       },
-      "NAME", help("Pixel format: " + name_list(pixel_format_names), "pixel_format", d.pixel_format),
+      "NAME", help("Pixel format: " + name_list(pixel_format_names), "pixel_format",
+                   shown(d.pixel_format, b.pixel_format)),
       "one of " + name_list(pixel_format_names));
   // A function, not add_flag(optional<bool>), which CLI11 2.1 would set to false when the flag is absent.
   g.add_flag_function(
       "--dither,!--no-dither", [&o](std::int64_t count) { o.dither = count > 0; },
-      help("Ordered dithering when reducing to 565 (--no-dither: off)", "dither", d.dither ? "on" : "off"));
+      help("Ordered dithering when reducing to 565 (--no-dither: off)", "dither", shown(d.dither, b.dither)));
   g.add_option("--band-height", o.band_height,
                help("Rows rendered per band, 0..height; 0 renders the whole frame at once", "band_height",
-                    std::to_string(d.band_height)));
-  g.add_option("--frames", o.frames, help("Animation length, frames, 1..100000", "frames", std::to_string(d.frames)));
+                    shown(d.band_height, b.band_height)));
+  g.add_option("--frames", o.frames, help("Animation length, frames, 1..100000", "frames", shown(d.frames, b.frames)));
   g.add_option("--spin-y", o.spin_y_degrees,
-               help("Rotation about y added per frame, degrees", "spin_y", str(d.spin_y_degrees)));
-  add_triple(g, "--eye", o.eye, xyz, "Camera position, world units", "camera.eye", d.camera.eye);
+               help("Rotation about y added per frame, degrees", "spin_y",
+                    shown(d.spin_y_degrees, b.spin_y_degrees)));
+  add_triple(g, "--eye", o.eye, xyz, "Camera position, world units", "camera.eye", shown(d.camera.eye, b.camera.eye));
   add_triple(g, "--target", o.target, xyz, "Point the camera looks at, world units; != eye", "camera.target",
-             d.camera.target);
-  add_triple(g, "--up", o.up, xyz, "Camera up direction, not parallel to the view", "camera.up", d.camera.up);
+             shown(d.camera.target, b.camera.target));
+  add_triple(g, "--up", o.up, xyz, "Camera up direction, not parallel to the view", "camera.up",
+             shown(d.camera.up, b.camera.up));
   g.add_option("--fovy", o.fovy_degrees,
-               help("Vertical field of view, degrees, in (0, 180)", "camera.fovy", str(d.camera.fovy_degrees)));
-  g.add_option("--near", o.near, help("Near clip distance, world units, > 0", "camera.near", str(d.camera.near)));
+               help("Vertical field of view, degrees, in (0, 180)", "camera.fovy",
+                    shown(d.camera.fovy_degrees, b.camera.fovy_degrees)));
+  g.add_option("--near", o.near,
+               help("Near clip distance, world units, > 0", "camera.near", shown(d.camera.near, b.camera.near)));
   g.add_option("--far", o.far,
-               help("Far clip distance, world units, > near, <= 1e6 * near", "camera.far", str(d.camera.far)));
+               help("Far clip distance, world units, > near, <= 1e6 * near", "camera.far",
+                    shown(d.camera.far, b.camera.far)));
   add_parsed<Vec3d>(g, "--scale", o.scale, parse_scale, "S|X,Y,Z",
-                    help("Model scale: one factor or one per axis, none 0", "model.scale", str(d.model.scale)),
+                    help("Model scale: one factor or one per axis, none 0", "model.scale",
+                         shown(d.model.scale, b.model.scale)),
                     "a number or three numbers X,Y,Z");
   add_triple(g, "--rotate", o.rotate_degrees, xyz, "Model rotation about x, y, z, degrees (applied x first)",
-             "model.rotate", d.model.rotate_degrees);
+             "model.rotate", shown(d.model.rotate_degrees, b.model.rotate_degrees));
   add_triple(g, "--translate", o.translate, xyz, "Model translation, world units", "model.translate",
-             d.model.translate);
-  add_triple(g, "--ambient", o.ambient, rgb, "Material ambient colour", "material.ambient", d.material.ambient);
-  add_triple(g, "--diffuse", o.diffuse, rgb, "Material diffuse colour", "material.diffuse", d.material.diffuse);
-  add_triple(g, "--specular", o.specular, rgb, "Material specular colour", "material.specular", d.material.specular);
+             shown(d.model.translate, b.model.translate));
+  add_triple(g, "--ambient", o.ambient, rgb, "Material ambient colour", "material.ambient",
+             shown(d.material.ambient, b.material.ambient));
+  add_triple(g, "--diffuse", o.diffuse, rgb, "Material diffuse colour", "material.diffuse",
+             shown(d.material.diffuse, b.material.diffuse));
+  add_triple(g, "--specular", o.specular, rgb, "Material specular colour", "material.specular",
+             shown(d.material.specular, b.material.specular));
   g.add_option(
       "--shininess", o.shininess,
-      help("Material Phong exponent, integer 0..1024", "material.shininess", std::to_string(d.material.shininess)));
+      help("Material Phong exponent, integer 0..1024", "material.shininess",
+           shown(d.material.shininess, b.material.shininess)));
   const std::string light_syntax = "directional:DX,DY,DZ[:AR,AG,AB:DR,DG,DB:SR,SG,SB] or point:PX,PY,PZ[:...]";
   const Light l, dl = default_light();
   const std::string light_help = "A light, repeatable, up to " + std::to_string(scene_max_lights) +
