@@ -29,7 +29,7 @@ void apply_conventions(CLI::App& app) {
 
 // CLI11's line for a usage error, with the one it words obscurely put plainly.
 std::string usage_message(const CLI::ParseError& e) {
-  const std::string text = e.what();
+  std::string text = e.what();
   const std::string flag_value = " was given a disallowed flag override";  // CLI11 2.1's ArgumentMismatch::FlagOverride
   if (text.ends_with(flag_value)) {
     const std::string flag = "--" + text.substr(0, text.size() - flag_value.size());

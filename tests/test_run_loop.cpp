@@ -305,7 +305,7 @@ namespace {
 // pacing sleep); the milliseconds from the signal to the child's end are in `ms`.
 ChildRun signal_after_first_frame(int signal, double& ms, const std::function<void(int report_fd)>& body) {
   clock::time_point sent{};
-  const ChildRun child = run_in_child(body, [&](pid_t pid, const std::string& line) {
+  ChildRun child = run_in_child(body, [&](pid_t pid, const std::string& line) {
     if (line != "shown" || sent != clock::time_point{}) return;
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
     sent = clock::now();

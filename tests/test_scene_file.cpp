@@ -519,7 +519,7 @@ TEST_CASE("vector and colour overrides: their syntax and default in the help, th
   SceneOverrides o;
   add_scene_options(app, o);
   const std::string help = app.help();
-  const Scene d;
+  const Scene d, b = default_scene();  // a scene file's defaults, and the built-in scene's
   const auto text = [](const Vec3d& v) {
     char t[64];
     std::snprintf(t, sizeof t, "%g,%g,%g", v[0], v[1], v[2]);
@@ -530,24 +530,27 @@ TEST_CASE("vector and colour overrides: their syntax and default in the help, th
     const char* syntax;
     const char* key;
     Vec3d default_value;
+    Vec3d built_in;
   };
   const Case cases[] = {
-      {"--background", "R,G,B", "background", d.background},
-      {"--eye", "X,Y,Z", "camera.eye", d.camera.eye},
-      {"--target", "X,Y,Z", "camera.target", d.camera.target},
-      {"--up", "X,Y,Z", "camera.up", d.camera.up},
-      {"--rotate", "X,Y,Z", "model.rotate", d.model.rotate_degrees},
-      {"--translate", "X,Y,Z", "model.translate", d.model.translate},
-      {"--ambient", "R,G,B", "material.ambient", d.material.ambient},
-      {"--diffuse", "R,G,B", "material.diffuse", d.material.diffuse},
-      {"--specular", "R,G,B", "material.specular", d.material.specular},
+      {"--background", "R,G,B", "background", d.background, b.background},
+      {"--eye", "X,Y,Z", "camera.eye", d.camera.eye, b.camera.eye},
+      {"--target", "X,Y,Z", "camera.target", d.camera.target, b.camera.target},
+      {"--up", "X,Y,Z", "camera.up", d.camera.up, b.camera.up},
+      {"--rotate", "X,Y,Z", "model.rotate", d.model.rotate_degrees, b.model.rotate_degrees},
+      {"--translate", "X,Y,Z", "model.translate", d.model.translate, b.model.translate},
+      {"--ambient", "R,G,B", "material.ambient", d.material.ambient, b.material.ambient},
+      {"--diffuse", "R,G,B", "material.diffuse", d.material.diffuse, b.material.diffuse},
+      {"--specular", "R,G,B", "material.specular", d.material.specular, b.material.specular},
   };
   for (const Case& c : cases) {
     INFO(c.flag);
     const size_t at = help.find(std::string(c.flag) + " " + c.syntax + " ");
     REQUIRE(at != std::string::npos);
     const std::string line = help.substr(at, help.find('\n', at) - at);
-    CHECK_THAT(line, Contains("[" + std::string(c.key) + ", default " + text(c.default_value) + "]"));
+    const std::string built_in =
+        text(c.built_in) == text(c.default_value) ? "" : "; without a scene file " + text(c.built_in);
+    CHECK_THAT(line, Contains("[" + std::string(c.key) + ", default " + text(c.default_value) + built_in + "]"));
     std::string message;
     try {
       override_scene(default_scene(), {c.flag, "1,2"});
