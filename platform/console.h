@@ -1,9 +1,10 @@
 // Console graphics mode: switches the Linux virtual console to KD_GRAPHICS while frames are on the framebuffer, so
 // the text console's cursor and messages do not draw over them, and switches it back on every way out.
 //
-// Restoring must also happen on SIGINT/SIGTERM, or the console stays dead; restore_now() is async-signal-safe for a
-// signal handler to call. The mode to restore is therefore kept in one process-wide static (console.cpp), the only
-// such state in the hosted layer: a signal handler can reach nothing else. One ConsoleGraphicsMode at a time.
+// Restoring must also happen on fixel-run's stop signals (run_loop.h), or the console stays dead; restore_now() is
+// async-signal-safe for a signal handler to call. The mode to restore is therefore kept in one process-wide static
+// (console.cpp), beside run_loop.cpp's stop flag the only such state in the hosted layer: a signal handler can reach
+// nothing else. One ConsoleGraphicsMode at a time.
 #pragma once
 #include <string>
 
