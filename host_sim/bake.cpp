@@ -9,7 +9,6 @@
 #include <cstring>
 #include <limits>
 
-#include "atomic_file.h"
 #include "mesh_io.h"
 #include "tool_error.h"
 
@@ -201,11 +200,7 @@ HostMesh unbake(const void* data, size_t size, const std::string& name) {
   return dequantize(view);
 }
 
-void write_baked(const std::string& path, const std::vector<uint8_t>& blob) {
-  write_file_atomic(path, std::string(blob.begin(), blob.end()));
-}
-
-void write_baked_header(const std::string& path, const std::vector<uint8_t>& blob, const std::string& symbol) {
+std::string baked_header(const std::string& path, const std::vector<uint8_t>& blob, const std::string& symbol) {
   const bool identifier = !symbol.empty() && !std::isdigit(static_cast<unsigned char>(symbol[0])) &&
                           std::all_of(symbol.begin(), symbol.end(),
                                       [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; });
@@ -228,7 +223,7 @@ void write_baked_header(const std::string& path, const std::vector<uint8_t>& blo
   }
   text += "};\n";
   text += "inline constexpr unsigned " + symbol + "_size = " + std::to_string(blob.size()) + ";\n";
-  write_file_atomic(path, text);
+  return text;
 }
 
 }  // namespace fixel::host

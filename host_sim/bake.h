@@ -28,11 +28,9 @@ HostMesh dequantize(const fixel::MeshView& view);
 // "name: problem" naming the validator's complaint.
 HostMesh unbake(const void* data, size_t size, const std::string& name);
 
-// The blob as an .fxm file, written atomically.
-void write_baked(const std::string& path, const std::vector<uint8_t>& blob);
-
-// The blob as a C++ header: `alignas(4) inline constexpr unsigned char symbol[]` and `symbol_size`, 16 bytes a
-// line; symbol must be a C identifier. Written atomically.
-void write_baked_header(const std::string& path, const std::vector<uint8_t>& blob, const std::string& symbol);
+// The text of a C++ header holding the blob: `alignas(4) inline constexpr unsigned char symbol[]` and `symbol_size`,
+// 16 bytes a line; symbol must be a C identifier. path only names the header in a ToolError. (An .fxm file is the
+// blob itself.)
+std::string baked_header(const std::string& path, const std::vector<uint8_t>& blob, const std::string& symbol);
 
 }  // namespace fixel::host

@@ -1,8 +1,8 @@
 // PNG reading and writing with libpng's classic API (the simplified API gamma-converts 16-bit samples, which
 // would change depth codes). libpng reports errors by longjmp, so every libpng call that can fail runs in a small
 // setjmp-guarded function whose frame holds no C++ object with a destructor; the callers own the structures, the
-// FILE and the buffers, and turn a failure into a ToolError. A PNG is encoded in memory and written with
-// write_file_atomic, the tools' one writer of output files.
+// FILE and the buffers, and turn a failure into a ToolError. A PNG is encoded in memory and written through an
+// OutputSet (output_files.h), the tools' one writer of output files.
 #include "image.h"
 
 #include <png.h>
@@ -16,7 +16,7 @@
 #include <cstring>
 #include <new>
 
-#include "atomic_file.h"
+#include "output_files.h"
 #include "tool_error.h"
 
 namespace fixel::host {
@@ -178,9 +178,9 @@ class PngReader {
 
 // --- writing ---
 
-// Checks the image, encodes it and writes the file with write_file_atomic.
-void write_image(const std::string& path, int width, int height, int bit_depth, int color_type, const uint8_t* pixels,
-                 size_t row_bytes, size_t pixel_bytes_given) {
+// Checks the image and encodes it; path only names it in messages.
+std::string encode_image(const std::string& path, int width, int height, int bit_depth, int color_type,
+                         const uint8_t* pixels, size_t row_bytes, size_t pixel_bytes_given) {
   if (width <= 0 || height <= 0 || width > kMaxImageSide || height > kMaxImageSide ||
       long(width) * height > kMaxImagePixels)
     fail(path, "cannot write an image of " + std::to_string(width) + "x" + std::to_string(height));
@@ -197,7 +197,7 @@ void write_image(const std::string& path, int width, int height, int bit_depth, 
                                       static_cast<png_uint_32>(height), bit_depth, color_type, rows.data());
   if (png) png_destroy_write_struct(&png, info ? &info : nullptr);
   if (!written) fail(path, info ? context.error : "out of memory");
-  write_file_atomic(path, encoded);
+  return encoded;
 }
 
 }  // namespace
@@ -220,15 +220,21 @@ DepthImage read_depth_png(const std::string& path) {
   return image;
 }
 
-void write_png(const std::string& path, const Image& image) {
-  write_image(path, image.width, image.height, 8, PNG_COLOR_TYPE_RGB, image.rgb.data(),
+std::string encode_png(const std::string& path, const Image& image) {
+  return encode_image(path, image.width, image.height, 8, PNG_COLOR_TYPE_RGB, image.rgb.data(),
               3 * static_cast<size_t>(std::max(image.width, 0)), image.rgb.size());
 }
 
-void write_depth_png(const std::string& path, const DepthImage& image) {
-  write_image(path, image.width, image.height, 16, PNG_COLOR_TYPE_GRAY,
+std::string encode_depth_png(const std::string& path, const DepthImage& image) {
+  return encode_image(path, image.width, image.height, 16, PNG_COLOR_TYPE_GRAY,
               reinterpret_cast<const uint8_t*>(image.depth.data()), 2 * static_cast<size_t>(std::max(image.width, 0)),
               2 * image.depth.size());
+}
+
+void write_png(const std::string& path, const Image& image) { write_file(path, encode_png(path, image)); }
+
+void write_depth_png(const std::string& path, const DepthImage& depth) {
+  write_file(path, encode_depth_png(path, depth));
 }
 
 }  // namespace fixel::host

@@ -28,8 +28,12 @@ Image read_png(const std::string& path);
 // Only a 16-bit grey PNG, values kept exactly.
 DepthImage read_depth_png(const std::string& path);
 
-// Written to a temporary file in the same folder and renamed into place; throws ToolError on failure.
+// The PNG file's bytes, for an OutputSet (output_files.h); path only names the file in a ToolError.
+std::string encode_png(const std::string& path, const Image& image);
+std::string encode_depth_png(const std::string& path, const DepthImage& depth);  // 16-bit grey
+
+// Encoded and written as a set of one file (write_file); throws ToolError on failure.
 void write_png(const std::string& path, const Image& image);
-void write_depth_png(const std::string& path, const DepthImage& depth);  // 16-bit grey
+void write_depth_png(const std::string& path, const DepthImage& depth);
 
 }  // namespace fixel::host

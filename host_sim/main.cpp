@@ -5,8 +5,10 @@
 #include <exception>
 
 #include "commands.h"
+#include "output_files.h"
 
 int main(int argc, char** argv) {
+  fixel::host::install_output_signal_cleanup();  // a signal must not leave staged temporaries behind
   // Building the command line can throw too (std::bad_alloc), so everything is inside the one try.
   try {
     CLI::App app{"fixel-sim: render scenes with firmware_core, render the float reference, compare, and bake meshes"};

@@ -12,6 +12,7 @@
 #include "bake.h"
 #include "commands.h"
 #include "mesh_io.h"
+#include "output_files.h"
 #include "tool_error.h"
 
 namespace fixel::host {
@@ -75,18 +76,15 @@ void run(const MeshOptions& o) {
   }
   if (!blob.empty()) print_quantization(mesh, blob);
 
-  if (!o.output.empty()) {
-    write_baked(o.output, blob);
-    std::printf("wrote %s\n", o.output.c_str());
-  }
-  if (!o.header.empty()) {
-    write_baked_header(o.header, blob, o.symbol);
-    std::printf("wrote %s\n", o.header.c_str());
-  }
-  if (!o.obj.empty()) {
-    write_obj(o.obj, mesh);
-    std::printf("wrote %s\n", o.obj.c_str());
-  }
+  // All the outputs or none: each staged, then renamed together.
+  OutputSet outputs;
+  const std::string_view fxm(reinterpret_cast<const char*>(blob.data()), blob.size());  // the file is the blob
+  if (!o.output.empty()) outputs.stage(o.output, fxm);
+  if (!o.header.empty()) outputs.stage(o.header, baked_header(o.header, blob, o.symbol));
+  if (!o.obj.empty()) outputs.stage(o.obj, obj_text(mesh));
+  outputs.commit();
+  for (const std::string* path : {&o.output, &o.header, &o.obj})
+    if (!path->empty()) std::printf("wrote %s\n", path->c_str());
 }
 
 }  // namespace

@@ -35,9 +35,9 @@
 #include <string_view>
 #include <unordered_map>
 
-#include "atomic_file.h"
 #include "bake.h"
 #include "fixel/mesh.h"
+#include "output_files.h"
 #include "tool_error.h"
 #pragma GCC diagnostic pop
 
@@ -975,7 +975,7 @@ HostMesh simplify_mesh(const HostMesh& mesh, size_t target_faces) {
   return out;
 }
 
-void write_obj(const std::string& path, const HostMesh& mesh) {
+std::string obj_text(const HostMesh& mesh) {
   std::string text = "# " + std::to_string(mesh.positions.size()) + " vertices, " +
                      std::to_string(mesh.triangles.size()) + " triangles\n";
   char line[160];
@@ -998,7 +998,9 @@ void write_obj(const std::string& path, const HostMesh& mesh) {
                                 t[2] + 1, t[2] + 1);
     text.append(line, static_cast<size_t>(n));
   }
-  write_file_atomic(path, text);
+  return text;
 }
+
+void write_obj(const std::string& path, const HostMesh& mesh) { write_file(path, obj_text(mesh)); }
 
 }  // namespace fixel::host

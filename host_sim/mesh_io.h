@@ -40,7 +40,9 @@ MeshReport inspect_mesh(const HostMesh& mesh, bool had_normals = true);
 // triangles comes back unchanged.
 HostMesh simplify_mesh(const HostMesh& mesh, size_t target_faces);
 
-// "v x y z [r g b]", "vn", "f a//a b//b c//c" with %.9g, written atomically (write_file_atomic).
+// "v x y z [r g b]", "vn", "f a//a b//b c//c" with %.9g: the OBJ text, and that text written as a set of one file
+// (output_files.h).
+std::string obj_text(const HostMesh& mesh);
 void write_obj(const std::string& path, const HostMesh& mesh);
 
 }  // namespace fixel::host

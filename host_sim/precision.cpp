@@ -14,9 +14,9 @@
 
 #include <fixel/depth.h>
 
-#include "atomic_file.h"
 #include "commands.h"
 #include "frame_image.h"
+#include "output_files.h"
 #include "reference.h"
 #include "scene_command.h"
 #include "scene_file.h"
@@ -302,9 +302,11 @@ void write_precision_baseline(const std::string& dir, const std::vector<Precisio
                             std::to_string(l.max_coverage_mismatch), std::to_string(l.max_depth_disagreements)});
     golden += tsv_line({r.scene, hex(r.checksum)});
   }
-  write_file_atomic(dir + "/measured.tsv", measured);
-  write_file_atomic(dir + "/thresholds.tsv", thresholds);
-  write_file_atomic(dir + "/golden.tsv", golden);
+  OutputSet tables;  // the three tables describe one run: all or none replaced
+  tables.stage(dir + "/measured.tsv", measured);
+  tables.stage(dir + "/thresholds.tsv", thresholds);
+  tables.stage(dir + "/golden.tsv", golden);
+  tables.commit();
 }
 
 std::vector<std::string> baseline_failures(const PrecisionResult& r, const PrecisionBaseline& baseline) {

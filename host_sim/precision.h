@@ -84,7 +84,7 @@ struct PrecisionBaseline {
 // Reads DIR/thresholds.tsv and DIR/golden.tsv; ToolError "FILE: problem" when either is missing or malformed.
 PrecisionBaseline read_precision_baseline(const std::string& dir);
 
-// Writes DIR/measured.tsv, DIR/thresholds.tsv (derive_limits) and DIR/golden.tsv, each atomically.
+// Writes DIR/measured.tsv, DIR/thresholds.tsv (derive_limits) and DIR/golden.tsv, all three or none.
 void write_precision_baseline(const std::string& dir, const std::vector<PrecisionResult>& results);
 
 // The ways the result falls short of what the last --update recorded, one line each starting with the scene's name:

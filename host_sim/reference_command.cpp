@@ -15,14 +15,13 @@ void add_reference_command(CLI::App& app) {
   cmd->callback([options] {
     const platform::Scene scene = resolve_scene(*options);
     const SceneMesh mesh = load_scene_mesh(scene.mesh);
+    OutputSet outputs;  // as render: all frames or none
     for (int f = 0; f < scene.frames; ++f) {
       const ReferenceFrame frame = render_reference(scene, mesh.exact, f);
-      write_png(frame_path(options->output, f, scene.frames), Image{frame.width, frame.height, frame.rgb});
-      if (!options->depth_output.empty())
-        write_depth_png(frame_path(options->depth_output, f, scene.frames),
-                        DepthImage{frame.width, frame.height, frame.depth_code});
+      stage_frame(outputs, *options, f, scene.frames, Image{frame.width, frame.height, frame.rgb}, frame.depth_code);
       report_progress(f + 1, scene.frames);
     }
+    outputs.commit();
   });
 }
 

@@ -34,16 +34,15 @@ void run(const RenderOptions& o) {
   const std::string name = o.scene.scene_path.empty() ? "default scene" : o.scene.scene_path;
   platform::SceneRenderer renderer(scene, mesh.baked.view(), name);
   platform::FrameImage frame;
+  OutputSet outputs;  // every frame's files, renamed into place only when all are written
   for (int f = 0; f < scene.frames; ++f) {
     const Status s = renderer.render(f, frame);
     if (s != Status::ok) fail(name, std::string("frame ") + std::to_string(f) + ": " + status_text(s));
-    write_png(frame_path(o.scene.output, f, scene.frames), to_image(frame));
-    if (!o.scene.depth_output.empty())
-      write_depth_png(frame_path(o.scene.depth_output, f, scene.frames),
-                      DepthImage{frame.width, frame.height, frame.depth});
+    stage_frame(outputs, o.scene, f, scene.frames, to_image(frame), frame.depth);
     if (o.stats) print_stats(f, renderer.stats());
     report_progress(f + 1, scene.frames);
   }
+  outputs.commit();
 }
 
 }  // namespace

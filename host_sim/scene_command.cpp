@@ -51,6 +51,15 @@ std::string frame_path(const std::string& path, int frame, int frames) {
   return has_ext ? path.substr(0, dot) + number + path.substr(dot) : path + number;
 }
 
+void stage_frame(OutputSet& outputs, const SceneCommandOptions& options, int frame, int frames, const Image& image,
+                 const std::vector<uint16_t>& depth) {
+  const std::string path = frame_path(options.output, frame, frames);
+  outputs.stage(path, encode_png(path, image));
+  if (options.depth_output.empty()) return;
+  const std::string depth_path = frame_path(options.depth_output, frame, frames);
+  outputs.stage(depth_path, encode_depth_png(depth_path, DepthImage{image.width, image.height, depth}));
+}
+
 void report_progress(int done, int total) {
   if (total < 10) return;
   static const bool terminal = isatty(STDERR_FILENO) != 0;

@@ -4,6 +4,8 @@
 
 #include "baked_mesh_file.h"
 #include "host_mesh.h"
+#include "image.h"
+#include "output_files.h"
 #include "scene.h"
 #include "scene_cli.h"
 
@@ -37,6 +39,11 @@ SceneMesh load_scene_mesh(const std::string& path);
 
 // out.png for a single frame; out-0000.png, out-0001.png, ... for an animation.
 std::string frame_path(const std::string& path, int frame, int frames);
+
+// Stages frame `frame` of `frames`: the image at frame_path(options.output, ...) and, when --depth-out is given, the
+// depth codes (one per pixel of the image) at frame_path(options.depth_output, ...).
+void stage_frame(OutputSet& outputs, const SceneCommandOptions& options, int frame, int frames, const Image& image,
+                 const std::vector<uint16_t>& depth);
 
 // "frame 3/120" on stderr, rewritten in place on a terminal, every 10% otherwise.
 void report_progress(int done, int total);

@@ -22,6 +22,10 @@ foreach(source ${FIXEL_TEST_SOURCES})
   endif()
   target_compile_definitions(${name} PRIVATE FIXEL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                              FIXEL_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  if(name STREQUAL "test_output_files")
+    add_dependencies(${name} fixel-sim)  # runs the built fixel-sim
+    target_compile_definitions(${name} PRIVATE FIXEL_SIM="$<TARGET_FILE:fixel-sim>")
+  endif()
   set(properties "")
   if(name STREQUAL "test_soak")
     set(properties PROPERTIES LABELS soak)  # 2,000 frames a backend; tools/soak.sh runs 100,000

@@ -16,6 +16,7 @@
 #include "bake.h"
 #include "fixel/mesh.h"
 #include "mesh_io.h"
+#include "output_files.h"
 #include "temp_dir.h"
 #include "tool_error.h"
 
@@ -223,7 +224,7 @@ TEST_CASE("baked files and headers hold the blob", "[bake]") {
   const std::vector<uint8_t> blob = bake_mesh(mesh);
 
   const std::string fxm = dir.path + "/m.fxm";
-  write_baked(fxm, blob);
+  write_file(fxm, std::string(blob.begin(), blob.end()));  // an .fxm file is the blob
   std::ifstream in(fxm, std::ios::binary);
   const std::vector<uint8_t> file((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   CHECK(file == blob);
@@ -234,7 +235,7 @@ TEST_CASE("baked files and headers hold the blob", "[bake]") {
   CHECK(loaded.colors == mesh.colors);
 
   const std::string header = dir.path + "/m.h";
-  write_baked_header(header, blob, "test_mesh");
+  write_file(header, baked_header(header, blob, "test_mesh"));
   std::ifstream hin(header);
   const std::string text((std::istreambuf_iterator<char>(hin)), std::istreambuf_iterator<char>());
   CHECK(text.find("alignas(4) inline constexpr unsigned char test_mesh[] = {") != std::string::npos);
@@ -270,11 +271,11 @@ TEST_CASE("baked files and headers hold the blob", "[bake]") {
     WARN("no c++ on the PATH: the header was not compiled");
   }
 
-  CHECK_THROWS_AS(write_baked_header(dir.path + "/x.h", blob, "2bad"), ToolError);
-  CHECK_THROWS_AS(write_baked_header(dir.path + "/x.h", blob, "no-dash"), ToolError);
+  CHECK_THROWS_AS(baked_header(dir.path + "/x.h", blob, "2bad"), ToolError);
+  CHECK_THROWS_AS(baked_header(dir.path + "/x.h", blob, "no-dash"), ToolError);
   std::vector<uint8_t> broken = blob;
   broken.pop_back();
-  CHECK_THROWS_AS(write_baked_header(dir.path + "/x.h", broken, "ok_name"), ToolError);
+  CHECK_THROWS_AS(baked_header(dir.path + "/x.h", broken, "ok_name"), ToolError);
   CHECK_FALSE(fs::exists(dir.path + "/x.h"));
   CHECK(std::distance(fs::directory_iterator(dir.path), fs::directory_iterator{}) == 2);  // no temporaries
 }
