@@ -191,7 +191,7 @@ void write_file(const std::string& path, std::string_view bytes) {
 void install_output_signal_cleanup() {
   struct sigaction action {};
   action.sa_handler = remove_temporaries_and_reraise;
-  action.sa_flags = SA_RESETHAND;
+  action.sa_flags = static_cast<int>(SA_RESETHAND);  // 0x80000000 in an int field
   action.sa_mask = cleanup_signals();
   for (const int s : kCleanupSignals) {
     struct sigaction old {};
