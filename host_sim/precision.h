@@ -106,7 +106,7 @@ inline constexpr double kMaxUnnamedPsnrDrop = 0.5;
 std::multimap<std::string, std::string> psnr_drops(const std::vector<PrecisionResult>& results,
                                                    const std::map<std::string, PsnrPair>& measured);
 
-// Writes DIR/measured.tsv, DIR/thresholds.tsv (derive_limits) and DIR/golden.tsv, each atomically.
+// Writes DIR/measured.tsv, DIR/thresholds.tsv (derive_limits) and DIR/golden.tsv, all three or none.
 void write_precision_baseline(const std::string& dir, const std::vector<PrecisionResult>& results);
 
 // The ways the result falls short of what the last --update recorded, one line each starting with the scene's name:

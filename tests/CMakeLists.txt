@@ -6,6 +6,8 @@ include(Catch)
 add_library(fixel_catch_main OBJECT catch_main.cpp)
 target_link_libraries(fixel_catch_main PUBLIC Catch2::Catch2)
 
+# Tests that run the built programs (test_cli, test_output_files) start them through the tests' own emulator.
+string(REPLACE ";" " " tool_emulator "${CMAKE_CROSSCOMPILING_EMULATOR}")
 file(GLOB FIXEL_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 foreach(source ${FIXEL_TEST_SOURCES})
   get_filename_component(name ${source} NAME_WE)
@@ -22,7 +24,12 @@ foreach(source ${FIXEL_TEST_SOURCES})
   endif()
   target_compile_definitions(${name} PRIVATE FIXEL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                              FIXEL_BINARY_DIR="${PROJECT_BINARY_DIR}"
-                                             FIXEL_TEST_CXX="${CMAKE_CXX_COMPILER}")
+                                             FIXEL_TEST_CXX="${CMAKE_CXX_COMPILER}"
+                                             FIXEL_TOOL_EMULATOR="${tool_emulator}")
+  if(name STREQUAL "test_output_files")
+    add_dependencies(${name} fixel-sim)  # runs the built fixel-sim
+    target_compile_definitions(${name} PRIVATE FIXEL_SIM="$<TARGET_FILE:fixel-sim>")
+  endif()
   set(properties "")
   if(name STREQUAL "test_soak")
     set(properties PROPERTIES LABELS soak)  # 2,000 frames a backend; tools/soak.sh runs 100,000

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "temp_dir.h"
+#include "tool_command.h"
 
 using fixel::test::TempDir;
 
@@ -47,9 +48,8 @@ std::string read_all(int fd) {
 ToolRun run(const std::string& dir, const std::string& tool, const std::vector<std::string>& args) {
   const std::string path = std::string(FIXEL_BINARY_DIR) + "/bin/" + tool;
   const std::string out_file = dir + "/stdout.txt";
-  std::vector<char*> argv{const_cast<char*>(path.c_str())};
-  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
+  std::vector<std::string> command = fixel::test::tool_command(path, args);
+  const std::vector<char*> argv = fixel::test::exec_argv(command);
   int err[2];
   REQUIRE(::pipe(err) == 0);
   const pid_t pid = ::fork();
@@ -57,7 +57,7 @@ ToolRun run(const std::string& dir, const std::string& tool, const std::vector<s
   if (pid == 0) {
     ::dup2(err[1], 2);
     if (!std::freopen(out_file.c_str(), "w", stdout) || ::chdir(dir.c_str()) != 0) ::_exit(126);
-    ::execv(path.c_str(), argv.data());
+    ::execvp(argv[0], argv.data());
     ::_exit(127);
   }
   ::close(err[1]);
