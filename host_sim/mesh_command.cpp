@@ -60,8 +60,16 @@ void run(const MeshOptions& o) {
   std::printf("  normals %s\n",
               had_normals ? "from the file" : "computed, area-weighted (the file gives none, or not for every corner)");
   if (o.faces > 0) {
+    const size_t before = mesh.triangles.size();
     mesh = simplify_mesh(mesh, o.faces);
-    print_report("simplified to about " + std::to_string(o.faces) + " faces", inspect_mesh(mesh, false));
+    if (mesh.triangles.size() < before)
+      print_report("simplified to " + std::to_string(mesh.triangles.size()) + " faces (--faces " +
+                       std::to_string(o.faces) + ")",
+                   inspect_mesh(mesh, false));
+    else if (before <= o.faces)
+      std::printf("not simplified: the mesh has %zu faces, no more than --faces %zu\n", before, o.faces);
+    else
+      std::printf("not simplified: no face of the %zu could be removed\n", before);
   }
 
   // Baking is always tried for the report; it is an error only when a baked output was asked for.

@@ -1,9 +1,20 @@
-// Mesh import (each format, with and without normals), the guards in front of OpenMesh, the mesh report,
-// simplification and OBJ output.
+// Mesh import (each format, with and without normals; the file read once, its first kilobytes checked), the guards
+// in front of OpenMesh, the mesh report, simplification (never growing a mesh), mesh --faces and OBJ output.
 #include <catch2/catch.hpp>
 
+#include <CLI/CLI.hpp>
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -13,6 +24,8 @@
 #include <string>
 #include <vector>
 
+#include "commands.h"
+#include "mesh_gen.h"
 #include "mesh_io.h"
 #include "temp_dir.h"
 #include "tool_error.h"
@@ -126,6 +139,97 @@ void check_tetra(const HostMesh& mesh) {
     const Vec3 n{ab[1] * ac[2] - ab[2] * ac[1], ab[2] * ac[0] - ab[0] * ac[2], ab[0] * ac[1] - ab[1] * ac[0]};
     CHECK(dot(n, Vec3{a[0] + b[0] + c[0], a[1] + b[1] + c[1], a[2] + b[2] + c[2]}) > 0);
   }
+}
+
+// What load_mesh(path) did in a forked child: "loaded N triangles", the ToolError's message, or "no answer" when the
+// child hung (it is ended by an alarm after 10 s). path is a FIFO this process feeds with `bytes` once; with
+// hold_open the writing end stays open after them, so a reader that wants more than it was sent waits forever.
+std::string load_through_fifo(const std::string& path, const std::string& bytes, bool hold_open) {
+  REQUIRE(bytes.size() < 60000);  // fits a pipe's buffer: the writes below never block
+  REQUIRE(::mkfifo(path.c_str(), 0600) == 0);
+  int answer[2];
+  REQUIRE(::pipe(answer) == 0);
+  const pid_t pid = ::fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) {
+    ::close(answer[0]);
+    ::alarm(10);
+    std::string outcome;
+    try {
+      outcome = "loaded " + std::to_string(load_mesh(path).triangles.size()) + " triangles";
+    } catch (const std::exception& e) {
+      outcome = e.what();
+    }
+    (void)!::write(answer[1], outcome.data(), outcome.size());
+    ::_exit(0);  // not exit(): the parent's Catch session must not run on in the child
+  }
+  ::close(answer[1]);
+  // The writing end opens once the child has opened the reading end; a child that never does is given 10 s.
+  int fifo = -1;
+  for (int tries = 0; fifo < 0 && tries < 10000; ++tries) {
+    fifo = ::open(path.c_str(), O_WRONLY | O_NONBLOCK | O_CLOEXEC);
+    if (fifo < 0) ::usleep(1000);
+  }
+  const auto old_pipe_handler = ::signal(SIGPIPE, SIG_IGN);  // a reader that stops early closes its end
+  if (fifo >= 0) {
+    (void)!::write(fifo, bytes.data(), bytes.size());
+    if (!hold_open) ::close(fifo);
+  }
+  std::string outcome;
+  char buffer[512];
+  for (ssize_t n; (n = ::read(answer[0], buffer, sizeof buffer)) != 0;)
+    if (n > 0) outcome.append(buffer, size_t(n));
+  ::close(answer[0]);
+  if (fifo >= 0 && hold_open) ::close(fifo);
+  ::signal(SIGPIPE, old_pipe_handler);
+  int status = 0;
+  REQUIRE(::waitpid(pid, &status, 0) == pid);
+  return outcome.empty() ? "no answer" : outcome;
+}
+
+// text as UTF-16 little-endian (ASCII only), with or without a byte-order mark.
+std::string utf16(const std::string& text, bool mark) {
+  std::string out = mark ? "\xFF\xFE" : "";
+  for (char c : text) out += std::string{c, '\0'};
+  return out;
+}
+
+// An ASCII STL of the tetrahedron.
+std::string tetra_ascii_stl() {
+  std::string s = "solid tetra\n";
+  for (const auto& f : tetra_faces) {
+    s += "facet normal 0 0 0\nouter loop\n";
+    for (int v : f) s += line("vertex", tetra[size_t(v)][0], tetra[size_t(v)][1], tetra[size_t(v)][2]);
+    s += "endloop\nendfacet\n";
+  }
+  return s + "endsolid tetra\n";
+}
+
+// Runs `fixel-sim mesh ARGS` in this process; returns what it printed on standard output.
+std::string run_mesh_command(const std::string& args) {
+  CLI::App app;
+  app.require_subcommand(1);
+  add_mesh_command(app);
+  std::fflush(stdout);
+  FILE* capture = std::tmpfile();
+  REQUIRE(capture != nullptr);
+  const int saved = ::dup(1);
+  ::dup2(::fileno(capture), 1);
+  try {
+    app.parse("mesh " + args, false);
+  } catch (...) {
+    std::fflush(stdout);
+    ::dup2(saved, 1);
+    throw;
+  }
+  std::fflush(stdout);
+  ::dup2(saved, 1);
+  ::close(saved);
+  std::string out;
+  std::rewind(capture);
+  for (int c; (c = std::fgetc(capture)) != EOF;) out += static_cast<char>(c);
+  std::fclose(capture);
+  return out;
 }
 
 }  // namespace
@@ -262,11 +366,18 @@ TEST_CASE("files OpenMesh would mishandle are refused, naming the file", "[mesh_
   require_rejected(dir.write("bright.off", "COFF\n3 1 0\n0 0 0 1.5 0.5 0\n" + coff_faces), "vertex 0: float colour");
   require_rejected(dir.write("dark.off", "COFF\n3 1 0\n0 0 0 0.5 -0.1 0 1\n" + coff_faces), "vertex 0: float colour");
   require_rejected(dir.write("word.off", "COFF\n3 1 0\n0 0 0 0.5 red 0\n" + coff_faces), "vertex 0: float colour");
-  // Five or six items are read as three or four floats, whatever they look like.
-  require_rejected(dir.write("five.off", "COFF\n3 1 0\n0 0 0 12 1 0 5 1\n" + coff_faces), "vertex 0: float colour");
+  // A colour is three or four channels, integers 0..255 or numbers in [0, 1] (OpenMesh read five items as three
+  // floats and left a vertex with one or two unset).
+  require_rejected(dir.write("five.off", "COFF\n3 1 0\n0 0 0 12 1 0 5 1\n" + coff_faces), "vertex 0: a colour of 3 or 4");
+  require_rejected(dir.write("one.off", "COFF\n3 1 0\n0 0 0 7\n" + coff_faces), "vertex 0: a colour of 3 or 4");
+  require_rejected(dir.write("byte.off", "COFF\n3 1 0\n0 0 0 256 0 0\n" + coff_faces), "vertex 0: integer colour");
   {  // in range, and integer channels (0..255, converted without harm), load
     const std::string ok = dir.write("colours.off", "COFF\n3 1 0\n0 0 0 1.0 0.5 0\n1 0 0 255 128 0\n0 1 0 0.25 1 1\n3 0 1 2\n");
-    REQUIRE(load_mesh(ok).colors.size() == 3);
+    const auto colours = load_mesh(ok).colors;
+    REQUIRE(colours.size() == 3);
+    CHECK(colours[0] == std::array<uint8_t, 4>{255, 128, 0, 255});  // c · 255 + 0.5, truncated
+    CHECK(colours[1] == std::array<uint8_t, 4>{255, 128, 0, 255});
+    CHECK(colours[2] == std::array<uint8_t, 4>{64, 255, 255, 255});
   }
 
   // OBJ: out-of-range, zero and too-negative indices, a broken vertex line.
@@ -342,6 +453,56 @@ TEST_CASE("files OpenMesh would mishandle are refused, naming the file", "[mesh_
     require_rejected(dir.write(std::string("garbage") + ext, garbage));
 }
 
+TEST_CASE("a mesh file is read once: a FIFO fed once loads in every format", "[mesh_io]") {
+  // A FIFO's bytes can be read only once; a reader that checked the bytes and then opened the file again to parse
+  // it would wait forever on the second open.
+  TempDir dir;
+  for (const auto& [name, text] : std::vector<std::pair<std::string, std::string>>{{"t.obj", tetra_obj()},
+                                                                                   {"t.off", tetra_off()},
+                                                                                   {"t.ply", tetra_ply()},
+                                                                                   {"t.stl", tetra_stl()},
+                                                                                   {"a.stl", tetra_ascii_stl()}}) {
+    INFO(name);
+    CHECK(load_through_fifo(dir.file(name), text, false) == "loaded 4 triangles");
+  }
+}
+
+TEST_CASE("NUL bytes and UTF-16 text are refused as not the format, from the first kilobytes", "[mesh_io]") {
+  TempDir dir;
+  const std::vector<std::pair<std::string, std::string>> formats = {
+      {".obj", "not an OBJ file"}, {".off", "not an OFF file"}, {".ply", "not a PLY file"}, {".stl", "not an STL file"}};
+  SECTION("a 500 MB file of NUL bytes is refused without being read") {
+    for (const auto& [ext, message] : formats) {
+      const std::string path = dir.file("zeros" + ext);
+      const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC, 0600);
+      REQUIRE(fd >= 0);
+      REQUIRE(::ftruncate(fd, off_t{500} << 20) == 0);  // sparse: no disk used
+      ::close(fd);
+      const auto start = std::chrono::steady_clock::now();
+      require_rejected(path, message + " (only NUL bytes");
+      // Reading it all took 6.7 s and 1.5 GB; the first kilobytes take microseconds.
+      CHECK(std::chrono::steady_clock::now() - start < std::chrono::milliseconds(500));
+    }
+  }
+  SECTION("a reader of text formats stops after the first kilobytes of NULs") {
+    // The FIFO stays open after 50,000 NULs: a reader that wanted the rest would never return.
+    for (const auto& [ext, message] : formats) {
+      if (ext == ".stl") continue;  // a binary STL is told from its size, which a FIFO has only at its end
+      INFO(ext);
+      CHECK(load_through_fifo(dir.file("held" + ext), std::string(50000, '\0'), true).find(message + " (only NUL") !=
+            std::string::npos);
+    }
+  }
+  SECTION("UTF-16 text, with or without a byte-order mark") {
+    const std::vector<std::string> texts = {tetra_obj(), tetra_off(), tetra_ply(), tetra_ascii_stl()};
+    for (size_t i = 0; i < formats.size(); ++i)
+      for (const bool mark : {true, false}) {
+        INFO(formats[i].first << (mark ? " with" : " without") << " a mark");
+        require_rejected(dir.write("wide" + formats[i].first, utf16(texts[i], mark)), formats[i].second + " (UTF-16");
+      }
+  }
+}
+
 TEST_CASE("the report counts unused vertices, degenerate faces and edge kinds", "[mesh_io]") {
   HostMesh mesh;
   // A square of two triangles (0 1 2, 0 2 3), a third triangle on edge 0-2 (non-manifold: three faces),
@@ -377,6 +538,55 @@ TEST_CASE("a non-manifold edge in a file survives OpenMesh's splitting", "[mesh_
   CHECK(r.unused_vertices == 0);
 }
 
+TEST_CASE("simplification never grows a mesh: non-manifold meshes on the 7 vertices of a double bowtie", "[mesh_io]") {
+  // Faces OpenMesh's half-edge structure cannot take (non-manifold, or wound against their neighbours) went onto
+  // copies of their vertices for the decimator and came back as extra vertices and boundary edges: a 7-vertex mesh
+  // of 5 triangles came back with 12 vertices and 12 boundary edges. Every small mesh on these 7 vertices, at
+  // every target, must come back with no more vertices, boundary edges or triangles than it had.
+  HostMesh mesh;
+  mesh.positions = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {-1, 0, 0}, {-1, -1, 0}, {0, -1, 0}};
+  std::mt19937 random(5);
+  for (int round = 0; round < 1000; ++round) {
+    mesh.triangles = {{4, 5, 3}, {3, 0, 1}, {4, 3, 0}, {3, 5, 4}, {3, 5, 6}};  // round 0: the one above
+    if (round > 0) {
+      mesh.triangles.resize(2 + random() % 4);
+      for (auto& t : mesh.triangles) {
+        do {
+          t = {uint32_t(random() % 7), uint32_t(random() % 7), uint32_t(random() % 7)};
+        } while (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]);
+      }
+    }
+    compute_vertex_normals(mesh);
+    const MeshReport before = inspect_mesh(mesh);
+    for (size_t target = 0; target < mesh.triangles.size(); ++target) {
+      const HostMesh simple = simplify_mesh(mesh, target);
+      const MeshReport after = inspect_mesh(simple);
+      INFO("round " << round << ", target " << target);
+      REQUIRE(after.vertices <= before.vertices);
+      REQUIRE(after.boundary_edges <= before.boundary_edges);
+      REQUIRE(after.triangles <= before.triangles);
+      for (const auto& t : simple.triangles)
+        for (uint32_t v : t) REQUIRE(v < simple.positions.size());
+    }
+  }
+}
+
+TEST_CASE("mesh --faces reports what simplification did", "[mesh_io]") {
+  TempDir dir;
+  const std::string small = dir.write("tetra.obj", tetra_obj());
+  const std::string untouched = run_mesh_command(small + " --faces 10");
+  INFO(untouched);
+  CHECK(untouched.find("not simplified: the mesh has 4 faces, no more than --faces 10") != std::string::npos);
+  CHECK(untouched.find("simplified to") == std::string::npos);  // it said "simplified to about 10 faces"
+
+  const std::string sphere = dir.path + "/sphere.obj";
+  write_obj(sphere, make_icosphere(2, 1));  // 320 faces
+  const size_t faces = simplify_mesh(load_mesh(sphere), 100).triangles.size();
+  const std::string simplified = run_mesh_command(sphere + " --faces 100");
+  INFO(simplified);
+  CHECK(simplified.find("simplified to " + std::to_string(faces) + " faces (--faces 100): ") != std::string::npos);
+}
+
 TEST_CASE("OBJ output loads back with its normals", "[mesh_io]") {
   TempDir dir;
   HostMesh mesh;
@@ -402,11 +612,15 @@ TEST_CASE("OBJ output loads back with its normals", "[mesh_io]") {
 }
 
 TEST_CASE("Wuson.off loads and simplifies to about 1000 faces", "[mesh_io]") {
+  // A stated test dependency (tools/deps.sh installs it, CI runs deps.sh): missing, the test fails, unless
+  // FIXEL_NO_ASSIMP_MODELS is set by someone who chose to go without it.
   const std::string path = "/usr/share/assimp/models/OFF/Wuson.off";
-  if (!fs::exists(path)) {
-    WARN("skipped: " << path << " is not installed (package assimp-testmodels)");
+  if (!fs::exists(path) && std::getenv("FIXEL_NO_ASSIMP_MODELS") != nullptr) {
+    WARN("skipped as FIXEL_NO_ASSIMP_MODELS asks: " << path << " is not installed (package assimp-testmodels)");
     return;
   }
+  INFO(path << " comes with the package assimp-testmodels (tools/deps.sh)");
+  REQUIRE(fs::exists(path));
   bool had_normals = true;
   const HostMesh mesh = load_mesh(path, &had_normals);
   CHECK_FALSE(had_normals);
