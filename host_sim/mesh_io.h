@@ -15,7 +15,9 @@ inline constexpr size_t kMaxMeshFileBytes = size_t{512} << 20;
 // Loads a mesh by its extension (case-insensitive): .obj .ply .off .stl through OpenMesh, .fxm as a baked mesh.
 // Polygons are triangulated; vertices no face uses are kept. When the file has no normals they are computed
 // (compute_vertex_normals). *had_normals, when given, tells whether the normals came from the file.
-// Every problem is a ToolError "path: problem"; malformed files are caught before OpenMesh sees them.
+// The file (regular, or a FIFO, read to its end) is read once and the bytes read are the bytes parsed; a text
+// format whose first line is not text (NUL bytes, UTF-16) is refused as "not an OBJ file (...)" from its first
+// 4 KiB. Every problem is a ToolError "path: problem"; malformed files are caught before OpenMesh sees them.
 HostMesh load_mesh(const std::string& path, bool* had_normals = nullptr);
 
 // Area-weighted vertex normals: each vertex gets the normalized sum of the unnormalized cross products of its
@@ -36,8 +38,9 @@ struct MeshReport {
 MeshReport inspect_mesh(const HostMesh& mesh, bool had_normals = true);
 
 // Quadric-error decimation (OpenMesh Decimater, ModQuadricT) down to about target_faces triangles; normals are
-// recomputed, colours kept, degenerate (repeated-index) triangles dropped. A mesh with no more than target_faces
-// triangles comes back unchanged.
+// recomputed, colours kept, degenerate (repeated-index) triangles dropped, non-manifold faces kept as they are. It
+// never returns more vertices than it was given. A mesh with no more than target_faces triangles comes back
+// unchanged.
 HostMesh simplify_mesh(const HostMesh& mesh, size_t target_faces);
 
 // "v x y z [r g b]", "vn", "f a//a b//b c//c" with %.9g, written atomically (write_file_atomic).

@@ -342,6 +342,9 @@ TEST_CASE("files OpenMesh would mishandle are refused, naming the file", "[mesh_
   require_rejected(dir.write("empty.obj", ""), "empty");
   fs::create_directory(dir.path + "/folder.obj");
   require_rejected(dir.path + "/folder.obj", "directory");
+  fs::create_symlink("loop-b.obj", dir.path + "/loop-a.obj");
+  fs::create_symlink("loop-a.obj", dir.path + "/loop-b.obj");
+  require_rejected(dir.path + "/loop-a.obj", "symbolic links");  // not "no such file"
   require_rejected(dir.write("mesh.xyz", tetra_obj()), "unknown mesh format");
   require_rejected(dir.write("noextension", tetra_obj()), "unknown mesh format");
 
