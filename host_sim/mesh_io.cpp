@@ -27,6 +27,7 @@
 #include "mesh_scan.h"
 #include "output_files.h"
 #include "tool_error.h"
+#include "vec3d.h"
 
 namespace fixel::host {
 
@@ -131,15 +132,9 @@ HostMesh load_baked(const std::string& path, const std::string& bytes, bool* had
   return mesh;
 }
 
-std::array<double, 3> cross(const std::array<double, 3>& a, const std::array<double, 3>& b) {
-  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
-std::array<double, 3> operator-(const std::array<double, 3>& a, const std::array<double, 3>& b) {
-  return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
-}
-double dot(const std::array<double, 3>& a, const std::array<double, 3>& b) {
-  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
+using platform::cross;
+using platform::dot;
+using platform::operator-;
 
 }  // namespace
 

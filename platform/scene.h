@@ -8,9 +8,10 @@
 #include <string>
 #include <vector>
 
+#include "vec3d.h"
+
 namespace fixel::platform {
 
-using Vec3d = std::array<double, 3>;
 using Rgb = std::array<double, 3>;  // linear 0..1 per channel
 
 enum class Shading { flat, gouraud, phong };
