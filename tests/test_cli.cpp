@@ -74,15 +74,29 @@ ToolRun run(const std::string& dir, const std::string& tool, const std::vector<s
 
 std::string mesh() { return std::string(FIXEL_SOURCE_DIR) + "/meshes/icosphere-2.fxm"; }
 
+// A command line that must be refused as a usage error: exit 2, one line "TOOL: ..." naming `named`, short.
+struct UsageCase {
+  std::vector<std::string> args;
+  std::string named;
+};
+
+void check_usage_errors(const std::string& dir, const std::string& tool, const std::vector<UsageCase>& cases) {
+  for (const UsageCase& c : cases) {
+    INFO(c.named);
+    const ToolRun r = run(dir, tool, c.args);
+    INFO(r.err);
+    CHECK(r.status == 2);
+    CHECK(r.one_line_naming(tool + ": "));
+    CHECK(r.one_line_naming(c.named));
+    CHECK(r.err.size() < 200);
+  }
+}
+
 }  // namespace
 
 TEST_CASE("fixel-sim: flags take no value, options no empty value; usage errors exit 2 with one line") {
   TempDir dir;
-  struct Case {
-    std::vector<std::string> args;
-    std::string named;
-  };
-  const std::vector<Case> cases = {
+  check_usage_errors(dir.path, "fixel-sim", {
       {{"render", "--mesh", mesh(), "--dither=maybe", "-o", "a.png"}, "--dither: a flag, it takes no value"},
       {{"render", "--mesh", mesh(), "--no-dither=yes", "-o", "a.png"}, "--no-dither: a flag, it takes no value"},
       {{"render", "--mesh", mesh(), "--width", "", "-o", "a.png"}, "--width: needs a value"},
@@ -90,16 +104,8 @@ TEST_CASE("fixel-sim: flags take no value, options no empty value; usage errors 
       {{"render", "--mesh", mesh()}, "--output is required"},
       {{"render", "--mesh", mesh(), "-o", "a.png", "--no-such-option"}, "--no-such-option"},
       {{"no-such-command"}, "A subcommand is required"},  // CLI11 checks that before the unexpected argument
-  };
-  for (const Case& c : cases) {
-    INFO(c.named);
-    const ToolRun r = run(dir.path, "fixel-sim", c.args);
-    INFO(r.err);
-    CHECK(r.status == 2);
-    CHECK(r.one_line_naming("fixel-sim: "));
-    CHECK(r.one_line_naming(c.named));
-    CHECK_FALSE(std::filesystem::exists(dir.file("a.png")));
-  }
+  });
+  CHECK_FALSE(std::filesystem::exists(dir.file("a.png")));
 }
 
 TEST_CASE("fixel-sim: a bad file and a failed comparison exit 1, help 0") {
@@ -135,11 +141,7 @@ TEST_CASE("fixel-run: range, config and mesh messages name the option or file, i
   dir.write("flag-false.toml", "quiet = false\n");
   dir.write("empty-width.toml", "width = \"\"\n");
   dir.write("teapot.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
-  struct Case {
-    std::vector<std::string> args;
-    std::string named;
-  };
-  const std::vector<Case> usage = {
+  check_usage_errors(dir.path, "fixel-run", {
       {{"--frames", "-1"}, "--frames: a frame count, 0 (until stopped) or more, got -1"},
       {{"--max-fps", "1e-12"}, "--max-fps: 0 (no cap) or 0.01 to 1000 frames a second, got 1e-12"},
       {{"--max-fps", "nan"}, "--max-fps:"},
@@ -153,16 +155,7 @@ TEST_CASE("fixel-run: range, config and mesh messages name the option or file, i
       {{"--width", ""}, "--width: needs a value"},
       {{"--spi-hz", ""}, "--spi-hz: needs a value"},
       {{"--no-dither=yes"}, "--no-dither: a flag, it takes no value"},
-  };
-  for (const Case& c : usage) {
-    INFO(c.named);
-    const ToolRun r = run(dir.path, "fixel-run", c.args);
-    INFO(r.err);
-    CHECK(r.status == 2);
-    CHECK(r.one_line_naming("fixel-run: "));
-    CHECK(r.one_line_naming(c.named));
-    CHECK(r.err.size() < 200);
-  }
+  });
   // A mesh to bake first says so whether it is the scene argument or --mesh, in the same words.
   const ToolRun positional = run(dir.path, "fixel-run", {"teapot.obj"});
   const ToolRun option = run(dir.path, "fixel-run", {"--mesh", "teapot.obj"});
