@@ -114,6 +114,16 @@ TEST_CASE("a renderer holds memory for its frame, not clipping room for every tr
   CHECK(renderer.memory_bytes() < none + (all - none) / 16);
 }
 
+// AddressSanitizer's allocator aborts the process when the address-space limit refuses it memory (it reports out
+// of memory instead of letting operator new throw), so this case runs in the other builds (native, armhf, arm64).
+#if defined(__SANITIZE_ADDRESS__)
+#define FIXEL_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define FIXEL_ASAN 1
+#endif
+#endif
+#ifndef FIXEL_ASAN
 TEST_CASE("running out of memory names the bytes a mesh needs") {
   const platform::BakedMeshFile mesh = test::baked(host::make_torus(1.0, 0.35, 400, 400));  // 320,000 triangles
   int pipe_fds[2];
@@ -155,6 +165,7 @@ TEST_CASE("running out of memory names the bytes a mesh needs") {
                        std::to_string(v.vertex_count()) + " vertices, " + std::to_string(v.triangle_count()) +
                        " triangles, clipping room for " + std::to_string(room) + "); not enough memory");
 }
+#endif
 
 TEST_CASE("mesh bakes nothing that fixel-run and render would refuse to load") {
   const std::string limit = "more than the 268435456 (256 MiB) a baked mesh may be";
