@@ -58,7 +58,9 @@ void sleep_unless_stopped(clock::time_point deadline) {
     const auto left = deadline - clock::now();
     if (stop_requested() || left <= clock::duration::zero()) return;
     const auto seconds = std::chrono::duration_cast<std::chrono::seconds>(left);
-    const timespec timeout{seconds.count(), long(std::chrono::nanoseconds(left - seconds).count())};
+    timespec timeout{};  // time_t is 32 bits on armhf: at most 100 s are left (min_frame_rate_cap)
+    timeout.tv_sec = static_cast<time_t>(seconds.count());
+    timeout.tv_nsec = static_cast<long>(std::chrono::nanoseconds(left - seconds).count());
     pollfd wake{wake_pipe[0], POLLIN, 0};  // without stop handlers the fd is -1, which poll ignores
     ::ppoll(&wake, 1, &timeout, nullptr);
   }
