@@ -285,7 +285,7 @@ TEST_CASE("render --frames on a full disk (RLIMIT_FSIZE) leaves no new file and 
   const auto largest = std::max_element(sizes.begin(), sizes.end(),
                                         [](const auto& a, const auto& b) { return a.second < b.second; });
   REQUIRE(sizes.begin()->second < largest->second);  // frame 0 is staged and must then be removed
-  const rlim_t limit = largest->second - 1;
+  const auto limit = static_cast<rlim_t>(largest->second - 1);
   FixelSim run(render_args(full_dir.file("f.png"), more), [limit] {
     const rlimit fsize{limit, limit};
     if (::setrlimit(RLIMIT_FSIZE, &fsize) != 0) ::_exit(126);
