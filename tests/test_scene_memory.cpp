@@ -114,8 +114,10 @@ TEST_CASE("a renderer holds memory for its frame, not clipping room for every tr
   CHECK(renderer.memory_bytes() < none + (all - none) / 16);
 }
 
-// AddressSanitizer's allocator aborts the process when the address-space limit refuses it memory (it reports out
-// of memory instead of letting operator new throw), so this case runs in the other builds (native, armhf, arm64).
+// The case needs an address-space limit that refuses the renderer its memory. AddressSanitizer's allocator aborts
+// the process then (it reports out of memory instead of letting operator new throw), and under qemu-user the guest
+// allocates from the address space the emulator reserved at start, which the limit does not reach (seen in the
+// arm64 suite: no error at all). So it runs in the native build, where the message's code is the same as on a board.
 #if defined(__SANITIZE_ADDRESS__)
 #define FIXEL_ASAN 1
 #elif defined(__has_feature)
@@ -123,7 +125,7 @@ TEST_CASE("a renderer holds memory for its frame, not clipping room for every tr
 #define FIXEL_ASAN 1
 #endif
 #endif
-#ifndef FIXEL_ASAN
+#if !defined(FIXEL_ASAN) && !defined(FIXEL_UNDER_EMULATOR)
 TEST_CASE("running out of memory names the bytes a mesh needs") {
   const platform::BakedMeshFile mesh = test::baked(host::make_torus(1.0, 0.35, 400, 400));  // 320,000 triangles
   int pipe_fds[2];
