@@ -134,7 +134,7 @@ HostMesh load_baked(const std::string& path, const std::string& bytes, bool* had
 
 using platform::cross;
 using platform::dot;
-using platform::operator-;
+using platform::operator-;  // NOLINT(misc-unused-using-decls): the a - b below need it; tidy 14 misses operator uses
 
 }  // namespace
 

@@ -21,6 +21,7 @@ inline std::vector<std::string> tool_command(const std::string& program, const s
 // argv for execvp over `command`, which must outlive it.
 inline std::vector<char*> exec_argv(std::vector<std::string>& command) {
   std::vector<char*> argv;
+  argv.reserve(command.size() + 1);
   for (std::string& item : command) argv.push_back(item.data());
   argv.push_back(nullptr);
   return argv;
