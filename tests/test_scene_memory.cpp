@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <string>
 
+#include "asan.h"
 #include "scene_fixture.h"
 #include "scene_renderer.h"
 #include "temp_dir.h"
@@ -118,14 +119,7 @@ TEST_CASE("a renderer holds memory for its frame, not clipping room for every tr
 // the process then (it reports out of memory instead of letting operator new throw), and under qemu-user the guest
 // allocates from the address space the emulator reserved at start, which the limit does not reach (seen in the
 // arm64 suite: no error at all). So it runs in the native build, where the message's code is the same as on a board.
-#if defined(__SANITIZE_ADDRESS__)
-#define FIXEL_ASAN 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define FIXEL_ASAN 1
-#endif
-#endif
-#if !defined(FIXEL_ASAN) && !defined(FIXEL_UNDER_EMULATOR)
+#if !FIXEL_TEST_ASAN && !defined(FIXEL_UNDER_EMULATOR)
 TEST_CASE("running out of memory names the bytes a mesh needs") {
   const platform::BakedMeshFile mesh = test::baked(host::make_torus(1.0, 0.35, 400, 400));  // 320,000 triangles
   int pipe_fds[2];

@@ -28,20 +28,12 @@
 #include "run_loop.h"
 #include "scene_fixture.h"
 #include "scene_renderer.h"
+#include "asan.h"
 #include "temp_dir.h"
 
 // AddressSanitizer's allocator keeps freed blocks in quarantine and maps shadow memory as it goes: under ASan the
 // memory is neither counted nor checked (the image still is), and ASan keeps its own operator new.
-#if defined(__SANITIZE_ADDRESS__)
-#define FIXEL_SOAK_COUNTS_MEMORY 0
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define FIXEL_SOAK_COUNTS_MEMORY 0
-#endif
-#endif
-#ifndef FIXEL_SOAK_COUNTS_MEMORY
-#define FIXEL_SOAK_COUNTS_MEMORY 1
-#endif
+#define FIXEL_SOAK_COUNTS_MEMORY (!FIXEL_TEST_ASAN)
 
 namespace {
 std::atomic<long> live_blocks{0};
