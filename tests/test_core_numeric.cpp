@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <random>
 
+#include "fixel/divide.h"
 #include "fixel/fixed.h"
 #include "fixel/linalg.h"
 #include "fixel/numeric.h"
@@ -118,4 +119,42 @@ TEST_CASE("pow_q30 is within n steps of x^n on [0, 1]") {
   REQUIRE(pow_q30(q30::from_raw(0), 0).raw == 1 << 30);
   REQUIRE(pow_q30(q30::from_raw(-5), 3).raw == 0);
   REQUIRE(pow_q30(q30::from_raw(int32_max), 5).raw == 1 << 30);
+}
+
+TEST_CASE("both divisors give the exact floor, and the reciprocal is within 2^-29 below 2^31 / D") {
+  std::mt19937_64 rng(9);
+  double worst = 0;
+  for (int i = 0; i < 300000; ++i) {
+    const uint32_t d = uint32_t(rng() >> (32 + rng() % 32)) | 1u;
+    const uint64_t quotient_bound = uint64_t{1} << (1 + rng() % 32);  // small quotients and those near 2^32
+    const uint64_t a = (rng() % quotient_bound) * d + rng() % d;
+    const uint64_t exact = a / d;
+    INFO("a " << a << " d " << d);
+    REQUIRE(NativeDivisor::of(d).floor(a) == exact);
+    const ReciprocalDivisor r = ReciprocalDivisor::of(d);
+    REQUIRE(r.floor(a) == exact);
+    const double ideal = std::ldexp(1.0, 31 + r.bits) / d;  // 2^31 / D
+    REQUIRE(r.reciprocal <= ideal);
+    worst = std::max(worst, 1 - r.reciprocal / ideal);
+  }
+  WARN("reciprocal's worst relative error " << worst);
+  REQUIRE(worst < std::ldexp(1.0, -29));
+  for (const uint32_t d : {1u, 2u, 3u, 0x80000000u, 0xFFFFFFFFu}) {  // the ends of the range
+    REQUIRE(ReciprocalDivisor::of(d).floor(uint64_t{d} * 0xFFFFFFFFu) == 0xFFFFFFFFu);
+    REQUIRE(ReciprocalDivisor::of(d).floor(uint64_t{d} - 1) == 0);
+  }
+}
+
+TEST_CASE("signed quotients round as floor, ceiling and round_div do") {
+  std::mt19937_64 rng(10);
+  for (int i = 0; i < 100000; ++i) {
+    const uint32_t d = uint32_t(rng() >> (33 + rng() % 31)) | 1u;
+    const int64_t a = int64_t(rng() % (uint64_t{d} << 30)) * ((i & 1) ? 1 : -1);
+    const ReciprocalDivisor r = ReciprocalDivisor::of(d);
+    const int64_t q = a / int64_t{d}, m = a % int64_t{d};
+    REQUIRE(floor_divide(a, r) == (m < 0 ? q - 1 : q));
+    REQUIRE(ceil_divide(a, r) == (m > 0 ? q + 1 : q));
+    REQUIRE(round_divide(a, r) == round_div(a, int64_t{d}));
+    REQUIRE(round_divide(a, NativeDivisor::of(d)) == round_div(a, int64_t{d}));
+  }
 }

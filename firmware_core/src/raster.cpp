@@ -13,12 +13,6 @@ namespace fixel {
 
 namespace {
 
-constexpr int64_t floor_div(int64_t a, int64_t b) {  // b > 0
-  const int64_t q = a / b;
-  return (a % b < 0) ? q - 1 : q;
-}
-constexpr int64_t ceil_div(int64_t a, int64_t b) { return -floor_div(-a, b); }
-
 // Inlined: a call per gradient costs as much as the gradient (GCC leaves it out of line in the large rasterizers).
 #if defined(__GNUC__)
 #define FIXEL_INLINE inline __attribute__((always_inline))
@@ -62,7 +56,8 @@ FIXEL_INLINE InverseArea inverse_area(int64_t area2) {
   if (a < 4096) return {area2, 0, sign, bits - 10};
   // 2^(bits+30) / a from the top 32 bits of a at most, so the dividend stays below 2^63 for any area.
   const int drop = bits > 32 ? bits - 32 : 0;
-  return {area2, int64_t((uint64_t{1} << (bits - drop + 30)) / (a >> drop)), sign, bits - 10};
+  const Divisor divisor = Divisor::of(static_cast<uint32_t>(a >> drop));
+  return {area2, int64_t{divisor.floor(uint64_t{1} << (bits - drop + 30))}, sign, bits - 10};
 }
 
 // Out of range is rare: one compare on the way.
@@ -101,13 +96,14 @@ struct EdgeWalk {
     const int64_t d = int64_t{q.y} - p.y;  // > 0: rows are only walked between distinct y
     const int64_t dx = int64_t{q.x} - p.x;
     const int64_t den64 = 256 * d;
+    const Divisor divisor = Divisor::of(static_cast<uint32_t>(den64));  // den64 < 2^30; quotients are pixels
     const int64_t num = (int64_t{p.x} - 128) * d + (int64_t{row} * 256 + 128 - p.y) * dx;
-    const int64_t xi = ceil_div(num, den64);
+    const int64_t xi = ceil_divide(num, divisor);
     x = static_cast<int32_t>(xi);
     den = static_cast<int32_t>(den64);
     error = static_cast<int32_t>(xi * den64 - num);
     const int64_t step = 256 * dx;
-    const int64_t sq = floor_div(step, den64);
+    const int64_t sq = floor_divide(step, divisor);
     step_q = static_cast<int32_t>(sq);
     step_r = static_cast<int32_t>(step - sq * den64);
   }

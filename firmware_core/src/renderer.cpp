@@ -151,9 +151,13 @@ void Renderer::project_phong(FrameVertex& fv) const {
   // N·s (Q1.30) and p/w (Q11.20): linear in screen space, see raster.h.
   const uint32_t s = fv.screen.s;
   for (int c = 0; c < 3; ++c) fv.v.attr[c] = saturate32(round_shift(int64_t{fv.v.attr[c]} * s, 31));
-  const int64_t w = fv.v.clip.w.raw;
-  fv.v.attr[3] = saturate32(round_div(int64_t{fv.v.attr[3]} * (int64_t{1} << phong_position_bits), w));
-  fv.v.attr[4] = saturate32(round_div(int64_t{fv.v.attr[4]} * (int64_t{1} << phong_position_bits), w));
+  const Divisor w = Divisor::of(static_cast<uint32_t>(fv.v.clip.w.raw));
+  const uint64_t limit = uint64_t{w.d} << 31;  // |p/w| below 2^11, as Q11.20 holds; beyond it saturates
+  for (int c = 3; c < 5; ++c) {
+    const int64_t a = int64_t{fv.v.attr[c]} * (int64_t{1} << phong_position_bits);
+    const uint64_t magnitude = a < 0 ? uint64_t(-a) : uint64_t(a);
+    fv.v.attr[c] = magnitude >= limit ? (a < 0 ? int32_min : int32_max) : saturate32(round_divide(a, w));
+  }
 }
 
 bool Renderer::add_triangle(uint32_t i0, uint32_t i1, uint32_t i2, const int32_t flat[3], uint16_t draw) {

@@ -8,6 +8,7 @@
 #pragma once
 #include <cstdint>
 
+#include "fixel/divide.h"
 #include "fixel/fixed.h"
 #include "fixel/linalg.h"
 #include "fixel/mesh.h"
@@ -99,11 +100,11 @@ struct ScreenPos {
 };
 // For w >= near and clip |x|, |y| <= w · (guard band factor, at most 17): the clip stage guarantees both before it
 // calls this. x_s = (x/w + 1) · width/2 and y_s = (1 − y/w) · height/2, in 1/256 pixel, each rounded to nearest
-// (ties away from zero): the numerators are below 17 · 2^31 · 2^19 < 2^55 for targets up to 4096 pixels; w > 0, so
-// the rounding needs no sign of the divisor.
+// (ties away from zero): the numerators are below 17 · 2^31 · 2^19 < 2^55 for targets up to 4096 pixels and the
+// quotients below 2^31; the three divide by the one w (divide.h).
 inline ScreenPos to_screen(const Projection& p, ClipPos c) {
-  const int64_t w = c.w.raw, half = w / 2;
-  auto divide = [&](int64_t a) { return (a + (a < 0 ? -half : half)) / w; };
+  const Divisor w = Divisor::of(static_cast<uint32_t>(c.w.raw));
+  auto divide = [&](int64_t a) { return round_divide(a, w); };
   const int64_t half_w = int64_t{p.width} * 128;
   const int64_t half_h = int64_t{p.height} * 128;
   // The guard band keeps vertices within raster.h's bound, |x|, |y| < 2^21 (8192 pixels); one the clip stage puts
