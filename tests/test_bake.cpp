@@ -153,6 +153,9 @@ TEST_CASE("every validator error is reached by damaging a baked blob", "[bake]")
   CHECK(damaged([](Aligned& a) { a.header().position_exponent = 16; }) == MeshError::bad_exponent);
   CHECK(damaged([](Aligned& a) { a.header().position_exponent = -31; }) == MeshError::bad_exponent);
   CHECK(damaged([](Aligned& a) { a.header().bound_radius = -1; }) == MeshError::bad_bounds);
+  // The sphere must hold every vertex (the renderer skips outcodes for a sphere inside the frustum).
+  CHECK(damaged([](Aligned& a) { a.header().bound_radius = a.header().bound_radius * 9 / 10; }) == MeshError::bad_bounds);
+  CHECK(damaged([](Aligned& a) { a.header().bound_center[1] += a.header().bound_radius / 8; }) == MeshError::bad_bounds);
   CHECK(damaged([](Aligned& a) { a.header().normals_offset += 4; }) == MeshError::bad_layout);
   CHECK(damaged([](Aligned& a) { a.header().colors_offset = 0; }) == MeshError::bad_layout);
   CHECK(damaged([](Aligned& a) { a.header().vertex_count += 1; }) == MeshError::bad_layout);

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <random>
 
+#include <glm/glm.hpp>
+
 #include "fixel/clip.h"
 #include "fixel/cull.h"
 
@@ -16,12 +18,12 @@ double value(q16 v) { return v.raw / 65536.0; }
 Angle degrees(double d) { return Angle{uint32_t(uint64_t(std::llround(d / 360.0 * 4294967296.0)) & 0xFFFFFFFFu)}; }
 }  // namespace
 
-TEST_CASE("the bounding-sphere test rejects only spheres wholly outside the frustum, and those clearly outside") {
+TEST_CASE("the bounding-sphere test: outside and inside only when true, and always when clearly so") {
   const Projection p = make_projection(degrees(60), 320, 240, q(1), q(10));
   const double tx = 1 / value(p.p00), ty = 1 / value(p.p11);  // half-width and half-height of the view at w = 1
   std::mt19937 rng(31);
   std::uniform_real_distribution<double> c(-15, 15), r(0.01, 3);
-  int rejected = 0;
+  int rejected = 0, inside = 0;
   for (int i = 0; i < 100000; ++i) {
     const double x = c(rng), y = c(rng), z = -std::abs(c(rng)) * 1.2 + 3, radius = r(rng);
     // Signed distances to the six planes (positive inside), in double.
@@ -30,14 +32,46 @@ TEST_CASE("the bounding-sphere test rejects only spheres wholly outside the frus
                          (y + ty * w) / std::hypot(1, ty), (ty * w - y) / std::hypot(1, ty)};
     double worst = d[0];
     for (double v : d) worst = std::min(worst, v);
-    const bool outside = sphere_outside_frustum(p, {q(x), q(y), q(z)}, q(radius));
-    if (outside) {
+    const SphereSide side = classify_sphere(p, {q(x), q(y), q(z)}, q(radius));
+    REQUIRE((side == SphereSide::outside) == sphere_outside_frustum(p, {q(x), q(y), q(z)}, q(radius)));
+    if (side == SphereSide::outside) {
       ++rejected;
       REQUIRE(worst < -radius + 1e-3);  // truly outside one plane (up to the fixed-point step)
     }
-    if (worst < -radius - 1e-3) REQUIRE(outside);
+    if (side == SphereSide::inside) {
+      ++inside;
+      REQUIRE(worst > radius - 1e-3);  // truly inside every plane
+    }
+    if (worst < -radius - 1e-3) REQUIRE(side == SphereSide::outside);
+    if (worst > radius + 1e-3) REQUIRE(side == SphereSide::inside);
   }
   REQUIRE(rejected > 10000);
+  REQUIRE(inside > 1000);
+}
+
+TEST_CASE("stretch_bound bounds the spectral norm, tightly for rotations and scales") {
+  std::mt19937 rng(37);
+  std::uniform_real_distribution<double> u(-1, 1), turn(0, 360), size(0.01, 100);
+  for (int i = 0; i < 20000; ++i) {
+    const bool shear = i % 2 == 1;
+    const double s = size(rng);
+    mat4 m = rotate_y(degrees(turn(rng))) * rotate_x(degrees(turn(rng))) * scale({q(s), q(s), q(s)});
+    if (shear)
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) m.m[r][c] = q(u(rng) * s);
+    // Spectral norm in double: the square root of MᵀM's largest eigenvalue, by power iteration.
+    glm::dmat3 a;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) a[c][r] = value(m.m[r][c]);
+    const glm::dmat3 g = glm::transpose(a) * a;
+    glm::dvec3 v(1, 0.5, 0.25);
+    for (int k = 0; k < 200; ++k) v = glm::normalize(g * v);
+    const double norm = std::sqrt(glm::length(g * v));
+    const double bound = value(stretch_bound(m));
+    INFO("scale " << s << (shear ? " sheared" : ""));
+    REQUIRE(bound >= norm * (1 - 1e-9));
+    if (!shear) REQUIRE(bound <= norm * (1 + 1e-4) + 1e-3);
+  }
 }
 
 TEST_CASE("outcodes match the clip-space inequalities, also where clip coordinates leave Q15.16") {

@@ -1,6 +1,7 @@
 // Baked mesh validation: every field checked, nothing trusted.
 #include "fixel/mesh.h"
 
+#include "fixel/fixed.h"
 
 namespace fixel {
 
@@ -22,6 +23,28 @@ Layout layout_for(uint32_t vertices, uint32_t triangles, bool has_colors, bool w
   return l;
 }
 
+// Every dequantized position within the bounding sphere: the renderer skips per-vertex outcodes for a mesh whose
+// sphere lies inside the frustum, so a sphere that lied would send vertices behind the camera to the divide. The
+// radius is allowed 2 steps of Q16.16 for the baker's rounding of the centre and radius.
+bool sphere_holds_positions(const MeshHeader& h, const int16_t* positions) {
+  if (h.bound_radius == mesh_unbounded) return true;
+  const int64_t radius = int64_t{h.bound_radius} + 2;
+  const int e = h.position_exponent + 16;  // a quantized step in Q16.16 raw units is 2^e
+  int64_t offset[3];
+  for (int k = 0; k < 3; ++k) offset[k] = int64_t{h.center[k]} - h.bound_center[k];
+  for (uint32_t i = 0; i < h.vertex_count; ++i) {
+    uint64_t distance_sq = 0;
+    for (int k = 0; k < 3; ++k) {
+      const int64_t q = positions[3 * size_t{i} + size_t(k)];
+      const int64_t d = offset[k] + (e >= 0 ? q * (int64_t{1} << e) : round_shift(q, -e));  // below 2^47
+      if (d > radius || d < -radius) return false;
+      distance_sq += uint64_t(d * d);  // each below 2^62
+    }
+    if (distance_sq > uint64_t(radius * radius)) return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 const char* mesh_error_text(MeshError error) {
@@ -34,7 +57,7 @@ const char* mesh_error_text(MeshError error) {
     case MeshError::bad_flags: return "unknown flag bits";
     case MeshError::bad_counts: return "vertex or triangle count is zero or too large";
     case MeshError::bad_exponent: return "position exponent out of range";
-    case MeshError::bad_bounds: return "negative bounding radius";
+    case MeshError::bad_bounds: return "bounding sphere does not hold every vertex";
     case MeshError::bad_layout: return "sections overlap, are misaligned or run past the end";
     case MeshError::size_mismatch: return "size in header differs from the data's size";
     case MeshError::index_out_of_range: return "triangle index out of range";
@@ -84,6 +107,7 @@ MeshError validate_mesh(const void* data, size_t size, MeshView* out) {
   else
     view.indices16 = reinterpret_cast<const uint16_t*>(bytes + l.indices);
   if (!(wide ? all_in_range(view.indices32) : all_in_range(view.indices16))) return MeshError::index_out_of_range;
+  if (!sphere_holds_positions(*h, view.positions)) return MeshError::bad_bounds;
   *out = view;
   return MeshError::ok;
 }

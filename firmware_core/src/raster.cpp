@@ -60,27 +60,28 @@ FIXEL_INLINE InverseArea inverse_area(int64_t area2) {
   return {area2, int64_t{divisor.floor(uint64_t{1} << (bits - drop + 30))}, sign, bits - 10};
 }
 
-// Out of range is rare: one compare on the way.
-FIXEL_INLINE int64_t clamp_g8(int64_t g) {
-  if (uint64_t(g + g8_limit) <= uint64_t(2 * g8_limit)) return g;
+// Out of range is rare: one compare on the way, and `clamped` set when it happens (at ±g8_limit itself too).
+FIXEL_INLINE int64_t clamp_g8(int64_t g, bool& clamped) {
+  if (uint64_t(g + g8_limit - 1) < uint64_t(2 * g8_limit - 1)) return g;
+  clamped = true;
   return g > 0 ? g8_limit : -g8_limit;
 }
 
 // The tiny triangles' gradient: the exact division, the quotient clamped where the result saturates anyway.
-FIXEL_INLINE int64_t gradient8_exact(int64_t num, int64_t area2) {
+FIXEL_INLINE int64_t gradient8_exact(int64_t num, int64_t area2, bool& clamped) {
   int64_t q = num / area2;
   constexpr int64_t limit = int64_t{1} << 23;
   q = q > limit ? limit : q < -limit ? -limit : q;
-  return clamp_g8(q * 65536 + (num % area2) * 65536 / area2);
+  return clamp_g8(q * 65536 + (num % area2) * 65536 / area2, clamped);
 }
 
 // (high · inverse) / 2^(bits−10) + (low · inverse) / 2^(bits+14), each floored; the second as two shifts, 24 and
 // then bits − 10, which is the same floor (and defined for any bits: low · inverse < 2^55, so past 62 bits it is 0
 // either way). area2 >= 4096, so bits − 10 >= 3.
-FIXEL_INLINE int64_t gradient8(int64_t num, const InverseArea& ia) {
+FIXEL_INLINE int64_t gradient8(int64_t num, const InverseArea& ia, bool& clamped) {
   const int64_t high = num >> 24, low = num & ((int64_t{1} << 24) - 1);
   const int64_t g = ((high * ia.inverse) >> ia.shift) + (((low * ia.inverse) >> 24) >> ia.shift);
-  return clamp_g8((g ^ ia.sign) - ia.sign);
+  return clamp_g8((g ^ ia.sign) - ia.sign, clamped);
 }
 
 // A row's span, [x0, x1) clipped to the band's width (empty when x0 >= x1); the edge walk fills span_chunk at a time.
@@ -270,6 +271,7 @@ FIXEL_SCALAR void rasterize(const FrameVertex* const in[3], const int32_t flat[3
   const int64_t e2x = int64_t{c.x} - a.x, e2y = int64_t{c.y} - a.y;
   int64_t value_a[n];
   int64_t dx8[n], dy8[n];
+  bool clamped = false;
   {
     int64_t db[n], dc[n];
     value_a[0] = a.s;
@@ -286,27 +288,27 @@ FIXEL_SCALAR void rasterize(const FrameVertex* const in[3], const int32_t flat[3
     if (inverse.inverse != 0) {
       FIXEL_UNROLL
       for (int i = 0; i < n; ++i) {
-        dx8[i] = gradient8(db[i] * e2y - dc[i] * e1y, inverse);
-        dy8[i] = gradient8(dc[i] * e1x - db[i] * e2x, inverse);
+        dx8[i] = gradient8(db[i] * e2y - dc[i] * e1y, inverse, clamped);
+        dy8[i] = gradient8(dc[i] * e1x - db[i] * e2x, inverse, clamped);
       }
     } else {
       for (int i = 0; i < n; ++i) {
-        dx8[i] = gradient8_exact(db[i] * e2y - dc[i] * e1y, area2);
-        dy8[i] = gradient8_exact(dc[i] * e1x - db[i] * e2x, area2);
+        dx8[i] = gradient8_exact(db[i] * e2y - dc[i] * e1y, area2, clamped);
+        dy8[i] = gradient8_exact(dc[i] * e1x - db[i] * e2x, area2, clamped);
       }
     }
   }
   // A gradient beyond g8_limit (an attribute changing by more than 2^31 units a pixel: a sliver far thinner than a
   // pixel whose vertices differ) was clamped, and its plane would run far outside the vertices' values across the
   // triangle; the attribute is then taken as constant, the mean of its vertex values.
-  FIXEL_UNROLL
-  for (int i = 0; i < n; ++i)
-    if (dx8[i] == g8_limit || dx8[i] == -g8_limit || dy8[i] == g8_limit || dy8[i] == -g8_limit) {
-      const int k = source_attribute<Span>(i - 1);
-      value_a[i] = i == 0 ? (int64_t{a.s} + b.s + c.s) / 3
-                          : (int64_t{va->v.attr[k]} + vb->v.attr[k] + vc->v.attr[k]) / 3;
-      dx8[i] = dy8[i] = 0;
-    }
+  if (clamped)
+    for (int i = 0; i < n; ++i)
+      if (dx8[i] == g8_limit || dx8[i] == -g8_limit || dy8[i] == g8_limit || dy8[i] == -g8_limit) {
+        const int k = source_attribute<Span>(i - 1);
+        value_a[i] = i == 0 ? (int64_t{a.s} + b.s + c.s) / 3
+                            : (int64_t{va->v.attr[k]} + vb->v.attr[k] + vc->v.attr[k]) / 3;
+        dx8[i] = dy8[i] = 0;
+      }
   uint32_t step[n];  // per pixel along a span: g8 rounded to whole units
   FIXEL_UNROLL
   for (int i = 0; i < n; ++i) step[i] = uint32_t(saturate32(round_shift(dx8[i], 8)));

@@ -73,6 +73,8 @@ Status Renderer::init(const RendererConfig& c) {
     return Status::bad_config;
   if (c.scratch_bytes < scratch_bytes(0, 0, 0, band_count(c.height, c.band_height))) return Status::bad_config;
   config_ = c;
+  bands_ = band_count(c.height, c.band_height);
+  band_divisor_ = Divisor::of(static_cast<uint32_t>(c.band_height));
   ready_ = true;
   in_frame_ = false;
   return Status::ok;
@@ -88,7 +90,7 @@ Renderer::Triangle* Renderer::triangle(uint32_t i) const {
 
 size_t Renderer::free_bytes() const {
   // What is held back for end_frame()'s binning counts as used: 3 words a triangle, one a band and one more.
-  const size_t bin_words = size_t(band_count(config_.height, config_.band_height)) + 1;
+  const size_t bin_words = size_t(bands_) + 1;
   const size_t used = size_t{vertex_count_} * sizeof(FrameVertex) +
                       size_t{triangle_count_} * (sizeof(Triangle) + binning_bytes_per_triangle) +
                       bin_words * sizeof(uint32_t);
@@ -179,57 +181,54 @@ bool Renderer::add_triangle(uint32_t i0, uint32_t i1, uint32_t i2, const int32_t
   const int32_t lo = first < 0 ? 0 : first;
   const int32_t hi = last >= config_.height ? config_.height - 1 : last;
   t->empty = lo > hi;
-  const bool one_band = config_.band_height == config_.height;  // a full frame: no division per triangle
-  t->first_band = static_cast<uint16_t>(t->empty || one_band ? 0 : lo / config_.band_height);
-  t->last_band = static_cast<uint16_t>(t->empty || one_band ? 0 : hi / config_.band_height);
+  const bool one_band = bands_ == 1;  // a full frame: not binned
+  t->first_band = static_cast<uint16_t>(t->empty || one_band ? 0 : band_divisor_.floor(uint32_t(lo)));
+  t->last_band = static_cast<uint16_t>(t->empty || one_band ? 0 : band_divisor_.floor(uint32_t(hi)));
   return true;
 }
 
-Status Renderer::draw(const MeshView& mesh, const mat4& model, const Material& material, Shading shading,
-                      Culling culling) {
-  if (!in_frame_) return Status::not_in_frame;
-  if (draw_count_ == max_draws_per_frame) return Status::too_many_draws;
-  const MeshHeader& h = *mesh.header;
-  stats_.triangles_submitted += h.triangle_count;
+namespace {
 
-  const mat4 mv = model_view(view_, model);
-  {  // Whole-mesh rejection: the bounding sphere, its radius scaled by the largest column of the model-view.
-    const vec3 c = transform_point(mv, make_vec3(h.bound_center[0], h.bound_center[1], h.bound_center[2]));
-    uint64_t largest = 0;
-    for (int j = 0; j < 3; ++j) {
-      uint64_t sum = 0;
-      for (int i = 0; i < 3; ++i) sum += uint64_t(int64_t{mv.m[i][j].raw} * mv.m[i][j].raw);
-      largest = sum > largest ? sum : largest;
-    }
-    const q16 radius = q16::from_raw(saturate32((int64_t{h.bound_radius} * isqrt64(largest) + 0xFFFF) >> 16));
-    if (sphere_outside_frustum(projection_, c, radius)) {
-      stats_.rejected_frustum += h.triangle_count;
-      return Status::ok;
-    }
-  }
-  if (free_bytes() < size_t{h.vertex_count} * sizeof(FrameVertex)) return Status::scratch_full;
+// The bounding sphere in eye space: its centre moved by the model-view, its radius stretched by at most
+// stretch_bound() and allowed 4 steps for the rounding of the centre and of each vertex. An unbounded mesh is tested
+// triangle by triangle.
+SphereSide mesh_side(const Projection& projection, const mat4& mv, const MeshHeader& h) {
+  if (h.bound_radius == mesh_unbounded) return SphereSide::crossing;
+  const vec3 c = transform_point(mv, make_vec3(h.bound_center[0], h.bound_center[1], h.bound_center[2]));
+  const int64_t stretched = (int64_t{h.bound_radius} * stretch_bound(mv).raw + 0xFFFF) >> 16;
+  return classify_sphere(projection, c, q16::from_raw(saturate32(stretched + 4)));
+}
 
-  const uint16_t draw_index = static_cast<uint16_t>(draw_count_++);
-  Draw& d = draws_[draw_index];
+}  // namespace
+
+Renderer::Draw& Renderer::start_draw(const MeshView& mesh, const mat4& model, const mat4& mv, const Material& material,
+                                     Shading shading, Culling culling) {
+  Draw& d = draws_[draw_count_];
   d.mesh = mesh;
+  d.shading = shading;
+  d.culling = culling;
+  d.index = static_cast<uint16_t>(draw_count_++);
+  d.base = vertex_count_;
   d.normals = normal_matrix(mv);
   d.shade = make_shade_context(setup_.lights, setup_.light_count, view_, model, material, setup_.camera.near);
   d.raster.depth = depth_;
   d.raster.shade = shading == Shading::phong ? &d.shade : nullptr;
-  const bool colors = mesh.colors != nullptr;
-  d.rasterizer = select_rasterizer(shading, config_.format, setup_.dither, colors);
-  const int attrs = attribute_count(shading, colors);
-  const int eye_attr = shading == Shading::flat ? 0 : 3;  // where the eye position is kept
+  d.rasterizer = select_rasterizer(shading, config_.format, setup_.dither, mesh.colors != nullptr);
+  return d;
+}
 
-  // Vertex stage: every vertex of the mesh once.
+// Every vertex of the mesh once: eye space, clip space, its outcode (none needed when the mesh is inside the
+// frustum) and, where it needs no clipping, its screen position.
+void Renderer::vertex_stage(const Draw& d, const mat4& mv, bool inside_frustum) {
+  const MeshHeader& h = *d.mesh.header;
+  const int eye_attr = d.shading == Shading::flat ? 0 : 3;  // where the eye position is kept
   const MeshTransform mt = mesh_transform(mv, h);
-  const uint32_t base = vertex_count_;
-  FrameVertex* fv = vertices() + base;
+  FrameVertex* fv = vertices() + d.base;
   for (uint32_t i = 0; i < h.vertex_count; ++i) {
     FrameVertex& v = fv[i];
-    const vec3 eye = transform_quantized(mt, mesh.positions + 3 * size_t{i});
+    const vec3 eye = transform_quantized(mt, d.mesh.positions + 3 * size_t{i});
     v.v.clip = to_clip(eye);
-    v.outcode = outcode(projection_, guard_, v.v.clip);
+    v.outcode = inside_frustum ? 0 : outcode(projection_, guard_, v.v.clip);
     v.flags = 0;
     if ((v.outcode & outcodes_clip) == 0) {
       v.screen = to_screen(projection_, v.v.clip);
@@ -240,143 +239,185 @@ Status Renderer::draw(const MeshView& mesh, const mat4& model, const Material& m
     v.v.attr[eye_attr + 2] = eye.z.raw;
   }
   vertex_count_ += h.vertex_count;
+}
 
-  // Triangle stage: cull, light what is seen (once per vertex), clip, record.
-  const ChannelMax m = channel_max(config_.format);
-  Status status = Status::ok;
-  // One loop per index width: mesh.index() would test the width at every index.
-  auto triangle_stage = [&](const auto* indices) {
-    for (uint32_t t = 0; t < h.triangle_count && status == Status::ok; ++t) {
-      const uint32_t idx[3] = {indices[3 * t], indices[3 * t + 1], indices[3 * t + 2]};
-      FrameVertex* tv[3] = {&fv[idx[0]], &fv[idx[1]], &fv[idx[2]]};
-      const uint16_t all = tv[0]->outcode & tv[1]->outcode & tv[2]->outcode;
-      const uint16_t any = tv[0]->outcode | tv[1]->outcode | tv[2]->outcode;
-      if (all & outcodes_frustum) {
-        ++stats_.rejected_frustum;
-        continue;
-      }
-      const bool needs_clip = (any & outcodes_clip) != 0;
-      int64_t area2 = 0;
-      if (!needs_clip) {
-        area2 = screen_area2(tv[0]->screen.x, tv[0]->screen.y, tv[1]->screen.x, tv[1]->screen.y, tv[2]->screen.x,
-                             tv[2]->screen.y);
-        if (area2 == 0) {
-          ++stats_.rejected_degenerate;
-          continue;
-        }
-        if (culled(culling, area2)) {
-          ++stats_.rejected_backface;
-          continue;
-        }
-      }
-      int32_t flat[3] = {0, 0, 0};
-      if (shading == Shading::flat) {
-        int64_t p[3][3];
+// Flat shading's colour: the face normal from the eye positions, lit at the centroid with the corners' mean colour.
+void Renderer::flat_color(const Draw& d, const FrameVertex* const tv[3], const uint32_t idx[3], int32_t flat[3]) const {
+  int64_t p[3][3];
 #pragma GCC unroll 3
-        for (int k = 0; k < 3; ++k)
-          for (int c = 0; c < 3; ++c) p[k][c] = tv[k]->v.attr[c];
-        const int64_t e1[3] = {p[1][0] - p[0][0], p[1][1] - p[0][1], p[1][2] - p[0][2]};
-        const int64_t e2[3] = {p[2][0] - p[0][0], p[2][1] - p[0][1], p[2][2] - p[0][2]};
-        // Edges are below 2^32 (Q15.16 differences): two bits off each keeps every cross-product term below 2^61;
-        // only the direction matters.
-        const int64_t a[3] = {e1[0] >> 2, e1[1] >> 2, e1[2] >> 2}, b[3] = {e2[0] >> 2, e2[1] >> 2, e2[2] >> 2};
-        const unit3 normal = normalize64(a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]);
-        const SurfacePoint centroid{{(p[0][0] + p[1][0] + p[2][0]) / 3, (p[0][1] + p[1][1] + p[2][1]) / 3,
-                                     (p[0][2] + p[1][2] + p[2][2]) / 3},
-                                    0};
-        Rgb tint{};
-        if (colors) {
-          const uint8_t* const corners[3] = {mesh.colors + 4 * size_t{idx[0]}, mesh.colors + 4 * size_t{idx[1]},
-                                             mesh.colors + 4 * size_t{idx[2]}};
-          tint = vertex_color_mean(corners, 3);  // the colour at the centroid (README)
-        }
-        const Rgb c = shade(d.shade, normal, centroid, colors ? &tint : nullptr);
-        flat[0] = levels_q20(c.r, m.r);
-        flat[1] = levels_q20(c.g, m.g);
-        flat[2] = levels_q20(c.b, m.b);
-      } else {
-#pragma GCC unroll 3  // keeps idx and tv in registers: the cheap rejections above run for every triangle
-        for (int k = 0; k < 3; ++k)
-          if ((tv[k]->flags & vertex_lit) == 0) light_vertex(d, *tv[k], idx[k]);
-      }
+  for (int k = 0; k < 3; ++k)
+    for (int c = 0; c < 3; ++c) p[k][c] = tv[k]->v.attr[c];
+  const int64_t e1[3] = {p[1][0] - p[0][0], p[1][1] - p[0][1], p[1][2] - p[0][2]};
+  const int64_t e2[3] = {p[2][0] - p[0][0], p[2][1] - p[0][1], p[2][2] - p[0][2]};
+  // Edges are below 2^32 (Q15.16 differences): two bits off each keeps every cross-product term below 2^61;
+  // only the direction matters.
+  const int64_t a[3] = {e1[0] >> 2, e1[1] >> 2, e1[2] >> 2}, b[3] = {e2[0] >> 2, e2[1] >> 2, e2[2] >> 2};
+  const unit3 normal = normalize64(a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]);
+  const SurfacePoint centroid{{(p[0][0] + p[1][0] + p[2][0]) / 3, (p[0][1] + p[1][1] + p[2][1]) / 3,
+                               (p[0][2] + p[1][2] + p[2][2]) / 3},
+                              0};
+  const uint8_t* colors = d.mesh.colors;
+  Rgb tint{};
+  if (colors) {
+    const uint8_t* const corners[3] = {colors + 4 * size_t{idx[0]}, colors + 4 * size_t{idx[1]},
+                                       colors + 4 * size_t{idx[2]}};
+    tint = vertex_color_mean(corners, 3);  // the colour at the centroid (README)
+  }
+  const Rgb c = shade(d.shade, normal, centroid, colors ? &tint : nullptr);
+  const ChannelMax m = channel_max(config_.format);
+  flat[0] = levels_q20(c.r, m.r);
+  flat[1] = levels_q20(c.g, m.g);
+  flat[2] = levels_q20(c.b, m.b);
+}
 
-      if (!needs_clip) {
-        if (!add_triangle(base + idx[0], base + idx[1], base + idx[2], flat, draw_index))
-          status = Status::scratch_full;
-        else
-          ++stats_.rasterized;
-        continue;
-      }
+// A triangle crossing the near plane or the guard band: clipped to a polygon whose vertices are added to the frame,
+// then recorded as a fan, each piece culled again by its own winding.
+Status Renderer::clip_and_record(const Draw& d, const FrameVertex* const tv[3], uint16_t planes, const int32_t flat[3]) {
+  ++stats_.clipped;
+  const ClipVertex in[3] = {tv[0]->v, tv[1]->v, tv[2]->v};
+  ClipVertex out[max_clip_vertices];
+  // Gouraud's colours (attributes 0-2) and Phong's vertex colours (6-8) are linear in screen space.
+  const uint16_t screen_linear = d.shading == Shading::gouraud ? 0x7 : d.shading == Shading::phong ? 0x1C0 : 0;
+  const int attrs = attribute_count(d.shading, d.mesh.colors != nullptr);
+  const int n = clip_triangle(in, out, planes, projection_, guard_, attrs, screen_linear);
+  if (n < 3) {
+    ++stats_.rejected_frustum;
+    return Status::ok;
+  }
+  if (free_bytes() < size_t(n) * sizeof(FrameVertex) + size_t(n - 2) * (sizeof(Triangle) + binning_bytes_per_triangle))
+    return Status::scratch_full;
+  const uint32_t first = vertex_count_;
+  for (int k = 0; k < n; ++k) {
+    FrameVertex& v = vertices()[vertex_count_++];
+    v.v = out[k];
+    v.outcode = 0;
+    v.screen = to_screen(projection_, v.v.clip);
+    v.flags = vertex_projected | vertex_lit;
+  }
+  bool drawn = false, any_culled = false;
+  const FrameVertex* nv = vertices() + first;
+  for (int k = 1; k + 1 < n; ++k) {
+    const int64_t piece = screen_area2(nv[0].screen.x, nv[0].screen.y, nv[k].screen.x, nv[k].screen.y,
+                                       nv[k + 1].screen.x, nv[k + 1].screen.y);
+    if (piece == 0) continue;
+    if (culled(d.culling, piece)) {
+      any_culled = true;
+      continue;
+    }
+    if (!add_triangle(first, first + uint32_t(k), first + uint32_t(k) + 1, flat, d.index)) return Status::scratch_full;
+    drawn = true;
+  }
+  if (drawn)
+    ++stats_.rasterized;
+  else if (any_culled)
+    ++stats_.rejected_backface;
+  else
+    ++stats_.rejected_degenerate;
+  return Status::ok;
+}
 
-      ++stats_.clipped;
-      const ClipVertex in[3] = {tv[0]->v, tv[1]->v, tv[2]->v};
-      ClipVertex out[max_clip_vertices];
-      // Gouraud's colours (attributes 0-2) and Phong's vertex colours (6-8) are linear in screen space.
-      const uint16_t screen_linear = shading == Shading::gouraud ? 0x7 : shading == Shading::phong ? 0x1C0 : 0;
-      const int n = clip_triangle(in, out, any & outcodes_clip, projection_, guard_, attrs, screen_linear);
-      if (n < 3) {
+// Each triangle: rejected by outcodes, winding or zero area; lit (once per vertex, or once per face); recorded, or
+// clipped first. MayClip is false for a mesh inside the frustum: its vertices have no outcodes to test.
+template <bool MayClip, class Index>
+Status Renderer::triangle_stage(const Draw& d, const Index* indices) {
+  FrameVertex* fv = vertices() + d.base;
+  const uint32_t triangles = d.mesh.header->triangle_count;
+  for (uint32_t t = 0; t < triangles; ++t) {
+    const uint32_t idx[3] = {indices[3 * t], indices[3 * t + 1], indices[3 * t + 2]};
+    FrameVertex* tv[3] = {&fv[idx[0]], &fv[idx[1]], &fv[idx[2]]};
+    uint16_t clip_planes = 0;
+    if constexpr (MayClip) {
+      if (tv[0]->outcode & tv[1]->outcode & tv[2]->outcode & outcodes_frustum) {
         ++stats_.rejected_frustum;
         continue;
       }
-      if (free_bytes() < size_t(n) * sizeof(FrameVertex) + size_t(n - 2) * (sizeof(Triangle) + binning_bytes_per_triangle)) {
-        status = Status::scratch_full;
-        break;
-      }
-      const uint32_t first = vertex_count_;
-      for (int k = 0; k < n; ++k) {
-        FrameVertex& v = vertices()[vertex_count_++];
-        v.v = out[k];
-        v.outcode = 0;
-        v.screen = to_screen(projection_, v.v.clip);
-        v.flags = vertex_projected | vertex_lit;
-      }
-      bool drawn = false, any_culled = false;
-      const FrameVertex* nv = vertices() + first;
-      for (int k = 1; k + 1 < n; ++k) {
-        const int64_t piece = screen_area2(nv[0].screen.x, nv[0].screen.y, nv[k].screen.x, nv[k].screen.y,
-                                           nv[k + 1].screen.x, nv[k + 1].screen.y);
-        if (piece == 0) continue;
-        if (culled(culling, piece)) {
-          any_culled = true;
-          continue;
-        }
-        if (!add_triangle(first, first + uint32_t(k), first + uint32_t(k) + 1, flat, draw_index)) {
-          status = Status::scratch_full;
-          break;
-        }
-        drawn = true;
-      }
-      if (drawn)
-        ++stats_.rasterized;
-      else if (any_culled)
-        ++stats_.rejected_backface;
-      else
-        ++stats_.rejected_degenerate;
+      clip_planes = (tv[0]->outcode | tv[1]->outcode | tv[2]->outcode) & outcodes_clip;
     }
-  };
-  if (mesh.indices32)
-    triangle_stage(mesh.indices32);
-  else
-    triangle_stage(mesh.indices16);
+    if (clip_planes == 0) {
+      const int64_t area2 = screen_area2(tv[0]->screen.x, tv[0]->screen.y, tv[1]->screen.x, tv[1]->screen.y,
+                                         tv[2]->screen.x, tv[2]->screen.y);
+      if (area2 == 0) {
+        ++stats_.rejected_degenerate;
+        continue;
+      }
+      if (culled(d.culling, area2)) {
+        ++stats_.rejected_backface;
+        continue;
+      }
+    }
+    int32_t flat[3] = {0, 0, 0};
+    if (d.shading == Shading::flat) {
+      flat_color(d, tv, idx, flat);
+    } else {
+#pragma GCC unroll 3  // keeps idx and tv in registers: the cheap rejections above run for every triangle
+      for (int k = 0; k < 3; ++k)
+        if ((tv[k]->flags & vertex_lit) == 0) light_vertex(d, *tv[k], idx[k]);
+    }
+    if (clip_planes == 0) {
+      if (!add_triangle(d.base + idx[0], d.base + idx[1], d.base + idx[2], flat, d.index)) return Status::scratch_full;
+      ++stats_.rasterized;
+    } else if (const Status s = clip_and_record(d, tv, clip_planes, flat); s != Status::ok) {
+      return s;
+    }
+  }
+  return Status::ok;
+}
 
+Status Renderer::draw(const MeshView& mesh, const mat4& model, const Material& material, Shading shading,
+                      Culling culling) {
+  if (!in_frame_) return Status::not_in_frame;
+  if (draw_count_ == max_draws_per_frame) return Status::too_many_draws;
+  const MeshHeader& h = *mesh.header;
+  stats_.triangles_submitted += h.triangle_count;
+  const mat4 mv = model_view(view_, model);
+  const SphereSide side = mesh_side(projection_, mv, h);
+  if (side == SphereSide::outside) {
+    stats_.rejected_frustum += h.triangle_count;
+    return Status::ok;
+  }
+  if (free_bytes() < size_t{h.vertex_count} * sizeof(FrameVertex)) return Status::scratch_full;
+
+  const Draw& d = start_draw(mesh, model, mv, material, shading, culling);
+  const bool inside = side == SphereSide::inside;
+  vertex_stage(d, mv, inside);
+  // One loop per index width (mesh.index() would test the width at every index) and per need of clipping.
+  const Status status = mesh.indices32 ? (inside ? triangle_stage<false>(d, mesh.indices32)
+                                                 : triangle_stage<true>(d, mesh.indices32))
+                                       : (inside ? triangle_stage<false>(d, mesh.indices16)
+                                                 : triangle_stage<true>(d, mesh.indices16));
   if (shading == Shading::phong)
-    for (uint32_t i = base; i < vertex_count_; ++i) {
+    for (uint32_t i = d.base; i < vertex_count_; ++i) {
       FrameVertex& v = vertices()[i];
       if ((v.flags & (vertex_projected | vertex_lit)) == (vertex_projected | vertex_lit)) project_phong(v);
     }
   return status;
 }
 
-Status Renderer::end_frame(BandSink sink, void* user) {
-  if (!in_frame_) return Status::not_in_frame;
-  in_frame_ = false;
-  const int32_t band_h = config_.band_height;
-  const uint32_t bands = uint32_t(band_count(config_.height, band_h));
-  stats_.bands = bands;
+BandBuffers Renderer::band_buffers(int32_t band) const {
+  const int32_t y_begin = band * config_.band_height;
+  const int32_t y_end = y_begin + config_.band_height < config_.height ? y_begin + config_.band_height : config_.height;
+  return {{config_.color, config_.width, y_end - y_begin, config_.color_stride, config_.format}, config_.depth, y_begin,
+          y_end};
+}
 
-  // Bin, in the space every draw reserved for it (free_bytes() keeps it back): a stable counting sort of the
-  // triangles by first band, then a sweep keeping the active triangles sorted by index, so that every band draws
-  // in submission order, as a full frame does, and ties in depth resolve the same way at any band height.
+void Renderer::clear_band(const BandBuffers& band) const {
+  fill_target(band.color, background_);
+  clear_depth(band.depth, band.color.width, band.y_end - band.y_begin);
+}
+
+void Renderer::rasterize(uint32_t triangle_index, const BandBuffers& band, RasterCounters& counters) const {
+  const Triangle& t = *triangle(triangle_index);
+  const FrameVertex* fv = vertices();
+  const FrameVertex* const v[3] = {&fv[t.v[0]], &fv[t.v[1]], &fv[t.v[2]]};
+  const Draw& d = draws_[t.draw];
+  d.rasterizer(v, t.flat, d.raster, band, counters);
+}
+
+// Bins, in the space every draw reserved for it (free_bytes() keeps it back): a stable counting sort of the
+// triangles by first band, then a sweep keeping the active triangles sorted by index, so that every band draws in
+// submission order, as a full frame does, and ties in depth resolve the same way at any band height.
+void Renderer::draw_bands(BandSink sink, void* user, RasterCounters& counters) {
+  const uint32_t bands = uint32_t(bands_);
   uint32_t* bin_end = reinterpret_cast<uint32_t*>(vertices() + vertex_count_);  // bands entries
   uint32_t* sorted = bin_end + bands;
   uint32_t* active = sorted + triangle_count_;
@@ -392,9 +433,7 @@ Status Renderer::end_frame(BandSink sink, void* user) {
   for (uint32_t t = 0; t < triangle_count_; ++t)  // afterwards bin_end[b] is one past bin b's last slot
     if (!triangle(t)->empty) sorted[bin_end[triangle(t)->first_band]++] = t;
 
-  RasterCounters counters;
   uint32_t active_count = 0;
-  const FrameVertex* fv = vertices();
   for (uint32_t b = 0; b < bands; ++b) {
     uint32_t i = 0, j = b == 0 ? 0 : bin_end[b - 1], n = 0;
     const uint32_t j_end = bin_end[b];
@@ -411,19 +450,26 @@ Status Renderer::end_frame(BandSink sink, void* user) {
     merged = swap;
     active_count = n;
 
-    const int32_t y_begin = int32_t(b) * band_h;
-    const int32_t y_end = y_begin + band_h < config_.height ? y_begin + band_h : config_.height;
-    BandBuffers band{{config_.color, config_.width, y_end - y_begin, config_.color_stride, config_.format},
-                     config_.depth, y_begin, y_end};
-    fill_target(band.color, background_);
-    clear_depth(config_.depth, config_.width, y_end - y_begin);
-    for (uint32_t k = 0; k < active_count; ++k) {
-      const Triangle& t = *triangle(active[k]);
-      const FrameVertex* const v[3] = {&fv[t.v[0]], &fv[t.v[1]], &fv[t.v[2]]};
-      const Draw& d = draws_[t.draw];
-      d.rasterizer(v, t.flat, d.raster, band, counters);
-    }
-    if (sink) sink(user, Band{&band.color, band.depth, y_begin, y_end});
+    const BandBuffers band = band_buffers(int32_t(b));
+    clear_band(band);
+    for (uint32_t k = 0; k < active_count; ++k) rasterize(active[k], band, counters);
+    if (sink) sink(user, Band{&band.color, band.depth, band.y_begin, band.y_end});
+  }
+}
+
+Status Renderer::end_frame(BandSink sink, void* user) {
+  if (!in_frame_) return Status::not_in_frame;
+  in_frame_ = false;
+  stats_.bands = uint32_t(bands_);
+  RasterCounters counters;
+  if (bands_ == 1) {  // a full frame: every triangle in submission order, nothing to bin
+    const BandBuffers band = band_buffers(0);
+    clear_band(band);
+    for (uint32_t t = 0; t < triangle_count_; ++t)
+      if (!triangle(t)->empty) rasterize(t, band, counters);
+    if (sink) sink(user, Band{&band.color, band.depth, band.y_begin, band.y_end});
+  } else {
+    draw_bands(sink, user, counters);
   }
   stats_.pixels_tested = counters.tested;
   stats_.pixels_written = counters.written;

@@ -317,17 +317,21 @@ inline std::vector<uint32_t> read_mesh(Bytes& in, uint8_t wild, MeshView* view) 
     else
       reinterpret_cast<uint16_t*>(bytes + h.indices_offset)[i] = uint16_t(index);
   }
-  if (wild & wild_bounds) {
+  if (wild & wild_bounds) {  // any sphere: validation refuses one that does not hold every vertex
     for (int32_t& c : h.bound_center) c = in.i32();
     h.bound_radius = in.i32() & int32_max;
-  } else {  // the true bounding sphere about the centre, rounded up
-    double largest = 0;
-    for (uint32_t v = 0; v < vertices; ++v)
-      largest = std::max(largest, std::hypot(positions[3 * v], positions[3 * v + 1], positions[3 * v + 2]));
-    const double radius = std::ceil(std::ldexp(largest, h.position_exponent + 16)) + 1;
-    std::copy(std::begin(h.center), std::end(h.center), h.bound_center);
-    h.bound_radius = int32_t(std::min(radius, double(int32_max)));
+    std::memcpy(bytes, &h, sizeof h);
+    const MeshError e = validate_mesh(words.data(), total, view);
+    FIXEL_FUZZ_CHECK(e == MeshError::ok || e == MeshError::bad_bounds);
+    if (e == MeshError::ok) return words;
   }
+  // The true bounding sphere about the centre, rounded up.
+  double largest = 0;
+  for (uint32_t v = 0; v < vertices; ++v)
+    largest = std::max(largest, std::hypot(positions[3 * v], positions[3 * v + 1], positions[3 * v + 2]));
+  const double radius = std::ceil(std::ldexp(largest, h.position_exponent + 16)) + 1;
+  std::copy(std::begin(h.center), std::end(h.center), h.bound_center);
+  h.bound_radius = int32_t(std::min(radius, double(int32_max)));
   std::memcpy(bytes, &h, sizeof h);
   FIXEL_FUZZ_CHECK(validate_mesh(words.data(), total, view) == MeshError::ok);
   return words;

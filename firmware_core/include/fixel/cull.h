@@ -50,8 +50,19 @@ inline uint16_t outcode(const Projection& p, const GuardBand& g, ClipPos c) {
   return code;
 }
 
-// True when a sphere (eye-space centre, radius) is entirely outside the frustum.
-bool sphere_outside_frustum(const Projection& p, vec3 center, q16 radius);
+// Where a sphere (eye-space centre, radius) lies: entirely outside the frustum, entirely inside it (between the
+// near and far planes and inside the four side planes: then no point of it needs an outcode, and no triangle of a
+// mesh it bounds is clipped), or crossing a plane.
+enum class SphereSide : uint8_t { outside, inside, crossing };
+SphereSide classify_sphere(const Projection& p, vec3 center, q16 radius);
+inline bool sphere_outside_frustum(const Projection& p, vec3 center, q16 radius) {
+  return classify_sphere(p, center, radius) == SphereSide::outside;
+}
+
+// An upper bound of the factor by which the upper 3×3 of `m` can lengthen a vector (its spectral norm), rounded up
+// to Q15.16: the square root of Gershgorin's bound on the largest eigenvalue of MᵀM. Exact, up to a few steps, for
+// rotations and scales (MᵀM is then diagonal); still a bound for shears, where the longest column is not.
+q16 stretch_bound(const mat4& m);
 
 // Twice the signed area of a screen triangle (1/256 pixel units): negative for counter-clockwise in NDC (front).
 inline int64_t screen_area2(int32_t x0, int32_t y0, int32_t x1, int32_t y1, int32_t x2, int32_t y2) {

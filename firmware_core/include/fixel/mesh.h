@@ -23,6 +23,9 @@ namespace fixel {
 
 inline constexpr uint32_t mesh_magic = 0x314D5846;  // "FXM1" read as little-endian bytes
 inline constexpr uint16_t mesh_version = 1;
+// A bound_radius of this value stands for no bound: the mesh reaches further than Q16.16 can say (validation checks
+// every other radius holds every vertex; the renderer never takes an unbounded mesh as wholly in or out of view).
+inline constexpr int32_t mesh_unbounded = 2147483647;
 inline constexpr uint32_t mesh_max_vertices = 1u << 24;   // bounds every size computation below 2^31 bytes
 inline constexpr uint32_t mesh_max_triangles = 1u << 24;
 
@@ -40,7 +43,7 @@ struct MeshHeader {
   int32_t center[3];          // Q16.16 model units: the origin of the quantized positions
   int32_t position_exponent;  // quantization step = 2^position_exponent model units, in -30..15
   int32_t bound_center[3];    // Q16.16 model units: bounding sphere of the dequantized positions
-  int32_t bound_radius;       // Q16.16 model units, >= 0
+  int32_t bound_radius;       // Q16.16 model units, >= 0; mesh_unbounded: larger than Q16.16 holds
   uint32_t positions_offset;
   uint32_t normals_offset;
   uint32_t colors_offset;     // 0 when there are no colours
@@ -73,7 +76,7 @@ enum class MeshError : uint8_t {
   bad_flags,            // unknown flag bits
   bad_counts,           // zero or above the maxima
   bad_exponent,
-  bad_bounds,           // negative radius
+  bad_bounds,           // a negative radius, or a vertex outside the bounding sphere
   bad_layout,           // a section overlaps another, is misaligned, or runs past total_bytes
   size_mismatch,        // total_bytes differs from the size given
   index_out_of_range,

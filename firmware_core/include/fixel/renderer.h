@@ -123,6 +123,10 @@ class Renderer {
  private:
   struct Draw {
     MeshView mesh;
+    Shading shading;
+    Culling culling;
+    uint16_t index;       // in draws_
+    uint32_t base;        // its first frame vertex
     NormalMatrix normals;
     ShadeContext shade;
     RasterState raster;
@@ -132,9 +136,20 @@ class Renderer {
   FrameVertex* vertices() const;
   Triangle* triangle(uint32_t i) const;
   size_t free_bytes() const;
+  Draw& start_draw(const MeshView& mesh, const mat4& model, const mat4& model_view, const Material& material,
+                   Shading shading, Culling culling);
+  void vertex_stage(const Draw& d, const mat4& model_view, bool inside_frustum);
+  template <bool MayClip, class Index>
+  Status triangle_stage(const Draw& d, const Index* indices);
   void light_vertex(const Draw& d, FrameVertex& v, uint32_t mesh_index) const;
+  void flat_color(const Draw& d, const FrameVertex* const tv[3], const uint32_t idx[3], int32_t flat[3]) const;
+  Status clip_and_record(const Draw& d, const FrameVertex* const tv[3], uint16_t planes, const int32_t flat[3]);
   void project_phong(FrameVertex& v) const;
   bool add_triangle(uint32_t i0, uint32_t i1, uint32_t i2, const int32_t flat[3], uint16_t draw);
+  BandBuffers band_buffers(int32_t band) const;
+  void clear_band(const BandBuffers& band) const;
+  void rasterize(uint32_t triangle_index, const BandBuffers& band, RasterCounters& counters) const;
+  void draw_bands(BandSink sink, void* user, RasterCounters& counters);
 
   RendererConfig config_{};
   bool ready_ = false;
@@ -146,6 +161,8 @@ class Renderer {
   DepthParams depth_{};
   Levels background_{};
   FrameStats stats_{};
+  int32_t bands_ = 0;  // band_count() of the configuration
+  Divisor band_divisor_{};  // by band_height: a row's band
   Draw draws_[max_draws_per_frame];
   int draw_count_ = 0;
   uint32_t vertex_count_ = 0;
