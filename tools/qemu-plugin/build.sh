@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# Builds the instruction-counting QEMU plugin (count.c) into OUTDIR/libcount.so:
+#   tools/qemu-plugin/build.sh OUTDIR
+# Debian ships no QEMU plugin headers, so qemu-plugin.h comes from Debian's own qemu source package (bookworm, the
+# QEMU that qemu-user and qemu-system-arm are), fetched through a private sources list: the machine's lists stay
+# untouched. Only the header is kept (OUTDIR/qemu-plugin.h); with it there, nothing is downloaded again.
+set -euo pipefail
+[ $# -eq 1 ] || { echo "usage: tools/qemu-plugin/build.sh OUTDIR" >&2; exit 2; }
+here=$(cd "$(dirname "$0")" && pwd)
+out=$(realpath -m "$1")
+mkdir -p "$out"
+if [ ! -f "$out/qemu-plugin.h" ]; then
+  work="$out/qemu-source"
+  rm -rf "$work"
+  mkdir -p "$work/lists/partial" "$work/cache/archives/partial"
+  mirror=$(sed -n 's/^URIs: *\(http[^ ]*debian\)$/\1/p' /etc/apt/sources.list.d/debian.sources 2>/dev/null | head -n 1)
+  echo "deb-src ${mirror:-http://deb.debian.org/debian} bookworm main" > "$work/sources.list"
+  apt_private=(-o Dir::Etc::SourceList="$work/sources.list" -o Dir::Etc::SourceParts=/nonexistent
+    -o Dir::State::Lists="$work/lists" -o Dir::Cache="$work/cache" -o APT::Sandbox::User=root)
+  apt-get "${apt_private[@]}" update -q >/dev/null ||
+    { echo "build.sh: apt-get update of the private deb-src list failed" >&2; exit 1; }
+  (cd "$work" && apt-get "${apt_private[@]}" source --download-only -q qemu >/dev/null) ||
+    { echo "build.sh: could not download Debian's qemu source package" >&2; exit 1; }
+  tar --no-same-owner -xJf "$work"/qemu_*.orig.tar.xz -C "$work" --wildcards '*/include/qemu/qemu-plugin.h'
+  mv "$work"/qemu-*/include/qemu/qemu-plugin.h "$out/qemu-plugin.h"
+  rm -rf "$work"
+fi
+# shellcheck disable=SC2046  # pkg-config prints several flags
+gcc -O2 -Wall -Wextra -Werror -fPIC -shared $(pkg-config --cflags glib-2.0) -I"$out" "$here/count.c" \
+  -o "$out/libcount.so" $(pkg-config --libs glib-2.0)
