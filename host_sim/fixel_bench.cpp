@@ -1,12 +1,8 @@
-// fixel-bench: frame time and throughput of firmware_core on the standard scenes.
-//
-// The standard scene (README "Performance"): a level-4 icosphere (2,562 vertices, 5,120 triangles, radius 1) at
-// (0, 0, −3) before a camera at the origin looking down −Z, 60° vertical field of view, near 1, far 10, 320×240
-// RGB565, backface culling, Gouraud shading, one directional light toward (1, 1, 1) in eye space with ambient 0.15 and
-// diffuse 0.85, material (1, 0.75, 0.45), 30 frames turning 2° more about +Y each frame. The other cases change one
-// thing each. The icosphere is the const array of meshes/icosphere4_mesh.h, compiled in and drawn in place as firmware
-// would; the 20,000-triangle torus is generated and baked before timing starts. Only render_frame() is timed, and it
-// is the function to count under callgrind (README gives the command).
+// fixel-bench: frame time and throughput of firmware_core on the benchmark's scenes (firmware_core/boards/
+// bench_scene.h, shared with the Cortex-M4 bench firmware). The icosphere is the const array of
+// meshes/icosphere4_mesh.h, compiled in and drawn in place as firmware would; the 20,000-triangle torus is generated
+// and baked before timing starts. Only render_frame() is timed, and it is the function to count under callgrind
+// (tools/bench.sh).
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
@@ -18,6 +14,7 @@
 
 #include "bake.h"
 #include "command_line.h"
+#include "firmware_core/boards/bench_scene.h"
 #include "fixel/renderer.h"
 #include "mesh_gen.h"
 #include "meshes/icosphere4_mesh.h"
@@ -26,56 +23,27 @@ namespace {
 
 using namespace fixel;
 
-struct Case {
-  std::string name;
-  std::string description;
-  Shading shading = Shading::gouraud;
-  PixelFormat format = PixelFormat::rgb565;
-  int band_height = 240;
-  bool big_mesh = false;
-};
-
-const std::vector<Case>& cases() {
-  static const std::vector<Case> all = {
-      {"standard", "icosphere-4, Gouraud, RGB565, full frame", Shading::gouraud, PixelFormat::rgb565, 240, false},
-      {"phong", "standard in Phong shading", Shading::phong, PixelFormat::rgb565, 240, false},
-      {"flat", "standard in flat shading", Shading::flat, PixelFormat::rgb565, 240, false},
-      {"xrgb8888", "standard into XRGB8888", Shading::gouraud, PixelFormat::xrgb8888, 240, false},
-      {"bands16", "standard in 16-line bands", Shading::gouraud, PixelFormat::rgb565, 16, false},
-      {"mesh20k", "torus of 20,000 triangles, Gouraud, RGB565", Shading::gouraud, PixelFormat::rgb565, 240, true},
-  };
-  return all;
-}
-
-q16 q(double v) { return q16::from_raw(int32_t(std::lround(v * 65536))); }
-q30 unit(double v) { return q30::from_raw(int32_t(std::lround(v * 1073741824.0))); }
-Angle degrees(double d) { return Angle{uint32_t(uint64_t(std::llround(d / 360.0 * 4294967296.0)) & 0xFFFFFFFFu)}; }
-
 struct Bench {
   Renderer renderer;
   MeshView mesh;
-  FrameSetup setup;
-  Light light;
-  Material material;
   Shading shading;
 };
 
 // One frame, start to finish: what the instruction count per frame measures.
 __attribute__((noinline)) void render_frame(Bench& b, int frame) {
-  b.renderer.begin_frame(b.setup);
-  const mat4 model = translate({q(0), q(0), q(-3)}) * rotate_y(degrees(2.0 * frame));
-  b.renderer.draw(b.mesh, model, b.material, b.shading, Culling::back);
+  b.renderer.begin_frame(bench::setup);
+  b.renderer.draw(b.mesh, bench::model(frame), bench::material, b.shading, Culling::back);
   b.renderer.end_frame(nullptr, nullptr);
 }
 
-void run(const Case& c, int frames) {
+void run(const bench::Case& c, int frames) {
   const std::vector<uint8_t> torus = c.big_mesh ? host::bake_mesh(host::generate_mesh("torus-20k"), c.name)
                                                  : std::vector<uint8_t>{};
   Bench b;
   const MeshError e = c.big_mesh ? validate_mesh(torus.data(), torus.size(), &b.mesh)
                                  : validate_mesh(icosphere4_mesh, icosphere4_mesh_size, &b.mesh);
   if (e != MeshError::ok) throw std::runtime_error(std::string("mesh: ") + mesh_error_text(e));
-  const int w = 320, h = 240;
+  const int w = bench::frame_width, h = bench::frame_height;
   std::vector<uint8_t> color(size_t(w) * size_t(c.band_height) * size_t(bytes_per_pixel(c.format)));
   std::vector<uint16_t> depth(size_t(w) * size_t(c.band_height));
   std::vector<uint64_t> scratch(
@@ -91,15 +59,7 @@ void run(const Case& c, int frames) {
   cfg.scratch = scratch.data();
   cfg.scratch_bytes = scratch.size() * 8;
   if (b.renderer.init(cfg) != Status::ok) throw std::runtime_error("renderer init failed");
-  b.light.kind = LightKind::directional;
-  b.light.vector = {q(1), q(1), q(1)};
-  b.light.ambient = {unit(0.15), unit(0.15), unit(0.15)};
-  b.light.diffuse = {unit(0.85), unit(0.85), unit(0.85)};
-  b.material.ambient = b.material.diffuse = {unit(1), unit(0.75), unit(0.45)};
   b.shading = c.shading;
-  b.setup.camera = {{q(0), q(0), q(0)}, {q(0), q(0), q(-1)}, {q(0), q(1), q(0)}, degrees(60), q(1), q(10)};
-  b.setup.lights = &b.light;
-  b.setup.light_count = 1;
 
   FrameStats total{};
   std::vector<double> ms;
@@ -128,7 +88,7 @@ void run(const Case& c, int frames) {
   const size_t ram = cfg.scratch_bytes + band_bytes(w, c.band_height, c.format) + sizeof(Renderer);
   std::printf("%-9s %8.3f %8.3f %12.0f %12.0f %9zu  tri %u/frame: backface %u frustum %u degenerate %u clipped %u "
               "rasterized %u; px/frame tested %llu written %llu\n",
-              c.name.c_str(), median, mean, double(total.triangles_submitted) / seconds,
+              c.name, median, mean, double(total.triangles_submitted) / seconds,
               double(total.pixels_written) / seconds, ram, total.triangles_submitted / unsigned(frames),
               total.rejected_backface / unsigned(frames), total.rejected_frustum / unsigned(frames),
               total.rejected_degenerate / unsigned(frames), total.clipped / unsigned(frames),
@@ -150,12 +110,11 @@ int main(int argc, char** argv) {
         ->check(CLI::Range(1, 100000));
     if (const auto status = fixel::platform::parse_command_line(app, argc, argv, "fixel-bench")) return *status;
     if (list) {
-      for (const Case& c : cases()) std::printf("%-9s %s\n", c.name.c_str(), c.description.c_str());
+      for (const bench::Case& c : bench::cases) std::printf("%-9s %s\n", c.name, c.description);
       return 0;
     }
-    const bool found = only.empty() || std::any_of(cases().begin(), cases().end(), [&](const Case& c) {
-      return c.name == only;
-    });
+    const bool found = only.empty() || std::any_of(std::begin(bench::cases), std::end(bench::cases),
+                                                    [&](const bench::Case& c) { return c.name == only; });
     if (!found) {
       std::fprintf(stderr, "fixel-bench: --only: no case named '%s' (see --list)\n", only.c_str());
       return fixel::platform::usage_error_status;
@@ -163,7 +122,7 @@ int main(int argc, char** argv) {
     std::printf("%-9s %8s %8s %12s %12s %9s  frame statistics (per frame)\n", "case", "median", "mean", "triangles/s",
                 "pixels/s", "RAM");
     std::printf("%-9s %8s %8s %12s %12s %9s\n", "", "ms", "ms", "", "", "bytes");
-    for (const Case& c : cases())
+    for (const bench::Case& c : bench::cases)
       if (only.empty() || only == c.name) run(c, frames);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "fixel-bench: %s\n", e.what());

@@ -1,0 +1,63 @@
+// The benchmark's scenes (README "Performance"), shared by fixel-bench (host_sim/fixel_bench.cpp) and the Cortex-M4
+// bench firmware (cortex_m4/bench_main.cpp), so that every target draws exactly the same frames.
+//
+// The standard scene: a level-4 icosphere (meshes/icosphere4_mesh.h) at (0, 0, −3) before a camera at the origin
+// looking down −Z, 60° vertical field of view, near 1, far 10, 320×240 RGB565, backface culling, Gouraud shading,
+// one directional light toward (1, 1, 1) in eye space with ambient 0.15 and diffuse 0.85, material (1, 0.75, 0.45),
+// turning 2° more about +Y each frame. The other cases change one thing each.
+#pragma once
+#include <cstdint>
+
+#include <fixel/renderer.h>
+
+namespace fixel::bench {
+
+inline constexpr int32_t frame_width = 320;
+inline constexpr int32_t frame_height = 240;
+
+struct Case {
+  const char* name;
+  const char* description;
+  Shading shading;
+  PixelFormat format;
+  int32_t band_height;
+  bool big_mesh;  // the 20,000-triangle torus, generated and baked at start-up (host only) instead of the icosphere
+};
+
+inline constexpr Case cases[] = {
+    {"standard", "icosphere-4, Gouraud, RGB565, full frame", Shading::gouraud, PixelFormat::rgb565, 240, false},
+    {"phong", "standard in Phong shading", Shading::phong, PixelFormat::rgb565, 240, false},
+    {"flat", "standard in flat shading", Shading::flat, PixelFormat::rgb565, 240, false},
+    {"xrgb8888", "standard into XRGB8888", Shading::gouraud, PixelFormat::xrgb8888, 240, false},
+    {"bands16", "standard in 16-line bands", Shading::gouraud, PixelFormat::rgb565, 16, false},
+    {"mesh20k", "torus of 20,000 triangles, Gouraud, RGB565", Shading::gouraud, PixelFormat::rgb565, 240, true},
+};
+
+// d ≥ 0 degrees, rounded to the nearest Angle step, in 32-bit arithmetic (2^32 = 360 · 11930464 + 256) so that the
+// benchmark's own per-frame work adds no 64-bit division on 32-bit targets.
+constexpr Angle degrees(int32_t d) {
+  const uint32_t r = static_cast<uint32_t>(d) % 360u;
+  return Angle{r * 11930464u + (r * 256u + 180u) / 360u};
+}
+
+constexpr q16 units(int32_t n) { return q16::ratio(n, 1); }
+constexpr q30 percent(int32_t p) { return q30::ratio(p, 100); }
+constexpr Rgb grey(int32_t p) { return {percent(p), percent(p), percent(p)}; }
+
+inline constexpr Light light{LightKind::directional, {units(1), units(1), units(1)}, grey(15), grey(85), {}};
+inline constexpr Material material{{percent(100), percent(75), percent(45)},
+                                   {percent(100), percent(75), percent(45)}};
+
+inline constexpr FrameSetup setup = [] {
+  FrameSetup s;
+  s.camera = {{units(0), units(0), units(0)}, {units(0), units(0), units(-1)}, {units(0), units(1), units(0)},
+              degrees(60), units(1), units(10)};
+  s.lights = &light;
+  s.light_count = 1;
+  return s;
+}();
+
+// Frame `frame`'s model matrix: computed in the frame, as an animation would.
+constexpr mat4 model(int32_t frame) { return translate({units(0), units(0), units(-3)}) * rotate_y(degrees(2 * frame)); }
+
+}  // namespace fixel::bench
