@@ -7,6 +7,7 @@
 #   cmake --build build-m4      # prints arm-none-eabi-size of firmware.elf
 #   qemu-system-arm -machine mps2-an386 -cpu cortex-m4 -nographic -semihosting-config enable=on,target=native \
 #                   -kernel build-m4/firmware.elf
+#   cmake --build build-m4 --target bench   # bench.elf: the benchmark's scenes, counted by tools/bench.sh
 #
 # The build fails when firmware.elf's link map or symbol table shows the heap or exception support
 # (check_link.cmake). alloc_probe.elf, which allocates, is built without that check, for the test that shows the
@@ -37,12 +38,16 @@ if(NOT EXISTS ${FIXEL_MESH_HEADER})
   message(FATAL_ERROR "FIXEL_MESH_HEADER: ${FIXEL_MESH_HEADER} does not exist")
 endif()
 
+# firmware_core for the board with only the pixel formats FORMATS (target.h: bit i is PixelFormat i) compiled in:
+# all seven would be two thirds of .text. ARGN: EXCLUDE_FROM_ALL, or nothing.
 file(GLOB core_sources CONFIGURE_DEPENDS ${repository}/firmware_core/src/*.cpp)
-add_library(fixel_core STATIC ${core_sources})
-target_include_directories(fixel_core PUBLIC ${repository}/firmware_core/include)
-target_compile_options(fixel_core PRIVATE ${FIXEL_WARNINGS})
-# Only the frame's pixel format (frame.h: rgb565, bit 0) is compiled in: the other six would be two thirds of .text.
-target_compile_definitions(fixel_core PUBLIC FIXEL_PIXEL_FORMATS=0x1)
+function(fixel_core_library name formats)
+  add_library(${name} STATIC ${ARGN} ${core_sources})
+  target_include_directories(${name} PUBLIC ${repository}/firmware_core/include)
+  target_compile_options(${name} PRIVATE ${FIXEL_WARNINGS})
+  target_compile_definitions(${name} PUBLIC FIXEL_PIXEL_FORMATS=${formats})
+endfunction()
+fixel_core_library(fixel_core 0x1)  # the frame's format (frame.h: rgb565)
 
 find_program(FIXEL_ARM_SIZE arm-none-eabi-size REQUIRED)
 set(linker_script ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386.ld)
@@ -74,3 +79,12 @@ add_custom_target(link_check ALL DEPENDS firmware.link-checked)
 # start, which the board's linker script does not have) is put after .bss, so the probe links; it is never run.
 board_executable(alloc_probe alloc_probe.cpp)
 target_link_options(alloc_probe PRIVATE -specs=nosys.specs -Wl,--defsym=end=__bss_end)
+
+# bench.elf (bench_main.cpp): the benchmark's scenes for tools/bench.sh, which builds it by name (`--target bench`;
+# not part of the default build). RGB565 and XRGB8888 are compiled in, the formats of the cases it draws.
+fixel_core_library(fixel_core_bench 0x21 EXCLUDE_FROM_ALL)
+board_executable(bench bench_main.cpp)
+set_target_properties(bench PROPERTIES EXCLUDE_FROM_ALL ON)
+target_include_directories(bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/.. ${repository})
+target_link_libraries(bench PRIVATE fixel_core_bench)
+fixel_board_frame(bench ${FIXEL_MESH_HEADER} ${FIXEL_MESH_SYMBOL})

@@ -17,13 +17,8 @@ constexpr const unsigned char* mesh_data = FIXEL_MESH_SYMBOL;
 constexpr size_t mesh_size = FIXEL_SIZE_OF(FIXEL_MESH_SYMBOL);
 constexpr const char* mesh_name = FIXEL_STRING(FIXEL_MESH_SYMBOL);
 
-// The counts from the baked header (mesh.h: vertex_count at byte 8, triangle_count at 12, little-endian), read at
-// compile time so the scratch array can be sized for this mesh.
-constexpr uint32_t le32(const unsigned char* p) {
-  return uint32_t{p[0]} | uint32_t{p[1]} << 8 | uint32_t{p[2]} << 16 | uint32_t{p[3]} << 24;
-}
-constexpr uint32_t mesh_vertices = le32(mesh_data + 8);
-constexpr uint32_t mesh_triangles = le32(mesh_data + 12);
+constexpr uint32_t mesh_vertices = baked_vertex_count(mesh_data);
+constexpr uint32_t mesh_triangles = baked_triangle_count(mesh_data);
 constexpr uint32_t clip_reserve = 64;  // triangles that may cross the near plane or guard band (as the README)
 
 // Sized at compile time for this mesh and this band layout.
@@ -74,6 +69,8 @@ constexpr CrcTable make_crc_table() {
 }
 constexpr CrcTable crc_table = make_crc_table();  // CRC-32 (IEEE 802.3, as zlib's crc32), in flash
 
+}  // namespace
+
 // The running CRC is kept inverted, as zlib does: start at ~0, invert at the end.
 void fold_band(void* user, const Band& band) {
   uint32_t& crc = *static_cast<uint32_t*>(user);
@@ -84,8 +81,6 @@ void fold_band(void* user, const Band& band) {
     for (size_t i = 0; i < row_bytes; ++i) crc = crc_table.entry[(crc ^ row[i]) & 0xFFu] ^ (crc >> 8);
   }
 }
-
-}  // namespace
 
 FrameResult render_frame(Shading shading) {
   FrameResult result;

@@ -20,6 +20,18 @@ struct FrameResult {
   FrameStats stats{};
 };
 
+// The counts in a baked mesh's header (mesh.h: vertex_count at byte 8, triangle_count at 12, little-endian), read at
+// compile time so that scratch arrays can be sized for the mesh.
+constexpr uint32_t baked_le32(const unsigned char* p) {
+  return uint32_t{p[0]} | uint32_t{p[1]} << 8 | uint32_t{p[2]} << 16 | uint32_t{p[3]} << 24;
+}
+constexpr uint32_t baked_vertex_count(const unsigned char* baked) { return baked_le32(baked + 8); }
+constexpr uint32_t baked_triangle_count(const unsigned char* baked) { return baked_le32(baked + 12); }
+
+// An end_frame sink: folds each band's bytes into the CRC-32 at `user` (a uint32_t), kept inverted as zlib does:
+// start at ~0u, invert after the last band.
+void fold_band(void* user, const Band& band);
+
 // Renders the frame with one shading mode into static band buffers and scratch memory.
 FrameResult render_frame(Shading shading);
 

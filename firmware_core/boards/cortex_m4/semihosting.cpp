@@ -8,6 +8,7 @@ namespace fixel::board::semihosting {
 namespace {
 
 constexpr uint32_t sys_write0 = 0x04;
+constexpr uint32_t sys_get_cmdline = 0x15;
 constexpr uint32_t sys_exit = 0x18;
 constexpr uintptr_t application_exit = 0x20026;  // ADP_Stopped_ApplicationExit: QEMU exits with 0
 constexpr uintptr_t run_time_error = 0x20023;    // ADP_Stopped_RunTimeErrorUnknown: QEMU exits with 1
@@ -22,6 +23,14 @@ uint32_t call(uint32_t operation, uintptr_t argument) {
 }  // namespace
 
 void write0(const char* text) { call(sys_write0, reinterpret_cast<uintptr_t>(text)); }
+
+bool get_cmdline(char* buffer, int size) {
+  struct {
+    char* buffer;
+    int size;  // in: the buffer's size; out: the command line's length
+  } block{buffer, size};
+  return call(sys_get_cmdline, reinterpret_cast<uintptr_t>(&block)) == 0;
+}
 
 void exit(bool success) {
   call(sys_exit, success ? application_exit : run_time_error);

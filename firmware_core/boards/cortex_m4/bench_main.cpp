@@ -1,0 +1,130 @@
+// The Cortex-M4 bench firmware (bench.elf): draws one case of the benchmark's scenes (../bench_scene.h, the frames
+// fixel-bench draws) for N frames, as tools/bench.sh counts them. The semihosting command line names the case and
+// N (QEMU: -semihosting-config enable=on,target=native,arg=standard,arg=31). It prints fixel-bench's per-frame
+// statistics and the last frame's CRC-32; only the last frame goes to a sink, so the other frames cost what
+// fixel-bench's render_frame() does and the CRC cancels out of (count of 31 frames − count of 1) / 30.
+#include <cstring>
+#include <iterator>
+
+#include "bench_scene.h"
+#include "frame.h"
+#include "meshes/icosphere4_mesh.h"
+#include "semihosting.h"
+#include "startup.h"
+
+namespace fixel::board {
+namespace {
+
+constexpr uint32_t clip_reserve = 64;  // as fixel-bench
+
+// Buffers for the largest of the board's cases (the torus is baked on the host: not here).
+constexpr size_t max_over_cases(size_t (*size)(const bench::Case&)) {
+  size_t m = 0;
+  for (const bench::Case& c : bench::cases)
+    if (!c.big_mesh && size(c) > m) m = size(c);
+  return m;
+}
+constexpr size_t color_size(const bench::Case& c) {
+  return size_t(bench::frame_width * c.band_height * bytes_per_pixel(c.format));
+}
+constexpr size_t depth_size(const bench::Case& c) { return size_t(bench::frame_width * c.band_height); }
+constexpr size_t scratch_size(const bench::Case& c) {
+  return scratch_bytes(baked_vertex_count(icosphere4_mesh), baked_triangle_count(icosphere4_mesh), clip_reserve,
+                       band_count(bench::frame_height, c.band_height));
+}
+
+alignas(4) uint8_t color[max_over_cases(color_size)];
+uint16_t depth[max_over_cases(depth_size)];
+alignas(8) uint8_t scratch[max_over_cases(scratch_size)];
+Renderer renderer;
+
+bool fail(const char* what) {
+  char line[160];
+  append(append(append(line, "bench: "), what), "\n");
+  semihosting::write0(line);
+  return false;
+}
+
+// "CASE FRAMES" from the command line; false (after saying why) when it is not that.
+bool parse_command_line(const bench::Case** found, uint32_t* frames) {
+  char text[64];
+  if (!semihosting::get_cmdline(text, sizeof text)) return fail("no semihosting command line");
+  char* space = std::strchr(text, ' ');
+  if (space == nullptr) return fail("usage: CASE FRAMES");
+  *space = '\0';
+  *found = nullptr;
+  for (const bench::Case& c : bench::cases)
+    if (!c.big_mesh && std::strcmp(c.name, text) == 0) *found = &c;
+  if (*found == nullptr) return fail("no such case on the board");
+  *frames = 0;
+  for (const char* p = space + 1; *p != '\0' && *frames <= 100000; ++p) {
+    if (*p < '0' || *p > '9') return fail("FRAMES: not a number");
+    *frames = *frames * 10 + uint32_t(*p - '0');
+  }
+  return (*frames >= 1 && *frames <= 100000) || fail("FRAMES: 1 to 100000");
+}
+
+Status init(const bench::Case& c) {
+  RendererConfig config;
+  config.width = bench::frame_width;
+  config.height = bench::frame_height;
+  config.format = c.format;
+  config.band_height = c.band_height;
+  config.color = color;
+  config.color_stride = bench::frame_width * bytes_per_pixel(c.format);
+  config.depth = depth;
+  config.scratch = scratch;
+  config.scratch_bytes = sizeof scratch;
+  return renderer.init(config);
+}
+
+void add(FrameStats& total, const FrameStats& s) {
+  total.triangles_submitted += s.triangles_submitted;
+  total.rejected_frustum += s.rejected_frustum;
+  total.rejected_backface += s.rejected_backface;
+  total.rejected_degenerate += s.rejected_degenerate;
+  total.clipped += s.clipped;
+  total.rasterized += s.rasterized;
+  total.pixels_tested += s.pixels_tested;
+  total.pixels_written += s.pixels_written;
+}
+
+// fixel-bench's statistics line (its text after the timings) and the last frame's CRC-32.
+void report(const bench::Case& c, const FrameStats& t, uint32_t frames, uint32_t crc) {
+  char line[320];
+  char* out = append_decimal(append(append(line, c.name), " tri "), t.triangles_submitted / frames);
+  out = append_decimal(append(out, "/frame: backface "), t.rejected_backface / frames);
+  out = append_decimal(append(out, " frustum "), t.rejected_frustum / frames);
+  out = append_decimal(append(out, " degenerate "), t.rejected_degenerate / frames);
+  out = append_decimal(append(out, " clipped "), t.clipped / frames);
+  out = append_decimal(append(out, " rasterized "), t.rasterized / frames);
+  out = append_decimal(append(out, "; px/frame tested "), t.pixels_tested / frames);
+  out = append_decimal(append(out, " written "), t.pixels_written / frames);
+  out = append_hex32(append(out, "\nlast frame crc32 0x"), crc);
+  append(out, "\n");
+  semihosting::write0(line);
+}
+
+}  // namespace
+
+bool run() {
+  const bench::Case* c;
+  uint32_t frames;
+  if (!parse_command_line(&c, &frames)) return false;
+  MeshView mesh;
+  if (const MeshError e = validate_mesh(icosphere4_mesh, icosphere4_mesh_size, &mesh); e != MeshError::ok)
+    return fail(mesh_error_text(e));
+  if (const Status s = init(*c); s != Status::ok) return fail(status_text(s));
+  FrameStats total{};
+  uint32_t crc = ~0u;
+  for (uint32_t f = 0; f < frames; ++f) {
+    renderer.begin_frame(bench::setup);
+    renderer.draw(mesh, bench::model(int32_t(f)), bench::material, c->shading, Culling::back);
+    renderer.end_frame(f + 1 == frames ? fold_band : nullptr, &crc);
+    add(total, renderer.stats());
+  }
+  report(*c, total, frames, ~crc);
+  return true;
+}
+
+}  // namespace fixel::board
