@@ -122,25 +122,25 @@ count_case() {
     [ "$frames" = 1 ] || [ "$(echo "$out" | grep -o 'tri .*')" = "$expected" ] ||
       die "$target $c: frame statistics differ from x86-64's: $(echo "$out" | grep -o 'tri .*')"
   done
-  awk -v n="$counted" '
-    FNR == NR { kind[$3] = $1; next }
+  awk -v n="$counted" -v ranges="$ranges" '
+    BEGIN { while ((getline line < ranges) > 0) { split(line, f, " "); kind[f[3]] = f[1] } }
     $1 == "insns" { total[FILENAME] = $2 }
     $1 == "range" { split($2, r, "-"); k = kind[substr(r[1], 3)]; g = substr(k, 1, 5); seen[g] = 1
                     insns[g, FILENAME] += $4; if (k ~ /[*]/) calls[g, FILENAME] += $6 }
-    END { a = ARGV[2]; b = ARGV[3]
+    END { a = ARGV[1]; b = ARGV[2]
       printf "%d", (total[b] - total[a]) / n
       for (i = 0; i < 2; ++i) { g = i ? "div32" : "div64"
         if (g in seen) printf " %d %d", (insns[g, b] - insns[g, a]) / n, (calls[g, b] - calls[g, a]) / n
         else printf " - -" }
-      print "" }' "$ranges" "$work/log.1" "$work/log.$((counted + 1))" > "$work/$target.$c"
+      print "" }' "$work/log.1" "$work/log.$((counted + 1))" > "$work/$target.$c"
 }
 
 count_target() {
   local target=$1 elf nm c
   case $target in
-    aarch64) cross_build arm64 -mcpu=cortex-a53; elf=build-bench-arm64/bin/fixel-bench; nm=aarch64-linux-gnu-nm ;;
-    armhf) cross_build armhf ""; elf=build-bench-armhf/bin/fixel-bench; nm=arm-linux-gnueabihf-nm ;;
-    cortex-m4) m4_build; elf=build-bench-m4/bench.elf; nm=arm-none-eabi-nm ;;
+    aarch64) cross_build arm64 -mcpu=cortex-a53; elf="build-bench-arm64/bin/fixel-bench" nm="aarch64-linux-gnu-nm" ;;
+    armhf) cross_build armhf ""; elf="build-bench-armhf/bin/fixel-bench" nm="arm-linux-gnueabihf-nm" ;;
+    cortex-m4) m4_build; elf="build-bench-m4/bench.elf" nm="arm-none-eabi-nm" ;;
   esac
   division_ranges "$nm" "$elf" > "$work/ranges.$target"
   local plugin
@@ -167,14 +167,15 @@ summary() {
   done
   local arm=() div_header="| case |" div_rule="|---|"
   for t in "${targets[@]}"; do
-    [ "$t" = x86-64 ] && continue
+    [ -s "$work/ranges.$t" ] || continue  # x86-64, aarch64: division is an instruction
     arm+=("$t")
     div_header+=" $t 64-bit | calls | $t 32-bit | calls |"
     div_rule+="---:|---:|---:|---:|"
   done
   [ ${#arm[@]} -gt 0 ] || return 0
   echo
-  echo "instructions per frame in libgcc's division helpers, and calls per frame (- : no such helper in the binary)"
+  echo "instructions per frame in libgcc's division helpers (64-bit: __aeabi_ldivmod, __aeabi_uldivmod and their"
+  echo "workers; 32-bit: __aeabi_idiv(mod), __aeabi_uidiv(mod)) and calls per frame (- : no such helper in the binary)"
   echo
   echo "$div_header"
   echo "$div_rule"
