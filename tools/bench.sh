@@ -52,12 +52,14 @@ x86_table() {
   done
 }
 
-# fixel-bench for ARCH (arm64|armhf) in build-bench-ARCH, linked at a fixed address (-no-pie) so that nm's
-# addresses are the run's; the code is compiled as Debian's default PIE build compiles it.
+# fixel-bench for ARCH (arm64|armhf) in build-bench-ARCH (CXXFLAGS and LDFLAGS count when the folder is first
+# configured). Linked at a fixed address (-no-pie), so that nm's addresses are the run's, and with libgcc's helpers
+# in the program (-static-libgcc) rather than called through the PLT from libgcc_s.so, as in a static build; the
+# code is compiled as Debian's default PIE build compiles it.
 cross_build() {
   local arch=$1 flags=$2
   tools/cross/sysroot.sh "$arch" "build-sysroot/$arch" >/dev/null || die "tools/cross/sysroot.sh $arch failed"
-  CXXFLAGS=$flags LDFLAGS=-no-pie cmake -S . -B "build-bench-$arch" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  CXXFLAGS=$flags LDFLAGS="-no-pie -static-libgcc" cmake -S . -B "build-bench-$arch" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
     -DCMAKE_TOOLCHAIN_FILE="$PWD/cmake/toolchains/$arch.cmake" -DFIXEL_SYSROOT="$PWD/build-sysroot/$arch" >/dev/null
   cmake --build "build-bench-$arch" -j"$(nproc)" --target fixel-bench >/dev/null || die "fixel-bench for $arch failed to build"
 }
