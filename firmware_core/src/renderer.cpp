@@ -77,6 +77,7 @@ Status Renderer::init(const RendererConfig& c) {
   band_divisor_ = Divisor::of(static_cast<uint32_t>(c.band_height));
   ready_ = true;
   in_frame_ = false;
+  binned_ = false;
   return Status::ok;
 }
 
@@ -118,6 +119,7 @@ Status Renderer::begin_frame(const FrameSetup& s) {
   vertex_count_ = 0;
   triangle_count_ = 0;
   in_frame_ = true;
+  binned_ = false;
   return Status::ok;
 }
 
@@ -393,11 +395,10 @@ Status Renderer::draw(const MeshView& mesh, const mat4& model, const Material& m
   return status;
 }
 
-BandBuffers Renderer::band_buffers(int32_t band) const {
+BandBuffers Renderer::band_buffers(const BandWorker& w, int32_t band) const {
   const int32_t y_begin = band * config_.band_height;
   const int32_t y_end = y_begin + config_.band_height < config_.height ? y_begin + config_.band_height : config_.height;
-  return {{config_.color, config_.width, y_end - y_begin, config_.color_stride, config_.format}, config_.depth, y_begin,
-          y_end};
+  return {{w.color, config_.width, y_end - y_begin, w.color_stride, config_.format}, w.depth, y_begin, y_end};
 }
 
 void Renderer::clear_band(const BandBuffers& band) const {
@@ -413,15 +414,23 @@ void Renderer::rasterize(uint32_t triangle_index, const BandBuffers& band, Raste
   d.rasterizer(v, t.flat, d.raster, band, counters);
 }
 
+void Renderer::finish_band(BandWorker& w, const BandBuffers& band) const {
+  if (w.sink) w.sink(w.user, Band{&band.color, band.depth, band.y_begin, band.y_end});
+}
+
+// The bins, after the frame's vertices: one word per band, then the triangles sorted by first band.
+const uint32_t* Renderer::bin_ends() const { return reinterpret_cast<const uint32_t*>(vertices() + vertex_count_); }
+
 // Bins, in the space every draw reserved for it (free_bytes() keeps it back): a stable counting sort of the
-// triangles by first band, then a sweep keeping the active triangles sorted by index, so that every band draws in
-// submission order, as a full frame does, and ties in depth resolve the same way at any band height.
-void Renderer::draw_bands(BandSink sink, void* user, RasterCounters& counters) {
+// triangles by first band. A full frame needs none: it draws every triangle in submission order.
+Status Renderer::finish_geometry() {
+  if (!in_frame_) return Status::not_in_frame;
+  in_frame_ = false;
+  binned_ = true;
+  if (bands_ == 1) return Status::ok;
   const uint32_t bands = uint32_t(bands_);
-  uint32_t* bin_end = reinterpret_cast<uint32_t*>(vertices() + vertex_count_);  // bands entries
+  uint32_t* bin_end = reinterpret_cast<uint32_t*>(vertices() + vertex_count_);
   uint32_t* sorted = bin_end + bands;
-  uint32_t* active = sorted + triangle_count_;
-  uint32_t* merged = active + triangle_count_;
   for (uint32_t b = 0; b < bands; ++b) bin_end[b] = 0;
   for (uint32_t t = 0; t < triangle_count_; ++t)
     if (!triangle(t)->empty) ++bin_end[triangle(t)->first_band];
@@ -432,9 +441,34 @@ void Renderer::draw_bands(BandSink sink, void* user, RasterCounters& counters) {
   }
   for (uint32_t t = 0; t < triangle_count_; ++t)  // afterwards bin_end[b] is one past bin b's last slot
     if (!triangle(t)->empty) sorted[bin_end[triangle(t)->first_band]++] = t;
+  return Status::ok;
+}
 
+// A sweep over every band keeps the triangles touching it sorted by index (the bins merged in as their band comes,
+// those past their last band dropped), so that each band draws in submission order, as a full frame does, and ties
+// in depth resolve the same way at any band height. Each worker sweeps every band (a few instructions a triangle)
+// and draws its own.
+Status Renderer::render_bands(BandWorker& w) const {
+  if (!binned_) return Status::not_in_frame;
+  if (w.color == nullptr || w.depth == nullptr || w.color_stride < config_.width * bytes_per_pixel(config_.format) ||
+      w.first < 0 || w.step < 1 || (bands_ > 1 && w.lists == nullptr))
+    return Status::bad_config;
+  if (bands_ == 1) {
+    if (w.first == 0) {
+      const BandBuffers band = band_buffers(w, 0);
+      clear_band(band);
+      for (uint32_t t = 0; t < triangle_count_; ++t)
+        if (!triangle(t)->empty) rasterize(t, band, w.counters);
+      finish_band(w, band);
+    }
+    return Status::ok;
+  }
+  const uint32_t* bin_end = bin_ends();
+  const uint32_t* sorted = bin_end + bands_;
+  uint32_t* active = w.lists;
+  uint32_t* merged = w.lists + triangle_count_;
   uint32_t active_count = 0;
-  for (uint32_t b = 0; b < bands; ++b) {
+  for (int32_t b = 0, next = w.first; b < bands_; ++b) {
     uint32_t i = 0, j = b == 0 ? 0 : bin_end[b - 1], n = 0;
     const uint32_t j_end = bin_end[b];
     while (i < active_count || j < j_end) {
@@ -449,32 +483,27 @@ void Renderer::draw_bands(BandSink sink, void* user, RasterCounters& counters) {
     active = merged;
     merged = swap;
     active_count = n;
-
-    const BandBuffers band = band_buffers(int32_t(b));
+    if (b != next) continue;
+    next += w.step;
+    const BandBuffers band = band_buffers(w, b);
     clear_band(band);
-    for (uint32_t k = 0; k < active_count; ++k) rasterize(active[k], band, counters);
-    if (sink) sink(user, Band{&band.color, band.depth, band.y_begin, band.y_end});
+    for (uint32_t k = 0; k < active_count; ++k) rasterize(active[k], band, w.counters);
+    finish_band(w, band);
   }
+  return Status::ok;
 }
 
 Status Renderer::end_frame(BandSink sink, void* user) {
-  if (!in_frame_) return Status::not_in_frame;
-  in_frame_ = false;
+  if (const Status s = finish_geometry(); s != Status::ok) return s;
+  // The lists sit after the bins, in the space free_bytes() kept back.
+  uint32_t* lists = reinterpret_cast<uint32_t*>(vertices() + vertex_count_) + bands_ + triangle_count_;
+  BandWorker w{config_.color, config_.color_stride, config_.depth, lists, 0, 1, sink, user, {}};
+  const Status s = render_bands(w);
   stats_.bands = uint32_t(bands_);
-  RasterCounters counters;
-  if (bands_ == 1) {  // a full frame: every triangle in submission order, nothing to bin
-    const BandBuffers band = band_buffers(0);
-    clear_band(band);
-    for (uint32_t t = 0; t < triangle_count_; ++t)
-      if (!triangle(t)->empty) rasterize(t, band, counters);
-    if (sink) sink(user, Band{&band.color, band.depth, band.y_begin, band.y_end});
-  } else {
-    draw_bands(sink, user, counters);
-  }
-  stats_.pixels_tested = counters.tested;
-  stats_.pixels_written = counters.written;
-  stats_.pixels_depth_rejected = counters.tested - counters.written;
-  return Status::ok;
+  stats_.pixels_tested = w.counters.tested;
+  stats_.pixels_written = w.counters.written;
+  stats_.pixels_depth_rejected = w.counters.tested - w.counters.written;
+  return s;
 }
 
 }  // namespace fixel

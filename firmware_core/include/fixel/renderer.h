@@ -110,6 +110,23 @@ constexpr size_t band_bytes(int32_t width, int32_t band_height, PixelFormat form
   return size_t(width) * size_t(band_height) * size_t(bytes_per_pixel(format) + 2);
 }
 
+// Bands on several cores. After the last draw(), finish_geometry() bins the frame once; from then on the frame's
+// geometry is only read, so any number of threads (the caller's: the core starts none) may each call render_bands()
+// at the same time, each with a BandWorker of its own: its band buffers, its list memory, and which bands it draws
+// (first, first + step, ...), until the next begin_frame(). Every band gets the bits end_frame() gives it, and the
+// workers' counters add up to its pixel statistics. end_frame() is finish_geometry() and one worker drawing every
+// band into the configuration's buffers, plus the frame's statistics.
+struct BandWorker {
+  uint8_t* color = nullptr;   // band_height rows of color_stride bytes (as RendererConfig)
+  int32_t color_stride = 0;
+  uint16_t* depth = nullptr;  // width × band_height
+  uint32_t* lists = nullptr;  // Renderer::worker_list_words() words
+  int32_t first = 0, step = 1;
+  BandSink sink = nullptr;    // called for each band the worker finishes, from the worker's thread
+  void* user = nullptr;
+  RasterCounters counters{};  // this worker's pixels
+};
+
 class Renderer {
  public:
   Status init(const RendererConfig& config);
@@ -117,6 +134,10 @@ class Renderer {
   Status draw(const MeshView& mesh, const mat4& model, const Material& material, Shading shading, Culling culling);
   Status end_frame(BandSink sink, void* user);
   const FrameStats& stats() const { return stats_; }
+
+  Status finish_geometry();
+  uint32_t worker_list_words() const { return 2 * triangle_count_; }  // after finish_geometry()
+  Status render_bands(BandWorker& worker) const;
 
   struct Triangle;  // a triangle record in scratch memory (renderer.cpp)
 
@@ -146,14 +167,16 @@ class Renderer {
   Status clip_and_record(const Draw& d, const FrameVertex* const tv[3], uint16_t planes, const int32_t flat[3]);
   void project_phong(FrameVertex& v) const;
   bool add_triangle(uint32_t i0, uint32_t i1, uint32_t i2, const int32_t flat[3], uint16_t draw);
-  BandBuffers band_buffers(int32_t band) const;
+  BandBuffers band_buffers(const BandWorker& worker, int32_t band) const;
   void clear_band(const BandBuffers& band) const;
   void rasterize(uint32_t triangle_index, const BandBuffers& band, RasterCounters& counters) const;
-  void draw_bands(BandSink sink, void* user, RasterCounters& counters);
+  void finish_band(BandWorker& worker, const BandBuffers& band) const;
+  const uint32_t* bin_ends() const;
 
   RendererConfig config_{};
   bool ready_ = false;
-  bool in_frame_ = false;
+  bool in_frame_ = false;  // between begin_frame() and finish_geometry()
+  bool binned_ = false;    // between finish_geometry() and the next begin_frame()
   FrameSetup setup_{};
   View view_{};
   Projection projection_{};
