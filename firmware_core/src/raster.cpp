@@ -29,6 +29,18 @@ namespace {
 #endif
 #define FIXEL_UNROLL _Pragma("GCC unroll 9")
 
+// Operands known to fit 32 bits, typed for the core's multiplier: on 32-bit cores int32, so that a product into 64
+// bits is one widening multiply (int64 × int64 takes three, measured 85 k instructions a frame on armhf, 190 k on the
+// Cortex-M4); on 64-bit cores int64, which multiply either way in one instruction and would spend a sign extension on
+// each int32 (66 k on x86-64).
+#if UINTPTR_MAX > 0xFFFFFFFFu
+using narrow_int = int64_t;
+using narrow_uint = uint64_t;
+#else
+using narrow_int = int32_t;
+using narrow_uint = uint32_t;
+#endif
+
 // Gradients per pixel with 8 extra fraction bits (g8 = 2^16·num / area2, "value units · 256 per pixel"): row and
 // span starts use g8 exactly, so their error does not grow with the distance from the anchor vertex (which, in the
 // guard band, can be thousands of pixels); only the per-pixel step along a span is rounded to whole units.
@@ -40,7 +52,7 @@ namespace {
 // 2^12) take the exact division instead, which keeps every shift non-negative.
 struct InverseArea {
   int64_t area2;
-  int64_t inverse;  // 0: tiny, divide exactly
+  uint32_t inverse;  // in (2^30, 2^31]; 0: tiny, divide exactly
   int64_t sign;     // −1 when area2 < 0, else 0
   int shift;        // bits − 10
 };
@@ -57,7 +69,7 @@ FIXEL_INLINE InverseArea inverse_area(int64_t area2) {
   // 2^(bits+30) / a from the top 32 bits of a at most, so the dividend stays below 2^63 for any area.
   const int drop = bits > 32 ? bits - 32 : 0;
   const Divisor divisor = Divisor::of(static_cast<uint32_t>(a >> drop));
-  return {area2, int64_t{divisor.floor(uint64_t{1} << (bits - drop + 30))}, sign, bits - 10};
+  return {area2, divisor.floor(uint64_t{1} << (bits - drop + 30)), sign, bits - 10};
 }
 
 // Out of range is rare: one compare on the way, and `clamped` set when it happens (at ±g8_limit itself too).
@@ -79,8 +91,9 @@ FIXEL_INLINE int64_t gradient8_exact(int64_t num, int64_t area2, bool& clamped) 
 // then bits − 10, which is the same floor (and defined for any bits: low · inverse < 2^55, so past 62 bits it is 0
 // either way). area2 >= 4096, so bits − 10 >= 3.
 FIXEL_INLINE int64_t gradient8(int64_t num, const InverseArea& ia, bool& clamped) {
-  const int64_t high = num >> 24, low = num & ((int64_t{1} << 24) - 1);
-  const int64_t g = ((high * ia.inverse) >> ia.shift) + (((low * ia.inverse) >> 24) >> ia.shift);
+  const auto high = static_cast<narrow_int>(num >> 24);  // |num| < 2^55: both halves fit 32 bits
+  const auto low = static_cast<narrow_uint>(num & ((int64_t{1} << 24) - 1));
+  const int64_t g = ((int64_t{high} * ia.inverse) >> ia.shift) + int64_t(((uint64_t{low} * ia.inverse) >> 24) >> ia.shift);
   return clamp_g8((g ^ ia.sign) - ia.sign, clamped);
 }
 
@@ -129,6 +142,11 @@ struct Rounding {
   static uint32_t at_pixel(int32_t x, int32_t y) { return Dither ? uint32_t(dither_offset(x, y)) + half_level : 0; }
 };
 
+// A triangle's pixels in one band: at most 4096 × 4096, so 32 bits hold them.
+struct TriangleCounts {
+  uint32_t tested = 0, rejected = 0;
+};
+
 // What a span loop reads besides its start values. The depth parameters stay behind a pointer (their table is
 // 160 bytes): the loops read s_far and the table through it, one memory operand each, with no copy per triangle.
 struct SpanConstants {
@@ -139,8 +157,8 @@ struct SpanConstants {
 
 // The span loops. Each interpolates exactly what its mode needs (TinyGL's one-loop-per-attribute-set), with the
 // depth test in front: s below s_far is beyond the far plane, otherwise code < stored wins. Value 0 of `start` and
-// `step` is s; the attributes follow. Each counts its pixels as tested and written up front and takes a rejected one
-// back from `written` (rare, and through memory, so no register is held for it).
+// `step` is s; the attributes follow. Each counts its span's pixels as tested and the rejected ones, in the triangle's
+// 32-bit counts (the frame's 64-bit counters take them once per triangle).
 // Flat and Gouraud share one loop: Gouraud steps the colour along the span; flat holds the triangle's colour, its
 // steps the constant 0, which the compiler folds away, so each is its own loop with nothing of the other in it.
 template <PixelFormat F, bool Dither, bool Interpolated>
@@ -148,7 +166,7 @@ struct ColorSpan {
   static constexpr int attribute_count = Interpolated ? 3 : 0;
   static constexpr uint32_t start_bias(int i) { return i == 0 ? 0 : Rounding<Dither>::at_start; }
   static void fill(uint8_t* crow, uint16_t* zrow, int32_t x0, int32_t x1, int32_t row, const uint32_t* start,
-                   const uint32_t* step, const SpanConstants& k, RasterCounters& counters) {
+                   const uint32_t* step, const SpanConstants& k, TriangleCounts& counts) {
     const DepthParams& depth = *k.depth;
     uint32_t s = start[0], r, g, b, dr = 0, dg = 0, db = 0;
     const uint32_t ds = step[0];
@@ -160,19 +178,18 @@ struct ColorSpan {
       g = uint32_t(k.flat[1]) + Rounding<Dither>::at_start;
       b = uint32_t(k.flat[2]) + Rounding<Dither>::at_start;
     }
-    counters.tested += uint64_t(x1 - x0);
-    counters.written += uint64_t(x1 - x0);
+    counts.tested += uint32_t(x1 - x0);
     // x runs as a negative offset from the span's end: one increment and test per pixel, one index for both rows.
     uint8_t* const cend = crow + x1 * bytes_per_pixel(F);
     uint16_t* const zend = zrow + x1;
     for (ptrdiff_t i = x0 - x1; i != 0; ++i, s += ds, r += dr, g += dg, b += db) {  // flat: d* are 0, folded away
       if (s < depth.s_far) {
-        --counters.written;
+        ++counts.rejected;
         continue;
       }
       const uint32_t code = depth_code(depth, s);
       if (code >= zend[i]) {
-        --counters.written;
+        ++counts.rejected;
         continue;
       }
       zend[i] = static_cast<uint16_t>(code);
@@ -189,7 +206,7 @@ struct PhongSpan {
   static constexpr int attribute_count = Colors ? 8 : 5;
   static constexpr uint32_t start_bias(int) { return 0; }
   static void fill(uint8_t* crow, uint16_t* zrow, int32_t x0, int32_t x1, int32_t row, const uint32_t* start,
-                   const uint32_t* step, const SpanConstants& k, RasterCounters& counters) {
+                   const uint32_t* step, const SpanConstants& k, TriangleCounts& counts) {
     constexpr ChannelMax max = channel_max(F);
     const DepthParams& depth = *k.depth;
     const ShadeContext& shade_context = *k.shade;
@@ -201,8 +218,7 @@ struct PhongSpan {
       a[i] = start[1 + i];
       da[i] = step[1 + i];
     }
-    counters.tested += uint64_t(x1 - x0);
-    counters.written += uint64_t(x1 - x0);
+    counts.tested += uint32_t(x1 - x0);
     for (int32_t x = x0; x < x1; ++x, s += ds) {
       if (s >= depth.s_far) {
         const uint32_t code = depth_code(depth, s);
@@ -223,10 +239,10 @@ struct PhongSpan {
           };
           store_pixel<F>(crow, x, level(lit.r, max.r), level(lit.g, max.g), level(lit.b, max.b));
         } else {
-          --counters.written;
+          ++counts.rejected;
         }
       } else {
-        --counters.written;
+        ++counts.rejected;
       }
       FIXEL_UNROLL
       for (int i = 0; i < attribute_count; ++i) a[i] += da[i];
@@ -267,8 +283,8 @@ FIXEL_SCALAR void rasterize(const FrameVertex* const in[3], const int32_t flat[3
   if (row_begin >= row_end) return;
 
   // Gradients per pixel, all from the same edge vectors and one inverse of the area.
-  const int64_t e1x = int64_t{b.x} - a.x, e1y = int64_t{b.y} - a.y;
-  const int64_t e2x = int64_t{c.x} - a.x, e2y = int64_t{c.y} - a.y;
+  const narrow_int e1x = narrow_int{b.x} - a.x, e1y = narrow_int{b.y} - a.y;  // below 2^22 within the guard band
+  const narrow_int e2x = narrow_int{c.x} - a.x, e2y = narrow_int{c.y} - a.y;
   int64_t value_a[n];
   int64_t dx8[n], dy8[n];
   bool clamped = false;
@@ -318,7 +334,7 @@ FIXEL_SCALAR void rasterize(const FrameVertex* const in[3], const int32_t flat[3
   // pixel and the gradients per pixel with 8 fraction bits, hence the one division by 256 here.
   uint64_t column[n], row_step[n], pixel_step[n];
   {
-    const int64_t ox = 128 - int64_t{a.x}, oy = int64_t{row_begin} * 256 + 128 - a.y;
+    const narrow_int ox = 128 - narrow_int{a.x}, oy = narrow_int{row_begin} * 256 + 128 - a.y;  // below 2^23
     FIXEL_UNROLL
     for (int i = 0; i < n; ++i) {
       column[i] = uint64_t(value_a[i] * 256 + round_shift(ox * dx8[i] + oy * dy8[i], 8) + 128) +
@@ -332,6 +348,7 @@ FIXEL_SCALAR void rasterize(const FrameVertex* const in[3], const int32_t flat[3
   // own few values in registers; the colour stores are bytes, which may alias anything behind a pointer, so
   // everything the span pass reads is a local.
   const SpanConstants constants{&st.depth, flat, st.shade};
+  TriangleCounts counts;
   const int32_t width = band.color.width;
   const int32_t stride = band.color.stride;
   uint8_t* crow = band.color.pixels + (row_begin - band.y_begin) * stride;
@@ -362,7 +379,7 @@ FIXEL_SCALAR void rasterize(const FrameVertex* const in[3], const int32_t flat[3
         uint32_t start[n];
         FIXEL_UNROLL
         for (int i = 0; i < n; ++i) start[i] = uint32_t((column[i] + uint64_t(int64_t{x0}) * pixel_step[i]) >> 8);
-        Span::fill(crow, zrow, x0, x1, row, start, step, constants, counters);
+        Span::fill(crow, zrow, x0, x1, row, start, step, constants, counts);
       }
       FIXEL_UNROLL
       for (int i = 0; i < n; ++i) column[i] += row_step[i];
@@ -370,6 +387,8 @@ FIXEL_SCALAR void rasterize(const FrameVertex* const in[3], const int32_t flat[3
       zrow += width;
     }
   }
+  counters.tested += counts.tested;
+  counters.written += counts.tested - counts.rejected;
 }
 
 template <PixelFormat F, bool Dither>

@@ -5,6 +5,8 @@
  *   qemu-arm -d plugin -D log -plugin libcount.so,range=0x1234-0x1300 prog
  *   insns 123456
  *   range 0x1234-0x1300 insns 789 entries 12
+ * With `profile=START-END` (one range) it also prints, per instruction address executed inside it, how often it ran:
+ *   pc 0x1240 count 30   (for a per-line profile: addresses to source lines with addr2line)
  * Every instruction gets its own inline counter add, not one per translated block, so a block left early (an
  * exception, a semihosting call) is still counted exactly. One vCPU is assumed: the adds are not atomic. */
 #include <glib.h>
@@ -24,6 +26,8 @@ enum { max_ranges = 64 };
 static Range ranges[max_ranges];
 static int range_count;
 static uint64_t insns;
+static Range profile;               /* profile.end == 0: none */
+static uint64_t *profile_counts;    /* one per halfword of the profile range (Thumb instructions are 2 or 4 bytes) */
 
 static void translate_block(qemu_plugin_id_t id, struct qemu_plugin_tb *tb) {
   (void)id;
@@ -32,6 +36,9 @@ static void translate_block(qemu_plugin_id_t id, struct qemu_plugin_tb *tb) {
     struct qemu_plugin_insn *insn = qemu_plugin_tb_get_insn(tb, i);
     const uint64_t pc = qemu_plugin_insn_vaddr(insn);
     qemu_plugin_register_vcpu_insn_exec_inline(insn, QEMU_PLUGIN_INLINE_ADD_U64, &insns, 1);
+    if (pc >= profile.start && pc < profile.end)
+      qemu_plugin_register_vcpu_insn_exec_inline(insn, QEMU_PLUGIN_INLINE_ADD_U64,
+                                                 &profile_counts[(pc - profile.start) / 2], 1);
     for (int r = 0; r < range_count; ++r) {
       if (pc < ranges[r].start || pc >= ranges[r].end) continue;
       qemu_plugin_register_vcpu_insn_exec_inline(insn, QEMU_PLUGIN_INLINE_ADD_U64, &ranges[r].insns, 1);
@@ -48,6 +55,9 @@ static void report(qemu_plugin_id_t id, void *user) {
   for (int r = 0; r < range_count; ++r)
     g_string_append_printf(out, "range 0x%" PRIx64 "-0x%" PRIx64 " insns %" PRIu64 " entries %" PRIu64 "\n",
                            ranges[r].start, ranges[r].end, ranges[r].insns, ranges[r].entries);
+  for (uint64_t i = 0; profile.end != 0 && i < (profile.end - profile.start) / 2; ++i)
+    if (profile_counts[i] != 0)
+      g_string_append_printf(out, "pc 0x%" PRIx64 " count %" PRIu64 "\n", profile.start + 2 * i, profile_counts[i]);
   qemu_plugin_outs(out->str);
   g_string_free(out, TRUE);
 }
@@ -65,10 +75,14 @@ static bool parse_range(const char *text, Range *range) {
 QEMU_PLUGIN_EXPORT int qemu_plugin_install(qemu_plugin_id_t id, const qemu_info_t *info, int argc, char **argv) {
   (void)info;
   for (int i = 0; i < argc; ++i) {
+    if (g_str_has_prefix(argv[i], "profile=") && profile.end == 0 && parse_range(argv[i] + 8, &profile)) {
+      profile_counts = g_new0(uint64_t, (profile.end - profile.start) / 2 + 1);
+      continue;
+    }
     if (!g_str_has_prefix(argv[i], "range=") || range_count == max_ranges ||
         !parse_range(argv[i] + 6, &ranges[range_count])) {
-      fprintf(stderr, "count plugin: bad argument '%s' (range=START-END, hexadecimal, at most %d)\n", argv[i],
-              max_ranges);
+      fprintf(stderr, "count plugin: bad argument '%s' (range=START-END, hexadecimal, at most %d; profile=START-END, once)\n",
+              argv[i], max_ranges);
       return -1;
     }
     ++range_count;
