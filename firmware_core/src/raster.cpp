@@ -79,12 +79,19 @@ FIXEL_INLINE int64_t clamp_g8(int64_t g, bool& clamped) {
   return g > 0 ? g8_limit : -g8_limit;
 }
 
-// The tiny triangles' gradient: the exact division, the quotient clamped where the result saturates anyway.
-FIXEL_INLINE int64_t gradient8_exact(int64_t num, int64_t area2, bool& clamped) {
-  int64_t q = num / area2;
-  constexpr int64_t limit = int64_t{1} << 23;
-  q = q > limit ? limit : q < -limit ? -limit : q;
-  return clamp_g8(q * 65536 + (num % area2) * 65536 / area2, clamped);
+// The tiny triangles' gradient: 2^16·num / area2 as C's truncating division would give it, by the magnitudes (d
+// divides by |area2|, below 2^12), the quotient clamped where the result saturates anyway.
+FIXEL_INLINE int64_t gradient8_exact(int64_t num, const Divisor& d, bool negative_area, bool& clamped) {
+  const uint64_t m = num < 0 ? uint64_t(-num) : uint64_t(num);
+  const bool negative = (num < 0) != negative_area;
+  if (m >= (uint64_t{d.d} << 23)) {  // the quotient's 2^23 · 2^16 alone reaches g8_limit
+    clamped = true;
+    return negative ? -g8_limit : g8_limit;
+  }
+  const uint32_t q = d.floor(m);
+  const uint32_t fraction = d.floor((m - uint64_t{q} * d.d) << 16);
+  const int64_t g = int64_t{q} * 65536 + fraction;  // below 2^39
+  return negative ? -g : g;
 }
 
 // (high · inverse) / 2^(bits−10) + (low · inverse) / 2^(bits+14), each floored; the second as two shifts, 24 and
@@ -106,20 +113,18 @@ constexpr int span_chunk = 32;
 struct EdgeWalk {
   int32_t x, error, den, step_q, step_r;
 
+  // The remainders lie in [0, den) with den < 2^30, so they are taken modulo 2^32: a 32-bit multiply each.
   void start(const ScreenPos& p, const ScreenPos& q, int32_t row) {
-    const int64_t d = int64_t{q.y} - p.y;  // > 0: rows are only walked between distinct y
-    const int64_t dx = int64_t{q.x} - p.x;
-    const int64_t den64 = 256 * d;
-    const Divisor divisor = Divisor::of(static_cast<uint32_t>(den64));  // den64 < 2^30; quotients are pixels
-    const int64_t num = (int64_t{p.x} - 128) * d + (int64_t{row} * 256 + 128 - p.y) * dx;
-    const int64_t xi = ceil_divide(num, divisor);
-    x = static_cast<int32_t>(xi);
-    den = static_cast<int32_t>(den64);
-    error = static_cast<int32_t>(xi * den64 - num);
-    const int64_t step = 256 * dx;
-    const int64_t sq = floor_divide(step, divisor);
-    step_q = static_cast<int32_t>(sq);
-    step_r = static_cast<int32_t>(step - sq * den64);
+    const narrow_int d = narrow_int{q.y} - p.y;  // > 0: rows are only walked between distinct y; below 2^22
+    const narrow_int dx = narrow_int{q.x} - p.x;
+    den = static_cast<int32_t>(256 * d);  // below 2^30
+    const Divisor divisor = Divisor::of(static_cast<uint32_t>(den));  // quotients are pixels
+    const int64_t num = int64_t{narrow_int{p.x} - 128} * d + int64_t{narrow_int{row} * 256 + 128 - p.y} * dx;
+    x = static_cast<int32_t>(ceil_divide(num, divisor));
+    error = static_cast<int32_t>(uint32_t(x) * uint32_t(den) - uint32_t(uint64_t(num)));
+    const auto step = static_cast<int32_t>(256 * dx);  // below 2^30
+    step_q = static_cast<int32_t>(floor_divide(step, divisor));
+    step_r = static_cast<int32_t>(uint32_t(step) - uint32_t(step_q) * uint32_t(den));
   }
   void next_row() {
     x += step_q;
@@ -308,9 +313,10 @@ FIXEL_SCALAR void rasterize(const FrameVertex* const in[3], const int32_t flat[3
         dy8[i] = gradient8(dc[i] * e1x - db[i] * e2x, inverse, clamped);
       }
     } else {
+      const Divisor tiny = Divisor::of(static_cast<uint32_t>(area2 < 0 ? -area2 : area2));
       for (int i = 0; i < n; ++i) {
-        dx8[i] = gradient8_exact(db[i] * e2y - dc[i] * e1y, area2, clamped);
-        dy8[i] = gradient8_exact(dc[i] * e1x - db[i] * e2x, area2, clamped);
+        dx8[i] = gradient8_exact(db[i] * e2y - dc[i] * e1y, tiny, area2 < 0, clamped);
+        dy8[i] = gradient8_exact(dc[i] * e1x - db[i] * e2x, tiny, area2 < 0, clamped);
       }
     }
   }

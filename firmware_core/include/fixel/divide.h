@@ -48,14 +48,14 @@ struct ReciprocalDivisor {
   static constexpr ReciprocalDivisor of(uint32_t d) {  // d >= 1
     const int bits = 32 - std::countl_zero(d);
     const uint32_t dn = d << (32 - bits);  // D in Q0.32, top bit set
-    uint64_t r = detail::reciprocal_seeds.q31[(dn >> 24) & 0x7F];
-    for (int step = 0; step < 2; ++step) {  // Newton: R ← R · (2 − D·R)
-      const uint64_t dr = uint64_t{dn} * r;    // D·R in Q.63, within 2^-7 of 1 (below 2^64)
-      const uint64_t two_minus = 0 - dr;       // 2 − D·R in Q.63: 2^64 − dr, taken modulo 2^64
-      r = (r * (two_minus >> 32)) >> 31;       // Q1.31 · Q.31 → Q.62 → Q1.31
-      r = r > 0xFFFFFFFFu ? 0xFFFFFFFFu : r;   // R < 2 stays below 2^32
+    uint32_t r = detail::reciprocal_seeds.q31[(dn >> 24) & 0x7F];
+    for (int step = 0; step < 2; ++step) {  // Newton: R ← R · (2 − D·R), each product 32 × 32 bits
+      const uint64_t dr = uint64_t{dn} * r;                           // D·R in Q.63, within 2^-7 of 1
+      const auto two_minus = static_cast<uint32_t>((0 - dr) >> 32);  // 2 − D·R in Q.31 (2^64 − dr, modulo 2^64)
+      const uint64_t next = (uint64_t{r} * two_minus) >> 31;         // Q1.31 · Q.31 → Q.62 → Q1.31
+      r = next > 0xFFFFFFFFu ? 0xFFFFFFFFu : static_cast<uint32_t>(next);  // R < 2 stays below 2^32
     }
-    return {d, static_cast<uint32_t>(r), bits};
+    return {d, r, bits};
   }
 
   // floor(a / d), for a / d < 2^32. a / 2^L < 2^32 then, so the estimate is one 32 × 32 multiply. The reciprocal
@@ -63,9 +63,10 @@ struct ReciprocalDivisor {
   // never high; it is low by the truncations (below 3) and the reciprocal's error (below 8 at the largest
   // quotients), and the remainder steps it up to the exact floor.
   constexpr uint32_t floor(uint64_t a) const {
-    uint64_t q = ((a >> bits) * reciprocal) >> 31;
-    for (uint64_t rem = a - q * d; rem >= d; rem -= d) ++q;
-    return static_cast<uint32_t>(q);
+    const auto top = static_cast<uint32_t>(a >> bits);
+    auto q = static_cast<uint32_t>((uint64_t{top} * reciprocal) >> 31);
+    for (uint64_t rem = a - uint64_t{q} * d; rem >= d; rem -= d) ++q;
+    return q;
   }
 };
 

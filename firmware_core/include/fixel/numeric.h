@@ -67,15 +67,16 @@ constexpr Rsqrt rsqrt64(uint64_t s) {
   // Normalize by an even shift so that m = s * 2^k lies in [2^62, 2^64), i.e. M = m / 2^62 in [1, 4).
   const int k = std::countl_zero(s) & ~1;
   const uint64_t m = s << k;
-  const uint64_t m_q30 = m >> 32;  // M in Q2.30
-  uint64_t y = uint64_t{detail::rsqrt_seeds.q24[(m >> 56) - 64]} << 6;  // Q1.30 seed, 8 good bits
-  for (int step = 0; step < 2; ++step) {                                // Newton: y <- y (3 - M y^2) / 2
-    const uint64_t y2 = (y * y) >> 30;                                  // Q2.30, <= 2^30 + tiny
-    const uint64_t my2 = (m_q30 * y2) >> 30;                            // ~1.0 in Q2.30
-    y = (y * ((uint64_t{3} << 30) - my2)) >> 31;
+  // Every factor below fits 32 bits, so each product is one 32 × 32 → 64-bit multiply on any core.
+  const auto m_q30 = static_cast<uint32_t>(m >> 32);  // M in Q2.30
+  uint32_t y = detail::rsqrt_seeds.q24[(m >> 56) - 64] << 6;  // Q1.30 seed, 8 good bits, <= 2^30
+  for (int step = 0; step < 2; ++step) {                      // Newton: y <- y (3 - M y^2) / 2
+    const auto y2 = static_cast<uint32_t>((uint64_t{y} * y) >> 30);      // Q2.30, <= 2^30 + tiny
+    const auto my2 = static_cast<uint32_t>((uint64_t{m_q30} * y2) >> 30);  // ~1.0 in Q2.30
+    y = static_cast<uint32_t>((uint64_t{y} * ((3u << 30) - my2)) >> 31);
   }
   // 1/sqrt(s) = 2^(k/2) / sqrt(m) = 2^(k/2) * 2^-31 / sqrt(M) = y * 2^(k/2 - 61).
-  return Rsqrt{static_cast<uint32_t>(y), 61 - k / 2};
+  return Rsqrt{y, 61 - k / 2};
 }
 
 // An angle as a fraction of a full turn: 2^32 = 360 degrees, so angles wrap for free.
