@@ -384,7 +384,7 @@ FIXEL_SCALAR void rasterize(const FrameVertex* const in[3], const int32_t flat[3
       if (x0 < x1) {
         uint32_t start[n];
         FIXEL_UNROLL
-        for (int i = 0; i < n; ++i) start[i] = uint32_t((column[i] + uint64_t(int64_t{x0}) * pixel_step[i]) >> 8);
+        for (int i = 0; i < n; ++i) start[i] = uint32_t((column[i] + narrow_uint(x0) * pixel_step[i]) >> 8);  // x0 >= 0
         Span::fill(crow, zrow, x0, x1, row, start, step, constants, counts);
       }
       FIXEL_UNROLL
