@@ -137,7 +137,7 @@ MeshTransform mesh_transform(const mat4& mv, const MeshHeader& mesh) {
     t.base[i] = s;
   }
   const int e = mesh.position_exponent;  // -30..15 (validated)
-  t.scale = e >= 0 ? int64_t{1} << e : 1;
+  t.scale = e >= 0 ? int32_t{1} << e : 1;
   t.half = e < 0 ? int64_t{1} << (-e - 1) : 0;
   t.shift = e < 0 ? -e : 0;
   return t;

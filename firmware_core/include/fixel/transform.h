@@ -49,11 +49,11 @@ NormalMatrix normal_matrix(const mat4& model_view);
 
 // Model-view transform of a baked mesh's quantized positions, dequantization folded in:
 // eye = base + (linear · q) · 2^position_exponent, computed in 64 bits and rounded once per coordinate. The power of
-// two is kept as a multiply, a rounding half and a shift, one of the two sides 1 (no branch on the exponent's sign).
+// two is a multiply when the exponent is >= 0, else a rounding half and a shift.
 struct MeshTransform {
   int32_t linear[3][3];  // the model-view matrix's upper 3×3, Q15.16
   int64_t base[3];       // model-view applied to the mesh's centre: eye position of q = 0, Q15.16
-  int64_t scale;         // 2^position_exponent when it is >= 0, else 1
+  int32_t scale;         // 2^position_exponent when it is >= 0, else 1
   int64_t half;          // 2^(−position_exponent − 1) when it is < 0, else 0
   int shift;             // −position_exponent when it is < 0, else 0
 };
@@ -64,7 +64,9 @@ inline vec3 transform_quantized(const MeshTransform& t, const int16_t* q) {
   auto row = [&](int i) {
     // |linear| < 2^31 and |q| < 2^15: each product < 2^46, the sum < 2^48, times at most 2^15 below 2^63.
     const int64_t s = t.linear[i][0] * q0 + t.linear[i][1] * q1 + t.linear[i][2] * q2;
-    return saturate32(t.base[i] + ((s * t.scale + t.half) >> t.shift));
+    // One of the two sides is the identity; the branch is the same for every vertex of the mesh, and cheaper on a
+    // 32-bit core than a 64-bit multiply and a variable 64-bit shift both.
+    return saturate32(t.base[i] + (t.shift == 0 ? s * t.scale : (s + t.half) >> t.shift));
   };
   return make_vec3(row(0), row(1), row(2));
 }
