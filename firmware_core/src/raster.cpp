@@ -395,6 +395,7 @@ FIXEL_SCALAR void rasterize(const FrameVertex* const in[3], const int32_t flat[3
   }
   counters.tested += counts.tested;
   counters.written += counts.tested - counts.rejected;
+  counters.rows += uint64_t(row_end - row_begin);
 }
 
 template <PixelFormat F, bool Dither>

@@ -241,6 +241,7 @@ void Renderer::vertex_stage(const Draw& d, const mat4& mv, bool inside_frustum) 
     v.v.attr[eye_attr + 2] = eye.z.raw;
   }
   vertex_count_ += h.vertex_count;
+  stats_.vertices_transformed += h.vertex_count;
 }
 
 // Flat shading's colour: the face normal from the eye positions, lit at the centroid with the corners' mean colour.
@@ -353,7 +354,10 @@ Status Renderer::triangle_stage(const Draw& d, const Index* indices) {
     } else {
 #pragma GCC unroll 3  // keeps idx and tv in registers: the cheap rejections above run for every triangle
       for (int k = 0; k < 3; ++k)
-        if ((tv[k]->flags & vertex_lit) == 0) light_vertex(d, *tv[k], idx[k]);
+        if ((tv[k]->flags & vertex_lit) == 0) {
+          light_vertex(d, *tv[k], idx[k]);
+          ++stats_.vertices_lit;
+        }
     }
     if (clip_planes == 0) {
       if (!add_triangle(d.base + idx[0], d.base + idx[1], d.base + idx[2], flat, d.index)) return Status::scratch_full;
@@ -503,6 +507,7 @@ Status Renderer::end_frame(BandSink sink, void* user) {
   stats_.pixels_tested = w.counters.tested;
   stats_.pixels_written = w.counters.written;
   stats_.pixels_depth_rejected = w.counters.tested - w.counters.written;
+  stats_.rows = w.counters.rows;
   return s;
 }
 

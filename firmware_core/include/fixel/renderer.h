@@ -64,6 +64,8 @@ struct FrameSetup {
 };
 
 struct FrameStats {
+  uint32_t vertices_transformed = 0;  // every vertex of every mesh drawn (not rejected whole)
+  uint32_t vertices_lit = 0;          // Gouraud and Phong: vertices of triangles that passed culling, once each
   uint32_t triangles_submitted = 0;
   uint32_t rejected_frustum = 0;    // whole meshes by bounding sphere, and triangles by outcodes or clipping away
   uint32_t rejected_backface = 0;
@@ -73,6 +75,7 @@ struct FrameStats {
   uint64_t pixels_tested = 0;
   uint64_t pixels_written = 0;
   uint64_t pixels_depth_rejected = 0;  // tested and not written: behind what was there, or beyond the far plane
+  uint64_t rows = 0;  // rows the rasterizer walked (per triangle and band)
   uint32_t bands = 0;
 };
 
