@@ -1,5 +1,6 @@
 # The hosted Linux layer: scene files, displays, GPIO, the on-board program. Depends on firmware_core only.
 find_package(tomlplusplus REQUIRED)
+find_package(Threads REQUIRED)  # band_threads.cpp
 # GPIO for SPI panels: gpio.cpp speaks libgpiod 1.x (Debian 12 has 1.6.3); libgpiod 2 would need its own binding.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBGPIOD REQUIRED IMPORTED_TARGET libgpiod)
@@ -10,7 +11,7 @@ file(GLOB FIXEL_PLATFORM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*
 list(REMOVE_ITEM FIXEL_PLATFORM_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fixel_run.cpp)
 add_library(fixel_platform STATIC ${FIXEL_PLATFORM_SOURCES})
 target_include_directories(fixel_platform PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(fixel_platform PUBLIC fixel_core tomlplusplus::tomlplusplus PRIVATE PkgConfig::LIBGPIOD)
+target_link_libraries(fixel_platform PUBLIC fixel_core tomlplusplus::tomlplusplus Threads::Threads PRIVATE PkgConfig::LIBGPIOD)
 target_compile_options(fixel_platform PRIVATE ${FIXEL_WARNINGS})
 
 # fixel-run: the on-board program. Its default scene draws the compiled-in icosphere of meshes/.
