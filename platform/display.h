@@ -21,7 +21,10 @@ class Display {
   virtual std::optional<Target> direct_target() { return std::nullopt; }
 
   virtual void begin_frame() {}
-  virtual void band(const Band& band) = 0;  // rows band.y_begin..band.y_end, finished (not called for direct frames)
+  // Rows band.y_begin..band.y_end, finished (not called for direct frames). Calls never overlap, but with band
+  // threads (SceneRenderer) the bands of a frame come in any order: each call places its own rows (the framebuffer
+  // copies them to their rows, the panel opens a window for a band that does not continue the last one).
+  virtual void band(const Band& band) = 0;
   virtual void end_frame() = 0;             // present: flip, copy or flush what changed
 
   // One line of per-frame figures for fixel-run's once-a-second report (e.g. bytes sent per frame), or "".

@@ -98,7 +98,7 @@ void PanelDisplay::band(const Band& band) {
 
 void PanelDisplay::end_frame() {
   flush();
-  if (whole_ && whole_next_row_ == height_) {
+  if (whole_ && whole_rows_ == height_) {
     whole_ = !partial_;  // the panel holds a complete frame: from now on only changes need to go
     if (lines_.backlight && !backlight_on_) {
       lines_.backlight->set(true);
@@ -106,6 +106,7 @@ void PanelDisplay::end_frame() {
     }
   }
   whole_next_row_ = -1;
+  whole_rows_ = 0;
   last_ = frame_;
   report_bytes_ += frame_.bytes;
   report_windows_ += frame_.windows;
@@ -128,6 +129,7 @@ std::string PanelDisplay::report() const {
 void PanelDisplay::send_whole(const Band& band) {
   if (band.y_begin != whole_next_row_) window(0, band.y_begin, width_ - 1, height_ - 1);
   whole_next_row_ = band.y_end;
+  whole_rows_ += band.y_end - band.y_begin;
   send_rows(band, {0, width_, band.y_begin, band.y_end});
 }
 

@@ -171,6 +171,7 @@ class PanelDisplay : public Display {
   std::vector<uint8_t> previous_;  // what the panel shows: width × height rgb565_be (kept with partial updates on)
   bool whole_ = true;              // this frame goes whole (the first, or partial updates off)
   int32_t whole_next_row_ = -1;    // the row the open whole-frame window continues at
+  int32_t whole_rows_ = 0;         // rows sent whole this frame: all of them, in any order (band threads), is a frame
   bool backlight_on_ = false;
   std::vector<Span> runs_;
   std::vector<Rect> open_, growing_;

@@ -15,23 +15,33 @@ uint32_t initial_clip_budget(const MeshView& mesh) {
   return std::min(mesh.triangle_count(), mesh.triangle_count() / 32 + 64);
 }
 
+// The band's colour rows into their place in `to`, a whole frame.
+void copy_color(const Band& band, const Target& to) {
+  const size_t row_bytes = size_t(band.color->width) * size_t(bytes_per_pixel(band.color->format));
+  for (int32_t y = band.y_begin; y < band.y_end; ++y)
+    std::memcpy(to.pixels + size_t(y) * size_t(to.stride), band.color->pixels + (y - band.y_begin) * band.color->stride,
+                row_bytes);
+}
+
+void copy_to_target(void* user, const Band& band) { copy_color(band, *static_cast<const Target*>(user)); }
+
 void copy_band(void* user, const Band& band) {
   FrameImage& out = *static_cast<FrameImage*>(user);
-  const size_t row_bytes = size_t(band.color->width) * size_t(bytes_per_pixel(band.color->format));
-  for (int32_t y = band.y_begin; y < band.y_end; ++y) {
-    const int32_t local = y - band.y_begin;
-    std::memcpy(out.pixels.data() + size_t(y) * size_t(out.stride), band.color->pixels + local * band.color->stride,
-                row_bytes);
-    std::memcpy(out.depth.data() + size_t(y) * size_t(out.width), band.depth + size_t(local) * size_t(out.width),
-                size_t(out.width) * sizeof(uint16_t));
-  }
+  copy_color(band, out.target());
+  const size_t row = size_t(out.width);
+  std::memcpy(out.depth.data() + size_t(band.y_begin) * row, band.depth,
+              size_t(band.y_end - band.y_begin) * row * sizeof(uint16_t));
 }
 
 }  // namespace
 
-SceneRenderer::SceneRenderer(const Scene& scene, const MeshView& mesh, const std::string& name, bool direct)
+SceneRenderer::SceneRenderer(const Scene& scene, const MeshView& mesh, const std::string& name, bool direct,
+                             int threads)
     : scene_(scene), name_(name), setup_(make_scene_setup(scene, name)), mesh_(mesh),
       clip_budget_(initial_clip_budget(mesh)) {
+  if (threads < 1 || threads > max_band_threads)
+    throw SceneError(name + ": " + std::to_string(threads) + " threads, expected 1.." +
+                     std::to_string(max_band_threads));
   setup_.frame.lights = setup_.lights;
   const int32_t w = scene.width, h = scene.height, band = setup_.band_height;
   const int bpp = bytes_per_pixel(setup_.format);
@@ -57,10 +67,12 @@ SceneRenderer::SceneRenderer(const Scene& scene, const MeshView& mesh, const std
   const Status s = renderer_.init(cfg);
   if (s != Status::ok) throw SceneError(name + ": " + status_text(s));
   banded_ = cfg;
+  if (threads > 1) pool_ = std::make_unique<BandThreads>(threads);
 }
 
 size_t SceneRenderer::memory_bytes() const {
-  return color_.size() + depth_.size() * sizeof(uint16_t) + scratch_.size() * sizeof(uint64_t);
+  return color_.size() + depth_.size() * sizeof(uint16_t) + scratch_.size() * sizeof(uint64_t) +
+         (pool_ ? pool_->memory_bytes() : 0);
 }
 
 size_t SceneRenderer::scratch_size(uint32_t clip_budget) const {
@@ -91,6 +103,10 @@ Status SceneRenderer::render(int frame, const Target& into) {
   if (into.width != banded_.width || into.height != banded_.height || into.format != banded_.format ||
       depth_.size() < size_t(into.width) * size_t(into.height))
     return Status::bad_config;
+  if (threaded()) {
+    Target to = into;
+    return draw_frame(frame, banded_, copy_to_target, &to);
+  }
   RendererConfig cfg = banded_;
   cfg.band_height = into.height;
   cfg.color = into.pixels;
@@ -108,11 +124,29 @@ Status SceneRenderer::draw_frame(int frame, RendererConfig cfg, BandSink sink, v
     if (s == Status::ok) s = renderer_.begin_frame(setup_.frame);
     if (s == Status::ok)
       s = renderer_.draw(mesh_, model_matrix(scene_, frame), setup_.material, setup_.shading, setup_.culling);
-    if (s == Status::ok) return renderer_.end_frame(sink, user);
+    if (s == Status::ok) return finish_frame(cfg, sink, user);
     if (s != Status::scratch_full || clip_budget_ == mesh_.triangle_count()) return s;
     clip_budget_ = uint32_t(std::min(uint64_t{mesh_.triangle_count()}, uint64_t{clip_budget_} * 2));
     allocate_scratch();
   }
+}
+
+// end_frame(), or the pool drawing the bands: the renderer's statistics then lack the pixels, which the pool counted.
+Status SceneRenderer::finish_frame(const RendererConfig& cfg, BandSink sink, void* user) {
+  if (!threaded()) {
+    const Status s = renderer_.end_frame(sink, user);
+    stats_ = renderer_.stats();
+    return s;
+  }
+  RasterCounters counters;
+  Status s = renderer_.finish_geometry();
+  if (s == Status::ok) s = pool_->render(renderer_, cfg, sink, user, counters);
+  stats_ = renderer_.stats();
+  stats_.bands = uint32_t(band_count(cfg.height, cfg.band_height));
+  stats_.pixels_tested = counters.tested;
+  stats_.pixels_written = counters.written;
+  stats_.pixels_depth_rejected = counters.tested - counters.written;
+  return s;
 }
 
 Status SceneRenderer::render(int frame, FrameImage& out) {

@@ -5,12 +5,19 @@
 // for a fraction of the triangles (few cross the near plane or the guard band) and doubles, up to room for all of
 // them, whenever a frame needs more: that frame's geometry is then drawn again before any band is rendered, so the
 // output is the same and no sink sees a band twice. Other frames allocate nothing.
+//
+// With more than one thread, a frame of several bands is drawn by a BandThreads pool: the frame (pixels, depth and
+// pixel counts) is the one thread's, bit for bit. The sink then receives the bands one at a time but in no fixed
+// order; a frame rendered into a Target goes through the band buffers too (each band copied into place), since a
+// whole-frame band would leave the other threads nothing to draw.
 #pragma once
 #include <fixel/renderer.h>
 
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "band_threads.h"
 #include "scene.h"
 #include "scene_setup.h"
 
@@ -29,8 +36,9 @@ class SceneRenderer {
  public:
   // `mesh` must outlive the renderer. Throws SceneError when the scene cannot be set up or its buffers not allocated
   // (the message states the bytes needed). With `direct`, the depth buffer covers the whole frame so that frames can
-  // also be rendered straight into a display's memory.
-  SceneRenderer(const Scene& scene, const MeshView& mesh, const std::string& name, bool direct = false);
+  // also be rendered straight into a display's memory. `threads`: 1..max_band_threads, the calling one included.
+  SceneRenderer(const Scene& scene, const MeshView& mesh, const std::string& name, bool direct = false,
+                int threads = 1);
   SceneRenderer(const SceneRenderer&) = delete;
   SceneRenderer& operator=(const SceneRenderer&) = delete;
 
@@ -43,17 +51,19 @@ class SceneRenderer {
   // framebuffer's back page. Needs `direct` at construction.
   Status render(int frame, const Target& into);
 
-  const FrameStats& stats() const { return renderer_.stats(); }
+  const FrameStats& stats() const { return stats_; }
   const SceneSetup& setup() const { return setup_; }
-  // Bytes held for rendering: band (or whole-frame) colour and depth buffers and the geometry scratch.
+  // Bytes held for rendering: band (or whole-frame) colour and depth buffers, the geometry scratch, and the band
+  // threads' buffers.
   size_t memory_bytes() const;
 
  private:
   Status draw_frame(int frame, RendererConfig config, BandSink sink, void* user);
+  Status finish_frame(const RendererConfig& config, BandSink sink, void* user);
+  bool threaded() const { return pool_ && banded_.band_height < banded_.height; }
   size_t scratch_size(uint32_t clip_budget) const;
   SceneError out_of_memory(size_t bytes) const;
   void allocate_scratch();
-
 
   Scene scene_;
   std::string name_;
@@ -65,6 +75,8 @@ class SceneRenderer {
   std::vector<uint64_t> scratch_;
   RendererConfig banded_;  // the configuration over the renderer's own band buffers
   Renderer renderer_;
+  std::unique_ptr<BandThreads> pool_;  // more than one thread only
+  FrameStats stats_;                   // the renderer's, with the pool's pixel counts when it drew the bands
 };
 
 }  // namespace fixel::platform
