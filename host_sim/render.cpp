@@ -3,6 +3,7 @@
 
 #include <cstdio>
 
+#include "command_line.h"
 #include "commands.h"
 #include "frame_image.h"
 #include "image.h"
@@ -17,6 +18,7 @@ namespace {
 struct RenderOptions {
   SceneCommandOptions scene;
   bool stats = false;
+  int threads = 1;
 };
 
 void print_stats(int frame, const FrameStats& s) {
@@ -32,7 +34,7 @@ void run(const RenderOptions& o) {
   const platform::Scene scene = resolve_scene(o.scene);
   const SceneMesh mesh = load_scene_mesh(scene.mesh);
   const std::string name = o.scene.scene_path.empty() ? "default scene" : o.scene.scene_path;
-  platform::SceneRenderer renderer(scene, mesh.baked.view(), name);
+  platform::SceneRenderer renderer(scene, mesh.baked.view(), name, false, o.threads);
   platform::FrameImage frame;
   OutputSet outputs;  // every frame's files, renamed into place only when all are written
   for (int f = 0; f < scene.frames; ++f) {
@@ -52,6 +54,7 @@ void add_render_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("render", "Render a scene with firmware_core (the device's fixed-point pipeline)");
   add_scene_command_options(*cmd, options->scene);
   cmd->add_flag("--stats", options->stats, "Print each frame's statistics");
+  platform::add_threads_option(*cmd, options->threads);
   cmd->callback([options] { run(*options); });
 }
 

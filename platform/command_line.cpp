@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <memory>
 
+#include "band_threads.h"
 #include "scene_file.h"
 
 namespace fixel::platform {
@@ -123,6 +124,13 @@ std::optional<int> parse_command_line(CLI::App& app, int argc, const char* const
     return usage_error_status;
   }
   return std::nullopt;
+}
+
+void add_threads_option(CLI::App& app, int& threads) {
+  app.add_option("--threads", threads,
+                 "Threads drawing each frame's bands, 1.." + std::to_string(max_band_threads) +
+                     " (default 1); more than one needs several bands: a band height below the frame's height")
+      ->check(CLI::Range(1, max_band_threads));
 }
 
 void add_toml_config(CLI::App& app, const std::string& option, const std::string& help) {

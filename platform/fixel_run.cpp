@@ -80,6 +80,7 @@ int main(int argc, char** argv) {
     DisplayOptions display_options;
     RunOptions run;
     bool quiet = false;
+    int threads = 1;
     SceneOverrides overrides;
     app.add_option("scene", scene_path,
                    "Scene file (TOML), or a baked .fxm mesh to draw in the default scene; default: a spinning "
@@ -89,6 +90,7 @@ int main(int argc, char** argv) {
         ->check(frame_count);
     app.add_option("--max-fps", run.max_fps, "Cap the frame rate: 0 (no cap) or 0.01 to 1000 frames a second")
         ->check(frame_rate_cap);
+    add_threads_option(app, threads);
     app.add_flag("--quiet", quiet, "No once-a-second report of fps, frame time and bytes per frame");
     add_scene_options(app, overrides);
     // The scene's frame count is fixel-sim's animation length; here --frames is the frame limit above.
@@ -108,7 +110,7 @@ int main(int argc, char** argv) {
     scene.height = display->height();
     scene.pixel_format = std::string(pixel_format_names[size_t(display->format())]);
     if (scene.band_height > scene.height) scene.band_height = 0;
-    SceneRenderer renderer(scene, mesh->view(), name, true);
+    SceneRenderer renderer(scene, mesh->view(), name, true, threads);
     if (!quiet) run.report = stderr;
     const RunResult r = run_scene(renderer, *display, run);
     if (!quiet)
