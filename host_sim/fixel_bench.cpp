@@ -2,17 +2,20 @@
 // bench_scene.h, shared with the Cortex-M4 bench firmware). The icosphere is the const array of
 // meshes/icosphere4_mesh.h, compiled in and drawn in place as firmware would; the 20,000-triangle torus is generated
 // and baked before timing starts. Only render_frame() is timed, and it is the function to count under callgrind
-// (tools/bench.sh).
+// (tools/bench.sh). With --threads N, a BandThreads pool draws the bands after render_frame() has drawn the
+// geometry; --size and --band-height measure other frames than the board's 320x240 (issue 12 item 4: 640x480).
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "bake.h"
+#include "band_threads.h"
 #include "command_line.h"
 #include "firmware_core/boards/bench_scene.h"
 #include "fixel/renderer.h"
@@ -23,36 +26,132 @@ namespace {
 
 using namespace fixel;
 
-struct Bench {
-  Renderer renderer;
-  MeshView mesh;
-  Shading shading;
+struct Options {
+  int frames = 30;
+  int threads = 1;
+  int32_t width = bench::frame_width, height = bench::frame_height;
+  int32_t band_height = 0;  // 0: the case's
 };
 
-// One frame, start to finish: what the instruction count per frame measures.
-__attribute__((noinline)) void render_frame(Bench& b, int frame) {
+struct Bench {
+  Renderer renderer;
+  RendererConfig config;
+  MeshView mesh;
+  Shading shading;
+  RasterCounters pool_counters;  // a frame's pixels when the pool drew its bands
+};
+
+// The frame's geometry, on one thread whatever the pool: vertices, lighting, triangle set-up and culling.
+void draw_geometry(Bench& b, int frame) {
   b.renderer.begin_frame(bench::setup);
   b.renderer.draw(b.mesh, bench::model(frame), bench::material, b.shading, Culling::back);
-  b.renderer.end_frame(nullptr, nullptr);
 }
 
-void run(const bench::Case& c, int frames) {
-  const std::vector<uint8_t> torus = c.big_mesh ? host::bake_mesh(host::generate_mesh("torus-20k"), c.name)
-                                                 : std::vector<uint8_t>{};
-  Bench b;
-  const MeshError e = c.big_mesh ? validate_mesh(torus.data(), torus.size(), &b.mesh)
-                                 : validate_mesh(icosphere4_mesh, icosphere4_mesh_size, &b.mesh);
+// One frame, start to finish: what the instruction count per frame measures. With a pool, its threads draw the
+// bands after this thread has drawn the geometry.
+__attribute__((noinline)) void render_frame(Bench& b, int frame, platform::BandThreads* pool) {
+  draw_geometry(b, frame);
+  if (!pool) {
+    b.renderer.end_frame(nullptr, nullptr);
+    return;
+  }
+  b.renderer.finish_geometry();
+  pool->render(b.renderer, b.config, nullptr, nullptr, b.pool_counters);
+}
+
+// The part of a frame no pool shares: the geometry, binned. Its share of one thread's frame bounds the speed-up.
+double time_geometry(Bench& b, int frame) {
+  const auto t0 = std::chrono::steady_clock::now();
+  draw_geometry(b, frame);
+  b.renderer.finish_geometry();
+  const auto t1 = std::chrono::steady_clock::now();
+  return std::chrono::duration<double, std::milli>(t1 - t0).count();
+}
+
+// The frame times of one way of rendering, and its frames' statistics summed.
+struct Series {
+  std::vector<double> ms;
+  FrameStats total{};
+};
+
+void add(FrameStats& total, const FrameStats& s) {
+  total.triangles_submitted += s.triangles_submitted;
+  total.rejected_frustum += s.rejected_frustum;
+  total.rejected_backface += s.rejected_backface;
+  total.rejected_degenerate += s.rejected_degenerate;
+  total.clipped += s.clipped;
+  total.rasterized += s.rasterized;
+  total.pixels_tested += s.pixels_tested;
+  total.pixels_written += s.pixels_written;
+}
+
+void time_frame(Bench& b, int frame, platform::BandThreads* pool, Series& series) {
+  const auto t0 = std::chrono::steady_clock::now();
+  render_frame(b, frame, pool);
+  const auto t1 = std::chrono::steady_clock::now();
+  series.ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+  FrameStats s = b.renderer.stats();  // without the pixels when the pool drew them
+  if (pool) {
+    s.pixels_tested = b.pool_counters.tested;
+    s.pixels_written = b.pool_counters.written;
+  }
+  add(series.total, s);
+}
+
+double median(std::vector<double> ms) {
+  std::sort(ms.begin(), ms.end());
+  return ms[ms.size() / 2];
+}
+
+// "NAME median mean triangles/s pixels/s RAM", without the line's end.
+void print_times(const char* name, const Series& series, size_t ram) {
+  double sum = 0;
+  for (double m : series.ms) sum += m;
+  const double seconds = sum / 1000.0;
+  std::printf("%-9s %8.3f %8.3f %12.0f %12.0f %9zu", name, median(series.ms), sum / double(series.ms.size()),
+              double(series.total.triangles_submitted) / seconds, double(series.total.pixels_written) / seconds, ram);
+}
+
+void print_stats(const FrameStats& total, unsigned frames) {
+  std::printf("  tri %u/frame: backface %u frustum %u degenerate %u clipped %u rasterized %u; px/frame tested %llu "
+              "written %llu\n",
+              total.triangles_submitted / frames, total.rejected_backface / frames, total.rejected_frustum / frames,
+              total.rejected_degenerate / frames, total.clipped / frames, total.rasterized / frames,
+              static_cast<unsigned long long>(total.pixels_tested / frames),
+              static_cast<unsigned long long>(total.pixels_written / frames));
+}
+
+MeshView case_mesh(const bench::Case& c, std::vector<uint8_t>& torus) {
+  if (c.big_mesh) torus = host::bake_mesh(host::generate_mesh("torus-20k"), c.name);
+  MeshView mesh;
+  const MeshError e = c.big_mesh ? validate_mesh(torus.data(), torus.size(), &mesh)
+                                 : validate_mesh(icosphere4_mesh, icosphere4_mesh_size, &mesh);
   if (e != MeshError::ok) throw std::runtime_error(std::string("mesh: ") + mesh_error_text(e));
-  const int w = bench::frame_width, h = bench::frame_height;
-  std::vector<uint8_t> color(size_t(w) * size_t(c.band_height) * size_t(bytes_per_pixel(c.format)));
-  std::vector<uint16_t> depth(size_t(w) * size_t(c.band_height));
+  return mesh;
+}
+
+// A case's rows per band at the benchmark's size: a full-frame case stays full frame; --band-height replaces both.
+int32_t case_band_height(const bench::Case& c, const Options& o) {
+  if (o.band_height > 0) return o.band_height;
+  return c.band_height == bench::frame_height ? o.height : std::min(c.band_height, o.height);
+}
+
+// With more than one thread, every frame is timed drawn by one thread, by the pool (the same band height) and as
+// geometry alone, so that other load on the machine falls on all alike; the pool must count the same pixels.
+void run(const bench::Case& c, const Options& o) {
+  std::vector<uint8_t> torus;
+  Bench b;
+  b.mesh = case_mesh(c, torus);
+  const int32_t w = o.width, h = o.height, band = case_band_height(c, o);
+  std::vector<uint8_t> color(size_t(w) * size_t(band) * size_t(bytes_per_pixel(c.format)));
+  std::vector<uint16_t> depth(size_t(w) * size_t(band));
   std::vector<uint64_t> scratch(
-      scratch_bytes(b.mesh.vertex_count(), b.mesh.triangle_count(), 64, band_count(h, c.band_height)) / 8);
-  RendererConfig cfg;
+      scratch_bytes(b.mesh.vertex_count(), b.mesh.triangle_count(), 64, band_count(h, band)) / 8);
+  RendererConfig& cfg = b.config;
   cfg.width = w;
   cfg.height = h;
   cfg.format = c.format;
-  cfg.band_height = c.band_height;
+  cfg.band_height = band;
   cfg.color = color.data();
   cfg.color_stride = w * bytes_per_pixel(c.format);
   cfg.depth = depth.data();
@@ -60,40 +159,41 @@ void run(const bench::Case& c, int frames) {
   cfg.scratch_bytes = scratch.size() * 8;
   if (b.renderer.init(cfg) != Status::ok) throw std::runtime_error("renderer init failed");
   b.shading = c.shading;
+  std::unique_ptr<platform::BandThreads> pool;
+  if (o.threads > 1) pool = std::make_unique<platform::BandThreads>(o.threads);
 
-  FrameStats total{};
-  std::vector<double> ms;
-  for (int f = 0; f < frames; ++f) {
-    const auto t0 = std::chrono::steady_clock::now();
-    render_frame(b, f);
-    const auto t1 = std::chrono::steady_clock::now();
-    ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
-    const FrameStats& s = b.renderer.stats();
-    total.triangles_submitted += s.triangles_submitted;
-    total.rejected_frustum += s.rejected_frustum;
-    total.rejected_backface += s.rejected_backface;
-    total.rejected_degenerate += s.rejected_degenerate;
-    total.clipped += s.clipped;
-    total.rasterized += s.rasterized;
-    total.pixels_tested += s.pixels_tested;
-    total.pixels_written += s.pixels_written;
+  Series one, many;
+  std::vector<double> geometry;
+  for (int f = 0; f < o.frames; ++f) {
+    time_frame(b, f, nullptr, one);
+    if (!pool) continue;
+    time_frame(b, f, pool.get(), many);
+    geometry.push_back(time_geometry(b, f));
   }
-  std::vector<double> sorted = ms;
-  std::sort(sorted.begin(), sorted.end());
-  const double median = sorted[sorted.size() / 2];
-  double sum = 0;
-  for (double m : ms) sum += m;
-  const double mean = sum / double(frames);
-  const double seconds = sum / 1000.0;
-  const size_t ram = cfg.scratch_bytes + band_bytes(w, c.band_height, c.format) + sizeof(Renderer);
-  std::printf("%-9s %8.3f %8.3f %12.0f %12.0f %9zu  tri %u/frame: backface %u frustum %u degenerate %u clipped %u "
-              "rasterized %u; px/frame tested %llu written %llu\n",
-              c.name, median, mean, double(total.triangles_submitted) / seconds,
-              double(total.pixels_written) / seconds, ram, total.triangles_submitted / unsigned(frames),
-              total.rejected_backface / unsigned(frames), total.rejected_frustum / unsigned(frames),
-              total.rejected_degenerate / unsigned(frames), total.clipped / unsigned(frames),
-              total.rasterized / unsigned(frames), static_cast<unsigned long long>(total.pixels_tested / unsigned(frames)),
-              static_cast<unsigned long long>(total.pixels_written / unsigned(frames)));
+  const size_t ram = cfg.scratch_bytes + band_bytes(w, band, c.format) + sizeof(Renderer);
+  print_times(c.name, one, ram);
+  print_stats(one.total, unsigned(o.frames));
+  if (!pool) return;
+  if (many.total.pixels_tested != one.total.pixels_tested || many.total.pixels_written != one.total.pixels_written)
+    throw std::runtime_error(std::string(c.name) + ": the band threads counted other pixels than one thread");
+  const std::string name = std::to_string(o.threads) + " threads";
+  print_times(name.c_str(), many, ram + pool->memory_bytes());
+  const double share = median(geometry) / median(one.ms);
+  std::printf("  %.2fx one thread's speed (medians; band height %d, %d bands); the geometry, on one thread, %.3f ms: "
+              "%.0f%% of one thread's frame, at most %.2fx\n",
+              median(one.ms) / median(many.ms), band, band_count(h, band), median(geometry), 100 * share,
+              1 / (share + (1 - share) / o.threads));
+}
+
+// --size: WxH, each 1..max_target_size.
+bool parse_size(const std::string& text, Options& o) {
+  int32_t w = 0, h = 0;
+  char x = 0, rest = 0;
+  if (std::sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &rest) != 3 || x != 'x') return false;
+  if (w < 1 || h < 1 || w > max_target_size || h > max_target_size) return false;
+  o.width = w;
+  o.height = h;
+  return true;
 }
 
 }  // namespace
@@ -103,12 +203,32 @@ int main(int argc, char** argv) {
     CLI::App app{"fixel-bench: firmware_core frame time on the standard scenes (320x240)"};
     bool list = false;
     std::string only;
-    int frames = 30;
+    Options o;
     app.add_flag("--list", list, "List the cases and exit");
     app.add_option("--only", only, "Run only the case of this name");
-    app.add_option("--frames", frames, "Frames per case (default 30; the mesh turns 2 degrees a frame)")
+    app.add_option("--frames", o.frames, "Frames per case (default 30; the mesh turns 2 degrees a frame)")
         ->check(CLI::Range(1, 100000));
+    fixel::platform::add_threads_option(app, o.threads);
+    app.get_option("--threads")
+        ->description("Threads, 1.." + std::to_string(fixel::platform::max_band_threads) +
+                      "; with N > 1 each frame is timed twice, drawn by one thread and by N (the same band height), "
+                      "and the speed-up printed");
+    app.add_option_function<std::string>(
+           "--size",
+           [&o](const std::string& text) {
+             if (!parse_size(text, o)) throw CLI::ValidationError("--size", "expected WxH, each 1.." + std::to_string(max_target_size) + ", got " + text);
+           },
+           "Frame size WxH (default 320x240; the camera's vertical field of view stays 60 degrees)")
+        ->type_name("WxH");
+    app.add_option("--band-height", o.band_height,
+                   "Rows per band for every case, 1..height (default: the case's, full frame for all but bands16)")
+        ->check(CLI::Range(1, max_target_size));
     if (const auto status = fixel::platform::parse_command_line(app, argc, argv, "fixel-bench")) return *status;
+    if (o.band_height > o.height) {
+      std::fprintf(stderr, "fixel-bench: --band-height: %d rows, more than the frame's height %d\n", o.band_height,
+                   o.height);
+      return fixel::platform::usage_error_status;
+    }
     if (list) {
       for (const bench::Case& c : bench::cases) std::printf("%-9s %s\n", c.name, c.description);
       return 0;
@@ -123,7 +243,7 @@ int main(int argc, char** argv) {
                 "pixels/s", "RAM");
     std::printf("%-9s %8s %8s %12s %12s %9s\n", "", "ms", "ms", "", "", "bytes");
     for (const bench::Case& c : bench::cases)
-      if (only.empty() || only == c.name) run(c, frames);
+      if (only.empty() || only == c.name) run(c, o);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "fixel-bench: %s\n", e.what());
     return 1;
