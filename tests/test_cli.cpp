@@ -179,3 +179,27 @@ TEST_CASE("fixel-bench: usage errors exit 2 with one line") {
   CHECK(r.out.empty());
   CHECK(run(dir.path, "fixel-bench", {"--list"}).status == 0);
 }
+
+TEST_CASE("--threads: 1..64 in fixel-run, fixel-sim render and fixel-bench; the threads' frame is the one thread's") {
+  TempDir dir;
+  for (const char* n : {"0", "65", "two"}) {
+    check_usage_errors(dir.path, "fixel-run", {{{"--threads", n}, "--threads"}});
+    check_usage_errors(dir.path, "fixel-sim", {{{"render", "--mesh", mesh(), "-o", "a.png", "--threads", n}, "--threads"}});
+    check_usage_errors(dir.path, "fixel-bench", {{{"--threads", n}, "--threads"}});
+  }
+  check_usage_errors(dir.path, "fixel-bench", {
+      {{"--size", "640"}, "--size: expected WxH"},
+      {{"--size", "0x480"}, "--size: expected WxH"},
+      {{"--band-height", "241"}, "--band-height: 241 rows, more than the frame's height 240"},
+  });
+  const std::vector<std::string> scene = {"render", "--mesh", mesh(), "--translate", "0,0,-2", "--band-height", "10"};
+  std::vector<std::string> one = scene, three = scene;
+  one.insert(one.end(), {"-o", "one.png"});
+  three.insert(three.end(), {"-o", "three.png", "--threads", "3"});
+  REQUIRE(run(dir.path, "fixel-sim", one).status == 0);
+  REQUIRE(run(dir.path, "fixel-sim", three).status == 0);
+  std::ifstream a(dir.file("one.png"), std::ios::binary), b(dir.file("three.png"), std::ios::binary);
+  const std::string a_bytes(std::istreambuf_iterator<char>(a), {}), b_bytes(std::istreambuf_iterator<char>(b), {});
+  CHECK(a_bytes.size() > 100);
+  CHECK(a_bytes == b_bytes);
+}

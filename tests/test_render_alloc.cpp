@@ -51,27 +51,30 @@ extern "C" void* malloc(std::size_t n) {
 
 using namespace fixel;
 
-TEST_CASE("rendering frames allocates nothing, in every mode") {
+// With band threads, whose buffers grow to the largest frame so far, the frames are first drawn once untrapped.
+TEST_CASE("rendering frames allocates nothing, in every mode, on one thread or three") {
   const platform::BakedMeshFile mesh = test::baked(host::make_torus(1.0, 0.35, 40, 20));
   for (auto shading : {platform::Shading::flat, platform::Shading::gouraud, platform::Shading::phong})
-    for (int band : {0, 16}) {
-      platform::Scene scene = test::standard_scene();
-      scene.shading = shading;
-      scene.band_height = band;
-      scene.model.translate = {0, 0, -1.2};  // crosses the near plane: clipping runs too
-      platform::SceneRenderer renderer(scene, mesh.view(), "alloc");
-      platform::FrameImage frame;
-      REQUIRE(renderer.render(0, frame) == Status::ok);  // sizes the output image (allocates, before the trap)
-      caught = 0;
-      Status status[3];
-      trap = true;
-      for (int f = 1; f < 4; ++f) status[f - 1] = renderer.render(f, frame);
-      trap = false;
-      for (const Status s : status) REQUIRE(s == Status::ok);
-      REQUIRE(renderer.stats().pixels_written > 0);
-      REQUIRE(renderer.stats().clipped > 0);
-      REQUIRE(caught.load() == 0);
-    }
+    for (int band : {0, 16})
+      for (int threads : {1, 3}) {
+        platform::Scene scene = test::standard_scene();
+        scene.shading = shading;
+        scene.band_height = band;
+        scene.model.translate = {0, 0, -1.2};  // crosses the near plane: clipping runs too
+        platform::SceneRenderer renderer(scene, mesh.view(), "alloc", false, threads);
+        platform::FrameImage frame;
+        for (int f = 0; f < (threads == 1 ? 1 : 4); ++f)  // sizes the output image (allocates, before the trap)
+          REQUIRE(renderer.render(f, frame) == Status::ok);
+        caught = 0;
+        Status status[3];
+        trap = true;
+        for (int f = 1; f < 4; ++f) status[f - 1] = renderer.render(f, frame);
+        trap = false;
+        for (const Status s : status) REQUIRE(s == Status::ok);
+        REQUIRE(renderer.stats().pixels_written > 0);
+        REQUIRE(renderer.stats().clipped > 0);
+        REQUIRE(caught.load() == 0);
+      }
   // The trap itself works: an allocation while it is set is seen.
   trap = true;
   std::vector<int>* v = new std::vector<int>(4);
