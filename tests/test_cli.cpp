@@ -94,7 +94,7 @@ void check_usage_errors(const std::string& dir, const std::string& tool, const s
 
 }  // namespace
 
-TEST_CASE("fixel-sim: flags take no value, options no empty value; usage errors exit 2 with one line") {
+TEST_CASE("fixel-sim: flags take no value, options no empty value, usage errors exit 2 with one line") {
   TempDir dir;
   check_usage_errors(dir.path, "fixel-sim", {
       {{"render", "--mesh", mesh(), "--dither=maybe", "-o", "a.png"}, "--dither: a flag, it takes no value"},
@@ -180,7 +180,8 @@ TEST_CASE("fixel-bench: usage errors exit 2 with one line") {
   CHECK(run(dir.path, "fixel-bench", {"--list"}).status == 0);
 }
 
-TEST_CASE("--threads: 1..64 in fixel-run, fixel-sim render and fixel-bench; the threads' frame is the one thread's") {
+// (A test name may not start with "-", which Catch2 reads as an option, nor hold ";", which splits it in CTest.)
+TEST_CASE("the threads option is 1..64 in fixel-run, fixel-sim render and fixel-bench, and the frame is one thread's") {
   TempDir dir;
   for (const char* n : {"0", "65", "two"}) {
     check_usage_errors(dir.path, "fixel-run", {{{"--threads", n}, "--threads"}});

@@ -83,7 +83,7 @@ host::HostMesh floor_strips(int columns) {
 
 }  // namespace
 
-TEST_CASE("clipping room grows when a frame needs it; the frame is the same and each band is sent once") {
+TEST_CASE("clipping room grows when a frame needs it: the frame is the same and each band is sent once") {
   const platform::BakedMeshFile mesh = test::baked(floor_strips(1000));
   platform::Scene scene = test::standard_scene();
   scene.model.translate = {0, 0, 0};
