@@ -136,29 +136,55 @@ int32_t case_band_height(const bench::Case& c, const Options& o) {
   return c.band_height == bench::frame_height ? o.height : std::min(c.band_height, o.height);
 }
 
+// The renderer over buffers of its own for case `c` at the benchmark's size.
+struct Buffers {
+  std::vector<uint8_t> color;
+  std::vector<uint16_t> depth;
+  std::vector<uint64_t> scratch;
+};
+
+void init_bench(Bench& b, Buffers& buf, const bench::Case& c, const Options& o) {
+  const int32_t w = o.width, h = o.height, band = case_band_height(c, o);
+  buf.color.resize(size_t(w) * size_t(band) * size_t(bytes_per_pixel(c.format)));
+  buf.depth.resize(size_t(w) * size_t(band));
+  buf.scratch.resize(scratch_bytes(b.mesh.vertex_count(), b.mesh.triangle_count(), 64, band_count(h, band)) / 8);
+  RendererConfig& cfg = b.config;
+  cfg.width = w;
+  cfg.height = h;
+  cfg.format = c.format;
+  cfg.band_height = band;
+  cfg.color = buf.color.data();
+  cfg.color_stride = w * bytes_per_pixel(c.format);
+  cfg.depth = buf.depth.data();
+  cfg.scratch = buf.scratch.data();
+  cfg.scratch_bytes = buf.scratch.size() * 8;
+  if (b.renderer.init(cfg) != Status::ok) throw std::runtime_error("renderer init failed");
+  b.shading = c.shading;
+}
+
+// The pool's line: its times, the speed-up, and what the one-thread geometry leaves to gain.
+void print_threads(const Bench& b, const Series& one, const Series& many, const std::vector<double>& geometry,
+                   const platform::BandThreads& pool, size_t ram) {
+  if (many.total.pixels_tested != one.total.pixels_tested || many.total.pixels_written != one.total.pixels_written)
+    throw std::runtime_error("the band threads counted other pixels than one thread");
+  const std::string name = std::to_string(pool.threads()) + " threads";
+  print_times(name.c_str(), many, ram + pool.memory_bytes());
+  const double share = median(geometry) / median(one.ms);
+  const int32_t band = b.config.band_height;
+  std::printf("  %.2fx one thread's speed (medians; band height %d, %d bands); the geometry, on one thread, %.3f ms: "
+              "%.0f%% of one thread's frame, at most %.2fx\n",
+              median(one.ms) / median(many.ms), band, band_count(b.config.height, band), median(geometry), 100 * share,
+              1 / (share + (1 - share) / pool.threads()));
+}
+
 // With more than one thread, every frame is timed drawn by one thread, by the pool (the same band height) and as
 // geometry alone, so that other load on the machine falls on all alike; the pool must count the same pixels.
 void run(const bench::Case& c, const Options& o) {
   std::vector<uint8_t> torus;
   Bench b;
   b.mesh = case_mesh(c, torus);
-  const int32_t w = o.width, h = o.height, band = case_band_height(c, o);
-  std::vector<uint8_t> color(size_t(w) * size_t(band) * size_t(bytes_per_pixel(c.format)));
-  std::vector<uint16_t> depth(size_t(w) * size_t(band));
-  std::vector<uint64_t> scratch(
-      scratch_bytes(b.mesh.vertex_count(), b.mesh.triangle_count(), 64, band_count(h, band)) / 8);
-  RendererConfig& cfg = b.config;
-  cfg.width = w;
-  cfg.height = h;
-  cfg.format = c.format;
-  cfg.band_height = band;
-  cfg.color = color.data();
-  cfg.color_stride = w * bytes_per_pixel(c.format);
-  cfg.depth = depth.data();
-  cfg.scratch = scratch.data();
-  cfg.scratch_bytes = scratch.size() * 8;
-  if (b.renderer.init(cfg) != Status::ok) throw std::runtime_error("renderer init failed");
-  b.shading = c.shading;
+  Buffers buffers;
+  init_bench(b, buffers, c, o);
   std::unique_ptr<platform::BandThreads> pool;
   if (o.threads > 1) pool = std::make_unique<platform::BandThreads>(o.threads);
 
@@ -170,19 +196,10 @@ void run(const bench::Case& c, const Options& o) {
     time_frame(b, f, pool.get(), many);
     geometry.push_back(time_geometry(b, f));
   }
-  const size_t ram = cfg.scratch_bytes + band_bytes(w, band, c.format) + sizeof(Renderer);
+  const size_t ram = b.config.scratch_bytes + band_bytes(o.width, b.config.band_height, c.format) + sizeof(Renderer);
   print_times(c.name, one, ram);
   print_stats(one.total, unsigned(o.frames));
-  if (!pool) return;
-  if (many.total.pixels_tested != one.total.pixels_tested || many.total.pixels_written != one.total.pixels_written)
-    throw std::runtime_error(std::string(c.name) + ": the band threads counted other pixels than one thread");
-  const std::string name = std::to_string(o.threads) + " threads";
-  print_times(name.c_str(), many, ram + pool->memory_bytes());
-  const double share = median(geometry) / median(one.ms);
-  std::printf("  %.2fx one thread's speed (medians; band height %d, %d bands); the geometry, on one thread, %.3f ms: "
-              "%.0f%% of one thread's frame, at most %.2fx\n",
-              median(one.ms) / median(many.ms), band, band_count(h, band), median(geometry), 100 * share,
-              1 / (share + (1 - share) / o.threads));
+  if (pool) print_threads(b, one, many, geometry, *pool, ram);
 }
 
 // --size: WxH, each 1..max_target_size.
