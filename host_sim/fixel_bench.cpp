@@ -38,7 +38,6 @@ struct Bench {
   RendererConfig config;
   MeshView mesh;
   Shading shading;
-  RasterCounters pool_counters;  // a frame's pixels when the pool drew its bands
 };
 
 // The frame's geometry, on one thread whatever the pool: vertices, lighting, triangle set-up and culling.
@@ -56,7 +55,9 @@ __attribute__((noinline)) void render_frame(Bench& b, int frame, platform::BandT
     return;
   }
   b.renderer.finish_geometry();
-  pool->render(b.renderer, b.config, nullptr, nullptr, b.pool_counters);
+  RasterCounters counters;
+  pool->render(b.renderer, b.config, nullptr, nullptr, counters);
+  b.renderer.add_band_counters(counters);
 }
 
 // The part of a frame no pool shares: the geometry, binned. Its share of one thread's frame bounds the speed-up.
@@ -74,28 +75,12 @@ struct Series {
   FrameStats total{};
 };
 
-void add(FrameStats& total, const FrameStats& s) {
-  total.triangles_submitted += s.triangles_submitted;
-  total.rejected_frustum += s.rejected_frustum;
-  total.rejected_backface += s.rejected_backface;
-  total.rejected_degenerate += s.rejected_degenerate;
-  total.clipped += s.clipped;
-  total.rasterized += s.rasterized;
-  total.pixels_tested += s.pixels_tested;
-  total.pixels_written += s.pixels_written;
-}
-
 void time_frame(Bench& b, int frame, platform::BandThreads* pool, Series& series) {
   const auto t0 = std::chrono::steady_clock::now();
   render_frame(b, frame, pool);
   const auto t1 = std::chrono::steady_clock::now();
   series.ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
-  FrameStats s = b.renderer.stats();  // without the pixels when the pool drew them
-  if (pool) {
-    s.pixels_tested = b.pool_counters.tested;
-    s.pixels_written = b.pool_counters.written;
-  }
-  add(series.total, s);
+  series.total += b.renderer.stats();
 }
 
 double median(std::vector<double> ms) {
@@ -114,11 +99,12 @@ void print_times(const char* name, const Series& series, size_t ram) {
 
 void print_stats(const FrameStats& total, unsigned frames) {
   std::printf("  tri %u/frame: backface %u frustum %u degenerate %u clipped %u rasterized %u; px/frame tested %llu "
-              "written %llu\n",
+              "written %llu; vertices %u lit %u; rows %llu\n",
               total.triangles_submitted / frames, total.rejected_backface / frames, total.rejected_frustum / frames,
               total.rejected_degenerate / frames, total.clipped / frames, total.rasterized / frames,
               static_cast<unsigned long long>(total.pixels_tested / frames),
-              static_cast<unsigned long long>(total.pixels_written / frames));
+              static_cast<unsigned long long>(total.pixels_written / frames), total.vertices_transformed / frames,
+              total.vertices_lit / frames, static_cast<unsigned long long>(total.rows / frames));
 }
 
 MeshView case_mesh(const bench::Case& c, std::vector<uint8_t>& torus) {

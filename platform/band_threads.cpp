@@ -120,8 +120,7 @@ Status BandThreads::render(const Renderer& renderer, const RendererConfig& confi
   counters = {};
   Status status = Status::ok;
   for (const Slot& s : slots_) {
-    counters.tested += s.worker.counters.tested;
-    counters.written += s.worker.counters.written;
+    counters += s.worker.counters;
     if (status == Status::ok) status = s.status;
   }
   return status;

@@ -141,11 +141,8 @@ Status SceneRenderer::finish_frame(const RendererConfig& cfg, BandSink sink, voi
   RasterCounters counters;
   Status s = renderer_.finish_geometry();
   if (s == Status::ok) s = pool_->render(renderer_, cfg, sink, user, counters);
+  renderer_.add_band_counters(counters);
   stats_ = renderer_.stats();
-  stats_.bands = uint32_t(band_count(cfg.height, cfg.band_height));
-  stats_.pixels_tested = counters.tested;
-  stats_.pixels_written = counters.written;
-  stats_.pixels_depth_rejected = counters.tested - counters.written;
   return s;
 }
 

@@ -61,6 +61,23 @@ const char* status_text(Status s) {
   return "unknown status";
 }
 
+FrameStats& FrameStats::operator+=(const FrameStats& o) {
+  vertices_transformed += o.vertices_transformed;
+  vertices_lit += o.vertices_lit;
+  triangles_submitted += o.triangles_submitted;
+  rejected_frustum += o.rejected_frustum;
+  rejected_backface += o.rejected_backface;
+  rejected_degenerate += o.rejected_degenerate;
+  clipped += o.clipped;
+  rasterized += o.rasterized;
+  pixels_tested += o.pixels_tested;
+  pixels_written += o.pixels_written;
+  pixels_depth_rejected += o.pixels_depth_rejected;
+  rows += o.rows;
+  bands += o.bands;
+  return *this;
+}
+
 Status Renderer::init(const RendererConfig& c) {
   ready_ = false;
   const int bpp = bytes_per_pixel(c.format);
@@ -503,12 +520,16 @@ Status Renderer::end_frame(BandSink sink, void* user) {
   uint32_t* lists = reinterpret_cast<uint32_t*>(vertices() + vertex_count_) + bands_ + triangle_count_;
   BandWorker w{config_.color, config_.color_stride, config_.depth, lists, 0, 1, sink, user, {}};
   const Status s = render_bands(w);
-  stats_.bands = uint32_t(bands_);
-  stats_.pixels_tested = w.counters.tested;
-  stats_.pixels_written = w.counters.written;
-  stats_.pixels_depth_rejected = w.counters.tested - w.counters.written;
-  stats_.rows = w.counters.rows;
+  add_band_counters(w.counters);
   return s;
+}
+
+void Renderer::add_band_counters(const RasterCounters& c) {
+  stats_.bands = uint32_t(bands_);
+  stats_.pixels_tested += c.tested;
+  stats_.pixels_written += c.written;
+  stats_.pixels_depth_rejected += c.tested - c.written;
+  stats_.rows += c.rows;
 }
 
 }  // namespace fixel

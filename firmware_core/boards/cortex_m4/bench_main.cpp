@@ -78,17 +78,6 @@ Status init(const bench::Case& c) {
   return renderer.init(config);
 }
 
-void add(FrameStats& total, const FrameStats& s) {
-  total.triangles_submitted += s.triangles_submitted;
-  total.rejected_frustum += s.rejected_frustum;
-  total.rejected_backface += s.rejected_backface;
-  total.rejected_degenerate += s.rejected_degenerate;
-  total.clipped += s.clipped;
-  total.rasterized += s.rasterized;
-  total.pixels_tested += s.pixels_tested;
-  total.pixels_written += s.pixels_written;
-}
-
 // fixel-bench's statistics line (its text after the timings) and the last frame's CRC-32.
 void report(const bench::Case& c, const FrameStats& t, uint32_t frames, uint32_t crc) {
   char line[320];
@@ -100,6 +89,9 @@ void report(const bench::Case& c, const FrameStats& t, uint32_t frames, uint32_t
   out = append_decimal(append(out, " rasterized "), t.rasterized / frames);
   out = append_decimal(append(out, "; px/frame tested "), t.pixels_tested / frames);
   out = append_decimal(append(out, " written "), t.pixels_written / frames);
+  out = append_decimal(append(out, "; vertices "), t.vertices_transformed / frames);
+  out = append_decimal(append(out, " lit "), t.vertices_lit / frames);
+  out = append_decimal(append(out, "; rows "), t.rows / frames);
   out = append_hex32(append(out, "\nlast frame crc32 0x"), crc);
   append(out, "\n");
   semihosting::write0(line);
@@ -121,7 +113,7 @@ bool run() {
     renderer.begin_frame(bench::setup);
     renderer.draw(mesh, bench::model(int32_t(f)), bench::material, c->shading, Culling::back);
     renderer.end_frame(f + 1 == frames ? fold_band : nullptr, &crc);
-    add(total, renderer.stats());
+    total += renderer.stats();
   }
   report(*c, total, frames, ~crc);
   return true;

@@ -75,6 +75,12 @@ struct RasterCounters {
   uint64_t tested = 0;   // pixels whose depth was tested
   uint64_t written = 0;  // pixels that passed and were written
   uint64_t rows = 0;     // rows walked (a triangle's rows in the band, spans empty or not)
+  RasterCounters& operator+=(const RasterCounters& o) {
+    tested += o.tested;
+    written += o.written;
+    rows += o.rows;
+    return *this;
+  }
 };
 
 // Rasterizes one triangle into one band. flat_levels: the flat colour in Q.20 levels (flat shading only).

@@ -77,6 +77,7 @@ struct FrameStats {
   uint64_t pixels_depth_rejected = 0;  // tested and not written: behind what was there, or beyond the far plane
   uint64_t rows = 0;  // rows the rasterizer walked (per triangle and band)
   uint32_t bands = 0;
+  FrameStats& operator+=(const FrameStats& o);  // field by field: a sum over frames
 };
 
 // One finished band: rows y_begin..y_end of the frame.
@@ -141,6 +142,7 @@ class Renderer {
   Status finish_geometry();
   uint32_t worker_list_words() const { return 2 * triangle_count_; }  // after finish_geometry()
   Status render_bands(BandWorker& worker) const;
+  void add_band_counters(const RasterCounters& counters);  // the workers' sum, into stats() (end_frame() does it)
 
   struct Triangle;  // a triangle record in scratch memory (renderer.cpp)
 

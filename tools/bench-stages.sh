@@ -1,0 +1,63 @@
+#!/usr/bin/env bash
+# Where a case's frame goes, per unit of work, on x86-64: instructions per transformed vertex, per lit vertex, per
+# submitted triangle (cull, light calls, record), per rasterizer set-up, per row and per pixel, and what is left
+# (frame set-up, binning, band clears), from callgrind's per-line counts of fixel-bench's render_frame() (inlined
+# code is counted at its own source line, in the function it was inlined into). Prints one markdown table row.
+#   tools/bench-stages.sh [build-dir] [case]        (default: build standard)
+# The rasterizer's lines are split by the code they are in (firmware_core/src/raster.cpp): the span loops (from
+# `struct ColorSpan {` to the attribute map after them) and depth.h / target.h are per pixel; the row loop (from
+# `for (int32_t row = row_begin` to the end of rasterize) and EdgeWalk::next_row per row; the rest is set-up.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+build=${1:-build}
+case=${2:-standard}
+bin=$build/bin/fixel-bench
+[ -x "$bin" ] || { echo "tools/bench-stages.sh: $bin not found: build fixel-bench first" >&2; exit 1; }
+frames=30
+out=$(mktemp)
+trap 'rm -f "$out"' EXIT
+valgrind --tool=callgrind --callgrind-out-file="$out" --toggle-collect='*render_frame*' --compress-pos=no \
+  --compress-strings=no "$bin" --only "$case" --frames "$frames" >/dev/null 2>&1
+
+# The units, per frame, from fixel-bench's statistics line; set-ups are the rasterizer's calls.
+stats=$("$bin" --only "$case" --frames "$frames" | awk -v c="$case" '$1 == c')
+unit() { echo "$stats" | sed -n "s/.*$1 \([0-9]*\).*/\1/p"; }
+setups=$(callgrind_annotate --tree=calling "$out" 2>/dev/null | grep -F '=> ' | grep -F 'rasterize<' |
+  sed -n 's/.*(\([0-9,]*\)x).*/\1/p' | tr -d , | awk '{ s += $1 } END { print int(s / '"$frames"') }')
+
+raster=firmware_core/src/raster.cpp
+line_of() { grep -n -m1 -F "$1" "$raster" | cut -d: -f1; }
+pixel_begin=$(line_of 'struct ColorSpan {')
+pixel_end=$(line_of '// Which FrameVertex attribute')
+row_begin=$(line_of 'for (int32_t row = row_begin; row < row_end;)')
+row_end=$(awk -v from="$row_begin" 'NR > from && /^}/ { print NR; exit }' "$raster")
+next_row_begin=$(line_of 'void next_row() {')
+next_row_end=$(awk -v from="$next_row_begin" 'NR > from && /^  }/ { print NR; exit }' "$raster")
+
+# Self cost by stage. In callgrind's uncompressed format a cost line is "LINE COST"; fl= names the function's file,
+# fi=/fe= the file of inlined code, fn= the function; the line after calls= is a callee's inclusive cost: skipped.
+costs=$(awk -v pb="$pixel_begin" -v pe="$pixel_end" -v rb="$row_begin" -v re="$row_end" \
+            -v nb="$next_row_begin" -v ne="$next_row_end" '
+  /^fl=/ { file = substr($0, 4); current = file; next }
+  /^(fi|fe)=/ { current = substr($0, 4); next }
+  /^fn=/ { fn = substr($0, 4); current = file; next }
+  /^calls=/ { skip = 1; next }
+  /^[0-9]+ [0-9]+$/ {
+    if (skip) { skip = 0; next }
+    stage = "other"
+    if (fn ~ /rasterize</) {
+      stage = "setup"
+      if (current ~ /(depth|target)\.h$/) stage = "pixel"
+      if (current ~ /raster\.cpp$/ && $1 >= pb && $1 < pe) stage = "pixel"
+      if (current ~ /raster\.cpp$/ && (($1 >= rb && $1 <= re) || ($1 >= nb && $1 <= ne))) stage = "row"
+    } else if (fn ~ /vertex_stage/) stage = "vertex"
+    else if (fn ~ /light_vertex|fixel::shade\(|normalize64/) stage = "light"
+    else if (fn ~ /triangle_stage|add_triangle|Renderer::draw\(/) stage = "triangle"
+    total[stage] += $2
+  }
+  END { for (s in total) print s, total[s] }' "$out")
+cost() { echo "$costs" | awk -v s="$1" -v f="$frames" '$1 == s { printf "%.0f", $2 / f }'; }
+per() { awk -v a="$(cost "$1")" -v b="$2" 'BEGIN { if (b > 0) printf "%.1f", a / b; else printf "-" }'; }
+printf '| %s | %s | %s | %s | %s | %s | %s | %s |\n' "$case" "$(per vertex "$(unit vertices)")" \
+  "$(per light "$(unit lit)")" "$(per triangle "$(echo "$stats" | sed -n 's/.*tri \([0-9]*\)\/frame.*/\1/p')")" \
+  "$(per setup "$setups")" "$(per row "$(unit rows)")" "$(per pixel "$(unit tested)")" "$(cost other)"
