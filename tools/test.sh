@@ -7,9 +7,12 @@
 #   arm64     build-arm64/     the same under qemu-aarch64, and the emulated arm64 board (label vm); built as Release
 #                              (-O3), the other builds RelWithDebInfo (-O2 -g), so both optimization levels are tested
 #   tidy      build/           tools/tidy.sh: clang-tidy 14 over every translation unit, clean or it fails
+#   bench     build/ and       tools/bench.sh --target all: instructions per frame of every benchmark case on x86-64,
+#             build-bench-*/   aarch64, armhf and the Cortex-M4, printed as the README's tables (figures, no
+#                              thresholds: a regression shows in the table's diff)
 # Every build treats warnings as errors (FIXEL_WERROR). Both cross suites include the precision scenes' golden
 # checksums: the output is bit-exact on all three.
-#   tools/test.sh [native|sanitize|armhf|arm64|tidy]...    (no argument: all five, in that order)
+#   tools/test.sh [native|sanitize|armhf|arm64|tidy|bench]...    (no argument: all six, in that order)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=$(nproc)
@@ -21,7 +24,7 @@ run() {  # DIR CMAKE-ARGS...
   ctest --test-dir "$dir" --output-on-failure -j"$jobs"
 }
 builds=("$@")
-[ ${#builds[@]} -gt 0 ] || builds=(native sanitize armhf arm64 tidy)
+[ ${#builds[@]} -gt 0 ] || builds=(native sanitize armhf arm64 tidy bench)
 for v in "${builds[@]}"; do
   case $v in
     native) run build -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFIXEL_SANITIZE=OFF ;;
@@ -36,6 +39,7 @@ for v in "${builds[@]}"; do
       run "build-$v" -DCMAKE_BUILD_TYPE=$type -DCMAKE_TOOLCHAIN_FILE="cmake/toolchains/$v.cmake" \
         -DFIXEL_SYSROOT="$PWD/build-sysroot/$v" ;;
     tidy) tools/tidy.sh build ;;
-    *) echo "tools/test.sh: unknown build '$v' (native, sanitize, armhf, arm64 or tidy)" >&2; exit 2 ;;
+    bench) tools/bench.sh --target all build ;;
+    *) echo "tools/test.sh: unknown build '$v' (native, sanitize, armhf, arm64, tidy or bench)" >&2; exit 2 ;;
   esac
 done
