@@ -6,7 +6,9 @@
 #   tools/bench-stages.sh [build-dir] [case]        (default: build standard)
 # The rasterizer's lines are split by the code they are in (firmware_core/src/raster.cpp): the span loops (from
 # `struct ColorSpan {` to the attribute map after them) and depth.h / target.h are per pixel; the row loop (from
-# `for (int32_t row = row_begin` to the end of rasterize) and EdgeWalk::next_row per row; the rest is set-up.
+# `for (int32_t row = row_begin` to the end of rasterize) and EdgeWalk::next_row per row; the rest is set-up. Lighting
+# is per lit vertex where light_vertex calls it (Gouraud, Phong's normals); Phong's per-pixel lighting counts as
+# pixel work and flat's per-face lighting as triangle work; Phong's per-vertex p/w as vertex work.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build}
@@ -38,22 +40,31 @@ next_row_end=$(awk -v from="$next_row_begin" 'NR > from && /^  }/ { print NR; ex
 # fi=/fe= the file of inlined code, fn= the function; the line after calls= is a callee's inclusive cost: skipped.
 costs=$(awk -v pb="$pixel_begin" -v pe="$pixel_end" -v rb="$row_begin" -v re="$row_end" \
             -v nb="$next_row_begin" -v ne="$next_row_end" '
+  function stage_of(line) {
+    if (fn ~ /rasterize</) {
+      if (current ~ /(depth|target)\.h$/) return "pixel"
+      if (current ~ /raster\.cpp$/ && line >= pb && line < pe) return "pixel"
+      if (current ~ /raster\.cpp$/ && ((line >= rb && line <= re) || (line >= nb && line <= ne))) return "row"
+      return "setup"
+    }
+    if (fn ~ /vertex_stage|project_phong/) return "vertex"
+    if (fn ~ /light_vertex|fixel::shade\(|normalize/) return "light"
+    if (fn ~ /triangle_stage|add_triangle|flat_color|Renderer::draw\(/) return "triangle"
+    return "other"
+  }
   /^fl=/ { file = substr($0, 4); current = file; next }
   /^(fi|fe)=/ { current = substr($0, 4); next }
   /^fn=/ { fn = substr($0, 4); current = file; next }
-  /^calls=/ { skip = 1; next }
+  /^cfn=/ { callee = substr($0, 5); next }
+  /^calls=/ { call = 1; next }
   /^[0-9]+ [0-9]+$/ {
-    if (skip) { skip = 0; next }
-    stage = "other"
-    if (fn ~ /rasterize</) {
-      stage = "setup"
-      if (current ~ /(depth|target)\.h$/) stage = "pixel"
-      if (current ~ /raster\.cpp$/ && $1 >= pb && $1 < pe) stage = "pixel"
-      if (current ~ /raster\.cpp$/ && (($1 >= rb && $1 <= re) || ($1 >= nb && $1 <= ne))) stage = "row"
-    } else if (fn ~ /vertex_stage/) stage = "vertex"
-    else if (fn ~ /light_vertex|fixel::shade\(|normalize64/) stage = "light"
-    else if (fn ~ /triangle_stage|add_triangle|Renderer::draw\(/) stage = "triangle"
-    total[stage] += $2
+    if (call) {  # a callee inclusive cost: lighting called per pixel (Phong) or per face (flat) is its caller stage
+      call = 0
+      s = stage_of($1)
+      if (callee ~ /fixel::shade\(|normalize/ && s != "light") { total[s] += $2; total["light"] -= $2 }
+      next
+    }
+    total[stage_of($1)] += $2
   }
   END { for (s in total) print s, total[s] }' "$out")
 cost() { echo "$costs" | awk -v s="$1" -v f="$frames" '$1 == s { printf "%.0f", $2 / f }'; }
