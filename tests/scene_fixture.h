@@ -34,4 +34,34 @@ inline platform::BakedMeshFile baked(const host::HostMesh& mesh) {
   return platform::BakedMeshFile(blob.data(), blob.size(), "test mesh");
 }
 
+// The standard scene, larger on screen so that triangles cross band boundaries and every band has work, in one
+// of the band tests' variants.
+struct BandVariant {
+  platform::Shading shading;
+  const char* format;
+  bool dither;
+  bool torus;  // else the level-3 icosphere
+};
+inline constexpr BandVariant band_variants[] = {
+    {platform::Shading::gouraud, "rgb565", false, false}, {platform::Shading::phong, "xrgb8888", false, true},
+    {platform::Shading::flat, "bgr565", true, true},      {platform::Shading::phong, "rgb565_be", true, false},
+    {platform::Shading::gouraud, "rgb888", false, true},
+};
+inline platform::Scene close_scene(const BandVariant& v) {
+  platform::Scene scene = standard_scene();
+  scene.shading = v.shading;
+  scene.pixel_format = v.format;
+  scene.dither = v.dither;
+  scene.model.translate = {0.3, -0.2, -2.2};
+  scene.model.rotate_degrees = {20, 30, 0};
+  scene.material.specular = {0.5, 0.5, 0.5};
+  return scene;
+}
+// The two meshes the variants draw.
+struct BandMeshes {
+  platform::BakedMeshFile sphere = baked(host::make_icosphere(3, 1.0));
+  platform::BakedMeshFile torus = baked(host::make_torus(1.0, 0.35, 40, 20));
+  const platform::BakedMeshFile& of(const BandVariant& v) const { return v.torus ? torus : sphere; }
+};
+
 }  // namespace fixel::test

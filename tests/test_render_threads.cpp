@@ -13,18 +13,6 @@ using namespace fixel;
 
 namespace {
 
-// The standard scene, larger on screen so that triangles cross band boundaries and every band has work.
-platform::Scene close_scene(platform::Shading shading, const char* format, bool dither) {
-  platform::Scene scene = test::standard_scene();
-  scene.shading = shading;
-  scene.pixel_format = format;
-  scene.dither = dither;
-  scene.model.translate = {0.3, -0.2, -2.2};
-  scene.model.rotate_degrees = {20, 30, 0};
-  scene.material.specular = {0.5, 0.5, 0.5};
-  return scene;
-}
-
 void require_same_frame(const platform::FrameImage& got, const FrameStats& got_stats,
                         const platform::FrameImage& expected, const FrameStats& expected_stats) {
   REQUIRE(got.pixels == expected.pixels);
@@ -39,32 +27,19 @@ void require_same_frame(const platform::FrameImage& got, const FrameStats& got_s
 }  // namespace
 
 TEST_CASE("2, 3 and 4 threads give the one thread's pixels, depth and pixel counts at every band height") {
-  const platform::BakedMeshFile sphere = test::baked(host::make_icosphere(3, 1.0));
-  const platform::BakedMeshFile torus = test::baked(host::make_torus(1.0, 0.35, 40, 20));
-  struct Variant {
-    platform::Shading shading;
-    const char* format;
-    bool dither;
-    const platform::BakedMeshFile* mesh;
-  };
-  const Variant variants[] = {
-      {platform::Shading::gouraud, "rgb565", false, &sphere},
-      {platform::Shading::phong, "xrgb8888", false, &torus},
-      {platform::Shading::flat, "bgr565", true, &torus},
-      {platform::Shading::phong, "rgb565_be", true, &sphere},
-  };
-  for (const Variant& v : variants)
+  const test::BandMeshes meshes;
+  for (const test::BandVariant& v : test::band_variants)
     for (int band : {1, 7, 16, 100}) {
-      platform::Scene scene = close_scene(v.shading, v.format, v.dither);
+      platform::Scene scene = test::close_scene(v);
       scene.band_height = band;
-      platform::SceneRenderer one(scene, v.mesh->view(), "one thread");
+      platform::SceneRenderer one(scene, meshes.of(v).view(), "one thread");
       platform::FrameImage expected;
       REQUIRE(one.render(3, expected) == Status::ok);
       REQUIRE(one.stats().pixels_written > 10000);
       for (int threads : {2, 3, 4}) {
         INFO("format " << v.format << " shading " << int(v.shading) << " band height " << band << " threads "
                        << threads);
-        platform::SceneRenderer many(scene, v.mesh->view(), "threads", false, threads);
+        platform::SceneRenderer many(scene, meshes.of(v).view(), "threads", false, threads);
         platform::FrameImage got;
         REQUIRE(many.render(3, got) == Status::ok);
         require_same_frame(got, many.stats(), expected, one.stats());
@@ -74,7 +49,7 @@ TEST_CASE("2, 3 and 4 threads give the one thread's pixels, depth and pixel coun
 
 TEST_CASE("threads render into a whole-frame target through their bands, as one thread renders it directly") {
   const platform::BakedMeshFile torus = test::baked(host::make_torus(1.0, 0.35, 40, 20));
-  platform::Scene scene = close_scene(platform::Shading::gouraud, "xrgb8888", false);
+  platform::Scene scene = test::close_scene({platform::Shading::gouraud, "xrgb8888", false, true});
   scene.band_height = 30;
   platform::SceneRenderer one(scene, torus.view(), "one thread", true);
   platform::SceneRenderer two(scene, torus.view(), "two threads", true, 2);
@@ -168,7 +143,7 @@ TEST_CASE("every band reaches the sink once, and a sink's exception comes back f
 
 TEST_CASE("the pool is reused across frames: its buffers grow to the largest frame and then stay") {
   const platform::BakedMeshFile torus = test::baked(host::make_torus(1.0, 0.35, 40, 20));
-  platform::Scene scene = close_scene(platform::Shading::phong, "rgb565", false);
+  platform::Scene scene = test::close_scene({platform::Shading::phong, "rgb565", false, false});
   scene.band_height = 16;
   platform::SceneRenderer renderer(scene, torus.view(), "threads", false, 3);
   platform::SceneRenderer one(scene, torus.view(), "one thread");
