@@ -148,17 +148,35 @@ void init_bench(Bench& b, Buffers& buf, const bench::Case& c, const Options& o) 
   b.shading = c.shading;
 }
 
-// The pool's line: its times, the speed-up, and what the one-thread geometry leaves to gain.
-void print_threads(const Bench& b, const Series& one, const Series& many, const std::vector<double>& geometry,
-                   const platform::BandThreads& pool, size_t ram) {
+// A pipelined frame: the pool draws frame f's bands from one renderer while this thread draws frame f + 1's
+// geometry into the other, then joins the bands that are left. Each call is one frame's geometry and one frame's
+// bands, so its time is a frame's; frame 0's geometry is drawn before the first call.
+void time_pipelined(Bench (&pair)[2], int frame, platform::BandThreads& pool, Series& series) {
+  Bench& current = pair[frame % 2];
+  Bench& next = pair[(frame + 1) % 2];
+  const auto t0 = std::chrono::steady_clock::now();
+  pool.start(current.renderer, current.config, nullptr, nullptr);
+  draw_geometry(next, frame + 1);
+  next.renderer.finish_geometry();
+  RasterCounters counters;
+  pool.finish(counters);
+  const auto t1 = std::chrono::steady_clock::now();
+  current.renderer.add_band_counters(counters);
+  series.ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+  series.total += current.renderer.stats();
+}
+
+// A pool's line: its times, the speed-up, and what the one-thread geometry leaves to gain without a pipeline.
+void print_threads(const char* how, const Bench& b, const Series& one, const Series& many,
+                   const std::vector<double>& geometry, const platform::BandThreads& pool, size_t ram) {
   if (many.total.pixels_tested != one.total.pixels_tested || many.total.pixels_written != one.total.pixels_written)
     throw std::runtime_error("the band threads counted other pixels than one thread");
-  const std::string name = std::to_string(pool.threads()) + " threads";
+  const std::string name = std::to_string(pool.threads()) + " threads" + how;
   print_times(name.c_str(), many, ram + pool.memory_bytes());
   const double share = median(geometry) / median(one.ms);
   const int32_t band = b.config.band_height;
   std::printf("  %.2fx one thread's speed (medians; band height %d, %d bands); the geometry, on one thread, %.3f ms: "
-              "%.0f%% of one thread's frame, at most %.2fx\n",
+              "%.0f%% of one thread's frame (without a pipeline at most %.2fx)\n",
               median(one.ms) / median(many.ms), band, band_count(b.config.height, band), median(geometry), 100 * share,
               1 / (share + (1 - share) / pool.threads()));
 }
@@ -173,19 +191,32 @@ void run(const bench::Case& c, const Options& o) {
   init_bench(b, buffers, c, o);
   std::unique_ptr<platform::BandThreads> pool;
   if (o.threads > 1) pool = std::make_unique<platform::BandThreads>(o.threads);
+  Bench pair[2];  // the pipeline's two renderers
+  Buffers pair_buffers[2];
+  for (int k = 0; k < 2 && pool; ++k) {
+    pair[k].mesh = b.mesh;
+    init_bench(pair[k], pair_buffers[k], c, o);
+  }
+  if (pool) {
+    draw_geometry(pair[0], 0);
+    pair[0].renderer.finish_geometry();
+  }
 
-  Series one, many;
+  Series one, many, pipelined;
   std::vector<double> geometry;
   for (int f = 0; f < o.frames; ++f) {
     time_frame(b, f, nullptr, one);
     if (!pool) continue;
     time_frame(b, f, pool.get(), many);
+    time_pipelined(pair, f, *pool, pipelined);
     geometry.push_back(time_geometry(b, f));
   }
   const size_t ram = b.config.scratch_bytes + band_bytes(o.width, b.config.band_height, c.format) + sizeof(Renderer);
   print_times(c.name, one, ram);
   print_stats(one.total, unsigned(o.frames));
-  if (pool) print_threads(b, one, many, geometry, *pool, ram);
+  if (!pool) return;
+  print_threads("", b, one, many, geometry, *pool, ram);
+  print_threads(", pipelined", b, one, pipelined, geometry, *pool, 2 * ram);
 }
 
 // --size: WxH, each 1..max_target_size.

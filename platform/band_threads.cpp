@@ -59,7 +59,8 @@ void BandThreads::prepare(const Renderer& renderer, const RendererConfig& config
     Slot& s = slots_[size_t(k)];
     grow(s.lists, renderer.worker_list_words());
     BandWorker& w = s.worker;
-    w = BandWorker{config.color, config.color_stride, config.depth, s.lists.data(), k, n, locked_sink, this, {}};
+    w = BandWorker{config.color, config.color_stride, config.depth, s.lists.data(), 0, 1, locked_sink, this, {},
+                   claim_band, this};
     if (k == 0) continue;
     grow(s.color, size_t(stride) * rows);
     grow(s.depth, size_t(config.width) * rows);
@@ -85,6 +86,13 @@ void BandThreads::locked_sink(void* pool, const Band& band) {
   }
 }
 
+// Workers sweep the bands in order, so when one reaches band b every band before it is claimed: the band is
+// its own if no other worker has taken it yet.
+bool BandThreads::claim_band(void* pool, int32_t band) {
+  int32_t expected = band;
+  return static_cast<BandThreads*>(pool)->next_band_.compare_exchange_strong(expected, band + 1);
+}
+
 // A pool thread: waits for a frame it has not drawn yet (or the stop), draws its bands, reports back.
 void BandThreads::serve(Slot& slot) {
   uint64_t drawn = 0;
@@ -101,16 +109,19 @@ void BandThreads::serve(Slot& slot) {
   }
 }
 
-Status BandThreads::render(const Renderer& renderer, const RendererConfig& config, BandSink sink, void* user,
-                           RasterCounters& counters) {
+void BandThreads::start(const Renderer& renderer, const RendererConfig& config, BandSink sink, void* user) {
   prepare(renderer, config);
   job_ = {&renderer, sink, user};  // published to the pool threads by the mutex below
+  next_band_ = 0;
   {
     std::lock_guard lock(mutex_);
     pending_ = threads() - 1;
     ++generation_;
   }
   start_.notify_all();
+}
+
+Status BandThreads::finish(RasterCounters& counters) {
   draw(slots_[0]);
   {
     std::unique_lock lock(mutex_);

@@ -1,14 +1,17 @@
 // Band threads: the bands of one binned frame (Renderer::finish_geometry) drawn on several cores at once.
 //
-// The pool keeps N − 1 threads waiting on a condition variable; render() wakes them, draws its own share on the
-// calling thread, and waits for theirs. Worker k draws bands k, k + N, k + 2N, ...: interleaved, so that a mesh in
-// the middle of the frame is split between all workers rather than given to one. Worker 0 draws into the caller's
+// The pool keeps N − 1 threads waiting on a condition variable; start() wakes them, finish() draws on the calling
+// thread too and waits for theirs. The bands are claimed in order from an atomic counter by whichever worker comes
+// to them first (Renderer's BandWorker::claim): the load balances whatever each band costs, and the calling thread
+// may first draw the next frame's geometry into another Renderer between start() and finish() (a pipeline: the
+// geometry, which one thread must draw, overlaps the bands), then take what is left. Worker 0 draws into the caller's
 // band buffers; every other worker into buffers of the pool's, sized by the first frame that needs them and kept,
 // so frames after it allocate nothing. The sink is called from all the workers, one band at a time (a mutex): a
 // display need not be thread-safe, but it receives the bands in no fixed order.
 #pragma once
 #include <fixel/renderer.h>
 
+#include <atomic>
 #include <condition_variable>
 #include <cstdint>
 #include <exception>
@@ -37,7 +40,15 @@ class BandThreads {
   // Throws std::bad_alloc when the pool's buffers cannot grow to this frame, and what the sink threw (after every
   // worker has stopped; the sink gets no more bands of the frame once it has thrown).
   Status render(const Renderer& renderer, const RendererConfig& config, BandSink sink, void* user,
-                RasterCounters& counters);
+                RasterCounters& counters) {
+    start(renderer, config, sink, user);
+    return finish(counters);
+  }
+  // render() in two halves: start() hands the frame to the pool's threads and returns; finish() has the calling
+  // thread claim bands too, waits for the others and does the rest of render()'s work. The renderer's frame must
+  // stay as it is in between (its next begin_frame() after finish()).
+  void start(const Renderer& renderer, const RendererConfig& config, BandSink sink, void* user);
+  Status finish(RasterCounters& counters);
 
   // Bytes of the pool's band buffers and list memory, for the tests: constant once the frames stop growing.
   size_t memory_bytes() const;
@@ -61,6 +72,7 @@ class BandThreads {
   void draw(Slot& slot);
   void serve(Slot& slot);
   static void locked_sink(void* pool, const Band& band);
+  static bool claim_band(void* pool, int32_t band);
 
   std::vector<Slot> slots_;
   std::vector<std::thread> threads_;
@@ -71,6 +83,7 @@ class BandThreads {
   uint64_t generation_ = 0;        // frames handed out so far
   int pending_ = 0;                // pool threads still drawing this frame
   bool stopping_ = false;
+  std::atomic<int32_t> next_band_{0};  // the first band no worker has claimed
   std::mutex sink_mutex_;           // one band at a time into the sink; guards sink_error_
   std::exception_ptr sink_error_;
 };

@@ -2,6 +2,7 @@
 // errors are statuses (or the sink's exception), and its buffers stop growing once the frames do.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <stdexcept>
 #include <vector>
 
@@ -154,5 +155,67 @@ TEST_CASE("the pool is reused across frames: its buffers grow to the largest fra
   for (int f = 0; f < 10; ++f) {
     REQUIRE(renderer.render(f, frame) == Status::ok);
     REQUIRE(renderer.memory_bytes() == bytes);
+  }
+}
+
+namespace {
+
+// A whole 320×240 RGB565 frame assembled from the bands a sink receives, and which bands came.
+struct Assembled {
+  std::vector<uint8_t> pixels = std::vector<uint8_t>(320 * 240 * 2);
+  std::vector<int> bands;
+  static void sink(void* user, const Band& band) {
+    Assembled& a = *static_cast<Assembled*>(user);
+    for (int32_t y = band.y_begin; y < band.y_end; ++y)
+      std::copy_n(band.color->pixels + size_t(y - band.y_begin) * size_t(band.color->stride), 640,
+                  a.pixels.begin() + y * 640);
+    a.bands.push_back(band.y_begin / 16);
+  }
+};
+
+std::vector<uint8_t> one_thread_frame() {
+  RawFrame f;
+  Assembled a;
+  REQUIRE(f.renderer.end_frame(Assembled::sink, &a) == Status::ok);
+  return a.pixels;
+}
+
+}  // namespace
+
+TEST_CASE("a claim hook chooses a worker's bands; two workers claiming even and odd bands give the frame") {
+  RawFrame f;
+  REQUIRE(f.renderer.finish_geometry() == Status::ok);
+  Assembled a;
+  std::vector<uint8_t> color2(320 * 16 * 2);
+  std::vector<uint16_t> depth2(320 * 16);
+  std::vector<uint32_t> lists(f.renderer.worker_list_words()), lists2(f.renderer.worker_list_words());
+  int parity[2] = {0, 1};
+  const auto claim = +[](void* user, int32_t band) { return band % 2 == *static_cast<int*>(user); };
+  BandWorker even{f.color.data(), 640, f.depth.data(), lists.data(), 0, 1, Assembled::sink, &a, {}, claim, &parity[0]};
+  BandWorker odd{color2.data(), 640, depth2.data(), lists2.data(), 0, 1, Assembled::sink, &a, {}, claim, &parity[1]};
+  REQUIRE(f.renderer.render_bands(even) == Status::ok);
+  REQUIRE(a.bands == std::vector<int>{0, 2, 4, 6, 8, 10, 12, 14});
+  REQUIRE(f.renderer.render_bands(odd) == Status::ok);
+  REQUIRE(a.bands.size() == 15);
+  REQUIRE(a.pixels == one_thread_frame());
+}
+
+TEST_CASE("a pipeline: the pool draws one renderer's bands while the caller draws another renderer's geometry") {
+  const std::vector<uint8_t> expected = one_thread_frame();
+  platform::BandThreads pool(2);
+  for (int round = 0; round < 3; ++round) {  // the pool reused
+    RawFrame current;
+    REQUIRE(current.renderer.finish_geometry() == Status::ok);
+    Assembled a;
+    pool.start(current.renderer, current.config, Assembled::sink, &a);
+    RawFrame next;  // its begin_frame and draw run while the pool draws `current`
+    REQUIRE(next.renderer.finish_geometry() == Status::ok);
+    RasterCounters counters;
+    REQUIRE(pool.finish(counters) == Status::ok);
+    std::vector<int> bands = a.bands;
+    std::sort(bands.begin(), bands.end());
+    REQUIRE(bands == std::vector<int>{0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14});
+    REQUIRE(a.pixels == expected);
+    REQUIRE(counters.written > 1000);
   }
 }

@@ -435,6 +435,18 @@ void Renderer::rasterize(uint32_t triangle_index, const BandBuffers& band, Raste
   d.rasterizer(v, t.flat, d.raster, band, counters);
 }
 
+namespace {
+
+// Whether the worker draws band b: the band it claims, or the next of its share by first and step.
+bool takes_band(const BandWorker& w, int32_t b, int32_t& next) {
+  if (w.claim) return w.claim(w.claim_user, b);
+  if (b != next) return false;
+  next += w.step;
+  return true;
+}
+
+}  // namespace
+
 void Renderer::finish_band(BandWorker& w, const BandBuffers& band) const {
   if (w.sink) w.sink(w.user, Band{&band.color, band.depth, band.y_begin, band.y_end});
 }
@@ -475,7 +487,8 @@ Status Renderer::render_bands(BandWorker& w) const {
       w.first < 0 || w.step < 1 || (bands_ > 1 && w.lists == nullptr))
     return Status::bad_config;
   if (bands_ == 1) {
-    if (w.first == 0) {
+    int32_t next = w.first;
+    if (takes_band(w, 0, next)) {
       const BandBuffers band = band_buffers(w, 0);
       clear_band(band);
       for (uint32_t t = 0; t < triangle_count_; ++t)
@@ -504,8 +517,7 @@ Status Renderer::render_bands(BandWorker& w) const {
     active = merged;
     merged = swap;
     active_count = n;
-    if (b != next) continue;
-    next += w.step;
+    if (!takes_band(w, b, next)) continue;
     const BandBuffers band = band_buffers(w, b);
     clear_band(band);
     for (uint32_t k = 0; k < active_count; ++k) rasterize(active[k], band, w.counters);

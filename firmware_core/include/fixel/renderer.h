@@ -129,6 +129,11 @@ struct BandWorker {
   BandSink sink = nullptr;    // called for each band the worker finishes, from the worker's thread
   void* user = nullptr;
   RasterCounters counters{};  // this worker's pixels
+  // Bands taken as they come instead of by first and step: the worker sweeps the bands in order and draws those for
+  // which claim returns true (e.g. an atomic "next band" the workers race for), so that a worker that starts late
+  // takes what is left.
+  bool (*claim)(void* claim_user, int32_t band) = nullptr;
+  void* claim_user = nullptr;
 };
 
 class Renderer {
