@@ -34,6 +34,11 @@ foreach(source ${FIXEL_TEST_SOURCES})
   if(name STREQUAL "test_soak")
     set(properties PROPERTIES LABELS soak)  # 2,000 frames a backend; tools/soak.sh runs 100,000
   endif()
+  # catch_discover_tests splits a name at ';' into two tests that match nothing and so pass without running.
+  file(STRINGS ${source} split_names REGEX "TEST_CASE\\(\"[^\"]*;")
+  if(split_names)
+    message(FATAL_ERROR "${source}: a TEST_CASE name holds ';', which CTest would split: ${split_names}")
+  endif()
   catch_discover_tests(${name} TEST_PREFIX "${name}: " ${properties})
 endforeach()
 

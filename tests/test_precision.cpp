@@ -124,7 +124,7 @@ TEST_CASE("the standard scenes are tagged, the others are not") {
   CHECK(standard >= 6);  // the standard scene and its shading, format and band variants
 }
 
-TEST_CASE("a result within its own derived limits passes; each kind of regression is named") {
+TEST_CASE("a result within its own derived limits passes, and each kind of regression is named") {
   const PrecisionResult base = measured("s.toml");
   const PrecisionBaseline baseline = baseline_of(base);
   CHECK(baseline_failures(base, baseline).empty());

@@ -648,7 +648,7 @@ TEST_CASE("depth code follows README's formula") {
   CHECK(reference_depth_code(4, 3, 30) == 12287);
 }
 
-TEST_CASE("colour quantization, with and without dither; the background is never dithered") {
+TEST_CASE("colour quantization, with and without dither, and the background is never dithered") {
   Scene scene = unlit_scene(16, 16);
   const HostMesh empty;
   scene.background = {0.25, 0.3, 1.0};

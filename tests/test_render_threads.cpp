@@ -182,7 +182,7 @@ std::vector<uint8_t> one_thread_frame() {
 
 }  // namespace
 
-TEST_CASE("a claim hook chooses a worker's bands; two workers claiming even and odd bands give the frame") {
+TEST_CASE("a claim hook chooses a worker's bands, and two workers claiming even and odd bands give the frame") {
   RawFrame f;
   REQUIRE(f.renderer.finish_geometry() == Status::ok);
   Assembled a;
