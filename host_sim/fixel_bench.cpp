@@ -2,8 +2,9 @@
 // bench_scene.h, shared with the Cortex-M4 bench firmware). The icosphere is the const array of
 // meshes/icosphere4_mesh.h, compiled in and drawn in place as firmware would; the 20,000-triangle torus is generated
 // and baked before timing starts. Only render_frame() is timed, and it is the function to count under callgrind
-// (tools/bench.sh). With --threads N, a BandThreads pool draws the bands after render_frame() has drawn the
-// geometry; --size and --band-height measure other frames than the board's 320x240 (issue 12 item 4: 640x480).
+// (tools/bench.sh). With --threads N, a BandThreads pool also draws the bands after this thread has drawn the
+// geometry, and in a pipeline while it draws the next frame's; --size and --band-height measure other frames than
+// the board's 320x240 (issue 12 item 4: 640x480).
 #include <CLI/CLI.hpp>
 
 #include <algorithm>

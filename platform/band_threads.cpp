@@ -1,4 +1,4 @@
-// Band threads: persistent workers woken per frame by a condition variable, each drawing every N-th band.
+// Band threads: persistent workers woken per frame by a condition variable, claiming the bands in order.
 #include "band_threads.h"
 
 #include <stdexcept>
