@@ -23,10 +23,10 @@ std::optional<int> parse_command_line(CLI::App& app, int argc, const char* const
 // with its line, and so is a key that names no long option of `app` (`spi_mode` where the option is --spi-mode)
 // or a table. Values are strings, numbers, booleans or arrays of them (an array repeats the option); a flag is
 // set with `true` only, as the command line sets it by its name alone. The command line wins over the file.
+void add_toml_config(CLI::App& app, const std::string& option, const std::string& help);
+
 // --threads N into `threads`: 1..max_band_threads (band_threads.h), threads drawing a frame's bands, the program's
 // own included. A usage error out of range.
 void add_threads_option(CLI::App& app, int& threads);
-
-void add_toml_config(CLI::App& app, const std::string& option, const std::string& help);
 
 }  // namespace fixel::platform

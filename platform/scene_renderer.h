@@ -51,7 +51,7 @@ class SceneRenderer {
   // framebuffer's back page. Needs `direct` at construction.
   Status render(int frame, const Target& into);
 
-  const FrameStats& stats() const { return stats_; }
+  const FrameStats& stats() const { return renderer_.stats(); }
   const SceneSetup& setup() const { return setup_; }
   // Bytes held for rendering: band (or whole-frame) colour and depth buffers, the geometry scratch, and the band
   // threads' buffers.
@@ -76,7 +76,6 @@ class SceneRenderer {
   RendererConfig banded_;  // the configuration over the renderer's own band buffers
   Renderer renderer_;
   std::unique_ptr<BandThreads> pool_;  // more than one thread only
-  FrameStats stats_;                   // the renderer's, with the pool's pixel counts when it drew the bands
 };
 
 }  // namespace fixel::platform

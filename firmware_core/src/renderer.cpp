@@ -88,9 +88,10 @@ Status Renderer::init(const RendererConfig& c) {
   if (c.color_stride < c.width * bpp) return Status::bad_config;
   if ((reinterpret_cast<uintptr_t>(c.scratch) & 7u) != 0 || (reinterpret_cast<uintptr_t>(c.depth) & 1u) != 0)
     return Status::bad_config;
-  if (c.scratch_bytes < scratch_bytes(0, 0, 0, band_count(c.height, c.band_height))) return Status::bad_config;
+  const int32_t bands = band_count(c.height, c.band_height);
+  if (c.scratch_bytes < scratch_bytes(0, 0, 0, bands)) return Status::bad_config;
   config_ = c;
-  bands_ = band_count(c.height, c.band_height);
+  bands_ = bands;
   band_divisor_ = Divisor::of(static_cast<uint32_t>(c.band_height));
   ready_ = true;
   in_frame_ = false;
@@ -451,8 +452,9 @@ void Renderer::finish_band(BandWorker& w, const BandBuffers& band) const {
   if (w.sink) w.sink(w.user, Band{&band.color, band.depth, band.y_begin, band.y_end});
 }
 
-// The bins, after the frame's vertices: one word per band, then the triangles sorted by first band.
-const uint32_t* Renderer::bin_ends() const { return reinterpret_cast<const uint32_t*>(vertices() + vertex_count_); }
+// The bins, after the frame's vertices: one word per band, then the triangles sorted by first band, then the list
+// memory end_frame()'s worker uses.
+uint32_t* Renderer::bin_ends() const { return reinterpret_cast<uint32_t*>(vertices() + vertex_count_); }
 
 // Bins, in the space every draw reserved for it (free_bytes() keeps it back): a stable counting sort of the
 // triangles by first band. A full frame needs none: it draws every triangle in submission order.
@@ -462,7 +464,7 @@ Status Renderer::finish_geometry() {
   binned_ = true;
   if (bands_ == 1) return Status::ok;
   const uint32_t bands = uint32_t(bands_);
-  uint32_t* bin_end = reinterpret_cast<uint32_t*>(vertices() + vertex_count_);
+  uint32_t* bin_end = bin_ends();
   uint32_t* sorted = bin_end + bands;
   for (uint32_t b = 0; b < bands; ++b) bin_end[b] = 0;
   for (uint32_t t = 0; t < triangle_count_; ++t)
@@ -528,8 +530,7 @@ Status Renderer::render_bands(BandWorker& w) const {
 
 Status Renderer::end_frame(BandSink sink, void* user) {
   if (const Status s = finish_geometry(); s != Status::ok) return s;
-  // The lists sit after the bins, in the space free_bytes() kept back.
-  uint32_t* lists = reinterpret_cast<uint32_t*>(vertices() + vertex_count_) + bands_ + triangle_count_;
+  uint32_t* lists = bin_ends() + bands_ + triangle_count_;  // in the space free_bytes() kept back
   BandWorker w{config_.color, config_.color_stride, config_.depth, lists, 0, 1, sink, user, {}};
   const Status s = render_bands(w);
   add_band_counters(w.counters);

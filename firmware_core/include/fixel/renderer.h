@@ -181,7 +181,7 @@ class Renderer {
   void clear_band(const BandBuffers& band) const;
   void rasterize(uint32_t triangle_index, const BandBuffers& band, RasterCounters& counters) const;
   void finish_band(BandWorker& worker, const BandBuffers& band) const;
-  const uint32_t* bin_ends() const;
+  uint32_t* bin_ends() const;
 
   RendererConfig config_{};
   bool ready_ = false;
