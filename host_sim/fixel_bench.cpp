@@ -61,13 +61,21 @@ __attribute__((noinline)) void render_frame(Bench& b, int frame, platform::BandT
   b.renderer.add_band_counters(counters);
 }
 
-// The part of a frame no pool shares: the geometry, binned. Its share of one thread's frame bounds the speed-up.
-double time_geometry(Bench& b, int frame) {
+// Milliseconds that `work` takes.
+template <class Work>
+double time_ms(Work&& work) {
   const auto t0 = std::chrono::steady_clock::now();
-  draw_geometry(b, frame);
-  b.renderer.finish_geometry();
+  work();
   const auto t1 = std::chrono::steady_clock::now();
   return std::chrono::duration<double, std::milli>(t1 - t0).count();
+}
+
+// The part of a frame no pool shares: the geometry, binned. Its share of one thread's frame bounds the speed-up.
+double time_geometry(Bench& b, int frame) {
+  return time_ms([&] {
+    draw_geometry(b, frame);
+    b.renderer.finish_geometry();
+  });
 }
 
 // The frame times of one way of rendering, and its frames' statistics summed.
@@ -77,10 +85,7 @@ struct Series {
 };
 
 void time_frame(Bench& b, int frame, platform::BandThreads* pool, Series& series) {
-  const auto t0 = std::chrono::steady_clock::now();
-  render_frame(b, frame, pool);
-  const auto t1 = std::chrono::steady_clock::now();
-  series.ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+  series.ms.push_back(time_ms([&] { render_frame(b, frame, pool); }));
   series.total += b.renderer.stats();
 }
 
@@ -155,15 +160,14 @@ void init_bench(Bench& b, Buffers& buf, const bench::Case& c, const Options& o) 
 void time_pipelined(Bench (&pair)[2], int frame, platform::BandThreads& pool, Series& series) {
   Bench& current = pair[frame % 2];
   Bench& next = pair[(frame + 1) % 2];
-  const auto t0 = std::chrono::steady_clock::now();
-  pool.start(current.renderer, current.config, nullptr, nullptr);
-  draw_geometry(next, frame + 1);
-  next.renderer.finish_geometry();
   RasterCounters counters;
-  pool.finish(counters);
-  const auto t1 = std::chrono::steady_clock::now();
+  series.ms.push_back(time_ms([&] {
+    pool.start(current.renderer, current.config, nullptr, nullptr);
+    draw_geometry(next, frame + 1);
+    next.renderer.finish_geometry();
+    pool.finish(counters);
+  }));
   current.renderer.add_band_counters(counters);
-  series.ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
   series.total += current.renderer.stats();
 }
 
