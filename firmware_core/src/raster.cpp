@@ -261,11 +261,237 @@ constexpr int source_attribute(int i) {
   return (Span::attribute_count == 8 && i >= 5) ? i + 1 : i;
 }
 
-// One triangle into one band: setup (gradients from one inverse of the area), then the rows, each a span.
+// Value i of a vertex for the span loop: s, then the attributes the span interpolates.
 template <class Span>
-FIXEL_SCALAR void rasterize(const FrameVertex* const in[3], const int32_t flat[3], const RasterState& st, const BandBuffers& band,
-               RasterCounters& counters) {
-  constexpr int n = 1 + Span::attribute_count;  // s, then the attributes
+FIXEL_INLINE int64_t vertex_value(const FrameVertex* v, int i) {
+  return i == 0 ? int64_t{v->screen.s} : int64_t{v->v.attr[source_attribute<Span>(i - 1)]};
+}
+
+// A triangle sorted by y (a on top), with what both forms of its planes and the row walk need.
+struct SortedTriangle {
+  const FrameVertex *va, *vb, *vc;
+  ScreenPos a, b, c;
+  int64_t area2;
+  narrow_int e1x, e1y, e2x, e2y;  // b − a and c − a: below 2^22 within the guard band
+};
+
+// The attribute planes in today's exact form, for any triangle in the guard band: gradients per pixel with 8 extra
+// fraction bits from one inverse of the area, and each row's start at column 0 exact in 64 bits (raster.h).
+template <class Span>
+struct WidePlanes {
+  static constexpr int n = 1 + Span::attribute_count;  // s, then the attributes
+  uint64_t column[n], row_step[n], pixel_step[n];
+  uint32_t step[n];  // per pixel along a span: g8 rounded to whole units
+
+  void set_up(const SortedTriangle& t, int32_t row_begin);
+  FIXEL_INLINE void span_start(int32_t x0, uint32_t* start) const {
+    FIXEL_UNROLL
+    for (int i = 0; i < n; ++i) start[i] = uint32_t((column[i] + narrow_uint(x0) * pixel_step[i]) >> 8);  // x0 >= 0
+  }
+  FIXEL_INLINE void next_row() {
+    FIXEL_UNROLL
+    for (int i = 0; i < n; ++i) column[i] += row_step[i];
+  }
+};
+
+template <class Span>
+FIXEL_INLINE void WidePlanes<Span>::set_up(const SortedTriangle& t, int32_t row_begin) {
+  int64_t value_a[n], dx8[n], dy8[n];
+  bool clamped = false;
+  {
+    int64_t db[n], dc[n];
+    FIXEL_UNROLL
+    for (int i = 0; i < n; ++i) {
+      value_a[i] = vertex_value<Span>(t.va, i);
+      db[i] = vertex_value<Span>(t.vb, i) - value_a[i];
+      dc[i] = vertex_value<Span>(t.vc, i) - value_a[i];
+    }
+    const InverseArea inverse = inverse_area(t.area2);
+    if (inverse.inverse != 0) {
+      FIXEL_UNROLL
+      for (int i = 0; i < n; ++i) {
+        dx8[i] = gradient8(db[i] * t.e2y - dc[i] * t.e1y, inverse, clamped);
+        dy8[i] = gradient8(dc[i] * t.e1x - db[i] * t.e2x, inverse, clamped);
+      }
+    } else {
+      const Divisor tiny = Divisor::of(static_cast<uint32_t>(t.area2 < 0 ? -t.area2 : t.area2));
+      for (int i = 0; i < n; ++i) {
+        dx8[i] = gradient8_exact(db[i] * t.e2y - dc[i] * t.e1y, tiny, t.area2 < 0, clamped);
+        dy8[i] = gradient8_exact(dc[i] * t.e1x - db[i] * t.e2x, tiny, t.area2 < 0, clamped);
+      }
+    }
+  }
+  // A gradient beyond g8_limit (an attribute changing by more than 2^31 units a pixel: a sliver far thinner than a
+  // pixel whose vertices differ) was clamped, and its plane would run far outside the vertices' values across the
+  // triangle; the attribute is then taken as constant, the mean of its vertex values.
+  if (clamped)
+    for (int i = 0; i < n; ++i)
+      if (dx8[i] == g8_limit || dx8[i] == -g8_limit || dy8[i] == g8_limit || dy8[i] == -g8_limit) {
+        value_a[i] = (vertex_value<Span>(t.va, i) + vertex_value<Span>(t.vb, i) + vertex_value<Span>(t.vc, i)) / 3;
+        dx8[i] = dy8[i] = 0;
+      }
+  // Each attribute's start: column[i] = 256·value + 128 at the centre of pixel (0, row), exact in int64 and stepped
+  // by dy8 per row; a span's start at x0 adds x0·dx8 and drops the 8 bits (raster.h). The offsets are in 1/256
+  // pixel and the gradients per pixel with 8 fraction bits, hence the one division by 256 here.
+  const narrow_int ox = 128 - narrow_int{t.a.x}, oy = narrow_int{row_begin} * 256 + 128 - t.a.y;  // below 2^23
+  FIXEL_UNROLL
+  for (int i = 0; i < n; ++i) {
+    step[i] = uint32_t(saturate32(round_shift(dx8[i], 8)));
+    column[i] = uint64_t(value_a[i] * 256 + round_shift(ox * dx8[i] + oy * dy8[i], 8) + 128) +
+                uint64_t{Span::start_bias(i)} * 256;
+    row_step[i] = uint64_t(dy8[i]);
+    pixel_step[i] = uint64_t(dx8[i]);
+  }
+}
+
+// The attribute planes of a small triangle, in 32 bits: every value in whole units, its gradients per pixel
+// rounded to whole units, and a value at a pixel the value at the pixel holding vertex a (exact, rounded) plus whole
+// steps of the gradients, modulo 2^32. Every term is an integer, so a pixel's value does not depend on the path
+// taken to it, and a band starting anywhere gets the same bits. Its error: half a unit, plus half a unit per pixel of
+// distance from vertex a (below 32 pixels: 2^-16 of a colour level, and 16 · 2^-31 of s, where a depth code is at
+// least 2^-16 of s unless far/near passes 2^16, depth.h). WidePlanes' error grows along a span the same way, so the
+// limit of 16 pixels keeps the two alike (measured: 64 pixels changed the close-up scenes' 565 levels at a few
+// pixels that lie within 2^-16 of a level from the rounding boundary).
+// Small: every edge spans less than 2^12 in x and y, so |area2| < 2^25, and every attribute difference fits int32
+// (s is in [1, 2^31], colours below 2^28 levels, N·s below 2^30 in magnitude; Phong's p/w are checked), so the
+// numerators (below 2^44) are two widening 32 × 32-bit multiplies on a 32-bit core, and one division by |area2|
+// serves every gradient.
+template <class Span>
+struct SmallPlanes {
+  static constexpr int n = 1 + Span::attribute_count;
+  uint32_t value[n];  // at pixel (x, row) of the walk
+  uint32_t step[n], row_step[n];
+  int32_t x = 0;
+
+  static constexpr int32_t edge_limit = 1 << 12;  // 16 pixels in 1/256 pixel
+  static bool fits(const SortedTriangle& t);
+  void set_up(const SortedTriangle& t, int32_t row_begin);
+  FIXEL_INLINE void span_start(int32_t x0, uint32_t* start) {
+    const uint32_t moved = uint32_t(x0 - x);
+    x = x0;
+    FIXEL_UNROLL
+    for (int i = 0; i < n; ++i) start[i] = value[i] += moved * step[i];
+  }
+  FIXEL_INLINE void next_row() {
+    FIXEL_UNROLL
+    for (int i = 0; i < n; ++i) value[i] += row_step[i];
+  }
+};
+
+template <class Span>
+FIXEL_INLINE bool SmallPlanes<Span>::fits(const SortedTriangle& t) {
+  auto small = [](narrow_int e) { return e > -edge_limit && e < edge_limit; };
+  if (!small(t.e1x) || !small(t.e2x) || !small(t.e2y) || !small(narrow_int{t.c.x} - t.b.x)) return false;
+  if constexpr (Span::attribute_count >= 5)  // Phong: p/w (attributes 4 and 5 here) may differ by 2^32
+    for (int i = 4; i <= 5; ++i) {
+      const int64_t va = vertex_value<Span>(t.va, i), vb = vertex_value<Span>(t.vb, i), vc = vertex_value<Span>(t.vc, i);
+      const int64_t low = va < vb ? (va < vc ? va : vc) : (vb < vc ? vb : vc);
+      const int64_t high = va > vb ? (va > vc ? va : vc) : (vb > vc ? vb : vc);
+      if (high - low > int64_t{int32_max}) return false;
+    }
+  return true;
+}
+
+// A small triangle's gradient, 256·num / area2 per pixel, rounded to whole units (ties away from zero), exact:
+// area2's divisor serves every attribute (divide.h: one reciprocal per triangle on a 32-bit core). False when the
+// result would reach 2^31 units a pixel (the attribute is then constant, as WidePlanes does at g8_limit).
+struct AreaDivisor {
+  Divisor divisor;  // |area2|, below 2^25
+  uint64_t limit;   // |area2| · 2^23: |num| below it keeps 256·|num| / |area2| below 2^31
+  bool negative;
+};
+
+FIXEL_INLINE AreaDivisor area_divisor(int64_t area2) {
+  const auto a = static_cast<uint32_t>(area2 < 0 ? -area2 : area2);
+  return {Divisor::of(a), uint64_t{a} << 23, area2 < 0};
+}
+
+FIXEL_INLINE bool gradient32(int64_t num, const AreaDivisor& area, uint32_t& g) {
+  const uint64_t m = num < 0 ? uint64_t(-num) : uint64_t(num);  // below 2^44
+  if (m >= area.limit) return false;
+  const uint32_t q = area.divisor.floor(m * 256 + area.divisor.d / 2);  // at most 2^31
+  if (q > uint32_t{int32_max}) return false;
+  g = ((num < 0) != area.negative) ? 0u - q : q;
+  return true;
+}
+
+template <class Span>
+FIXEL_INLINE void SmallPlanes<Span>::set_up(const SortedTriangle& t, int32_t row_begin) {
+  const AreaDivisor area = area_divisor(t.area2);
+  // The pixel holding vertex a, and the offset of its centre from a (1/256 pixel, in [−127, 128]).
+  const int32_t xa = t.a.x >> 8, ya = t.a.y >> 8;
+  const narrow_int ox = narrow_int{xa} * 256 + 128 - t.a.x, oy = narrow_int{ya} * 256 + 128 - t.a.y;
+  FIXEL_UNROLL
+  for (int i = 0; i < n; ++i) {
+    const int64_t va = vertex_value<Span>(t.va, i);  // s reaches 2^31
+    const auto db = static_cast<narrow_int>(vertex_value<Span>(t.vb, i) - va);
+    const auto dc = static_cast<narrow_int>(vertex_value<Span>(t.vc, i) - va);
+    uint32_t gx, gy;
+    int64_t at_a;
+    if (gradient32(int64_t{db} * t.e2y - int64_t{dc} * t.e1y, area, gx) &&
+        gradient32(int64_t{dc} * t.e1x - int64_t{db} * t.e2x, area, gy)) {
+      at_a = va + ((int64_t{ox} * int32_t(gx) + int64_t{oy} * int32_t(gy) + 128) >> 8);
+    } else {  // beyond 2^31 units a pixel: constant, the mean of the vertex values (as WidePlanes)
+      at_a = (vertex_value<Span>(t.va, i) + vertex_value<Span>(t.vb, i) + vertex_value<Span>(t.vc, i)) / 3;
+      gx = gy = 0;
+    }
+    step[i] = gx;
+    row_step[i] = gy;
+    // At pixel (0, row_begin), modulo 2^32.
+    value[i] = uint32_t(at_a) + Span::start_bias(i) - uint32_t(xa) * gx + uint32_t(row_begin - ya) * gy;
+  }
+}
+
+// The rows of one triangle in one band, with either form of the planes. Two passes over chunks of rows: the edge
+// walk into a small array of spans, then the spans. Each pass keeps its own few values in registers; the colour
+// stores are bytes, which may alias anything behind a pointer, so everything the span pass reads is a local.
+template <class Span, class Planes>
+FIXEL_INLINE void walk_rows(const SortedTriangle& t, Planes& planes, int32_t row_begin, int32_t row_end,
+                            const SpanConstants& constants, const BandBuffers& band, TriangleCounts& counts) {
+  constexpr int n = Planes::n;
+  const int32_t mid_row = row_at_or_below(t.b.y);
+  const int32_t width = band.color.width;
+  const int32_t stride = band.color.stride;
+  uint8_t* crow = band.color.pixels + (row_begin - band.y_begin) * stride;
+  uint16_t* zrow = band.depth + (row_begin - band.y_begin) * width;
+
+  // area2 > 0: the middle vertex is right of the long edge a→c, which is then the left edge.
+  const bool long_edge_left = t.area2 > 0;
+  EdgeWalk left, right;
+  (long_edge_left ? left : right).start(t.a, t.c, row_begin);
+  (long_edge_left ? right : left).start(row_begin < mid_row ? t.a : t.b, row_begin < mid_row ? t.b : t.c, row_begin);
+  for (int32_t row = row_begin; row < row_end;) {
+    const int count = row_end - row > span_chunk ? span_chunk : row_end - row;
+    SpanExtent extent[span_chunk];
+    for (int k = 0; k < count; ++k) {
+      if (row + k == mid_row && row + k != row_begin) {
+        if (long_edge_left)
+          right.start(t.b, t.c, mid_row);
+        else
+          left.start(t.b, t.c, mid_row);
+      }
+      extent[k] = {left.x > 0 ? left.x : 0, right.x < width ? right.x : width};
+      left.next_row();
+      right.next_row();
+    }
+    for (int k = 0; k < count; ++k, ++row) {
+      const int32_t x0 = extent[k].x0, x1 = extent[k].x1;
+      if (x0 < x1) {
+        uint32_t start[n];
+        planes.span_start(x0, start);
+        Span::fill(crow, zrow, x0, x1, row, start, planes.step, constants, counts);
+      }
+      planes.next_row();
+      crow += stride;
+      zrow += width;
+    }
+  }
+}
+
+// One triangle into one band: the planes (32-bit for a small triangle, else exact in 64 bits), then the rows.
+template <class Span>
+FIXEL_SCALAR void rasterize(const FrameVertex* const in[3], const int32_t flat[3], const RasterState& st,
+                            const BandBuffers& band, RasterCounters& counters) {
   const FrameVertex* va = in[0];
   const FrameVertex* vb = in[1];
   const FrameVertex* vc = in[2];
@@ -277,121 +503,27 @@ FIXEL_SCALAR void rasterize(const FrameVertex* const in[3], const int32_t flat[3
   if (vb->screen.y < va->screen.y) swap(va, vb);
   if (vc->screen.y < va->screen.y) swap(va, vc);
   if (vc->screen.y < vb->screen.y) swap(vb, vc);
-  const ScreenPos a = va->screen, b = vb->screen, c = vc->screen;
-  const int64_t area2 = screen_area2(a.x, a.y, b.x, b.y, c.x, c.y);
-  if (area2 == 0) return;
+  SortedTriangle t{va, vb, vc, va->screen, vb->screen, vc->screen, 0, 0, 0, 0, 0};
+  t.area2 = screen_area2(t.a.x, t.a.y, t.b.x, t.b.y, t.c.x, t.c.y);
+  if (t.area2 == 0) return;
 
-  const int32_t mid_row = row_at_or_below(b.y);
-  const int32_t first_row = row_at_or_below(a.y), end_row = row_at_or_below(c.y);
+  const int32_t first_row = row_at_or_below(t.a.y), end_row = row_at_or_below(t.c.y);
   const int32_t row_begin = first_row > band.y_begin ? first_row : band.y_begin;
   const int32_t row_end = end_row < band.y_end ? end_row : band.y_end;
   if (row_begin >= row_end) return;
+  t.e1x = narrow_int{t.b.x} - t.a.x, t.e1y = narrow_int{t.b.y} - t.a.y;
+  t.e2x = narrow_int{t.c.x} - t.a.x, t.e2y = narrow_int{t.c.y} - t.a.y;
 
-  // Gradients per pixel, all from the same edge vectors and one inverse of the area.
-  const narrow_int e1x = narrow_int{b.x} - a.x, e1y = narrow_int{b.y} - a.y;  // below 2^22 within the guard band
-  const narrow_int e2x = narrow_int{c.x} - a.x, e2y = narrow_int{c.y} - a.y;
-  int64_t value_a[n];
-  int64_t dx8[n], dy8[n];
-  bool clamped = false;
-  {
-    int64_t db[n], dc[n];
-    value_a[0] = a.s;
-    db[0] = int64_t{b.s} - a.s;
-    dc[0] = int64_t{c.s} - a.s;
-    FIXEL_UNROLL
-    for (int i = 1; i < n; ++i) {
-      const int k = source_attribute<Span>(i - 1);
-      value_a[i] = va->v.attr[k];
-      db[i] = int64_t{vb->v.attr[k]} - va->v.attr[k];
-      dc[i] = int64_t{vc->v.attr[k]} - va->v.attr[k];
-    }
-    const InverseArea inverse = inverse_area(area2);
-    if (inverse.inverse != 0) {
-      FIXEL_UNROLL
-      for (int i = 0; i < n; ++i) {
-        dx8[i] = gradient8(db[i] * e2y - dc[i] * e1y, inverse, clamped);
-        dy8[i] = gradient8(dc[i] * e1x - db[i] * e2x, inverse, clamped);
-      }
-    } else {
-      const Divisor tiny = Divisor::of(static_cast<uint32_t>(area2 < 0 ? -area2 : area2));
-      for (int i = 0; i < n; ++i) {
-        dx8[i] = gradient8_exact(db[i] * e2y - dc[i] * e1y, tiny, area2 < 0, clamped);
-        dy8[i] = gradient8_exact(dc[i] * e1x - db[i] * e2x, tiny, area2 < 0, clamped);
-      }
-    }
-  }
-  // A gradient beyond g8_limit (an attribute changing by more than 2^31 units a pixel: a sliver far thinner than a
-  // pixel whose vertices differ) was clamped, and its plane would run far outside the vertices' values across the
-  // triangle; the attribute is then taken as constant, the mean of its vertex values.
-  if (clamped)
-    for (int i = 0; i < n; ++i)
-      if (dx8[i] == g8_limit || dx8[i] == -g8_limit || dy8[i] == g8_limit || dy8[i] == -g8_limit) {
-        const int k = source_attribute<Span>(i - 1);
-        value_a[i] = i == 0 ? (int64_t{a.s} + b.s + c.s) / 3
-                            : (int64_t{va->v.attr[k]} + vb->v.attr[k] + vc->v.attr[k]) / 3;
-        dx8[i] = dy8[i] = 0;
-      }
-  uint32_t step[n];  // per pixel along a span: g8 rounded to whole units
-  FIXEL_UNROLL
-  for (int i = 0; i < n; ++i) step[i] = uint32_t(saturate32(round_shift(dx8[i], 8)));
-
-  // Each attribute's start: column[i] = 256·value + 128 at the centre of pixel (0, row), exact in int64 and stepped
-  // by dy8 per row; a span's start at x0 adds x0·dx8 and drops the 8 bits (raster.h). The offsets are in 1/256
-  // pixel and the gradients per pixel with 8 fraction bits, hence the one division by 256 here.
-  uint64_t column[n], row_step[n], pixel_step[n];
-  {
-    const narrow_int ox = 128 - narrow_int{a.x}, oy = narrow_int{row_begin} * 256 + 128 - a.y;  // below 2^23
-    FIXEL_UNROLL
-    for (int i = 0; i < n; ++i) {
-      column[i] = uint64_t(value_a[i] * 256 + round_shift(ox * dx8[i] + oy * dy8[i], 8) + 128) +
-                  uint64_t{Span::start_bias(i)} * 256;
-      row_step[i] = uint64_t(dy8[i]);
-      pixel_step[i] = uint64_t(dx8[i]);
-    }
-  }
-
-  // Two passes over chunks of rows: the edge walk into a small array of spans, then the spans. Each pass keeps its
-  // own few values in registers; the colour stores are bytes, which may alias anything behind a pointer, so
-  // everything the span pass reads is a local.
   const SpanConstants constants{&st.depth, flat, st.shade};
   TriangleCounts counts;
-  const int32_t width = band.color.width;
-  const int32_t stride = band.color.stride;
-  uint8_t* crow = band.color.pixels + (row_begin - band.y_begin) * stride;
-  uint16_t* zrow = band.depth + (row_begin - band.y_begin) * width;
-
-  // area2 > 0: the middle vertex is right of the long edge a→c, which is then the left edge.
-  const bool long_edge_left = area2 > 0;
-  EdgeWalk left, right;
-  (long_edge_left ? left : right).start(a, c, row_begin);
-  (long_edge_left ? right : left).start(row_begin < mid_row ? a : b, row_begin < mid_row ? b : c, row_begin);
-  for (int32_t row = row_begin; row < row_end;) {
-    const int count = row_end - row > span_chunk ? span_chunk : row_end - row;
-    SpanExtent extent[span_chunk];
-    for (int k = 0; k < count; ++k) {
-      if (row + k == mid_row && row + k != row_begin) {
-        if (long_edge_left)
-          right.start(b, c, mid_row);
-        else
-          left.start(b, c, mid_row);
-      }
-      extent[k] = {left.x > 0 ? left.x : 0, right.x < width ? right.x : width};
-      left.next_row();
-      right.next_row();
-    }
-    for (int k = 0; k < count; ++k, ++row) {
-      const int32_t x0 = extent[k].x0, x1 = extent[k].x1;
-      if (x0 < x1) {
-        uint32_t start[n];
-        FIXEL_UNROLL
-        for (int i = 0; i < n; ++i) start[i] = uint32_t((column[i] + narrow_uint(x0) * pixel_step[i]) >> 8);  // x0 >= 0
-        Span::fill(crow, zrow, x0, x1, row, start, step, constants, counts);
-      }
-      FIXEL_UNROLL
-      for (int i = 0; i < n; ++i) column[i] += row_step[i];
-      crow += stride;
-      zrow += width;
-    }
+  if (SmallPlanes<Span>::fits(t)) {
+    SmallPlanes<Span> planes;
+    planes.set_up(t, row_begin);
+    walk_rows<Span>(t, planes, row_begin, row_end, constants, band, counts);
+  } else {
+    WidePlanes<Span> planes;
+    planes.set_up(t, row_begin);
+    walk_rows<Span>(t, planes, row_begin, row_end, constants, band, counts);
   }
   counters.tested += counts.tested;
   counters.written += counts.tested - counts.rejected;

@@ -17,14 +17,19 @@
 //   lies between the vertex values and the accumulated error is below 2^-8 of a colour level, so no wrap occurs in
 //   practice and the pack needs no clamp (raster.cpp has the derivation).
 //
-// Interpolation: s = near/w (depth) is linear in screen space and interpolated exactly. Gouraud colours are
-// interpolated linearly in screen space (README "exact rules"). Phong interpolates N·s and p/w, both linear in
-// screen space: normalizing them gives exactly the perspective-correct normal and view direction, with no division
-// per pixel. Attributes are set up once per triangle as gradients. Each attribute's value at column 0 of the row,
-// 256·value + 128 (the plane at that pixel centre before rounding), is kept exact in 64 bits and stepped by 256·dy
-// per row; a span's start adds x0·256·dx and drops 8 bits: the plane equation evaluated at (x0, row) and rounded,
-// exactly, so the result does not depend on where a band starts (|256·value| < 2^40 and the offsets' products are
-// below 2^23 · 2^31 = 2^54 within the guard band; the sums are taken modulo 2^64 and only their low 40 bits are used).
+// Interpolation: s = near/w (depth) is linear in screen space. Gouraud colours are interpolated linearly in screen
+// space (README "exact rules"). Phong interpolates N·s and p/w, both linear in screen space: normalizing them gives
+// exactly the perspective-correct normal and view direction, with no division per pixel. Attributes are set up once
+// per triangle as gradients, in one of two forms (raster.cpp):
+// - a small triangle (every edge under 16 pixels in x and y: most of a mesh's) keeps 32-bit state: gradients in
+//   whole units, the exact rounded value at the pixel holding its top vertex, and whole steps from there, modulo
+//   2^32 (error: half a unit, plus half a unit per pixel of distance from that pixel, below 32 pixels);
+// - any other triangle: each attribute's value at column 0 of the row, 256·value + 128 (the plane at that pixel
+//   centre before rounding), is kept exact in 64 bits and stepped by 256·dy per row; a span's start adds x0·256·dx
+//   and drops 8 bits: the plane equation evaluated at (x0, row) and rounded, exactly (|256·value| < 2^40 and the
+//   offsets' products are below 2^23 · 2^31 = 2^54 within the guard band; the sums are taken modulo 2^64 and only
+//   their low 40 bits are used).
+// Either way every step is an integer, so a pixel's value does not depend on where a band starts.
 #pragma once
 #include <cstdint>
 
