@@ -6,7 +6,8 @@
 #   tools/bench-stages.sh [build-dir] [case]        (default: build standard)
 # The rasterizer's lines are split by the code they are in (firmware_core/src/raster.cpp): the span loops (from
 # `struct ColorSpan {` to the attribute map after them) and depth.h / target.h are per pixel; the row loop (from
-# `for (int32_t row = row_begin` to the end of rasterize) and EdgeWalk::next_row per row; the rest is set-up. Lighting
+# `for (int32_t row = row_begin` to the end of walk_rows) and the per-row methods (EdgeWalk::next_row, the planes'
+# span_start and next_row) per row; the rest of the rasterizer's functions is set-up. Lighting
 # is per lit vertex where light_vertex calls it (Gouraud, Phong's normals); Phong's per-pixel lighting counts as
 # pixel work and flat's per-face lighting as triangle work; Phong's per-vertex p/w as vertex work.
 set -euo pipefail
@@ -33,18 +34,23 @@ pixel_begin=$(line_of 'struct ColorSpan {')
 pixel_end=$(line_of '// Which FrameVertex attribute')
 row_begin=$(line_of 'for (int32_t row = row_begin; row < row_end;)')
 row_end=$(awk -v from="$row_begin" 'NR > from && /^}/ { print NR; exit }' "$raster")
-next_row_begin=$(line_of 'void next_row() {')
-next_row_end=$(awk -v from="$next_row_begin" 'NR > from && /^  }/ { print NR; exit }' "$raster")
+# The per-row methods (EdgeWalk::next_row, each planes' span_start and next_row): "first-last" line ranges.
+per_row=$(awk '/void (next_row\(\)|span_start\()/ { from = NR } from && NR > from && /^  }/ { printf "%d-%d ", from, NR; from = 0 }' "$raster")
 
 # Self cost by stage. In callgrind's uncompressed format a cost line is "LINE COST"; fl= names the function's file,
 # fi=/fe= the file of inlined code, fn= the function; the line after calls= is a callee's inclusive cost: skipped.
 costs=$(awk -v pb="$pixel_begin" -v pe="$pixel_end" -v rb="$row_begin" -v re="$row_end" \
-            -v nb="$next_row_begin" -v ne="$next_row_end" '
+            -v per_row="$per_row" '
+  function in_ranges(line, ranges,    n, r, i, b) {
+    n = split(ranges, r, " ")
+    for (i = 1; i <= n; ++i) { split(r[i], b, "-"); if (line >= b[1] + 0 && line <= b[2] + 0) return 1 }
+    return 0
+  }
   function stage_of(line) {
-    if (fn ~ /rasterize</) {
+    if (fn ~ /rasterize<|walk_rows<|Span<.*::fill|Planes</) {
       if (current ~ /(depth|target)\.h$/) return "pixel"
       if (current ~ /raster\.cpp$/ && line >= pb && line < pe) return "pixel"
-      if (current ~ /raster\.cpp$/ && ((line >= rb && line <= re) || (line >= nb && line <= ne))) return "row"
+      if (current ~ /raster\.cpp$/ && ((line >= rb && line <= re) || in_ranges(line, per_row))) return "row"
       return "setup"
     }
     if (fn ~ /vertex_stage|project_phong/) return "vertex"
