@@ -8,6 +8,7 @@
 
 #include <bit>
 #include <cstddef>
+#include <type_traits>
 
 namespace fixel {
 
@@ -163,15 +164,17 @@ struct SpanConstants {
 // The span loops. Each interpolates exactly what its mode needs (TinyGL's one-loop-per-attribute-set), with the
 // depth test in front: s below s_far is beyond the far plane, otherwise code < stored wins. Value 0 of `start` and
 // `step` is s; the attributes follow. Each counts its span's pixels as tested and the rejected ones, in the triangle's
-// 32-bit counts (the frame's 64-bit counters take them once per triangle).
+// 32-bit counts (the frame's 64-bit counters take them once per triangle). Each is inlined into both forms of the row
+// walk: GCC leaves the Phong loop out of line once it has two callers, a call per row (measured +0.7 M a frame on x86-64).
 // Flat and Gouraud share one loop: Gouraud steps the colour along the span; flat holds the triangle's colour, its
 // steps the constant 0, which the compiler folds away, so each is its own loop with nothing of the other in it.
 template <PixelFormat F, bool Dither, bool Interpolated>
 struct ColorSpan {
   static constexpr int attribute_count = Interpolated ? 3 : 0;
   static constexpr uint32_t start_bias(int i) { return i == 0 ? 0 : Rounding<Dither>::at_start; }
-  static void fill(uint8_t* crow, uint16_t* zrow, int32_t x0, int32_t x1, int32_t row, const uint32_t* start,
-                   const uint32_t* step, const SpanConstants& k, TriangleCounts& counts) {
+  FIXEL_INLINE static void fill(uint8_t* crow, uint16_t* zrow, int32_t x0, int32_t x1, int32_t row,
+                                const uint32_t* start, const uint32_t* step, const SpanConstants& k,
+                                TriangleCounts& counts) {
     const DepthParams& depth = *k.depth;
     uint32_t s = start[0], r, g, b, dr = 0, dg = 0, db = 0;
     const uint32_t ds = step[0];
@@ -210,8 +213,9 @@ struct PhongSpan {
   // N·s (3), p/w in x and y (2), and with vertex colours their levels (3; kept at attributes 6..8).
   static constexpr int attribute_count = Colors ? 8 : 5;
   static constexpr uint32_t start_bias(int) { return 0; }
-  static void fill(uint8_t* crow, uint16_t* zrow, int32_t x0, int32_t x1, int32_t row, const uint32_t* start,
-                   const uint32_t* step, const SpanConstants& k, TriangleCounts& counts) {
+  FIXEL_INLINE static void fill(uint8_t* crow, uint16_t* zrow, int32_t x0, int32_t x1, int32_t row,
+                                const uint32_t* start, const uint32_t* step, const SpanConstants& k,
+                                TriangleCounts& counts) {
     constexpr ChannelMax max = channel_max(F);
     const DepthParams& depth = *k.depth;
     const ShadeContext& shade_context = *k.shade;
@@ -344,12 +348,13 @@ FIXEL_INLINE void WidePlanes<Span>::set_up(const SortedTriangle& t, int32_t row_
   }
 }
 
-// The attribute planes of a small triangle, in 32 bits: every value in whole units, its gradients per pixel
-// rounded to whole units, and a value at a pixel the value at the pixel holding vertex a (exact, rounded) plus whole
-// steps of the gradients, modulo 2^32. Every term is an integer, so a pixel's value does not depend on the path
-// taken to it, and a band starting anywhere gets the same bits. Its error: half a unit, plus half a unit per pixel of
-// distance from vertex a (below 32 pixels: 2^-16 of a colour level, and 16 · 2^-31 of s, where a depth code is at
-// least 2^-16 of s unless far/near passes 2^16, depth.h). WidePlanes' error grows along a span the same way, so the
+// The attribute planes of a small triangle, in 32 bits: its gradients per pixel rounded to whole units, and the value
+// at a pixel centre the plane through vertex a with those gradients, rounded: a's value plus (X·gx + Y·gy) / 256
+// rounded, X and Y the centre's offsets from a in 1/256 pixel. It is taken at pixel (0, row_begin) and stepped from
+// there by whole gradients, modulo 2^32, which is the same rounding anywhere (256·g / 256 is whole), so a band
+// starting anywhere gets the same bits. Its error: half a unit, plus half a unit per pixel of distance from vertex a
+// (below 32 pixels inside the triangle: 2^-16 of a colour level, and 16 · 2^-31 of s, where a depth code is at least
+// 2^-16 of s unless far/near passes 2^16, depth.h). WidePlanes' error grows along a span the same way, so the
 // limit of 16 pixels keeps the two alike (measured: 64 pixels changed the close-up scenes' 565 levels at a few
 // pixels that lie within 2^-16 of a level from the rounding boundary).
 // Small: every edge spans less than 2^12 in x and y, so |area2| < 2^25, and every attribute difference fits int32
@@ -384,7 +389,8 @@ FIXEL_INLINE bool SmallPlanes<Span>::fits(const SortedTriangle& t) {
   if (!small(t.e1x) || !small(t.e2x) || !small(t.e2y) || !small(narrow_int{t.c.x} - t.b.x)) return false;
   if constexpr (Span::attribute_count >= 5)  // Phong: p/w (attributes 4 and 5 here) may differ by 2^32
     for (int i = 4; i <= 5; ++i) {
-      const int64_t va = vertex_value<Span>(t.va, i), vb = vertex_value<Span>(t.vb, i), vc = vertex_value<Span>(t.vc, i);
+      const int64_t va = vertex_value<Span>(t.va, i), vb = vertex_value<Span>(t.vb, i);
+      const int64_t vc = vertex_value<Span>(t.vc, i);
       const int64_t low = va < vb ? (va < vc ? va : vc) : (vb < vc ? vb : vc);
       const int64_t high = va > vb ? (va > vc ? va : vc) : (vb > vc ? vb : vc);
       if (high - low > int64_t{int32_max}) return false;
@@ -394,10 +400,10 @@ FIXEL_INLINE bool SmallPlanes<Span>::fits(const SortedTriangle& t) {
 
 // A small triangle's gradient, 256·num / area2 per pixel, rounded to whole units (ties away from zero), exact:
 // area2's divisor serves every attribute (divide.h: one reciprocal per triangle on a 32-bit core). False when the
-// result would reach 2^31 units a pixel (the attribute is then constant, as WidePlanes does at g8_limit).
+// result reaches 2^31 units a pixel (the attribute is then constant, as WidePlanes does at g8_limit).
 struct AreaDivisor {
   Divisor divisor;  // |area2|, below 2^25
-  uint64_t limit;   // |area2| · 2^23: |num| below it keeps 256·|num| / |area2| below 2^31
+  uint64_t limit;   // |area2| · 2^23: from |num| there on, the result reaches 2^31 (and the reciprocal's bound)
   bool negative;
 };
 
@@ -407,38 +413,38 @@ FIXEL_INLINE AreaDivisor area_divisor(int64_t area2) {
 }
 
 FIXEL_INLINE bool gradient32(int64_t num, const AreaDivisor& area, uint32_t& g) {
-  const uint64_t m = num < 0 ? uint64_t(-num) : uint64_t(num);  // below 2^44
-  if (m >= area.limit) return false;
-  const uint32_t q = area.divisor.floor(m * 256 + area.divisor.d / 2);  // at most 2^31
-  if (q > uint32_t{int32_max}) return false;
-  g = ((num < 0) != area.negative) ? 0u - q : q;
+  if constexpr (!std::is_same_v<Divisor, NativeDivisor>) {  // the reciprocal needs its quotient below 2^32
+    const uint64_t m = num < 0 ? uint64_t(-num) : uint64_t(num);
+    if (m >= area.limit) return false;
+  }
+  const int64_t q = round_divide(num * 256, area.divisor);  // |num| < 2^44
+  if (uint64_t(q + int32_max) > 2 * uint64_t{int32_max}) return false;
+  g = uint32_t(area.negative ? -q : q);
   return true;
 }
 
 template <class Span>
 FIXEL_INLINE void SmallPlanes<Span>::set_up(const SortedTriangle& t, int32_t row_begin) {
   const AreaDivisor area = area_divisor(t.area2);
-  // The pixel holding vertex a, and the offset of its centre from a (1/256 pixel, in [−127, 128]).
-  const int32_t xa = t.a.x >> 8, ya = t.a.y >> 8;
-  const narrow_int ox = narrow_int{xa} * 256 + 128 - t.a.x, oy = narrow_int{ya} * 256 + 128 - t.a.y;
+  // The centre of pixel (0, row_begin) from vertex a, in 1/256 pixel: below 2^22, so each product below 2^53.
+  const narrow_int ox = 128 - narrow_int{t.a.x}, oy = narrow_int{row_begin} * 256 + 128 - t.a.y;
   FIXEL_UNROLL
   for (int i = 0; i < n; ++i) {
     const int64_t va = vertex_value<Span>(t.va, i);  // s reaches 2^31
     const auto db = static_cast<narrow_int>(vertex_value<Span>(t.vb, i) - va);
     const auto dc = static_cast<narrow_int>(vertex_value<Span>(t.vc, i) - va);
     uint32_t gx, gy;
-    int64_t at_a;
+    int64_t at_origin;
     if (gradient32(int64_t{db} * t.e2y - int64_t{dc} * t.e1y, area, gx) &&
         gradient32(int64_t{dc} * t.e1x - int64_t{db} * t.e2x, area, gy)) {
-      at_a = va + ((int64_t{ox} * int32_t(gx) + int64_t{oy} * int32_t(gy) + 128) >> 8);
+      at_origin = va + ((int64_t{ox} * int32_t(gx) + int64_t{oy} * int32_t(gy) + 128) >> 8);
     } else {  // beyond 2^31 units a pixel: constant, the mean of the vertex values (as WidePlanes)
-      at_a = (vertex_value<Span>(t.va, i) + vertex_value<Span>(t.vb, i) + vertex_value<Span>(t.vc, i)) / 3;
+      at_origin = (vertex_value<Span>(t.va, i) + vertex_value<Span>(t.vb, i) + vertex_value<Span>(t.vc, i)) / 3;
       gx = gy = 0;
     }
     step[i] = gx;
     row_step[i] = gy;
-    // At pixel (0, row_begin), modulo 2^32.
-    value[i] = uint32_t(at_a) + Span::start_bias(i) - uint32_t(xa) * gx + uint32_t(row_begin - ya) * gy;
+    value[i] = uint32_t(at_origin) + Span::start_bias(i);
   }
 }
 
@@ -446,9 +452,11 @@ FIXEL_INLINE void SmallPlanes<Span>::set_up(const SortedTriangle& t, int32_t row
 // walk into a small array of spans, then the spans. Each pass keeps its own few values in registers; the colour
 // stores are bytes, which may alias anything behind a pointer, so everything the span pass reads is a local.
 template <class Span, class Planes>
-FIXEL_INLINE void walk_rows(const SortedTriangle& t, Planes& planes, int32_t row_begin, int32_t row_end,
-                            const SpanConstants& constants, const BandBuffers& band, TriangleCounts& counts) {
+FIXEL_INLINE void walk_rows(const SortedTriangle& t, int32_t row_begin, int32_t row_end, const SpanConstants& constants,
+                            const BandBuffers& band, TriangleCounts& counts) {
   constexpr int n = Planes::n;
+  Planes planes;
+  planes.set_up(t, row_begin);
   const int32_t mid_row = row_at_or_below(t.b.y);
   const int32_t width = band.color.width;
   const int32_t stride = band.color.stride;
@@ -516,15 +524,10 @@ FIXEL_SCALAR void rasterize(const FrameVertex* const in[3], const int32_t flat[3
 
   const SpanConstants constants{&st.depth, flat, st.shade};
   TriangleCounts counts;
-  if (SmallPlanes<Span>::fits(t)) {
-    SmallPlanes<Span> planes;
-    planes.set_up(t, row_begin);
-    walk_rows<Span>(t, planes, row_begin, row_end, constants, band, counts);
-  } else {
-    WidePlanes<Span> planes;
-    planes.set_up(t, row_begin);
-    walk_rows<Span>(t, planes, row_begin, row_end, constants, band, counts);
-  }
+  if (SmallPlanes<Span>::fits(t))
+    walk_rows<Span, SmallPlanes<Span>>(t, row_begin, row_end, constants, band, counts);
+  else
+    walk_rows<Span, WidePlanes<Span>>(t, row_begin, row_end, constants, band, counts);
   counters.tested += counts.tested;
   counters.written += counts.tested - counts.rejected;
   counters.rows += uint64_t(row_end - row_begin);
