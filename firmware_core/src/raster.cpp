@@ -413,13 +413,17 @@ FIXEL_INLINE AreaDivisor area_divisor(int64_t area2) {
 }
 
 FIXEL_INLINE bool gradient32(int64_t num, const AreaDivisor& area, uint32_t& g) {
-  if constexpr (!std::is_same_v<Divisor, NativeDivisor>) {  // the reciprocal needs its quotient below 2^32
+  if constexpr (std::is_same_v<Divisor, NativeDivisor>) {  // one signed division
+    const int64_t q = round_divide(num * 256, area.divisor);  // |num| < 2^44
+    if (uint64_t(q + int32_max) > 2 * uint64_t{int32_max}) return false;
+    g = uint32_t(area.negative ? -q : q);
+  } else {  // the reciprocal divides magnitudes, its quotient below 2^32: the same rounding, in 32-bit compares
     const uint64_t m = num < 0 ? uint64_t(-num) : uint64_t(num);
     if (m >= area.limit) return false;
+    const uint32_t q = area.divisor.floor(m * 256 + area.divisor.d / 2);  // at most 2^31
+    if (q > uint32_t{int32_max}) return false;
+    g = ((num < 0) != area.negative) ? 0u - q : q;
   }
-  const int64_t q = round_divide(num * 256, area.divisor);  // |num| < 2^44
-  if (uint64_t(q + int32_max) > 2 * uint64_t{int32_max}) return false;
-  g = uint32_t(area.negative ? -q : q);
   return true;
 }
 
