@@ -104,13 +104,9 @@ void print_times(const char* name, const Series& series, size_t ram) {
 }
 
 void print_stats(const FrameStats& total, unsigned frames) {
-  std::printf("  tri %u/frame: backface %u frustum %u degenerate %u clipped %u rasterized %u; px/frame tested %llu "
-              "written %llu; vertices %u lit %u; rows %llu\n",
-              total.triangles_submitted / frames, total.rejected_backface / frames, total.rejected_frustum / frames,
-              total.rejected_degenerate / frames, total.clipped / frames, total.rasterized / frames,
-              static_cast<unsigned long long>(total.pixels_tested / frames),
-              static_cast<unsigned long long>(total.pixels_written / frames), total.vertices_transformed / frames,
-              total.vertices_lit / frames, static_cast<unsigned long long>(total.rows / frames));
+  char line[256];
+  bench::append_frame_stats(line, total, frames);
+  std::printf("  %s\n", line);
 }
 
 MeshView case_mesh(const bench::Case& c, std::vector<uint8_t>& torus) {

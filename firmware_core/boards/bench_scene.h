@@ -10,6 +10,8 @@
 
 #include <fixel/renderer.h>
 
+#include "text.h"
+
 namespace fixel::bench {
 
 inline constexpr int32_t frame_width = 320;
@@ -59,5 +61,22 @@ inline constexpr FrameSetup setup = [] {
 
 // Frame `frame`'s model matrix: computed in the frame, as an animation would.
 constexpr mat4 model(int32_t frame) { return translate({units(0), units(0), units(-3)}) * rotate_y(degrees(2 * frame)); }
+
+// The statistics per frame of `frames` frames, as fixel-bench and the bench firmware print them (tools/bench.sh
+// checks them equal on every target): "tri N/frame: backface N ... ; rows N", at `out` (under 200 bytes).
+inline char* append_frame_stats(char* out, const FrameStats& t, uint32_t frames) {
+  using board::append, board::append_decimal;
+  out = append_decimal(append(out, "tri "), t.triangles_submitted / frames);
+  out = append_decimal(append(out, "/frame: backface "), t.rejected_backface / frames);
+  out = append_decimal(append(out, " frustum "), t.rejected_frustum / frames);
+  out = append_decimal(append(out, " degenerate "), t.rejected_degenerate / frames);
+  out = append_decimal(append(out, " clipped "), t.clipped / frames);
+  out = append_decimal(append(out, " rasterized "), t.rasterized / frames);
+  out = append_decimal(append(out, "; px/frame tested "), t.pixels_tested / frames);
+  out = append_decimal(append(out, " written "), t.pixels_written / frames);
+  out = append_decimal(append(out, "; vertices "), t.vertices_transformed / frames);
+  out = append_decimal(append(out, " lit "), t.vertices_lit / frames);
+  return append_decimal(append(out, "; rows "), t.rows / frames);
+}
 
 }  // namespace fixel::bench

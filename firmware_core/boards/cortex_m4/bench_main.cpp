@@ -81,17 +81,7 @@ Status init(const bench::Case& c) {
 // fixel-bench's statistics line (its text after the timings) and the last frame's CRC-32.
 void report(const bench::Case& c, const FrameStats& t, uint32_t frames, uint32_t crc) {
   char line[320];
-  char* out = append_decimal(append(append(line, c.name), " tri "), t.triangles_submitted / frames);
-  out = append_decimal(append(out, "/frame: backface "), t.rejected_backface / frames);
-  out = append_decimal(append(out, " frustum "), t.rejected_frustum / frames);
-  out = append_decimal(append(out, " degenerate "), t.rejected_degenerate / frames);
-  out = append_decimal(append(out, " clipped "), t.clipped / frames);
-  out = append_decimal(append(out, " rasterized "), t.rasterized / frames);
-  out = append_decimal(append(out, "; px/frame tested "), t.pixels_tested / frames);
-  out = append_decimal(append(out, " written "), t.pixels_written / frames);
-  out = append_decimal(append(out, "; vertices "), t.vertices_transformed / frames);
-  out = append_decimal(append(out, " lit "), t.vertices_lit / frames);
-  out = append_decimal(append(out, "; rows "), t.rows / frames);
+  char* out = bench::append_frame_stats(append(append(line, c.name), " "), t, frames);
   out = append_hex32(append(out, "\nlast frame crc32 0x"), crc);
   append(out, "\n");
   semihosting::write0(line);

@@ -119,30 +119,6 @@ FrameMemory frame_memory() {
           mesh_triangles, clip_reserve, uint32_t(band_count(frame_height, band_rows)), uint32_t(mesh_size)};
 }
 
-char* append(char* out, const char* text) {
-  while (*text) *out++ = *text++;
-  *out = '\0';
-  return out;
-}
-
-char* append_decimal(char* out, uint64_t value) {
-  char digits[20];
-  int n = 0;
-  do {
-    digits[n++] = static_cast<char>('0' + value % 10);
-    value /= 10;
-  } while (value != 0);
-  while (n > 0) *out++ = digits[--n];
-  *out = '\0';
-  return out;
-}
-
-char* append_hex32(char* out, uint32_t value) {
-  for (int shift = 28; shift >= 0; shift -= 4) *out++ = "0123456789abcdef"[(value >> shift) & 0xFu];
-  *out = '\0';
-  return out;
-}
-
 void format_result(char* out, Shading shading, const FrameResult& result) {
   constexpr const char* shading_names[] = {"flat", "gouraud", "phong"};
   out = append(append(append(out, mesh_name), " "), shading_names[static_cast<int>(shading)]);

@@ -7,6 +7,8 @@
 
 #include <fixel/renderer.h>
 
+#include "../text.h"
+
 namespace fixel::board {
 
 inline constexpr int32_t frame_width = 320;
@@ -47,10 +49,5 @@ FrameMemory frame_memory();
 // "<mesh> <shading>: crc32 0x…, N triangles rasterized, N pixels written\n" (or the error), into `out` (≥ 160
 // bytes), NUL-terminated: the line both builds print and the CTest compares. No stdio, so it fits the firmware.
 void format_result(char* out, Shading shading, const FrameResult& result);
-
-// Appends a decimal or 8-digit hexadecimal number or a string at `out`; returns the new end (NUL-terminated).
-char* append(char* out, const char* text);
-char* append_decimal(char* out, uint64_t value);
-char* append_hex32(char* out, uint32_t value);
 
 }  // namespace fixel::board
