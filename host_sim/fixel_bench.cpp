@@ -56,9 +56,7 @@ __attribute__((noinline)) void render_frame(Bench& b, int frame, platform::BandT
     return;
   }
   b.renderer.finish_geometry();
-  RasterCounters counters;
-  pool->render(b.renderer, b.config, nullptr, nullptr, counters);
-  b.renderer.add_band_counters(counters);
+  pool->render(b.renderer, b.config, nullptr, nullptr);
 }
 
 // Milliseconds that `work` takes.
@@ -156,14 +154,12 @@ void init_bench(Bench& b, Buffers& buf, const bench::Case& c, const Options& o) 
 void time_pipelined(Bench (&pair)[2], int frame, platform::BandThreads& pool, Series& series) {
   Bench& current = pair[frame % 2];
   Bench& next = pair[(frame + 1) % 2];
-  RasterCounters counters;
   series.ms.push_back(time_ms([&] {
     pool.start(current.renderer, current.config, nullptr, nullptr);
     draw_geometry(next, frame + 1);
     next.renderer.finish_geometry();
-    pool.finish(counters);
+    pool.finish(current.renderer);
   }));
-  current.renderer.add_band_counters(counters);
   series.total += current.renderer.stats();
 }
 

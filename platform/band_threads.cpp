@@ -121,19 +121,20 @@ void BandThreads::start(const Renderer& renderer, const RendererConfig& config, 
   start_.notify_all();
 }
 
-Status BandThreads::finish(RasterCounters& counters) {
+Status BandThreads::finish(Renderer& renderer) {
   draw(slots_[0]);
   {
     std::unique_lock lock(mutex_);
     done_.wait(lock, [&] { return pending_ == 0; });
   }
   if (sink_error_) std::rethrow_exception(std::exchange(sink_error_, nullptr));
-  counters = {};
+  RasterCounters counters;
   Status status = Status::ok;
   for (const Slot& s : slots_) {
     counters += s.worker.counters;
     if (status == Status::ok) status = s.status;
   }
+  renderer.add_band_counters(counters);
   return status;
 }
 

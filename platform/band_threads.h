@@ -35,20 +35,20 @@ class BandThreads {
   int threads() const { return int(slots_.size()); }
 
   // Draws every band of `renderer`'s frame, between its finish_geometry() and the next begin_frame(); `config` is
-  // the one the renderer was initialized with (sizes, format, and worker 0's band buffers). `counters` receive the
-  // pixels of all workers. The first worker's error, if any, is returned (each worker still draws its bands).
+  // the one the renderer was initialized with (sizes, format, and worker 0's band buffers). The pixels of all
+  // workers go into the renderer's stats() (add_band_counters). The first worker's error, if any, is returned
+  // (each worker still draws its bands).
   // Throws std::bad_alloc when the pool's buffers cannot grow to this frame, and what the sink threw (after every
   // worker has stopped; the sink gets no more bands of the frame once it has thrown).
-  Status render(const Renderer& renderer, const RendererConfig& config, BandSink sink, void* user,
-                RasterCounters& counters) {
+  Status render(Renderer& renderer, const RendererConfig& config, BandSink sink, void* user) {
     start(renderer, config, sink, user);
-    return finish(counters);
+    return finish(renderer);
   }
   // render() in two halves: start() hands the frame to the pool's threads and returns; finish() has the calling
-  // thread claim bands too, waits for the others and does the rest of render()'s work. The renderer's frame must
-  // stay as it is in between (its next begin_frame() after finish()).
+  // thread claim bands too, waits for the others and does the rest of render()'s work, given the renderer start()
+  // was given. The renderer's frame must stay as it is in between (its next begin_frame() after finish()).
   void start(const Renderer& renderer, const RendererConfig& config, BandSink sink, void* user);
-  Status finish(RasterCounters& counters);
+  Status finish(Renderer& renderer);
 
   // Bytes of the pool's band buffers and list memory, for the tests: constant once the frames stop growing.
   size_t memory_bytes() const;

@@ -134,11 +134,8 @@ Status SceneRenderer::draw_frame(int frame, RendererConfig cfg, BandSink sink, v
 // end_frame(), or the pool drawing the bands and its pixel counts added to the renderer's statistics.
 Status SceneRenderer::finish_frame(const RendererConfig& cfg, BandSink sink, void* user) {
   if (!threaded()) return renderer_.end_frame(sink, user);
-  RasterCounters counters;
-  Status s = renderer_.finish_geometry();
-  if (s == Status::ok) s = pool_->render(renderer_, cfg, sink, user, counters);
-  renderer_.add_band_counters(counters);
-  return s;
+  const Status s = renderer_.finish_geometry();
+  return s == Status::ok ? pool_->render(renderer_, cfg, sink, user) : s;
 }
 
 Status SceneRenderer::render(int frame, FrameImage& out) {

@@ -99,9 +99,8 @@ TEST_CASE("render_bands and the pool: not_in_frame before finish_geometry, bad_c
   std::vector<uint32_t> lists(2 * 5120);
   BandWorker worker{f.color.data(), 640, f.depth.data(), lists.data(), 0, 1, nullptr, nullptr, {}};
   platform::BandThreads pool(3);
-  RasterCounters counters;
   REQUIRE(f.renderer.render_bands(worker) == Status::not_in_frame);
-  REQUIRE(pool.render(f.renderer, f.config, nullptr, nullptr, counters) == Status::not_in_frame);
+  REQUIRE(pool.render(f.renderer, f.config, nullptr, nullptr) == Status::not_in_frame);
   REQUIRE(f.renderer.finish_geometry() == Status::ok);
   for (auto clear : {+[](BandWorker& w) { w.color = nullptr; }, +[](BandWorker& w) { w.depth = nullptr; },
                      +[](BandWorker& w) { w.lists = nullptr; }, +[](BandWorker& w) { w.step = 0; }}) {
@@ -111,9 +110,10 @@ TEST_CASE("render_bands and the pool: not_in_frame before finish_geometry, bad_c
   }
   RendererConfig no_buffers = f.config;  // worker 0 draws into the configuration's buffers
   no_buffers.color = nullptr;
-  REQUIRE(pool.render(f.renderer, no_buffers, nullptr, nullptr, counters) == Status::bad_config);
-  REQUIRE(pool.render(f.renderer, f.config, nullptr, nullptr, counters) == Status::ok);
-  REQUIRE(counters.written > 1000);
+  REQUIRE(pool.render(f.renderer, no_buffers, nullptr, nullptr) == Status::bad_config);
+  const uint64_t before = f.renderer.stats().pixels_written;  // the other workers drew their bands even so
+  REQUIRE(pool.render(f.renderer, f.config, nullptr, nullptr) == Status::ok);
+  REQUIRE(f.renderer.stats().pixels_written > before + 1000);  // every worker's pixels, counted by the renderer
   REQUIRE_THROWS_AS(platform::BandThreads(0), std::invalid_argument);
   REQUIRE_THROWS_AS(platform::BandThreads(platform::max_band_threads + 1), std::invalid_argument);
 }
@@ -131,14 +131,13 @@ TEST_CASE("every band reaches the sink once, and a sink's exception comes back f
     for (int32_t y = band.y_begin; y < band.y_end; ++y) ++s.rows[size_t(y)];
     if (band.y_begin == s.throw_at) throw std::runtime_error("display gone");
   };
-  RasterCounters counters;
-  REQUIRE(pool.render(f.renderer, f.config, sink, &seen, counters) == Status::ok);
+  REQUIRE(pool.render(f.renderer, f.config, sink, &seen) == Status::ok);
   REQUIRE(seen.rows == std::vector<int>(240, 1));
   seen.throw_at = 16 * 5;
-  REQUIRE_THROWS_WITH(pool.render(f.renderer, f.config, sink, &seen, counters), "display gone");
+  REQUIRE_THROWS_WITH(pool.render(f.renderer, f.config, sink, &seen), "display gone");
   seen.throw_at = -1;
   seen.rows.assign(240, 0);
-  REQUIRE(pool.render(f.renderer, f.config, sink, &seen, counters) == Status::ok);
+  REQUIRE(pool.render(f.renderer, f.config, sink, &seen) == Status::ok);
   REQUIRE(seen.rows == std::vector<int>(240, 1));
 }
 
@@ -210,12 +209,11 @@ TEST_CASE("a pipeline: the pool draws one renderer's bands while the caller draw
     pool.start(current.renderer, current.config, Assembled::sink, &a);
     RawFrame next;  // its begin_frame and draw run while the pool draws `current`
     REQUIRE(next.renderer.finish_geometry() == Status::ok);
-    RasterCounters counters;
-    REQUIRE(pool.finish(counters) == Status::ok);
+    REQUIRE(pool.finish(current.renderer) == Status::ok);
     std::vector<int> bands = a.bands;
     std::sort(bands.begin(), bands.end());
     REQUIRE(bands == std::vector<int>{0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14});
     REQUIRE(a.pixels == expected);
-    REQUIRE(counters.written > 1000);
+    REQUIRE(current.renderer.stats().pixels_written > 1000);
   }
 }
