@@ -22,8 +22,9 @@
 // exactly the perspective-correct normal and view direction, with no division per pixel. Attributes are set up once
 // per triangle as gradients, in one of two forms (raster.cpp):
 // - a small triangle (every edge under 16 pixels in x and y: most of a mesh's) keeps 32-bit state: gradients in
-//   whole units, the exact rounded value at the pixel holding its top vertex, and whole steps from there, modulo
-//   2^32 (error: half a unit, plus half a unit per pixel of distance from that pixel, below 32 pixels);
+//   whole units, at each pixel centre the plane through its top vertex with those gradients, rounded, taken once
+//   and then stepped by whole gradients, modulo 2^32 (error: half a unit, plus half a unit per pixel of distance
+//   from the top vertex, below 32 pixels);
 // - any other triangle: each attribute's value at column 0 of the row, 256·value + 128 (the plane at that pixel
 //   centre before rounding), is kept exact in 64 bits and stepped by 256·dy per row; a span's start adds x0·256·dx
 //   and drops 8 bits: the plane equation evaluated at (x0, row) and rounded, exactly (|256·value| < 2^40 and the
