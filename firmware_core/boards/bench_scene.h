@@ -63,7 +63,8 @@ inline constexpr FrameSetup setup = [] {
 constexpr mat4 model(int32_t frame) { return translate({units(0), units(0), units(-3)}) * rotate_y(degrees(2 * frame)); }
 
 // The statistics per frame of `frames` frames, as fixel-bench and the bench firmware print them (tools/bench.sh
-// checks them equal on every target): "tri N/frame: backface N ... ; rows N", at `out` (under 200 bytes).
+// checks them equal on every target): "tri N/frame: backface N ... ; rows N", at `out` (at most 254 bytes with the
+// NUL: 113 of text, 8 numbers of up to 10 digits and 3 of up to 20).
 inline char* append_frame_stats(char* out, const FrameStats& t, uint32_t frames) {
   using board::append, board::append_decimal;
   out = append_decimal(append(out, "tri "), t.triangles_submitted / frames);
