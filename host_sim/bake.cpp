@@ -8,8 +8,10 @@
 #include <cstdio>
 #include <cstring>
 #include <limits>
+#include <numbers>
 
 #include "baked_mesh_file.h"
+#include "mesh_clusters.h"
 #include "mesh_io.h"
 #include "tool_error.h"
 
@@ -34,6 +36,13 @@ int16_t to_int16(double x) { return static_cast<int16_t>(std::clamp<long long>(s
 // uint16 indices reach vertex 65535 at most.
 bool needs_wide_indices(size_t vertices) { return vertices > 65535; }
 
+void check_size(size_t total, size_t vertices, size_t triangles, const std::string& name) {
+  const std::string too_large = platform::baked_mesh_too_large(total);
+  if (!too_large.empty())
+    fail(name, std::to_string(vertices) + " vertices and " + std::to_string(triangles) + " triangles bake to " +
+                   too_large);
+}
+
 void check_bakeable(const HostMesh& mesh, const std::string& name) {
   const size_t vertices = mesh.positions.size();
   if (vertices == 0 || mesh.triangles.empty()) fail(name, "cannot bake a mesh without vertices and triangles");
@@ -42,12 +51,10 @@ void check_bakeable(const HostMesh& mesh, const std::string& name) {
   if (mesh.triangles.size() > mesh_max_triangles)
     fail(name, std::to_string(mesh.triangles.size()) + " triangles; a baked mesh holds at most " +
                    std::to_string(mesh_max_triangles));
+  // Without its clusters, the least the blob can be (the exact size is checked once they are known).
   const auto triangles = static_cast<uint32_t>(mesh.triangles.size());
-  const std::string too_large = platform::baked_mesh_too_large(
-      baked_mesh_size(uint32_t(vertices), triangles, !mesh.colors.empty(), needs_wide_indices(vertices)));
-  if (!too_large.empty())
-    fail(name, std::to_string(vertices) + " vertices and " + std::to_string(triangles) + " triangles bake to " +
-                   too_large);
+  check_size(baked_mesh_size(uint32_t(vertices), triangles, !mesh.colors.empty(), needs_wide_indices(vertices)),
+             vertices, triangles, name);
   if (mesh.normals.size() != vertices) fail(name, "needs exactly one normal per vertex");
   if (!mesh.colors.empty() && mesh.colors.size() != vertices) fail(name, "needs one colour per vertex, or none");
   for (size_t i = 0; i < vertices; ++i)
@@ -68,6 +75,87 @@ void check_bakeable(const HostMesh& mesh, const std::string& name) {
       if (v >= vertices)
         fail(name, "triangle " + std::to_string(t) + " refers to vertex " + std::to_string(v) + "; there are " +
                        std::to_string(vertices));
+}
+
+
+// Clusters of at most 32 triangles within 30° of their first one's facing. Measured on the standard scene
+// (fixel-bench standard, x86-64 instructions a frame): at most 16 triangles 3.405 M, 24 3.382 M, 32 3.375 M,
+// 64 3.389 M, 128 3.421 M; smaller clusters drop more of the faces turned away, larger ones cost fewer tests.
+// At 32 triangles the cone limit hardly binds (20° and 45° give within 0.1%).
+constexpr size_t cluster_size = 32;
+constexpr double cluster_cone_degrees = 30;
+
+// The face normal of quantized positions (counter-clockwise), exact: as validate_mesh() computes it.
+std::array<double, 3> quantized_face_normal(const int16_t* p, const int16_t* q, const int16_t* r) {
+  const int64_t e1[3] = {q[0] - p[0], q[1] - p[1], q[2] - p[2]};
+  const int64_t e2[3] = {r[0] - p[0], r[1] - p[1], r[2] - p[2]};
+  return {double(e1[1] * e2[2] - e1[2] * e2[1]), double(e1[2] * e2[0] - e1[0] * e2[2]),
+          double(e1[0] * e2[1] - e1[1] * e2[0])};
+}
+
+double length(const std::array<double, 3>& v) { return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); }
+
+// A cluster's sphere: the centre of its quantized vertices' box, the radius the smallest whole number holding them
+// (exact integer distances).
+void set_cluster_sphere(MeshCluster& c, const std::vector<int16_t>& positions,
+                        const std::vector<std::array<uint32_t, 3>>& triangles) {
+  std::array<int, 3> lo{32767, 32767, 32767}, hi{-32768, -32768, -32768};
+  for (uint32_t t = c.first_triangle; t < c.first_triangle + c.triangle_count; ++t)
+    for (const uint32_t v : triangles[t])
+      for (size_t k = 0; k < 3; ++k) {
+        lo[k] = std::min<int>(lo[k], positions[3 * size_t{v} + k]);
+        hi[k] = std::max<int>(hi[k], positions[3 * size_t{v} + k]);
+      }
+  for (size_t k = 0; k < 3; ++k) c.center[k] = static_cast<int16_t>((lo[k] + hi[k]) / 2);
+  int64_t farthest = 0;
+  for (uint32_t t = c.first_triangle; t < c.first_triangle + c.triangle_count; ++t)
+    for (const uint32_t v : triangles[t]) {
+      int64_t d2 = 0;
+      for (size_t k = 0; k < 3; ++k) {
+        const int64_t d = positions[3 * size_t{v} + k] - c.center[k];
+        d2 += d * d;
+      }
+      farthest = std::max(farthest, d2);
+    }
+  auto radius = static_cast<int64_t>(std::sqrt(static_cast<double>(farthest)));
+  while (radius * radius < farthest) ++radius;
+  c.radius = static_cast<uint32_t>(radius);
+}
+
+// A cluster's cone: the axis along the mean of its unit face normals, the half-angle the largest angle from the
+// quantized axis to a normal, plus 0.3° for validate_mesh()'s rounding of the normals (under 0.25°); from 90° on,
+// no cone.
+void set_cluster_cone(MeshCluster& c, const std::vector<int16_t>& positions,
+                      const std::vector<std::array<uint32_t, 3>>& triangles) {
+  std::vector<std::array<double, 3>> normals;
+  std::array<double, 3> sum{};
+  for (uint32_t t = c.first_triangle; t < c.first_triangle + c.triangle_count; ++t) {
+    const auto& v = triangles[t];
+    const std::array<double, 3> n =
+        quantized_face_normal(&positions[3 * size_t{v[0]}], &positions[3 * size_t{v[1]}], &positions[3 * size_t{v[2]}]);
+    const double l = length(n);
+    if (l == 0) continue;
+    normals.push_back({n[0] / l, n[1] / l, n[2] / l});
+    for (size_t k = 0; k < 3; ++k) sum[k] += normals.back()[k];
+  }
+  const double sum_length = length(sum);
+  c.cone_sine = mesh_cone_one;
+  if (sum_length < 1e-9) {  // no normals, or ones that cancel: any axis, no cone
+    c.axis[0] = c.axis[1] = 0;
+    c.axis[2] = mesh_cone_one;
+    return;
+  }
+  for (size_t k = 0; k < 3; ++k) c.axis[k] = to_int16(sum[k] / sum_length * 16384.0);
+  const std::array<double, 3> axis{c.axis[0] / 16384.0, c.axis[1] / 16384.0, c.axis[2] / 16384.0};
+  const double axis_length = length(axis);
+  double widest = 0;  // radians
+  for (const auto& n : normals) {
+    const double cosine = (n[0] * axis[0] + n[1] * axis[1] + n[2] * axis[2]) / axis_length;
+    widest = std::max(widest, std::acos(std::clamp(cosine, -1.0, 1.0)));
+  }
+  const double half_angle = widest + 0.3 * std::numbers::pi / 180;
+  if (half_angle < std::numbers::pi / 2)
+    c.cone_sine = static_cast<uint16_t>(std::min(16384.0, std::ceil(std::sin(half_angle) * 16384.0)));
 }
 
 // HostMesh's colours and triangles are copied as whole arrays, which needs them unpadded.
@@ -138,15 +226,34 @@ std::vector<uint8_t> bake_mesh(const HostMesh& mesh, const std::string& name) {
          "bounding radius " + std::to_string(radius_q / kQ16) + " is beyond the Q16.16 range; scale the mesh down");
   h.bound_radius = static_cast<int32_t>(radius_q);
 
+  // The triangles in clusters (host_sim/mesh_clusters.h), grouped by the quantized positions the device sees.
+  std::vector<std::array<double, 3>> quantized(vertices);
+  for (size_t i = 0; i < vertices; ++i)
+    for (size_t k = 0; k < 3; ++k) quantized[i][k] = positions[3 * i + k];
+  const TriangleClusters grouping = cluster_triangles(quantized, mesh.triangles, cluster_size, cluster_cone_degrees);
+  std::vector<std::array<uint32_t, 3>> ordered;
+  ordered.reserve(triangles);
+  for (const uint32_t t : grouping.order) ordered.push_back(mesh.triangles[t]);
+  std::vector<MeshCluster> clusters(grouping.sizes.size());
+  for (size_t k = 0, first = 0; k < clusters.size(); first += grouping.sizes[k], ++k) {
+    clusters[k].first_triangle = static_cast<uint32_t>(first);
+    clusters[k].triangle_count = grouping.sizes[k];
+    set_cluster_sphere(clusters[k], positions, ordered);
+    set_cluster_cone(clusters[k], positions, ordered);
+  }
+  h.cluster_count = static_cast<uint32_t>(clusters.size());
+
   const size_t vector_bytes = align4(size_t{vertices} * 6);
   h.positions_offset = sizeof(MeshHeader);
   h.normals_offset = static_cast<uint32_t>(h.positions_offset + vector_bytes);
   h.colors_offset = has_colors ? static_cast<uint32_t>(h.normals_offset + vector_bytes) : 0;
   h.indices_offset =
       static_cast<uint32_t>(has_colors ? h.colors_offset + size_t{vertices} * 4 : h.normals_offset + vector_bytes);
-  const size_t total = baked_mesh_size(vertices, triangles, has_colors, wide);
+  const size_t clusters_offset = h.indices_offset + align4(size_t{triangles} * 3 * (wide ? 4 : 2));
+  const size_t total = baked_mesh_size(vertices, triangles, has_colors, wide, h.cluster_count);
+  check_size(total, vertices, triangles, name);
   h.total_bytes = static_cast<uint32_t>(total);
-  if (total != h.indices_offset + align4(size_t{triangles} * 3 * (wide ? 4 : 2)))
+  if (total != clusters_offset + clusters.size() * sizeof(MeshCluster))
     fail(name, "internal error: baked layout disagrees with fixel/mesh.h");
 
   std::vector<uint8_t> blob(total, 0);
@@ -155,14 +262,15 @@ std::vector<uint8_t> bake_mesh(const HostMesh& mesh, const std::string& name) {
   put(blob, h.normals_offset, normals.data(), normals.size());
   if (has_colors) put(blob, h.colors_offset, mesh.colors.data()->data(), size_t{vertices} * 4);
   if (wide) {
-    put(blob, h.indices_offset, mesh.triangles.data()->data(), size_t{triangles} * 3);
+    put(blob, h.indices_offset, ordered.data()->data(), size_t{triangles} * 3);
   } else {
     std::vector<uint16_t> indices;
     indices.reserve(size_t{triangles} * 3);
-    for (const auto& t : mesh.triangles)
+    for (const auto& t : ordered)
       for (uint32_t v : t) indices.push_back(static_cast<uint16_t>(v));
     put(blob, h.indices_offset, indices.data(), indices.size());
   }
+  put(blob, clusters_offset, clusters.data(), clusters.size());
   return blob;
 }
 

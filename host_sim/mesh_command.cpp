@@ -52,6 +52,9 @@ void print_quantization(const HostMesh& mesh, const std::vector<uint8_t>& blob) 
   std::printf("baked: %zu bytes, step 2^%d = %.6g model units, max position error %.6g (%.3g of the extent)\n",
               blob.size(), header.position_exponent, std::ldexp(1.0, header.position_exponent), error,
               extent > 0 ? error / extent : 0.0);
+  if (header.cluster_count > 0)
+    std::printf("clusters: %u, %.1f triangles each on average\n", header.cluster_count,
+                double(header.triangle_count) / header.cluster_count);
 }
 
 void run(const MeshOptions& o) {

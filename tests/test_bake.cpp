@@ -2,6 +2,8 @@
 // validator error reached by damaging a baked blob, refusals, and the .fxm and header writers.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -84,7 +86,14 @@ void check_round_trip(const HostMesh& mesh) {
 
   const HostMesh back = dequantize(view);
   REQUIRE(back.positions.size() == mesh.positions.size());
-  CHECK(back.triangles == mesh.triangles);
+  // The triangles come back in the clusters' order: the same triangles, each with its vertices in order.
+  auto sorted = [](std::vector<std::array<uint32_t, 3>> t) {
+    std::sort(t.begin(), t.end());
+    return t;
+  };
+  CHECK(sorted(back.triangles) == sorted(mesh.triangles));
+  REQUIRE(h.cluster_count >= 1);
+  for (uint32_t k = 0; k < h.cluster_count; ++k) CHECK(view.clusters[k].triangle_count <= 32);
   CHECK(back.colors == mesh.colors);
   // Worst cases, checked once (a CHECK per coordinate would slow the 70000-vertex case down).
   double position_error = 0, normal_error = 0, farthest = 0;
@@ -146,7 +155,10 @@ TEST_CASE("every validator error is reached by damaging a baked blob", "[bake]")
   };
   CHECK(damaged([](Aligned& a) { a.size = 10; }) == MeshError::too_small);
   CHECK(damaged([](Aligned& a) { a.header().magic ^= 1; }) == MeshError::bad_magic);
-  CHECK(damaged([](Aligned& a) { a.header().version = 2; }) == MeshError::bad_version);
+  CHECK(damaged([](Aligned& a) { a.header().version = 3; }) == MeshError::bad_version);
+  CHECK(damaged([](Aligned& a) { a.header().version = 1; }) == MeshError::bad_clusters);  // v1 has no clusters
+  CHECK(damaged([](Aligned& a) { a.header().cluster_count = a.header().triangle_count + 1; }) ==
+        MeshError::bad_clusters);
   CHECK(damaged([](Aligned& a) { a.header().flags |= 0x80; }) == MeshError::bad_flags);
   CHECK(damaged([](Aligned& a) { a.header().vertex_count = 0; }) == MeshError::bad_counts);
   CHECK(damaged([](Aligned& a) { a.header().triangle_count = mesh_max_triangles + 1; }) == MeshError::bad_counts);
@@ -166,6 +178,25 @@ TEST_CASE("every validator error is reached by damaging a baked blob", "[bake]")
               reinterpret_cast<uint16_t*>(reinterpret_cast<uint8_t*>(a.words.data()) + a.header().indices_offset);
           indices[5] = uint16_t(a.header().vertex_count);
         }) == MeshError::index_out_of_range);
+  // Clusters: they must tile the triangles, and their spheres and cones hold them.
+  REQUIRE(Aligned(blob).header().cluster_count >= 2);
+  auto cluster = [](Aligned& a, uint32_t k) -> MeshCluster& {
+    return reinterpret_cast<MeshCluster*>(reinterpret_cast<uint8_t*>(a.words.data()) + a.header().indices_offset +
+                                          ((a.header().triangle_count * 6 + 3) & ~3u))[k];
+  };
+  CHECK(damaged([&](Aligned& a) { cluster(a, 1).first_triangle += 1; }) == MeshError::bad_clusters);
+  CHECK(damaged([&](Aligned& a) { cluster(a, 0).triangle_count = 0; }) == MeshError::bad_clusters);
+  CHECK(damaged([&](Aligned& a) { cluster(a, 0).triangle_count += 1; }) == MeshError::bad_clusters);
+  CHECK(damaged([&](Aligned& a) { cluster(a, 0).radius = cluster(a, 0).radius * 9 / 10; }) == MeshError::bad_clusters);
+  CHECK(damaged([&](Aligned& a) { cluster(a, 0).center[0] += int16_t(cluster(a, 0).radius / 4 + 1); }) ==
+        MeshError::bad_clusters);
+  CHECK(damaged([&](Aligned& a) { cluster(a, 0).radius = mesh_max_cluster_radius + 1; }) == MeshError::bad_clusters);
+  CHECK(damaged([&](Aligned& a) { cluster(a, 0).cone_sine = 0; }) == MeshError::bad_clusters);
+  CHECK(damaged([&](Aligned& a) { cluster(a, 0).cone_sine = mesh_cone_one + 1; }) == MeshError::bad_clusters);
+  CHECK(damaged([&](Aligned& a) { cluster(a, 0).zero = 1; }) == MeshError::bad_clusters);
+  CHECK(damaged([&](Aligned& a) {
+          for (int16_t& c : cluster(a, 0).axis) c = int16_t(-c);
+        }) == MeshError::bad_clusters);
   // Misaligned: the same bytes one byte into a buffer.
   std::vector<uint32_t> shifted(blob.size() / 4 + 2);
   auto* bytes = reinterpret_cast<uint8_t*>(shifted.data()) + 1;

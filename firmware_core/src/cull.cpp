@@ -1,5 +1,7 @@
-// Cull: guard band, outcodes and the bounding-sphere test.
+// Cull: guard band, outcodes, the bounding-sphere test and the clusters' cone test.
 #include "fixel/cull.h"
+
+#include <bit>
 
 namespace fixel {
 
@@ -56,6 +58,96 @@ q16 stretch_bound(const mat4& m) {
   // The square root in Q16 is sqrt(largest · 2^8); past 2^56 the last 4 bits are dropped (a bound still).
   const uint64_t root = largest < (uint64_t{1} << 56) ? isqrt64(largest << 8) : uint64_t{isqrt64(largest) + 1} << 4;
   return q16::from_raw(saturate32(int64_t(root) + 1));
+}
+
+EyeSphere cluster_sphere(const MeshTransform& t, q16 stretch, const MeshCluster& c) {
+  const vec3 center = transform_quantized(t, c.center);
+  // The radius in Q16.16 is radius · stretch · 2^position_exponent: radius <= 2^17 and stretch < 2^31, so the
+  // product is below 2^48; rounded up by the shift, saturated by the multiply.
+  const int64_t product = int64_t{c.radius} * stretch.raw;
+  const int64_t limit = int64_t{1} << 40;
+  const int64_t raw = t.shift > 0 ? (product + (int64_t{1} << t.shift) - 1) >> t.shift
+                                  : (product > limit / t.scale ? limit : product * t.scale);
+  return {center, q16::from_raw(saturate32(raw + 4))};
+}
+
+namespace {
+
+int64_t magnitude(int64_t v) { return v < 0 ? -v : v; }
+
+// Whether the upper 3×3 of m is s·R, R orthogonal, up to 2^-10: its columns' Gram matrix s²·I within s²·2^-10
+// entry by entry, the entries taken below 2^24 first (their products below 2^48).
+bool is_similarity(const mat4& m) {
+  int64_t largest = 0;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) largest |= magnitude(m.m[i][j].raw);
+  const int bits = 64 - std::countl_zero(uint64_t(largest));
+  const int shift = bits > 24 ? bits - 24 : 0;
+  int64_t g[3][3];
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      g[i][j] = 0;
+      for (int k = 0; k < 3; ++k) g[i][j] += int64_t{m.m[k][i].raw >> shift} * (m.m[k][j].raw >> shift);
+    }
+  const int64_t tolerance = g[0][0] >> 10;
+  return g[0][0] > 0 && magnitude(g[1][1] - g[0][0]) <= tolerance && magnitude(g[2][2] - g[0][0]) <= tolerance &&
+         magnitude(g[0][1]) <= tolerance && magnitude(g[0][2]) <= tolerance && magnitude(g[1][2]) <= tolerance;
+}
+
+// The sign of det(m's upper 3×3), its entries taken below 2^19 (each of the six products below 2^57).
+int32_t determinant_sign(const mat4& m) {
+  int64_t largest = 0;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) largest |= magnitude(m.m[i][j].raw);
+  const int bits = 64 - std::countl_zero(uint64_t(largest));
+  const int shift = bits > 19 ? bits - 19 : 0;
+  int64_t a[3][3];
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) a[i][j] = m.m[i][j].raw >> shift;
+  const int64_t det = a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1]) -
+                      a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0]) +
+                      a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0]);
+  return det > 0 ? 1 : det < 0 ? -1 : 0;
+}
+
+}  // namespace
+
+ConeTest make_cone_test(const mat4& model_view, Culling culling) {
+  ConeTest test;
+  const int32_t sign = determinant_sign(model_view);
+  if (culling == Culling::none || sign == 0 || !is_similarity(model_view)) return test;
+  test.enabled = true;
+  test.toward = culling == Culling::back ? sign : -sign;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) test.linear[i][j] = model_view.m[i][j].raw;
+  return test;
+}
+
+bool cone_culled(const ConeTest& test, const MeshCluster& c, const EyeSphere& sphere) {
+  const int64_t sine = int64_t{c.cone_sine} + cone_margin_sine;  // Q1.14
+  if (!test.enabled || sine >= mesh_cone_one) return false;      // widened to a half-space: never all away
+  int64_t turned[3];  // the axis by the model-view: Q15.16 · Q1.14, below 3 · 2^46
+  for (int i = 0; i < 3; ++i)
+    turned[i] = int64_t{test.linear[i][0]} * c.axis[0] + int64_t{test.linear[i][1]} * c.axis[1] +
+                int64_t{test.linear[i][2]} * c.axis[2];
+  const unit3 axis = normalize64(turned[0], turned[1], turned[2]);  // Q1.30, a few steps from unit
+  const vec3 p = sphere.center;
+  // axis·c in Q16, floored (each product below 2^61); the axis's few steps of error move it by under 2^-26 of the
+  // largest coordinate of c.
+  const int64_t largest = magnitude(p.x.raw) | magnitude(p.y.raw) | magnitude(p.z.raw);
+  const int64_t along = test.toward * ((int64_t{axis.x.raw} * p.x.raw + int64_t{axis.y.raw} * p.y.raw +
+                                        int64_t{axis.z.raw} * p.z.raw) >> 30);
+  // What is left of axis·c once r·(1 + sine) is taken off must pass sine·|c|: compared squared, both sides taken
+  // to 16 bits first (the left rounded down, c's coordinates up), so that each square and product fits 64 bits.
+  const int64_t left = along - ((int64_t{sphere.radius.raw} * (mesh_cone_one + sine) + mesh_cone_one - 1) >> 14) -
+                       (largest >> 26) - 1;
+  if (left <= 0) return false;
+  const int bits = 64 - std::countl_zero(uint64_t(left | largest));
+  const int shift = bits > 16 ? bits - 16 : 0;
+  const auto l = uint64_t(left >> shift);  // below 2^16
+  auto up = [shift](q16 v) { return uint64_t((magnitude(v.raw) >> shift) + 1); };  // at most 2^16
+  const uint64_t cx = up(p.x), cy = up(p.y), cz = up(p.z);
+  return (l * l) << 28 > (cx * cx + cy * cy + cz * cz) * uint64_t(sine * sine);  // below 2^60 and 2^62
 }
 
 }  // namespace fixel

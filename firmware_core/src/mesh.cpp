@@ -1,6 +1,8 @@
 // Baked mesh validation: every field checked, nothing trusted.
 #include "fixel/mesh.h"
 
+#include <bit>
+
 #include "fixel/fixed.h"
 
 namespace fixel {
@@ -10,16 +12,17 @@ namespace {
 constexpr size_t align4(size_t n) { return (n + 3u) & ~size_t{3}; }
 
 struct Layout {
-  size_t positions, normals, colors, indices, total;
+  size_t positions, normals, colors, indices, clusters, total;
 };
 
-Layout layout_for(uint32_t vertices, uint32_t triangles, bool has_colors, bool wide_indices) {
+Layout layout_for(uint32_t vertices, uint32_t triangles, bool has_colors, bool wide_indices, uint32_t clusters) {
   Layout l{};
   l.positions = sizeof(MeshHeader);
   l.normals = l.positions + align4(size_t{vertices} * 6u);
   l.colors = has_colors ? l.normals + align4(size_t{vertices} * 6u) : 0;
   l.indices = (has_colors ? l.colors + size_t{vertices} * 4u : l.normals + align4(size_t{vertices} * 6u));
-  l.total = l.indices + align4(size_t{triangles} * 3u * (wide_indices ? 4u : 2u));
+  l.clusters = l.indices + align4(size_t{triangles} * 3u * (wide_indices ? 4u : 2u));
+  l.total = l.clusters + size_t{clusters} * sizeof(MeshCluster);
   return l;
 }
 
@@ -45,6 +48,66 @@ bool sphere_holds_positions(const MeshHeader& h, const int16_t* positions) {
   return true;
 }
 
+// The face normal of quantized positions p, q, r reduced to at most 10 bits a component (an arithmetic shift, so
+// each component moves by less than one of its steps: under 0.25° for a vector of 9 to 10 bits); zero for a
+// triangle of zero area. The cross product of differences below 2^16 is below 2^33 a component.
+struct ReducedNormal {
+  int64_t x, y, z;
+};
+ReducedNormal reduced_normal(const int16_t* p, const int16_t* q, const int16_t* r) {
+  const int64_t e1[3] = {int64_t{q[0]} - p[0], int64_t{q[1]} - p[1], int64_t{q[2]} - p[2]};
+  const int64_t e2[3] = {int64_t{r[0]} - p[0], int64_t{r[1]} - p[1], int64_t{r[2]} - p[2]};
+  ReducedNormal n{e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+  auto magnitude = [](int64_t v) { return uint64_t(v < 0 ? -v : v); };
+  const uint64_t largest = magnitude(n.x) | magnitude(n.y) | magnitude(n.z);
+  const int bits = 64 - std::countl_zero(largest);
+  const int shift = bits > 10 ? bits - 10 : 0;
+  return {n.x >> shift, n.y >> shift, n.z >> shift};
+}
+
+// n within the cone: n·axis > 0 and (n·axis)² >= (1 − sine²) |n|² |axis|², with |n| below 2^11 and |axis| below
+// 2^16, so every product stays below 2^63: (n·axis)² < 2^56, |n|²·|axis|² < 2^54 and cos² in Q.14 at most 2^14.
+bool cone_holds(const MeshCluster& c, const ReducedNormal& n) {
+  if (n.x == 0 && n.y == 0 && n.z == 0) return true;
+  const int64_t along = n.x * c.axis[0] + n.y * c.axis[1] + n.z * c.axis[2];
+  if (c.cone_sine >= mesh_cone_one) return true;
+  if (along <= 0) return false;
+  const int64_t axis2 = int64_t{c.axis[0]} * c.axis[0] + int64_t{c.axis[1]} * c.axis[1] + int64_t{c.axis[2]} * c.axis[2];
+  const int64_t cos2_q14 = ((int64_t{mesh_cone_one} * mesh_cone_one - int64_t{c.cone_sine} * c.cone_sine) >> 14);
+  const int64_t bound = ((n.x * n.x + n.y * n.y + n.z * n.z) * axis2 >> 14) * cos2_q14;
+  return uint64_t(along) * uint64_t(along) >= uint64_t(bound);
+}
+
+bool sphere_holds(const MeshCluster& c, const int16_t* p) {
+  uint64_t distance_sq = 0;
+  for (int k = 0; k < 3; ++k) {
+    const int64_t d = int64_t{p[k]} - c.center[k];  // below 2^16
+    distance_sq += uint64_t(d * d);
+  }
+  return distance_sq <= uint64_t{c.radius} * c.radius;
+}
+
+// The clusters tile the triangles in order, and each one's sphere and cone hold its triangles.
+template <class Index>
+bool clusters_hold(const MeshView& v, const Index* indices) {
+  const MeshHeader& h = *v.header;
+  uint32_t next = 0;
+  for (uint32_t k = 0; k < h.cluster_count; ++k) {
+    const MeshCluster& c = v.clusters[k];
+    if (c.first_triangle != next || c.triangle_count == 0 || c.triangle_count > h.triangle_count - next ||
+        c.radius > mesh_max_cluster_radius || c.cone_sine > mesh_cone_one || c.zero != 0)
+      return false;
+    for (uint32_t t = c.first_triangle; t < c.first_triangle + c.triangle_count; ++t) {
+      const int16_t* p[3];
+      for (int j = 0; j < 3; ++j) p[j] = v.positions + 3 * size_t{indices[3 * size_t{t} + size_t(j)]};
+      if (!sphere_holds(c, p[0]) || !sphere_holds(c, p[1]) || !sphere_holds(c, p[2])) return false;
+      if (!cone_holds(c, reduced_normal(p[0], p[1], p[2]))) return false;
+    }
+    next += c.triangle_count;
+  }
+  return next == h.triangle_count || h.cluster_count == 0;
+}
+
 }  // namespace
 
 const char* mesh_error_text(MeshError error) {
@@ -61,13 +124,16 @@ const char* mesh_error_text(MeshError error) {
     case MeshError::bad_layout: return "sections overlap, are misaligned or run past the end";
     case MeshError::size_mismatch: return "size in header differs from the data's size";
     case MeshError::index_out_of_range: return "triangle index out of range";
+    case MeshError::bad_clusters: return "clusters do not tile the triangles, or their bounds do not hold them";
   }
   return "unknown error";
 }
 
-size_t baked_mesh_size(uint32_t vertex_count, uint32_t triangle_count, bool has_colors, bool wide_indices) {
-  if (vertex_count > mesh_max_vertices || triangle_count > mesh_max_triangles) return 0;
-  return layout_for(vertex_count, triangle_count, has_colors, wide_indices).total;
+size_t baked_mesh_size(uint32_t vertex_count, uint32_t triangle_count, bool has_colors, bool wide_indices,
+                       uint32_t cluster_count) {
+  if (vertex_count > mesh_max_vertices || triangle_count > mesh_max_triangles || cluster_count > triangle_count)
+    return 0;
+  return layout_for(vertex_count, triangle_count, has_colors, wide_indices, cluster_count).total;
 }
 
 MeshError validate_mesh(const void* data, size_t size, MeshView* out) {
@@ -76,17 +142,17 @@ MeshError validate_mesh(const void* data, size_t size, MeshView* out) {
   const auto* bytes = static_cast<const uint8_t*>(data);
   const auto* h = static_cast<const MeshHeader*>(data);
   if (h->magic != mesh_magic) return MeshError::bad_magic;
-  if (h->version != mesh_version) return MeshError::bad_version;
+  if (h->version != 1 && h->version != mesh_version) return MeshError::bad_version;
   if ((h->flags & ~uint16_t{mesh_has_colors | mesh_wide_indices}) != 0) return MeshError::bad_flags;
   if (h->vertex_count == 0 || h->triangle_count == 0 || h->vertex_count > mesh_max_vertices ||
       h->triangle_count > mesh_max_triangles)
     return MeshError::bad_counts;
   if (h->position_exponent < -30 || h->position_exponent > 15) return MeshError::bad_exponent;
   if (h->bound_radius < 0) return MeshError::bad_bounds;
-  if (h->reserved != 0) return MeshError::bad_flags;
+  if (h->cluster_count > (h->version == 1 ? 0 : h->triangle_count)) return MeshError::bad_clusters;
   const bool has_colors = (h->flags & mesh_has_colors) != 0;
   const bool wide = (h->flags & mesh_wide_indices) != 0;
-  const Layout l = layout_for(h->vertex_count, h->triangle_count, has_colors, wide);
+  const Layout l = layout_for(h->vertex_count, h->triangle_count, has_colors, wide, h->cluster_count);
   if (h->positions_offset != l.positions || h->normals_offset != l.normals || h->colors_offset != l.colors ||
       h->indices_offset != l.indices || h->total_bytes != l.total)
     return MeshError::bad_layout;
@@ -108,6 +174,11 @@ MeshError validate_mesh(const void* data, size_t size, MeshView* out) {
     view.indices16 = reinterpret_cast<const uint16_t*>(bytes + l.indices);
   if (!(wide ? all_in_range(view.indices32) : all_in_range(view.indices16))) return MeshError::index_out_of_range;
   if (!sphere_holds_positions(*h, view.positions)) return MeshError::bad_bounds;
+  if (h->cluster_count > 0) {
+    view.clusters = reinterpret_cast<const MeshCluster*>(bytes + l.clusters);
+    if (!(wide ? clusters_hold(view, view.indices32) : clusters_hold(view, view.indices16)))
+      return MeshError::bad_clusters;
+  }
   *out = view;
   return MeshError::ok;
 }

@@ -22,8 +22,9 @@ static_assert(sizeof(Renderer::Triangle) == triangle_record_bytes, "renderer.h's
 
 namespace {
 
-constexpr uint16_t vertex_lit = 1u << 0;        // Gouraud colour computed
-constexpr uint16_t vertex_projected = 1u << 1;  // screen position valid
+constexpr uint16_t vertex_lit = 1u << 0;          // Gouraud colour computed
+constexpr uint16_t vertex_projected = 1u << 1;    // screen position valid
+constexpr uint16_t vertex_transformed = 1u << 2;  // eye and clip position, outcode valid
 
 
 int attribute_count(Shading s, bool colors) {
@@ -229,6 +230,10 @@ Renderer::Draw& Renderer::start_draw(const MeshView& mesh, const mat4& model, co
   d.culling = culling;
   d.index = static_cast<uint16_t>(draw_count_++);
   d.base = vertex_count_;
+  d.eye_attribute = shading == Shading::flat ? 0 : 3;
+  d.transform = mesh_transform(mv, *mesh.header);
+  d.cone = make_cone_test(mv, culling);
+  d.stretch = stretch_bound(mv);
   d.normals = normal_matrix(mv);
   d.shade = make_shade_context(setup_.lights, setup_.light_count, view_, model, material, setup_.camera.near);
   d.raster.depth = depth_;
@@ -237,29 +242,23 @@ Renderer::Draw& Renderer::start_draw(const MeshView& mesh, const mat4& model, co
   return d;
 }
 
-// Every vertex of the mesh once: eye space, clip space, its outcode (none needed when the mesh is inside the
-// frustum) and, where it needs no clipping, its screen position.
-void Renderer::vertex_stage(const Draw& d, const mat4& mv, bool inside_frustum) {
-  const MeshHeader& h = *d.mesh.header;
-  const int eye_attr = d.shading == Shading::flat ? 0 : 3;  // where the eye position is kept
-  const MeshTransform mt = mesh_transform(mv, h);
-  FrameVertex* fv = vertices() + d.base;
-  for (uint32_t i = 0; i < h.vertex_count; ++i) {
-    FrameVertex& v = fv[i];
-    const vec3 eye = transform_quantized(mt, d.mesh.positions + 3 * size_t{i});
-    v.v.clip = to_clip(eye);
-    v.outcode = inside_frustum ? 0 : outcode(projection_, guard_, v.v.clip);
-    v.flags = 0;
-    if ((v.outcode & outcodes_clip) == 0) {
-      v.screen = to_screen(projection_, v.v.clip);
-      v.flags = vertex_projected;
-    }
-    v.v.attr[eye_attr + 0] = eye.x.raw;
-    v.v.attr[eye_attr + 1] = eye.y.raw;
-    v.v.attr[eye_attr + 2] = eye.z.raw;
+// A vertex when a triangle first needs it: eye space, clip space, its outcode (none needed when its cluster or
+// mesh is inside the frustum) and, where it needs no clipping, its screen position.
+// Inlined into the triangle stage: a call per vertex cost 16 instructions of its 170 (x86-64).
+template <bool MayClip>
+[[gnu::always_inline]] inline void Renderer::transform_vertex(const Draw& d, FrameVertex& v, uint32_t i) {
+  const vec3 eye = transform_quantized(d.transform, d.mesh.positions + 3 * size_t{i});
+  v.v.clip = to_clip(eye);
+  v.outcode = MayClip ? outcode(projection_, guard_, v.v.clip) : 0;
+  v.flags = vertex_transformed;
+  if ((v.outcode & outcodes_clip) == 0) {
+    v.screen = to_screen(projection_, v.v.clip);
+    v.flags = vertex_transformed | vertex_projected;
   }
-  vertex_count_ += h.vertex_count;
-  stats_.vertices_transformed += h.vertex_count;
+  v.v.attr[d.eye_attribute + 0] = eye.x.raw;
+  v.v.attr[d.eye_attribute + 1] = eye.y.raw;
+  v.v.attr[d.eye_attribute + 2] = eye.z.raw;
+  ++stats_.vertices_transformed;
 }
 
 // Flat shading's colour: the face normal from the eye positions, lit at the centroid with the corners' mean colour.
@@ -340,12 +339,14 @@ Status Renderer::clip_and_record(const Draw& d, const FrameVertex* const tv[3], 
 // Each triangle: rejected by outcodes, winding or zero area; lit (once per vertex, or once per face); recorded, or
 // clipped first. MayClip is false for a mesh inside the frustum: its vertices have no outcodes to test.
 template <bool MayClip, class Index>
-Status Renderer::triangle_stage(const Draw& d, const Index* indices) {
+Status Renderer::triangle_stage(const Draw& d, const Index* indices, uint32_t first, uint32_t end) {
   FrameVertex* fv = vertices() + d.base;
-  const uint32_t triangles = d.mesh.header->triangle_count;
-  for (uint32_t t = 0; t < triangles; ++t) {
+  for (uint32_t t = first; t < end; ++t) {
     const uint32_t idx[3] = {indices[3 * t], indices[3 * t + 1], indices[3 * t + 2]};
     FrameVertex* tv[3] = {&fv[idx[0]], &fv[idx[1]], &fv[idx[2]]};
+#pragma GCC unroll 3
+    for (int k = 0; k < 3; ++k)
+      if ((tv[k]->flags & vertex_transformed) == 0) transform_vertex<MayClip>(d, *tv[k], idx[k]);
     uint16_t clip_planes = 0;
     if constexpr (MayClip) {
       if (tv[0]->outcode & tv[1]->outcode & tv[2]->outcode & outcodes_frustum) {
@@ -387,6 +388,34 @@ Status Renderer::triangle_stage(const Draw& d, const Index* indices) {
   return Status::ok;
 }
 
+// The mesh's clusters in order, each dropped whole when its sphere is outside the frustum or its cone faces away
+// (cull.h), else its triangles; a mesh without clusters is one. A cluster inside the frustum needs no outcodes.
+template <class Index>
+Status Renderer::cluster_stage(const Draw& d, const Index* indices, bool mesh_inside) {
+  const MeshView& mesh = d.mesh;
+  if (mesh.clusters == nullptr)
+    return mesh_inside ? triangle_stage<false>(d, indices, 0, mesh.triangle_count())
+                       : triangle_stage<true>(d, indices, 0, mesh.triangle_count());
+  for (uint32_t k = 0; k < mesh.cluster_count(); ++k) {
+    const MeshCluster& c = mesh.clusters[k];
+    const EyeSphere sphere = cluster_sphere(d.transform, d.stretch, c);
+    const SphereSide side = mesh_inside ? SphereSide::inside : classify_sphere(projection_, sphere.center, sphere.radius);
+    if (side == SphereSide::outside) {
+      stats_.rejected_frustum += c.triangle_count;
+      continue;
+    }
+    if (cone_culled(d.cone, c, sphere)) {
+      stats_.rejected_backface += c.triangle_count;
+      continue;
+    }
+    const uint32_t end = c.first_triangle + c.triangle_count;
+    const Status s = side == SphereSide::inside ? triangle_stage<false>(d, indices, c.first_triangle, end)
+                                                : triangle_stage<true>(d, indices, c.first_triangle, end);
+    if (s != Status::ok) return s;
+  }
+  return Status::ok;
+}
+
 Status Renderer::draw(const MeshView& mesh, const mat4& model, const Material& material, Shading shading,
                       Culling culling) {
   if (!in_frame_) return Status::not_in_frame;
@@ -402,13 +431,12 @@ Status Renderer::draw(const MeshView& mesh, const mat4& model, const Material& m
   if (free_bytes() < size_t{h.vertex_count} * sizeof(FrameVertex)) return Status::scratch_full;
 
   const Draw& d = start_draw(mesh, model, mv, material, shading, culling);
+  FrameVertex* fv = vertices() + d.base;
+  for (uint32_t i = 0; i < h.vertex_count; ++i) fv[i].flags = 0;  // transformed when a triangle needs it
+  vertex_count_ += h.vertex_count;
   const bool inside = side == SphereSide::inside;
-  vertex_stage(d, mv, inside);
   // One loop per index width (mesh.index() would test the width at every index) and per need of clipping.
-  const Status status = mesh.indices32 ? (inside ? triangle_stage<false>(d, mesh.indices32)
-                                                 : triangle_stage<true>(d, mesh.indices32))
-                                       : (inside ? triangle_stage<false>(d, mesh.indices16)
-                                                 : triangle_stage<true>(d, mesh.indices16));
+  const Status status = mesh.indices32 ? cluster_stage(d, mesh.indices32, inside) : cluster_stage(d, mesh.indices16, inside);
   if (shading == Shading::phong)
     for (uint32_t i = d.base; i < vertex_count_; ++i) {
       FrameVertex& v = vertices()[i];

@@ -1,5 +1,6 @@
 // Cull: reject what cannot be seen before it costs anything.
 //   - a whole mesh, by its bounding sphere against the six frustum planes (eye space);
+//   - a cluster of a baked mesh (mesh.h), by its sphere, and by its normal cone when all of it faces away;
 //   - a triangle, when all three vertices are outside the same clip plane (outcodes, clip space);
 //   - a triangle facing away (or toward) the camera, by the sign of its screen-space area.
 #pragma once
@@ -7,6 +8,7 @@
 
 #include "fixel/fixed.h"
 #include "fixel/linalg.h"
+#include "fixel/mesh.h"
 #include "fixel/transform.h"
 
 namespace fixel {
@@ -63,6 +65,40 @@ inline bool sphere_outside_frustum(const Projection& p, vec3 center, q16 radius)
 // to Q15.16: the square root of Gershgorin's bound on the largest eigenvalue of MᵀM. Exact, up to a few steps, for
 // rotations and scales (MᵀM is then diagonal); still a bound for shears, where the longest column is not.
 q16 stretch_bound(const mat4& m);
+
+// A cluster's sphere in eye space: its centre through the mesh's transform, its radius stretched by at most
+// `stretch` (stretch_bound() of the model-view) and allowed 4 steps for the rounding, as the mesh's sphere is.
+struct EyeSphere {
+  vec3 center;
+  q16 radius;
+};
+EyeSphere cluster_sphere(const MeshTransform& t, q16 stretch, const MeshCluster& c);
+
+// Culling whole clusters by their normal cones. A cluster is dropped when every point of its sphere sees every
+// normal of its cone from behind (for Culling::front, from the front), with the cone widened by cone_margin_sine:
+// then each of its triangles faces away by more than the margin, and its screen area has the sign that the
+// per-triangle test (culled(), below) drops. Why the margin: that test takes the sign of the snapped screen area,
+// and a triangle facing away by an angle d moves to the other sign only if its vertices' rounding (about 1/256
+// pixel, and up to 0.9/256 more from eye space's rounding) is comparable to its extent times sin d; with d above
+// 3.5°, only triangles under about a fifth of a pixel across could. (Measured: with no margin at all the
+// precision scenes still render bit for bit as without clusters, and the standard scene transforms 1,269 vertices
+// a frame instead of 1,376, 0.7% of its instructions; tests/test_render_clusters.cpp.) It also covers the check's rounding of the cone in validate_mesh() (under 0.25°) and a model-view
+// that is a similarity up to 2^-10 (under 0.2°). A model-view farther from a similarity (a non-uniform scale or a
+// shear, which bends normals differently from positions) turns the cone test off: every cluster is then drawn.
+//
+// Why a similarity suffices: for the model-view's linear part A = s·R (R orthogonal), a triangle's eye-space normal
+// (the cross product of its eye-space edges) is det(R)·s²·R·n for its model normal n, so the cone turns with R and
+// keeps its angle. A triangle faces away when N·P > 0 (N its eye-space normal, P any of its points, the eye at the
+// origin), which holds for every normal of the cone and every point of the sphere when
+//   axis·c − r·(1 + sine) > sine·|c|   (axis: the cone's in eye space; c, r: the sphere's centre and radius).
+inline constexpr int32_t cone_margin_sine = 1024 + 128;  // Q1.14: sin 3.6° and the 0.45° of rounding above
+struct ConeTest {
+  bool enabled = false;
+  int32_t toward = 1;  // +1: drop clusters facing away (Culling::back), −1: facing toward, times det(R)'s sign
+  int32_t linear[3][3] = {};  // the model-view's upper 3×3, Q15.16
+};
+ConeTest make_cone_test(const mat4& model_view, Culling culling);
+bool cone_culled(const ConeTest& test, const MeshCluster& c, const EyeSphere& sphere);
 
 // Twice the signed area of a screen triangle (1/256 pixel units): negative for counter-clockwise in NDC (front).
 inline int64_t screen_area2(int32_t x0, int32_t y0, int32_t x1, int32_t y1, int32_t x2, int32_t y2) {

@@ -11,10 +11,17 @@
 //   colors     uint8[vertex_count][4] optional (flag has_colors): RGBA8, multiplies the material's ambient and
 //                                     diffuse colours; A is ignored
 //   indices    uint16 or uint32 [triangle_count][3] (flag wide_indices), counter-clockwise = front
+//   clusters   MeshCluster[cluster_count]  version 2, optional (cluster_count 0: none)
 //
 // Why int16 with a power-of-two step: positions cost 6 bytes a vertex and dequantizing is a shift, not a multiply,
 // so no precision is lost folding it into the model-view transform. The step is chosen by the baker so the largest
 // |q| is in 16384..32767: the quantization error is at most half a step, under 2^-15 of the mesh's extent.
+//
+// Why clusters. A mesh seen from outside faces away from the camera over about half its surface (two thirds for
+// the standard sphere at 3 radii), and each of those triangles costs its vertex transforms and a cull. The baker
+// orders the triangles in small connected patches of similar facing (host_sim/mesh_clusters.h), each with a sphere
+// holding its vertices and a cone holding its face normals, so that the renderer drops a patch that lies outside
+// the view or faces away before any of its vertices is transformed (cull.h).
 #pragma once
 #include <cstddef>
 #include <cstdint>
@@ -22,7 +29,7 @@
 namespace fixel {
 
 inline constexpr uint32_t mesh_magic = 0x314D5846;  // "FXM1" read as little-endian bytes
-inline constexpr uint16_t mesh_version = 1;
+inline constexpr uint16_t mesh_version = 2;  // 1: the same without clusters (still read)
 // A bound_radius of this value stands for no bound: the mesh reaches further than Q16.16 can say (validation checks
 // every other radius holds every vertex; the renderer never takes an unbounded mesh as wholly in or out of view).
 inline constexpr int32_t mesh_unbounded = 2147483647;
@@ -49,9 +56,27 @@ struct MeshHeader {
   uint32_t colors_offset;     // 0 when there are no colours
   uint32_t indices_offset;
   uint32_t total_bytes;       // size of the whole blob
-  uint32_t reserved;          // 0
+  uint32_t cluster_count;     // version 2: 0, or clusters tiling the triangles; version 1: 0
 };
 static_assert(sizeof(MeshHeader) == 72, "MeshHeader is part of the file format");
+
+// A run of consecutive triangles that the renderer can skip at once. The clusters tile the triangles in order
+// (cluster k starts where k − 1 ends). Checked by validate_mesh(): every vertex of the cluster's triangles lies
+// within the sphere, and every face normal (the cross product of the quantized edges, counter-clockwise) within the
+// cone, up to the check's rounding: the normal is reduced to 10 bits, under 0.25° (renderer.cpp widens the cone by
+// more). A triangle of zero area in quantized units has no normal and is not checked.
+struct MeshCluster {
+  uint32_t first_triangle;
+  uint32_t triangle_count;  // >= 1
+  int16_t center[3];        // quantized position units, as the positions
+  int16_t axis[3];          // the cone's axis, Q1.14, unit as baked (the checks take its direction only)
+  uint32_t radius;          // quantized units, at most 2^17
+  uint16_t cone_sine;       // sin of the cone's half-angle, Q1.14: 16384 when the normals span a half-space or more
+  uint16_t zero;            // 0
+};
+static_assert(sizeof(MeshCluster) == 28, "MeshCluster is part of the file format");
+inline constexpr uint32_t mesh_max_cluster_radius = 1u << 17;
+inline constexpr int32_t mesh_cone_one = 16384;  // cone_sine of a cluster with no cone
 
 // A validated mesh: pointers into the blob it was checked from. Cheap to copy.
 struct MeshView {
@@ -61,8 +86,10 @@ struct MeshView {
   const uint8_t* colors = nullptr;   // nullptr when the mesh has none
   const uint16_t* indices16 = nullptr;
   const uint32_t* indices32 = nullptr;
+  const MeshCluster* clusters = nullptr;  // nullptr when the mesh has none
 
   uint32_t vertex_count() const { return header->vertex_count; }
+  uint32_t cluster_count() const { return header->cluster_count; }
   uint32_t triangle_count() const { return header->triangle_count; }
   uint32_t index(uint32_t i) const { return indices32 ? indices32[i] : indices16[i]; }
 };
@@ -80,15 +107,17 @@ enum class MeshError : uint8_t {
   bad_layout,           // a section overlaps another, is misaligned, or runs past total_bytes
   size_mismatch,        // total_bytes differs from the size given
   index_out_of_range,
+  bad_clusters,         // clusters that do not tile the triangles, or whose sphere or cone does not hold them
 };
 
 // Human-readable name of an error, for host tools' messages.
 const char* mesh_error_text(MeshError error);
 
-// Checks header, sizes, section layout and every index. On ok, *out points into data.
+// Checks header, sizes, section layout, every index and every cluster. On ok, *out points into data.
 MeshError validate_mesh(const void* data, size_t size, MeshView* out);
 
 // Bytes a baked mesh with these counts occupies (the layout above); 0 when the counts exceed the maxima.
-size_t baked_mesh_size(uint32_t vertex_count, uint32_t triangle_count, bool has_colors, bool wide_indices);
+size_t baked_mesh_size(uint32_t vertex_count, uint32_t triangle_count, bool has_colors, bool wide_indices,
+                       uint32_t cluster_count = 0);
 
 }  // namespace fixel

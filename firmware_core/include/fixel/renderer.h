@@ -1,8 +1,9 @@
 // Renderer: a frame from begin_frame() to end_frame(), drawn in horizontal bands.
 //
 //   begin_frame(setup)      camera, lights, background for this frame
-//   draw(mesh, model, ...)  vertex stage (transform, light) and triangle stage (cull, clip, bin) for one mesh,
-//                           into the caller's scratch memory: each shared vertex is transformed and lit once
+//   draw(mesh, model, ...)  cluster stage (whole clusters culled), vertex stage (transform, light) and triangle
+//                           stage (cull, clip, bin) for one mesh, into the caller's scratch memory: each shared
+//                           vertex of a triangle that is not culled with its cluster is transformed and lit once
 //   end_frame(sink)         for each band of band_height rows: clear, rasterize the triangles that touch it (in
 //                           submission order), hand the band to the sink
 //
@@ -64,7 +65,7 @@ struct FrameSetup {
 };
 
 struct FrameStats {
-  uint32_t vertices_transformed = 0;  // every vertex of every mesh drawn (not rejected whole)
+  uint32_t vertices_transformed = 0;  // each vertex of a triangle not rejected with its mesh or cluster, once
   uint32_t vertices_lit = 0;          // Gouraud and Phong: vertices of triangles that passed culling, once each
   uint32_t triangles_submitted = 0;
   uint32_t rejected_frustum = 0;    // whole meshes by bounding sphere, and triangles by outcodes or clipping away
@@ -158,6 +159,10 @@ class Renderer {
     Culling culling;
     uint16_t index;       // in draws_
     uint32_t base;        // its first frame vertex
+    int eye_attribute;    // where a frame vertex keeps its eye position (FrameVertex)
+    MeshTransform transform;
+    ConeTest cone;
+    q16 stretch;          // stretch_bound() of the model-view: the clusters' spheres
     NormalMatrix normals;
     ShadeContext shade;
     RasterState raster;
@@ -169,9 +174,12 @@ class Renderer {
   size_t free_bytes() const;
   Draw& start_draw(const MeshView& mesh, const mat4& model, const mat4& model_view, const Material& material,
                    Shading shading, Culling culling);
-  void vertex_stage(const Draw& d, const mat4& model_view, bool inside_frustum);
+  template <bool MayClip>
+  void transform_vertex(const Draw& d, FrameVertex& v, uint32_t mesh_index);
+  template <class Index>
+  Status cluster_stage(const Draw& d, const Index* indices, bool mesh_inside);
   template <bool MayClip, class Index>
-  Status triangle_stage(const Draw& d, const Index* indices);
+  Status triangle_stage(const Draw& d, const Index* indices, uint32_t first, uint32_t end);
   void light_vertex(const Draw& d, FrameVertex& v, uint32_t mesh_index) const;
   void flat_color(const Draw& d, const FrameVertex* const tv[3], const uint32_t idx[3], int32_t flat[3]) const;
   Status clip_and_record(const Draw& d, const FrameVertex* const tv[3], uint16_t planes, const int32_t flat[3]);
