@@ -184,16 +184,25 @@ void Renderer::project_phong(FrameVertex& fv) const {
 }
 
 bool Renderer::add_triangle(uint32_t i0, uint32_t i1, uint32_t i2, const int32_t flat[3], uint16_t draw) {
-  if (free_bytes() < sizeof(Triangle) + binning_bytes_per_triangle) return false;
+  if (triangle_room_ == 0) return false;
+  --triangle_room_;
   Triangle* t = triangle(triangle_count_++);
   t->v[0] = i0;
   t->v[1] = i1;
   t->v[2] = i2;
   for (int c = 0; c < 3; ++c) t->flat[c] = flat[c];
   t->draw = draw;
+  t->first_band = t->last_band = 0;
+  t->empty = 0;
+  if (bands_ > 1) bin_range(*t);  // a full frame is not binned: the rasterizer skips rows outside it itself
+  return true;
+}
+
+// The bands a triangle's rows reach, or `empty` when it reaches no row of the frame.
+void Renderer::bin_range(Triangle& t) const {
   const FrameVertex* fv = vertices();
-  int32_t ymin = fv[i0].screen.y, ymax = ymin;
-  for (const uint32_t i : t->v) {
+  int32_t ymin = fv[t.v[0]].screen.y, ymax = ymin;
+  for (const uint32_t i : t.v) {
     ymin = fv[i].screen.y < ymin ? fv[i].screen.y : ymin;
     ymax = fv[i].screen.y > ymax ? fv[i].screen.y : ymax;
   }
@@ -201,11 +210,15 @@ bool Renderer::add_triangle(uint32_t i0, uint32_t i1, uint32_t i2, const int32_t
   const int32_t last = row_at_or_below(ymax) - 1;
   const int32_t lo = first < 0 ? 0 : first;
   const int32_t hi = last >= config_.height ? config_.height - 1 : last;
-  t->empty = lo > hi;
-  const bool one_band = bands_ == 1;  // a full frame: not binned
-  t->first_band = static_cast<uint16_t>(t->empty || one_band ? 0 : band_divisor_.floor(uint32_t(lo)));
-  t->last_band = static_cast<uint16_t>(t->empty || one_band ? 0 : band_divisor_.floor(uint32_t(hi)));
-  return true;
+  t.empty = lo > hi;
+  t.first_band = static_cast<uint16_t>(t.empty ? 0 : band_divisor_.floor(uint32_t(lo)));
+  t.last_band = static_cast<uint16_t>(t.empty ? 0 : band_divisor_.floor(uint32_t(hi)));
+}
+
+// How many more triangles fit beside the frame's vertices: taken once a draw has reserved its vertices, and again
+// when clipping adds some, so that recording a triangle is a count down.
+void Renderer::count_triangle_room() {
+  triangle_room_ = uint32_t(free_bytes() / (sizeof(Triangle) + binning_bytes_per_triangle));
 }
 
 namespace {
@@ -314,6 +327,7 @@ Status Renderer::clip_and_record(const Draw& d, const FrameVertex* const tv[3], 
     v.screen = to_screen(projection_, v.v.clip);
     v.flags = vertex_projected | vertex_lit;
   }
+  count_triangle_room();
   bool drawn = false, any_culled = false;
   const FrameVertex* nv = vertices() + first;
   for (int k = 1; k + 1 < n; ++k) {
@@ -434,6 +448,7 @@ Status Renderer::draw(const MeshView& mesh, const mat4& model, const Material& m
   FrameVertex* fv = vertices() + d.base;
   for (uint32_t i = 0; i < h.vertex_count; ++i) fv[i].flags = 0;  // transformed when a triangle needs it
   vertex_count_ += h.vertex_count;
+  count_triangle_room();
   const bool inside = side == SphereSide::inside;
   // One loop per index width (mesh.index() would test the width at every index) and per need of clipping.
   const Status status = mesh.indices32 ? cluster_stage(d, mesh.indices32, inside) : cluster_stage(d, mesh.indices16, inside);

@@ -185,6 +185,8 @@ class Renderer {
   Status clip_and_record(const Draw& d, const FrameVertex* const tv[3], uint16_t planes, const int32_t flat[3]);
   void project_phong(FrameVertex& v) const;
   bool add_triangle(uint32_t i0, uint32_t i1, uint32_t i2, const int32_t flat[3], uint16_t draw);
+  void bin_range(Triangle& t) const;
+  void count_triangle_room();
   BandBuffers band_buffers(const BandWorker& worker, int32_t band) const;
   void clear_band(const BandBuffers& band) const;
   void rasterize(uint32_t triangle_index, const BandBuffers& band, RasterCounters& counters) const;
@@ -208,6 +210,7 @@ class Renderer {
   int draw_count_ = 0;
   uint32_t vertex_count_ = 0;
   uint32_t triangle_count_ = 0;
+  uint32_t triangle_room_ = 0;  // triangles that still fit the scratch memory (count_triangle_room())
 };
 
 }  // namespace fixel
