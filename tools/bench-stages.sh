@@ -39,7 +39,11 @@ per_row=$(awk '/void (next_row\(\)|span_start\()/ { from = NR } from && NR > fro
 
 # Self cost by stage. In callgrind's uncompressed format a cost line is "LINE COST"; fl= names the function's file,
 # fi=/fe= the file of inlined code, fn= the function; the line after calls= is a callee's inclusive cost: skipped.
-costs=$(awk -v pb="$pixel_begin" -v pe="$pixel_end" -v rb="$row_begin" -v re="$row_end" \
+# transform_vertex is inlined into the triangle stage: its lines in renderer.cpp, and what it inlines from
+# transform.h, divide.h and fixed.h there, are vertex work.
+vertex_begin=$(grep -n -m1 'inline void Renderer::transform_vertex' firmware_core/src/renderer.cpp | cut -d: -f1)
+vertex_end=$(awk -v from="$vertex_begin" 'NR > from && /^}/ { print NR; exit }' firmware_core/src/renderer.cpp)
+costs=$(awk -v pb="$pixel_begin" -v pe="$pixel_end" -v rb="$row_begin" -v re="$row_end" -v vb="$vertex_begin" -v ve="$vertex_end" \
             -v per_row="$per_row" '
   function in_ranges(line, ranges,    n, r, i, b) {
     n = split(ranges, r, " ")
@@ -53,7 +57,9 @@ costs=$(awk -v pb="$pixel_begin" -v pe="$pixel_end" -v rb="$row_begin" -v re="$r
       if (current ~ /raster\.cpp$/ && ((line >= rb && line <= re) || in_ranges(line, per_row))) return "row"
       return "setup"
     }
-    if (fn ~ /vertex_stage|project_phong/) return "vertex"
+    if (fn ~ /triangle_stage/ && (current ~ /(transform|divide|fixed)\.h$/ ||
+                                  (current ~ /renderer\.cpp$/ && line >= vb && line <= ve))) return "vertex"
+    if (fn ~ /transform_vertex|project_phong/) return "vertex"
     if (fn ~ /light_vertex|fixel::shade\(|normalize/) return "light"
     if (fn ~ /triangle_stage|add_triangle|flat_color|Renderer::draw\(/) return "triangle"
     return "other"

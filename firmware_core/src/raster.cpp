@@ -111,14 +111,57 @@ struct SpanExtent {
 };
 constexpr int span_chunk = 32;
 
+// Edges walked from 32-bit quotients: on 32-bit ARM cores with the divide extension (Cortex-M3/M4/M7, armv7ve),
+// where a 64-bit one takes the reciprocal (divide.h). Debian's armhf baseline (armv7-a) has no divide instruction
+// (a 32-bit quotient is a libgcc call), and the 64-bit cores divide 64-bit numbers in one instruction (there the
+// short form measured +4% a frame on x86-64).
+#if UINTPTR_MAX == 0xFFFFFFFFu && defined(__ARM_FEATURE_IDIV)
+constexpr bool divides32 = true;
+#else
+constexpr bool divides32 = false;
+#endif
+
 struct EdgeWalk {
   int32_t x, error, den, step_q, step_r;
 
-  // The remainders lie in [0, den) with den < 2^30, so they are taken modulo 2^32: a 32-bit multiply each.
+  // Edges under 2^15 in y and x (128 pixels: nearly all of a mesh's) take start_short where divides32; the results
+  // are the same exact quotients and remainders either way.
+  static constexpr narrow_int short_edge = narrow_int{1} << 15;
   void start(const ScreenPos& p, const ScreenPos& q, int32_t row) {
     const narrow_int d = narrow_int{q.y} - p.y;  // > 0: rows are only walked between distinct y; below 2^22
     const narrow_int dx = narrow_int{q.x} - p.x;
     den = static_cast<int32_t>(256 * d);  // below 2^30
+    if (divides32 && d < short_edge && dx > -short_edge && dx < short_edge)
+      start_short(p, static_cast<int32_t>(d), static_cast<int32_t>(dx), row);
+    else
+      start_long(p, d, dx, row);
+  }
+
+  // The first pixel is ceil(num / den) with num = (p.x − 128)·d + off·dx, off the row centre's offset below p
+  // (in [0, d): the row lies within the edge). With p.x − 128 = 256·whole + part, that is whole plus
+  // ceil((part·d + off·dx) / den), whose numerator is below 2^23 + 2^30; the remainder is the same.
+  void start_short(const ScreenPos& p, int32_t d, int32_t dx, int32_t row) {
+    const int32_t from = p.x - 128;
+    const int32_t whole = from >> 8, part = from & 255;
+    const int32_t num = part * d + (row * 256 + 128 - p.y) * dx;
+    int32_t quotient = num / den, remainder = num % den;  // truncated: the ceiling when num < 0
+    if (remainder > 0) {
+      ++quotient;
+      remainder -= den;
+    }
+    x = whole + quotient;
+    error = -remainder;
+    const int32_t step = 256 * dx;  // below 2^23
+    step_q = step / den;
+    step_r = step % den;
+    if (step_r < 0) {
+      --step_q;
+      step_r += den;
+    }
+  }
+
+  // The remainders lie in [0, den) with den < 2^30, so they are taken modulo 2^32: a 32-bit multiply each.
+  void start_long(const ScreenPos& p, narrow_int d, narrow_int dx, int32_t row) {
     const Divisor divisor = Divisor::of(static_cast<uint32_t>(den));  // quotients are pixels
     const int64_t num = int64_t{narrow_int{p.x} - 128} * d + int64_t{narrow_int{row} * 256 + 128 - p.y} * dx;
     x = static_cast<int32_t>(ceil_divide(num, divisor));
