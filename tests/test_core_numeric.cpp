@@ -121,9 +121,9 @@ TEST_CASE("pow_q30 is within n steps of x^n on [0, 1]") {
   REQUIRE(pow_q30(q30::from_raw(int32_max), 5).raw == 1 << 30);
 }
 
-TEST_CASE("both divisors give the exact floor, and the reciprocal is within 2^-29 below 2^31 / D") {
+TEST_CASE("both divisors give the exact floor, and the reciprocal is within 2^-29 (table) or 2^-28 (quotient) below 2^31 / D") {
   std::mt19937_64 rng(9);
-  double worst = 0;
+  double worst_table = 0, worst_divide = 0;
   for (int i = 0; i < 300000; ++i) {
     const uint32_t d = uint32_t(rng() >> (32 + rng() % 32)) | 1u;
     const uint64_t quotient_bound = uint64_t{1} << (1 + rng() % 32);  // small quotients and those near 2^32
@@ -131,17 +131,27 @@ TEST_CASE("both divisors give the exact floor, and the reciprocal is within 2^-2
     const uint64_t exact = a / d;
     INFO("a " << a << " d " << d);
     REQUIRE(NativeDivisor::of(d).floor(a) == exact);
-    const ReciprocalDivisor r = ReciprocalDivisor::of(d);
-    REQUIRE(r.floor(a) == exact);
-    const double ideal = std::ldexp(1.0, 31 + r.bits) / d;  // 2^31 / D
-    REQUIRE(r.reciprocal <= ideal);
-    worst = std::max(worst, 1 - r.reciprocal / ideal);
+    REQUIRE(ReciprocalDivisor::of(d).floor(a) == exact);
+    const double ideal = std::ldexp(1.0, 31 + ReciprocalDivisor::of(d).bits) / d;  // 2^31 / D
+    for (const ReciprocalDivisor& r : {ReciprocalDivisor::with_seed<ReciprocalSeed::table>(d),
+                                       ReciprocalDivisor::with_seed<ReciprocalSeed::divide>(d)}) {
+      REQUIRE(r.floor(a) == exact);
+      REQUIRE(r.reciprocal <= ideal);
+    }
+    worst_table =
+        std::max(worst_table, 1 - ReciprocalDivisor::with_seed<ReciprocalSeed::table>(d).reciprocal / ideal);
+    worst_divide =
+        std::max(worst_divide, 1 - ReciprocalDivisor::with_seed<ReciprocalSeed::divide>(d).reciprocal / ideal);
   }
-  WARN("reciprocal's worst relative error " << worst);
-  REQUIRE(worst < std::ldexp(1.0, -29));
+  WARN("reciprocal's worst relative error: table " << worst_table << ", quotient " << worst_divide);
+  REQUIRE(worst_table < std::ldexp(1.0, -29));
+  REQUIRE(worst_divide < std::ldexp(1.0, -28));
   for (const uint32_t d : {1u, 2u, 3u, 0x80000000u, 0xFFFFFFFFu}) {  // the ends of the range
-    REQUIRE(ReciprocalDivisor::of(d).floor(uint64_t{d} * 0xFFFFFFFFu) == 0xFFFFFFFFu);
-    REQUIRE(ReciprocalDivisor::of(d).floor(uint64_t{d} - 1) == 0);
+    for (const ReciprocalDivisor& r : {ReciprocalDivisor::with_seed<ReciprocalSeed::table>(d),
+                                       ReciprocalDivisor::with_seed<ReciprocalSeed::divide>(d)}) {
+      REQUIRE(r.floor(uint64_t{d} * 0xFFFFFFFFu) == 0xFFFFFFFFu);
+      REQUIRE(r.floor(uint64_t{d} - 1) == 0);
+    }
   }
 }
 
