@@ -83,8 +83,9 @@ TEST_CASE("every precision scene renders as its mesh without clusters does") {
 TEST_CASE("the standard scene's 30 frames, and the band tests' close-ups, render as without clusters") {
   const platform::BakedMeshFile sphere = test::baked(host::make_icosphere(4, 1.0));
   const Comparison standard = compare(test::standard_scene(), sphere.view(), 30, "standard");
-  WARN("standard: " << standard.vertices_clustered / 30 << " of " << standard.vertices_plain / 30 << " vertices a frame");
-  // Measured: 1,376 of 2,562 vertices a frame.
+  WARN("standard: " << standard.vertices_clustered / 30 << " of " << standard.vertices_plain / 30
+                    << " vertices a frame");
+  // Measured: 1,382 of 2,562 vertices a frame.
   CHECK(standard.vertices_clustered < standard.vertices_plain * 6 / 10);
   const test::BandMeshes meshes;
   for (const test::BandVariant& v : test::band_variants) compare(test::close_scene(v), meshes.of(v).view(), 4, "close");

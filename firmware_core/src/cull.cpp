@@ -117,30 +117,34 @@ ConeTest make_cone_test(const mat4& model_view, Culling culling) {
   const int32_t sign = determinant_sign(model_view);
   if (culling == Culling::none || sign == 0 || !is_similarity(model_view)) return test;
   test.enabled = true;
-  test.toward = culling == Culling::back ? sign : -sign;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) test.linear[i][j] = model_view.m[i][j].raw;
+  const int32_t toward = culling == Culling::back ? sign : -sign;
+  for (int j = 0; j < 3; ++j) {  // R's columns: A's, normalized (A is s·R within 2^-10), the sign folded in
+    const unit3 column = normalize_raw(model_view.m[0][j].raw, model_view.m[1][j].raw, model_view.m[2][j].raw);
+    test.rotation[0][j] = toward * column.x.raw;
+    test.rotation[1][j] = toward * column.y.raw;
+    test.rotation[2][j] = toward * column.z.raw;
+  }
   return test;
 }
 
 bool cone_culled(const ConeTest& test, const MeshCluster& c, const EyeSphere& sphere) {
   const int64_t sine = int64_t{c.cone_sine} + cone_margin_sine;  // Q1.14
   if (!test.enabled || sine >= mesh_cone_one) return false;      // widened to a half-space: never all away
-  int64_t turned[3];  // the axis by the model-view: Q15.16 · Q1.14, below 3 · 2^46
+  // The axis turned by R, Q1.30 · Q1.14 → Q1.30, of length 1 within 2^-9 (R's columns within 2^-10 of unit, the
+  // axis's Q1.14 within 2^-13), and within 2^-10 of A's direction: the margin's rounding allows for both.
+  int64_t axis[3];
   for (int i = 0; i < 3; ++i)
-    turned[i] = int64_t{test.linear[i][0]} * c.axis[0] + int64_t{test.linear[i][1]} * c.axis[1] +
-                int64_t{test.linear[i][2]} * c.axis[2];
-  const unit3 axis = normalize64(turned[0], turned[1], turned[2]);  // Q1.30, a few steps from unit
+    axis[i] = (int64_t{test.rotation[i][0]} * c.axis[0] + int64_t{test.rotation[i][1]} * c.axis[1] +
+               int64_t{test.rotation[i][2]} * c.axis[2]) >> 14;
   const vec3 p = sphere.center;
-  // axis·c in Q16, floored (each product below 2^61); the axis's few steps of error move it by under 2^-26 of the
-  // largest coordinate of c.
+  // axis·c in Q16, floored (each product below 2^62); the axis's length, up to 1 + 2^-9, moves it by under 2^-8 of
+  // the largest coordinate of c.
   const int64_t largest = magnitude(p.x.raw) | magnitude(p.y.raw) | magnitude(p.z.raw);
-  const int64_t along = test.toward * ((int64_t{axis.x.raw} * p.x.raw + int64_t{axis.y.raw} * p.y.raw +
-                                        int64_t{axis.z.raw} * p.z.raw) >> 30);
+  const int64_t along = (axis[0] * p.x.raw + axis[1] * p.y.raw + axis[2] * p.z.raw) >> 30;
   // What is left of axis·c once r·(1 + sine) is taken off must pass sine·|c|: compared squared, both sides taken
   // to 16 bits first (the left rounded down, c's coordinates up), so that each square and product fits 64 bits.
   const int64_t left = along - ((int64_t{sphere.radius.raw} * (mesh_cone_one + sine) + mesh_cone_one - 1) >> 14) -
-                       (largest >> 26) - 1;
+                       (largest >> 8) - 1;
   if (left <= 0) return false;
   const int bits = 64 - std::countl_zero(uint64_t(left | largest));
   const int shift = bits > 16 ? bits - 16 : 0;

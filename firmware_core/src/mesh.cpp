@@ -72,7 +72,8 @@ bool cone_holds(const MeshCluster& c, const ReducedNormal& n) {
   const int64_t along = n.x * c.axis[0] + n.y * c.axis[1] + n.z * c.axis[2];
   if (c.cone_sine >= mesh_cone_one) return true;
   if (along <= 0) return false;
-  const int64_t axis2 = int64_t{c.axis[0]} * c.axis[0] + int64_t{c.axis[1]} * c.axis[1] + int64_t{c.axis[2]} * c.axis[2];
+  const int64_t axis2 =
+      int64_t{c.axis[0]} * c.axis[0] + int64_t{c.axis[1]} * c.axis[1] + int64_t{c.axis[2]} * c.axis[2];
   const int64_t cos2_q14 = ((int64_t{mesh_cone_one} * mesh_cone_one - int64_t{c.cone_sine} * c.cone_sine) >> 14);
   const int64_t bound = ((n.x * n.x + n.y * n.y + n.z * n.z) * axis2 >> 14) * cos2_q14;
   return uint64_t(along) * uint64_t(along) >= uint64_t(bound);

@@ -413,7 +413,8 @@ Status Renderer::cluster_stage(const Draw& d, const Index* indices, bool mesh_in
   for (uint32_t k = 0; k < mesh.cluster_count(); ++k) {
     const MeshCluster& c = mesh.clusters[k];
     const EyeSphere sphere = cluster_sphere(d.transform, d.stretch, c);
-    const SphereSide side = mesh_inside ? SphereSide::inside : classify_sphere(projection_, sphere.center, sphere.radius);
+    const SphereSide side =
+        mesh_inside ? SphereSide::inside : classify_sphere(projection_, sphere.center, sphere.radius);
     if (side == SphereSide::outside) {
       stats_.rejected_frustum += c.triangle_count;
       continue;
@@ -451,7 +452,8 @@ Status Renderer::draw(const MeshView& mesh, const mat4& model, const Material& m
   count_triangle_room();
   const bool inside = side == SphereSide::inside;
   // One loop per index width (mesh.index() would test the width at every index) and per need of clipping.
-  const Status status = mesh.indices32 ? cluster_stage(d, mesh.indices32, inside) : cluster_stage(d, mesh.indices16, inside);
+  const Status status =
+      mesh.indices32 ? cluster_stage(d, mesh.indices32, inside) : cluster_stage(d, mesh.indices16, inside);
   if (shading == Shading::phong)
     for (uint32_t i = d.base; i < vertex_count_; ++i) {
       FrameVertex& v = vertices()[i];

@@ -77,14 +77,17 @@ EyeSphere cluster_sphere(const MeshTransform& t, q16 stretch, const MeshCluster&
 // Culling whole clusters by their normal cones. A cluster is dropped when every point of its sphere sees every
 // normal of its cone from behind (for Culling::front, from the front), with the cone widened by cone_margin_sine:
 // then each of its triangles faces away by more than the margin, and its screen area has the sign that the
-// per-triangle test (culled(), below) drops. Why the margin: that test takes the sign of the snapped screen area,
-// and a triangle facing away by an angle d moves to the other sign only if its vertices' rounding (about 1/256
-// pixel, and up to 0.9/256 more from eye space's rounding) is comparable to its extent times sin d; with d above
-// 3.5°, only triangles under about a fifth of a pixel across could. (Measured: with no margin at all the
-// precision scenes still render bit for bit as without clusters, and the standard scene transforms 1,269 vertices
-// a frame instead of 1,376, 0.7% of its instructions; tests/test_render_clusters.cpp.) It also covers the check's rounding of the cone in validate_mesh() (under 0.25°) and a model-view
-// that is a similarity up to 2^-10 (under 0.2°). A model-view farther from a similarity (a non-uniform scale or a
-// shear, which bends normals differently from positions) turns the cone test off: every cluster is then drawn.
+// per-triangle test (culled(), below) drops.
+//
+// Why the margin: that test takes the sign of the snapped screen area, and a triangle facing away by an angle d
+// moves to the other sign only if its vertices' rounding (about 1/256 pixel, and up to 0.9/256 more from eye
+// space's rounding) is comparable to its extent times sin d; with d above 3.5°, only triangles under about a fifth
+// of a pixel across could. Measured: with no margin at all the precision scenes still render bit for bit as
+// without clusters, and the standard scene transforms 1,269 vertices a frame instead of 1,382, 0.7% of its
+// instructions (tests/test_render_clusters.cpp). The margin also covers the rounding of the cone in
+// validate_mesh() (under 0.25°), a model-view that is a similarity only up to 2^-10 (under 0.2°) and the turned
+// axis's error (under 0.06°). A model-view farther from a similarity (a non-uniform scale or a shear, which bends
+// normals differently from positions) turns the cone test off: every cluster is then drawn.
 //
 // Why a similarity suffices: for the model-view's linear part A = s·R (R orthogonal), a triangle's eye-space normal
 // (the cross product of its eye-space edges) is det(R)·s²·R·n for its model normal n, so the cone turns with R and
@@ -94,8 +97,9 @@ EyeSphere cluster_sphere(const MeshTransform& t, q16 stretch, const MeshCluster&
 inline constexpr int32_t cone_margin_sine = 1024 + 128;  // Q1.14: sin 3.6° and the 0.45° of rounding above
 struct ConeTest {
   bool enabled = false;
-  int32_t toward = 1;  // +1: drop clusters facing away (Culling::back), −1: facing toward, times det(R)'s sign
-  int32_t linear[3][3] = {};  // the model-view's upper 3×3, Q15.16
+  // R (the model-view's upper 3×3 over s, Q1.30), negated for Culling::front and again for det(R) < 0: the axis
+  // it turns points the way a dropped cluster's faces do.
+  int32_t rotation[3][3] = {};
 };
 ConeTest make_cone_test(const mat4& model_view, Culling culling);
 bool cone_culled(const ConeTest& test, const MeshCluster& c, const EyeSphere& sphere);

@@ -68,7 +68,8 @@ struct ReciprocalDivisor {
       r = (0xFFFFFFFFu / ((dn >> 16) + 1)) << 15;
     else
       r = detail::reciprocal_seeds.q31[(dn >> 24) & 0x7F];
-    for (int step = 0; step < (Seed == ReciprocalSeed::divide ? 1 : 2); ++step) {  // R ← R · (2 − D·R), 32 × 32 bits
+    constexpr int steps = Seed == ReciprocalSeed::divide ? 1 : 2;
+    for (int step = 0; step < steps; ++step) {  // Newton: R ← R · (2 − D·R), each product 32 × 32 bits
       const uint64_t dr = uint64_t{dn} * r;                           // D·R in Q.63, within 2^-7 of 1
       const auto two_minus = static_cast<uint32_t>((0 - dr) >> 32);  // 2 − D·R in Q.31 (2^64 − dr, modulo 2^64)
       const uint64_t next = (uint64_t{r} * two_minus) >> 31;         // Q1.31 · Q.31 → Q.62 → Q1.31
