@@ -117,10 +117,12 @@ void check_start(const std::string& path, const std::string& ext, std::string_vi
 std::string read_mesh_file(const std::string& path, const std::string& ext) {
   const OpenFile file(path);
   std::string bytes;
-  bytes.reserve(file.regular() ? file.size() + 1 : 0);  // + 1: the read that finds the end
   file.read_to(path, bytes, 4096);
   if (bytes.empty()) fail(path, "empty file");
   check_start(path, ext, bytes, file);
+  // Room for the whole file only once its start is accepted: reserving 500 MB for a sparse file of NULs took half
+  // a second under AddressSanitizer, where the refusal takes microseconds. + 1: the read that finds the end.
+  if (file.regular()) bytes.reserve(std::min(file.size(), kMaxMeshFileBytes) + 1);
   file.read_to(path, bytes, kMaxMeshFileBytes);
   if (bytes.size() >= kMaxMeshFileBytes) fail(path, "more than 512 MiB; mesh files must be under 512 MiB");
   return bytes;
