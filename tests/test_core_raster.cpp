@@ -50,7 +50,8 @@ std::vector<uint8_t> rasterize_alone(P a, P b, P c, RasterCounters* counters = n
   BandBuffers band{{color.data(), W, H, W * 3, PixelFormat::rgb888}, depth.data(), 0, H};
   const int32_t flat[3] = {200 << color_fraction_bits, 100 << color_fraction_bits, 50 << color_fraction_bits};
   RasterCounters local;
-  select_rasterizer(Shading::flat, PixelFormat::rgb888, false, false)(pv, flat, st, band, counters ? *counters : local);
+  select_rasterizer(Shading::flat, PixelFormat::rgb888, false, false)(pv, flat, st, band, counters ? *counters : local,
+                                                                      nullptr, nullptr);
   std::vector<uint8_t> covered(W * H);
   for (size_t k = 0; k < covered.size(); ++k) covered[k] = depth[k] != depth_clear;
   return covered;

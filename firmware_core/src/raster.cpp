@@ -504,26 +504,47 @@ FIXEL_INLINE void SmallPlanes<Span>::set_up(const SortedTriangle& t, int32_t row
   }
 }
 
-// The rows of one triangle in one band, with either form of the planes. Two passes over chunks of rows: the edge
-// walk into a small array of spans, then the spans. Each pass keeps its own few values in registers; the colour
-// stores are bytes, which may alias anything behind a pointer, so everything the span pass reads is a local.
-template <class Span, class Planes>
-FIXEL_INLINE void walk_rows(const SortedTriangle& t, int32_t row_begin, int32_t row_end, const SpanConstants& constants,
-                            const BandBuffers& band, TriangleCounts& counts) {
-  constexpr int n = Planes::n;
+// A walk between bands: the planes and both edges after a band's last row (WalkState holds it).
+template <class Planes>
+struct Walk {
   Planes planes;
-  planes.set_up(t, row_begin);
+  EdgeWalk left, right;
+};
+
+// The rows of one triangle in one band, with either form of the planes: set up at the band's first row, or gone on
+// from the walk `from` saved there. Two passes over chunks of rows: the edge walk into a small array of spans, then
+// the spans. Each pass keeps its own few values in registers; the colour stores are bytes, which may alias
+// anything behind a pointer, so everything the span pass reads is a local. Returns whether it saved the walk in
+// `to` (the triangle goes on below the band).
+template <class Span, class Planes, bool Save>
+FIXEL_INLINE void walk_rows(const SortedTriangle& t, int32_t row_begin, int32_t row_end,
+                            const SpanConstants& constants, const BandBuffers& band, TriangleCounts& counts,
+                            const WalkState* from, WalkState* to) {
+  static_assert(sizeof(Walk<Planes>) <= walk_state_bytes, "raster.h's walk_state_bytes holds every walk");
+  constexpr int n = Planes::n;
   const int32_t mid_row = row_at_or_below(t.b.y);
+  // area2 > 0: the middle vertex is right of the long edge a→c, which is then the left edge.
+  const bool long_edge_left = t.area2 > 0;
+  // The walk goes through copies: the row loop keeps them in registers, which a walk whose address is taken for
+  // the copy in or out could not be.
+  Planes planes;
+  EdgeWalk left, right;
+  if (from != nullptr && from->next_row == row_begin) {
+    Walk<Planes> w;
+    __builtin_memcpy(&w, from->walk, sizeof w);
+    planes = w.planes;
+    left = w.left;
+    right = w.right;
+    if (row_begin == mid_row) (long_edge_left ? right : left).start(t.b, t.c, mid_row);
+  } else {
+    planes.set_up(t, row_begin);
+    (long_edge_left ? left : right).start(t.a, t.c, row_begin);
+    (long_edge_left ? right : left).start(row_begin < mid_row ? t.a : t.b, row_begin < mid_row ? t.b : t.c, row_begin);
+  }
   const int32_t width = band.color.width;
   const int32_t stride = band.color.stride;
   uint8_t* crow = band.color.pixels + (row_begin - band.y_begin) * stride;
   uint16_t* zrow = band.depth + (row_begin - band.y_begin) * width;
-
-  // area2 > 0: the middle vertex is right of the long edge a→c, which is then the left edge.
-  const bool long_edge_left = t.area2 > 0;
-  EdgeWalk left, right;
-  (long_edge_left ? left : right).start(t.a, t.c, row_begin);
-  (long_edge_left ? right : left).start(row_begin < mid_row ? t.a : t.b, row_begin < mid_row ? t.b : t.c, row_begin);
   for (int32_t row = row_begin; row < row_end;) {
     const int count = row_end - row > span_chunk ? span_chunk : row_end - row;
     SpanExtent extent[span_chunk];
@@ -550,12 +571,17 @@ FIXEL_INLINE void walk_rows(const SortedTriangle& t, int32_t row_begin, int32_t 
       zrow += width;
     }
   }
+  if constexpr (Save) {
+    const Walk<Planes> w{planes, left, right};
+    __builtin_memcpy(to->walk, &w, sizeof w);
+    to->next_row = row_end;
+  }
 }
 
 // One triangle into one band: the planes (32-bit for a small triangle, else exact in 64 bits), then the rows.
 template <class Span>
-FIXEL_SCALAR void rasterize(const FrameVertex* const in[3], const int32_t flat[3], const RasterState& st,
-                            const BandBuffers& band, RasterCounters& counters) {
+FIXEL_SCALAR bool rasterize(const FrameVertex* const in[3], const int32_t flat[3], const RasterState& st,
+                            const BandBuffers& band, RasterCounters& counters, const WalkState* from, WalkState* to) {
   const FrameVertex* va = in[0];
   const FrameVertex* vb = in[1];
   const FrameVertex* vc = in[2];
@@ -569,24 +595,39 @@ FIXEL_SCALAR void rasterize(const FrameVertex* const in[3], const int32_t flat[3
   if (vc->screen.y < vb->screen.y) swap(vb, vc);
   SortedTriangle t{va, vb, vc, va->screen, vb->screen, vc->screen, 0, 0, 0, 0, 0};
   t.area2 = screen_area2(t.a.x, t.a.y, t.b.x, t.b.y, t.c.x, t.c.y);
-  if (t.area2 == 0) return;
+  if (t.area2 == 0) return false;
 
   const int32_t first_row = row_at_or_below(t.a.y), end_row = row_at_or_below(t.c.y);
   const int32_t row_begin = first_row > band.y_begin ? first_row : band.y_begin;
   const int32_t row_end = end_row < band.y_end ? end_row : band.y_end;
-  if (row_begin >= row_end) return;
+  if (row_begin >= row_end) return false;
   t.e1x = narrow_int{t.b.x} - t.a.x, t.e1y = narrow_int{t.b.y} - t.a.y;
   t.e2x = narrow_int{t.c.x} - t.a.x, t.e2y = narrow_int{t.c.y} - t.a.y;
 
   const SpanConstants constants{&st.depth, flat, st.shade};
   TriangleCounts counts;
-  if (SmallPlanes<Span>::fits(t))
-    walk_rows<Span, SmallPlanes<Span>>(t, row_begin, row_end, constants, band, counts);
-  else
-    walk_rows<Span, WidePlanes<Span>>(t, row_begin, row_end, constants, band, counts);
+  // A walk that goes on below the band and is saved has a form of its own, so that a triangle that ends in its band
+  // carries no copy out.
+  if constexpr (!walks_kept) {
+    from = nullptr;
+    to = nullptr;
+  }
+  const bool saved = to != nullptr && row_end < end_row;
+  if (SmallPlanes<Span>::fits(t)) {
+    if (saved)
+      walk_rows<Span, SmallPlanes<Span>, true>(t, row_begin, row_end, constants, band, counts, from, to);
+    else
+      walk_rows<Span, SmallPlanes<Span>, false>(t, row_begin, row_end, constants, band, counts, from, to);
+  } else {
+    if (saved)
+      walk_rows<Span, WidePlanes<Span>, true>(t, row_begin, row_end, constants, band, counts, from, to);
+    else
+      walk_rows<Span, WidePlanes<Span>, false>(t, row_begin, row_end, constants, band, counts, from, to);
+  }
   counters.tested += counts.tested;
   counters.written += counts.tested - counts.rejected;
   counters.rows += uint64_t(row_end - row_begin);
+  return saved;
 }
 
 template <PixelFormat F, bool Dither>

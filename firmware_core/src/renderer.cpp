@@ -473,12 +473,13 @@ void Renderer::clear_band(const BandBuffers& band) const {
   clear_depth(band.depth, band.color.width, band.y_end - band.y_begin);
 }
 
-void Renderer::rasterize(uint32_t triangle_index, const BandBuffers& band, RasterCounters& counters) const {
+bool Renderer::rasterize(uint32_t triangle_index, const BandBuffers& band, RasterCounters& counters,
+                         const WalkState* from, WalkState* to) const {
   const Triangle& t = *triangle(triangle_index);
   const FrameVertex* fv = vertices();
   const FrameVertex* const v[3] = {&fv[t.v[0]], &fv[t.v[1]], &fv[t.v[2]]};
   const Draw& d = draws_[t.draw];
-  d.rasterizer(v, t.flat, d.raster, band, counters);
+  return d.rasterizer(v, t.flat, d.raster, band, counters, from, to);
 }
 
 namespace {
@@ -539,7 +540,7 @@ Status Renderer::render_bands(BandWorker& w) const {
       const BandBuffers band = band_buffers(w, 0);
       clear_band(band);
       for (uint32_t t = 0; t < triangle_count_; ++t)
-        if (!triangle(t)->empty) rasterize(t, band, w.counters);
+        if (!triangle(t)->empty) rasterize(t, band, w.counters, nullptr, nullptr);
       finish_band(w, band);
     }
     return Status::ok;
@@ -549,6 +550,10 @@ Status Renderer::render_bands(BandWorker& w) const {
   uint32_t* active = w.lists;
   uint32_t* merged = w.lists + triangle_count_;
   uint32_t active_count = 0;
+  // The walks saved in the band before (`saved`, in list order) and those this band saves (`saving`).
+  WalkState* saved = w.walks;
+  WalkState* saving = w.walks + w.walk_count / 2;
+  uint32_t saved_count = 0;
   for (int32_t b = 0, next = w.first; b < bands_; ++b) {
     uint32_t i = 0, j = b == 0 ? 0 : bin_end[b - 1], n = 0;
     const uint32_t j_end = bin_end[b];
@@ -564,10 +569,27 @@ Status Renderer::render_bands(BandWorker& w) const {
     active = merged;
     merged = swap;
     active_count = n;
-    if (!takes_band(w, b, next)) continue;
+    if (!takes_band(w, b, next)) {
+      saved_count = 0;  // a band not drawn here saved no walks
+      continue;
+    }
     const BandBuffers band = band_buffers(w, b);
     clear_band(band);
-    for (uint32_t k = 0; k < active_count; ++k) rasterize(active[k], band, w.counters);
+    uint32_t saving_count = 0;
+    for (uint32_t k = 0, s = 0; k < active_count; ++k) {
+      const uint32_t t = active[k];
+      while (s < saved_count && saved[s].tag < t) ++s;  // walks of triangles that left the list
+      const WalkState* from = s < saved_count && saved[s].tag == t ? &saved[s] : nullptr;
+      WalkState* to = saving_count < w.walk_count / 2 ? &saving[saving_count] : nullptr;
+      if (rasterize(t, band, w.counters, from, to)) {
+        to->tag = t;
+        ++saving_count;
+      }
+    }
+    WalkState* swap_walks = saved;
+    saved = saving;
+    saving = swap_walks;
+    saved_count = saving_count;
     finish_band(w, band);
   }
   return Status::ok;
@@ -577,6 +599,14 @@ Status Renderer::end_frame(BandSink sink, void* user) {
   if (const Status s = finish_geometry(); s != Status::ok) return s;
   uint32_t* lists = bin_ends() + bands_ + triangle_count_;  // in the space free_bytes() kept back
   BandWorker w{config_.color, config_.color_stride, config_.depth, lists, 0, 1, sink, user, {}};
+  // The walks in what is left between the lists and the triangle records.
+  const auto walks_at = (reinterpret_cast<uintptr_t>(lists + 2 * size_t{triangle_count_}) + 7) & ~uintptr_t{7};
+  const auto records_at = reinterpret_cast<uintptr_t>(triangle_count_ > 0 ? triangle(triangle_count_ - 1)
+                                                                          : triangle(0) + 1);
+  if (walks_kept && bands_ > 1 && records_at > walks_at) {
+    w.walks = reinterpret_cast<WalkState*>(walks_at);
+    w.walk_count = uint32_t((records_at - walks_at) / sizeof(WalkState));
+  }
   const Status s = render_bands(w);
   add_band_counters(w.counters);
   return s;

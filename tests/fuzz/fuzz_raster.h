@@ -143,7 +143,9 @@ inline RasterCase read_raster_case(Bytes& in) {
   return c;
 }
 
-// Rasterizes the case's triangles `which` (all when -1) band by band, checking the fences after each band.
+// Rasterizes the case's triangles `which` (all when -1) band by band, checking the fences after each band. The
+// even-numbered triangles go on from the walk they saved in the band before (raster.h's WalkState), the others
+// are set up again in each band: both must give the whole frame's bits.
 inline Raster raster_bands(const RasterCase& c, int32_t band_height, int which = -1) {
   const int bpp = bytes_per_pixel(c.format);
   const int32_t row_bytes = c.width * bpp, stride = row_bytes + c.stride_padding;
@@ -154,6 +156,8 @@ inline Raster raster_bands(const RasterCase& c, int32_t band_height, int which =
   Raster out;
   out.color.resize(size_t(row_bytes) * size_t(c.height));
   out.depth.resize(size_t(c.width) * size_t(c.height));
+  std::vector<WalkState> walks(c.triangles.size());
+  for (WalkState& w : walks) w.next_row = -1;
   for (int32_t y0 = 0; y0 < c.height; y0 += band_height) {
     const int32_t rows = std::min(band_height, c.height - y0);
     const BandBuffers band{{color.data(), c.width, rows, stride, c.format},
@@ -165,7 +169,8 @@ inline Raster raster_bands(const RasterCase& c, int32_t band_height, int which =
       const std::array<FrameVertex, 3>& tri = c.triangles[t];
       const FrameVertex* const v[3] = {&tri[0], &tri[1], &tri[2]};
       const RasterCounters before = out.counters;
-      rasterize(v, c.flat[t].data(), c.state, band, out.counters);
+      WalkState* walk = t % 2 == 0 ? &walks[t] : nullptr;  // read at the start, written at the end
+      rasterize(v, c.flat[t].data(), c.state, band, out.counters, walk, walk);
       const uint64_t tested = out.counters.tested - before.tested, written = out.counters.written - before.written;
       FIXEL_FUZZ_CHECK(written <= tested && tested <= uint64_t(c.width) * uint64_t(rows));
     }

@@ -89,9 +89,30 @@ struct RasterCounters {
   }
 };
 
-// Rasterizes one triangle into one band. flat_levels: the flat colour in Q.20 levels (flat shading only).
-using TriangleRasterizer = void (*)(const FrameVertex* const v[3], const int32_t flat_levels[3],
-                                    const RasterState& state, const BandBuffers& band, RasterCounters& counters);
+// Where a triangle's walk stopped at the end of a band (its planes and edges, raster.cpp), so that the next band
+// goes on from there instead of setting the triangle up again. Every step of a walk is exact, so a band gets the
+// same bits either way.
+inline constexpr size_t walk_state_bytes = 336;  // the largest walk (Phong with colours, wide planes); raster.cpp
+// Walks are kept on 32-bit cores, where a set-up costs about 1,000 instructions (Cortex-M4: bands16 −3.4%,
+// standard −0.6%, measured). On the 64-bit cores a set-up is about 190, no more than the copies in and out (x86-64:
+// +1.3% standard, +0.6% bands16): there a rasterizer neither saves nor resumes walks.
+#if UINTPTR_MAX == 0xFFFFFFFFu
+inline constexpr bool walks_kept = true;
+#else
+inline constexpr bool walks_kept = false;
+#endif
+struct alignas(8) WalkState {
+  uint32_t tag;      // the caller's: which triangle
+  int32_t next_row;  // the first row of the band that goes on from it
+  unsigned char walk[walk_state_bytes];
+};
+
+// Rasterizes one triangle into one band. flat_levels: the flat colour in Q.20 levels (flat shading only). With
+// `from` (a walk saved at this band's first row) the triangle goes on from it; with `to`, a triangle that goes on
+// below the band saves its walk there, and the result is true.
+using TriangleRasterizer = bool (*)(const FrameVertex* const v[3], const int32_t flat_levels[3],
+                                    const RasterState& state, const BandBuffers& band, RasterCounters& counters,
+                                    const WalkState* from, WalkState* to);
 
 // The rasterizer specialized for a shading mode, pixel format, dithering and (Phong) vertex colours.
 TriangleRasterizer select_rasterizer(Shading shading, PixelFormat format, bool dither, bool vertex_colors);

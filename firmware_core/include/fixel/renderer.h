@@ -135,6 +135,11 @@ struct BandWorker {
   // takes what is left.
   bool (*claim)(void* claim_user, int32_t band) = nullptr;
   void* claim_user = nullptr;
+  // Room for the walks of triangles that go on into the next band (raster.h's WalkState), which is then spared
+  // their set-up: walk_count of them, half for the band being drawn and half for the one before; without it (or
+  // for the triangles past it) each band sets its triangles up again. The same bits either way.
+  WalkState* walks = nullptr;
+  uint32_t walk_count = 0;
 };
 
 class Renderer {
@@ -189,7 +194,8 @@ class Renderer {
   void count_triangle_room();
   BandBuffers band_buffers(const BandWorker& worker, int32_t band) const;
   void clear_band(const BandBuffers& band) const;
-  void rasterize(uint32_t triangle_index, const BandBuffers& band, RasterCounters& counters) const;
+  bool rasterize(uint32_t triangle_index, const BandBuffers& band, RasterCounters& counters, const WalkState* from,
+                 WalkState* to) const;
   void finish_band(BandWorker& worker, const BandBuffers& band) const;
   uint32_t* bin_ends() const;
 
