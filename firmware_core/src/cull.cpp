@@ -75,20 +75,29 @@ namespace {
 
 int64_t magnitude(int64_t v) { return v < 0 ? -v : v; }
 
-// Whether the upper 3×3 of m is s·R, R orthogonal, up to 2^-10: its columns' Gram matrix s²·I within s²·2^-10
-// entry by entry, the entries taken below 2^24 first (their products below 2^48).
-bool is_similarity(const mat4& m) {
+// The upper 3×3 of m, each entry shifted right by the same amount so that the largest is below 2^bits.
+struct Reduced3x3 {
+  int64_t a[3][3];
+};
+Reduced3x3 reduced(const mat4& m, int bits) {
   int64_t largest = 0;
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) largest |= magnitude(m.m[i][j].raw);
-  const int bits = 64 - std::countl_zero(uint64_t(largest));
-  const int shift = bits > 24 ? bits - 24 : 0;
+  const int length = 64 - std::countl_zero(uint64_t(largest));
+  const int shift = length > bits ? length - bits : 0;
+  Reduced3x3 r;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) r.a[i][j] = m.m[i][j].raw >> shift;
+  return r;
+}
+
+// Whether the upper 3×3 of m is s·R, R orthogonal, up to 2^-10: its columns' Gram matrix s²·I within s²·2^-10
+// entry by entry, the entries taken below 2^24 first (their products below 2^48).
+bool is_similarity(const mat4& m) {
+  const Reduced3x3 r = reduced(m, 24);
   int64_t g[3][3];
   for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) {
-      g[i][j] = 0;
-      for (int k = 0; k < 3; ++k) g[i][j] += int64_t{m.m[k][i].raw >> shift} * (m.m[k][j].raw >> shift);
-    }
+    for (int j = 0; j < 3; ++j) g[i][j] = r.a[0][i] * r.a[0][j] + r.a[1][i] * r.a[1][j] + r.a[2][i] * r.a[2][j];
   const int64_t tolerance = g[0][0] >> 10;
   return g[0][0] > 0 && magnitude(g[1][1] - g[0][0]) <= tolerance && magnitude(g[2][2] - g[0][0]) <= tolerance &&
          magnitude(g[0][1]) <= tolerance && magnitude(g[0][2]) <= tolerance && magnitude(g[1][2]) <= tolerance;
@@ -96,14 +105,8 @@ bool is_similarity(const mat4& m) {
 
 // The sign of det(m's upper 3×3), its entries taken below 2^19 (each of the six products below 2^57).
 int32_t determinant_sign(const mat4& m) {
-  int64_t largest = 0;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) largest |= magnitude(m.m[i][j].raw);
-  const int bits = 64 - std::countl_zero(uint64_t(largest));
-  const int shift = bits > 19 ? bits - 19 : 0;
-  int64_t a[3][3];
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) a[i][j] = m.m[i][j].raw >> shift;
+  const Reduced3x3 r = reduced(m, 19);
+  const auto& a = r.a;
   const int64_t det = a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1]) -
                       a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0]) +
                       a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0]);
