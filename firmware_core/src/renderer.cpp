@@ -581,7 +581,8 @@ Status Renderer::render_bands(BandWorker& w) const {
       while (s < saved_count && saved[s].tag < t) ++s;  // walks of triangles that left the list
       const WalkState* from = s < saved_count && saved[s].tag == t ? &saved[s] : nullptr;
       WalkState* to = saving_count < w.walk_count / 2 ? &saving[saving_count] : nullptr;
-      if (rasterize(t, band, w.counters, from, to)) {
+      const bool saved_walk = rasterize(t, band, w.counters, from, to);  // only into a `to` given
+      if (saved_walk && to != nullptr) {
         to->tag = t;
         ++saving_count;
       }
@@ -599,13 +600,14 @@ Status Renderer::end_frame(BandSink sink, void* user) {
   if (const Status s = finish_geometry(); s != Status::ok) return s;
   uint32_t* lists = bin_ends() + bands_ + triangle_count_;  // in the space free_bytes() kept back
   BandWorker w{config_.color, config_.color_stride, config_.depth, lists, 0, 1, sink, user, {}};
-  // The walks in what is left between the lists and the triangle records.
-  const auto walks_at = (reinterpret_cast<uintptr_t>(lists + 2 * size_t{triangle_count_}) + 7) & ~uintptr_t{7};
-  const auto records_at = reinterpret_cast<uintptr_t>(triangle_count_ > 0 ? triangle(triangle_count_ - 1)
-                                                                          : triangle(0) + 1);
-  if (walks_kept && bands_ > 1 && records_at > walks_at) {
-    w.walks = reinterpret_cast<WalkState*>(walks_at);
-    w.walk_count = uint32_t((records_at - walks_at) / sizeof(WalkState));
+  if constexpr (walks_kept) {  // the walks in what is left between the lists and the triangle records
+    const auto walks_at = (reinterpret_cast<uintptr_t>(lists + 2 * size_t{triangle_count_}) + 7) & ~uintptr_t{7};
+    const auto records_at = reinterpret_cast<uintptr_t>(triangle_count_ > 0 ? triangle(triangle_count_ - 1)
+                                                                            : triangle(0) + 1);
+    if (bands_ > 1 && records_at > walks_at) {
+      w.walks = reinterpret_cast<WalkState*>(walks_at);
+      w.walk_count = uint32_t((records_at - walks_at) / sizeof(WalkState));
+    }
   }
   const Status s = render_bands(w);
   add_band_counters(w.counters);
