@@ -516,7 +516,7 @@ struct Walk {
 // the spans. Each pass keeps its own few values in registers; the colour stores are bytes, which may alias
 // anything behind a pointer, so everything the span pass reads is a local. Returns whether it saved the walk in
 // `to` (the triangle goes on below the band).
-template <class Span, class Planes, bool Save>
+template <class Span, class Planes>
 FIXEL_INLINE void walk_rows(const SortedTriangle& t, int32_t row_begin, int32_t row_end,
                             const SpanConstants& constants, const BandBuffers& band, TriangleCounts& counts,
                             const WalkState* from, WalkState* to) {
@@ -529,7 +529,7 @@ FIXEL_INLINE void walk_rows(const SortedTriangle& t, int32_t row_begin, int32_t 
   // the copy in or out could not be.
   Planes planes;
   EdgeWalk left, right;
-  if (from != nullptr && from->next_row == row_begin) {
+  if (walks_kept && from != nullptr && from->next_row == row_begin) {
     Walk<Planes> w;
     __builtin_memcpy(&w, from->walk, sizeof w);
     planes = w.planes;
@@ -571,7 +571,7 @@ FIXEL_INLINE void walk_rows(const SortedTriangle& t, int32_t row_begin, int32_t 
       zrow += width;
     }
   }
-  if constexpr (Save) {
+  if (walks_kept && to != nullptr) {
     const Walk<Planes> w{planes, left, right};
     __builtin_memcpy(to->walk, &w, sizeof w);
     to->next_row = row_end;
@@ -606,24 +606,14 @@ FIXEL_SCALAR bool rasterize(const FrameVertex* const in[3], const int32_t flat[3
 
   const SpanConstants constants{&st.depth, flat, st.shade};
   TriangleCounts counts;
-  // A walk that goes on below the band and is saved has a form of its own, so that a triangle that ends in its band
-  // carries no copy out.
-  if constexpr (!walks_kept) {
-    from = nullptr;
-    to = nullptr;
-  }
-  const bool saved = to != nullptr && row_end < end_row;
-  if (SmallPlanes<Span>::fits(t)) {
-    if (saved)
-      walk_rows<Span, SmallPlanes<Span>, true>(t, row_begin, row_end, constants, band, counts, from, to);
-    else
-      walk_rows<Span, SmallPlanes<Span>, false>(t, row_begin, row_end, constants, band, counts, from, to);
-  } else {
-    if (saved)
-      walk_rows<Span, WidePlanes<Span>, true>(t, row_begin, row_end, constants, band, counts, from, to);
-    else
-      walk_rows<Span, WidePlanes<Span>, false>(t, row_begin, row_end, constants, band, counts, from, to);
-  }
+  // One form of the walk serves both: a form of its own for a walk that is saved cost the Cortex-M4 126 KB of
+  // flash for no fewer instructions (measured), and the 64-bit cores keep no walks (raster.h).
+  if (row_end >= end_row) to = nullptr;  // the triangle ends in this band
+  const bool saved = walks_kept && to != nullptr;
+  if (SmallPlanes<Span>::fits(t))
+    walk_rows<Span, SmallPlanes<Span>>(t, row_begin, row_end, constants, band, counts, from, to);
+  else
+    walk_rows<Span, WidePlanes<Span>>(t, row_begin, row_end, constants, band, counts, from, to);
   counters.tested += counts.tested;
   counters.written += counts.tested - counts.rejected;
   counters.rows += uint64_t(row_end - row_begin);
