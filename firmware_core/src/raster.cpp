@@ -606,7 +606,7 @@ FIXEL_SCALAR bool rasterize(const FrameVertex* const in[3], const int32_t flat[3
 
   const SpanConstants constants{&st.depth, flat, st.shade};
   TriangleCounts counts;
-  // One form of the walk serves both: a form of its own for a walk that is saved cost the Cortex-M4 126 KB of
+  // One form of the walk serves both: a form of its own for a walk that is saved cost the Cortex-M4 79 KB of
   // flash for no fewer instructions (measured), and the 64-bit cores keep no walks (raster.h).
   if (row_end >= end_row) to = nullptr;  // the triangle ends in this band
   const bool saved = walks_kept && to != nullptr;
