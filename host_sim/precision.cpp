@@ -182,6 +182,7 @@ std::vector<std::string> table_cells(const PrecisionResult& r) {
           std::to_string(c.coverage_mismatch),
           format("%.3f%%", 100 * c.coverage_mismatch_share),
           std::to_string(c.depth_disagreements),
+          format("%.2f%%", 100 * r.snaps.share()) + " of " + std::to_string(r.snaps.coordinates),
           hex(r.checksum)};
 }
 const std::vector<std::string> kTableHeader{"scene",
@@ -194,6 +195,7 @@ const std::vector<std::string> kTableHeader{"scene",
                                             "coverage mismatch",
                                             "mismatch share",
                                             "depth disagreements",
+                                            "vertices snapped as exact",
                                             "checksum"};
 
 }  // namespace
@@ -238,6 +240,7 @@ PrecisionResult evaluate_precision_scene(const std::string& path, PrecisionImage
   r.shading = scene.shading;
   r.background = firmware_background(renderer.setup(), path);
   r.checksum = frame_checksum(frame);
+  r.snaps = count_exact_snaps(scene, mesh.baked.view(), renderer, 0);
 
   const Image firmware = to_image(frame);
   const Image reference_image{reference.width, reference.height, reference.rgb};
@@ -421,6 +424,10 @@ std::vector<std::string> target_failures(const PrecisionResult& r, const std::ma
     t.in_both.min_psnr = floor->second.in_both;
     for (const std::string& line : failed_thresholds(r.compare, t)) failures.push_back(name + "floor " += line);
   }
+  if (r.snaps.share() < kMinExactSnapShare)
+    failures.push_back(name + "vertex snap: " + format("%.2f", 100 * r.snaps.share()) +
+                       "% of the projected vertices' coordinates are on exact arithmetic's 1/256-pixel step, below " +
+                       format("%.0f%%", 100 * kMinExactSnapShare));
   if (r.standard)
     for (const std::string& line : failed_thresholds(r.compare, standard_targets(r.shading)))
       failures.push_back(name + "standard target " += line);
@@ -464,7 +471,7 @@ std::string precision_table_markdown(const std::vector<PrecisionResult>& results
     for (const std::string& cell : cells) out += " " + cell + " |";
     return out + "\n";
   };
-  std::string out = line(kTableHeader) + "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---|\n";
+  std::string out = line(kTableHeader) + "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|\n";
   for (const PrecisionResult& r : results) {
     std::vector<std::string> cells = table_cells(r);
     cells.front() = "`" + cells.front() + "`";

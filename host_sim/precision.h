@@ -22,6 +22,7 @@
 #include "image.h"
 #include "scene.h"
 #include "scene_renderer.h"
+#include "vertex_snap.h"
 
 namespace fixel::host {
 
@@ -37,6 +38,7 @@ struct PrecisionResult {
   std::array<uint8_t, 3> background{};  // as firmware_core quantizes it, widened to RGB8
   bool background_agrees = true;        // every pixel the reference left uncovered has that same colour
   uint64_t checksum = 0;                // frame_checksum of firmware_core's frame
+  SnapCount snaps;                      // its vertices snapped as exact arithmetic snaps them (vertex_snap.h)
 };
 
 // The images behind a result, for looking at (fixel-sim precision --images).

@@ -307,8 +307,10 @@ ReferenceFrame render_reference(const platform::Scene& scene, const HostMesh& me
   frame.w.assign(pixel_count, std::numeric_limits<double>::infinity());
   frame.covered.assign(pixel_count, 0);
 
+  // README "Screen": snapped to the 1/256-pixel grid, the nearest step (ties toward +x and +y).
+  auto snapped = [](double v) { return std::floor(v * 256 + 0.5) / 256; };
   auto to_screen = [&](const dvec4& c) {
-    return std::array<double, 2>{(c.x / c.w + 1) * width / 2, (1 - c.y / c.w) * height / 2};
+    return std::array<double, 2>{snapped((c.x / c.w + 1) * width / 2), snapped((1 - c.y / c.w) * height / 2)};
   };
 
   for (const auto& indices : mesh.triangles) {

@@ -52,6 +52,7 @@ class SceneRenderer {
   Status render(int frame, const Target& into);
 
   const FrameStats& stats() const { return renderer_.stats(); }
+  const Renderer& renderer() const { return renderer_; }  // the last frame's state (Renderer::projected_vertex)
   const SceneSetup& setup() const { return setup_; }
   // Bytes held for rendering: band (or whole-frame) colour and depth buffers, the geometry scratch, and the band
   // threads' buffers.

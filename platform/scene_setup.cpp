@@ -82,7 +82,7 @@ SceneSetup make_scene_setup(const Scene& scene, const std::string& name) {
   return s;
 }
 
-mat4 model_matrix(const Scene& scene, int frame) {
+Affine model_matrix(const Scene& scene, int frame) {
   const platform::ModelTransform& m = scene.model;
   const std::string name = "scene model";
   return translate(checked_vec3(m.translate, name, "model.translate")) *

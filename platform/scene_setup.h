@@ -24,7 +24,7 @@ struct SceneSetup {
 SceneSetup make_scene_setup(const Scene& scene, const std::string& name);
 
 // The model matrix for frame `frame` of the scene's animation (spin about +Y added per frame).
-mat4 model_matrix(const Scene& scene, int frame);
+Affine model_matrix(const Scene& scene, int frame);
 
 // `v` scaled by a power of two, exactly, so that its largest component is in [1, 2) (zero stays zero): a direction
 // of any length, as precise as Q15.16 holds one. Up and light directions are converted through it (scene.h: their

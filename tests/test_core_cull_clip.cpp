@@ -55,7 +55,7 @@ TEST_CASE("stretch_bound bounds the spectral norm, tightly for rotations and sca
   for (int i = 0; i < 20000; ++i) {
     const bool shear = i % 2 == 1;
     const double s = size(rng);
-    mat4 m = rotate_y(degrees(turn(rng))) * rotate_x(degrees(turn(rng))) * scale({q(s), q(s), q(s)});
+    mat4 m = to_mat4(rotate_y(degrees(turn(rng))) * rotate_x(degrees(turn(rng))) * scale({q(s), q(s), q(s)}));
     if (shear)
       for (int r = 0; r < 3; ++r)
         for (int c = 0; c < 3; ++c) m.m[r][c] = q(u(rng) * s);
@@ -118,24 +118,28 @@ TEST_CASE("clipping keeps the part in front of the near plane and inside the gua
       // An attribute that is a linear function of the clip position (eye units): clipping must keep it so.
       v.attr[0] = saturate32(int64_t{v.clip.x.raw} + 2 * int64_t{v.clip.y.raw} - v.clip.w.raw);
     }
-    ClipVertex out[max_clip_vertices];
+    ClippedVertex out[max_clip_vertices];
     const int n = clip_triangle(in, out, outside_near | outside_guard, p, g, 1);
     REQUIRE(n <= max_clip_vertices);
     REQUIRE((n == 0 || n >= 3));
     if (n != 3) ++clipped;
     for (int k = 0; k < n; ++k) {
-      const double x = value(out[k].clip.x), y = value(out[k].clip.y), w = value(out[k].clip.w);  // eye units
+      const ClipVertex& v = out[k].vertex;
+      const double x = value(v.clip.x), y = value(v.clip.y), w = value(v.clip.w);  // eye units
       REQUIRE(w >= 1.0);
       REQUIRE(std::abs(x * value(p.p00)) <= value(g.kx) * w + 1e-3);
       REQUIRE(std::abs(y * value(p.p11)) <= value(g.ky) * w + 1e-3);
-      REQUIRE(std::abs(out[k].attr[0] / 65536.0 - (x + 2 * y - w)) < 1e-3);
+      REQUIRE(std::abs(v.attr[0] / 65536.0 - (x + 2 * y - w)) < 1e-3);
+      // A corner is one of the triangle's own, unchanged; a new vertex is not.
+      if (out[k].corner >= 0) REQUIRE(v.clip.w == in[out[k].corner].clip.w);
+      if (out[k].corner >= 0) REQUIRE(v.clip.x == in[out[k].corner].clip.x);
     }
     bool all_inside = true;
     for (const auto& v : in)
       all_inside = all_inside && (outcode(p, g, v.clip) & (outside_near | outside_guard)) == 0;
     if (all_inside) {
       REQUIRE(n == 3);
-      for (int k = 0; k < 3; ++k) REQUIRE(out[k].clip.w == in[k].clip.w);
+      for (int k = 0; k < 3; ++k) REQUIRE(out[k].corner == k);
     }
   }
   REQUIRE(clipped > 1000);

@@ -92,16 +92,16 @@ TEST_CASE("normalize gives unit vectors within a few Q1.30 steps") {
   REQUIRE(normalize_raw(0, 0, 0).x.raw == 0);
 }
 
-TEST_CASE("sine and cosine are within 1.5e-6 everywhere") {
+TEST_CASE("sine and cosine are within 4e-9 everywhere (measured 3.3e-9: 3.6 steps of Q1.30)") {
   double worst = 0;
-  for (uint64_t t = 0; t < (uint64_t{1} << 32); t += 40009) {  // a prime step visits every table interval
+  for (uint64_t t = 0; t < (uint64_t{1} << 32); t += 4001) {  // a prime step visits every table interval, many points in each
     const Angle a{uint32_t(t)};
     const double radians = double(t) / 4294967296.0 * 2 * pi;
     worst = std::max(worst, std::abs(value(sin(a)) - std::sin(radians)));
     worst = std::max(worst, std::abs(value(cos(a)) - std::cos(radians)));
   }
   WARN("sine table worst error " << worst);
-  REQUIRE(worst < 1.5e-6);
+  REQUIRE(worst < 4e-9);
   REQUIRE(sin(Angle{1u << 30}).raw == 1 << 30);
   REQUIRE(sin(Angle{0}).raw == 0);
 }

@@ -75,7 +75,7 @@ TEST_CASE("shade matches the lighting equation within 1e-7 of full scale (measur
                        std::round((pos(rng) - 8) * 65536) / 65536);
     for (LightD& l : lights)
       l.vector = glm::round(l.vector * 65536.0) / 65536.0, l.ambient = glm::round(l.ambient * 1073741824.0) / 1073741824.0;
-    const ShadeContext ctx = make_shade_context(fl, count, camera_at_origin(), identity(), m, q(0.5));
+    const ShadeContext ctx = make_shade_context(fl, count, camera_at_origin(), m, q(0.5));
     const SurfacePoint sp{{int64_t(std::llround(p.x * 65536)), int64_t(std::llround(p.y * 65536)),
                            int64_t(std::llround(p.z * 65536))},
                           0};
@@ -99,7 +99,7 @@ TEST_CASE("vertex colours multiply ambient and diffuse, not specular") {
   m.ambient = m.diffuse = {c30(1), c30(1), c30(1)};
   m.specular = {c30(1), c30(1), c30(1)};
   m.shininess = 8;
-  const ShadeContext ctx = make_shade_context(&l, 1, camera_at_origin(), identity(), m, q(1));
+  const ShadeContext ctx = make_shade_context(&l, 1, camera_at_origin(), m, q(1));
   const uint8_t rgba[4] = {255, 0, 51, 255};
   const uint8_t* const corners[1] = {rgba};
   const Rgb red = vertex_color_mean(corners, 1);

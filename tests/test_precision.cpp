@@ -11,10 +11,14 @@
 #include <string>
 #include <vector>
 
+#include "bake.h"
 #include "commands.h"
+#include "mesh_gen.h"
+#include "scene_fixture.h"
 #include "precision.h"
 #include "temp_dir.h"
 #include "tool_error.h"
+#include "vertex_snap.h"
 
 using namespace fixel::host;
 using fixel::platform::Shading;
@@ -440,4 +444,37 @@ TEST_CASE("the precision tables name the figure each column holds") {
       CHECK((figure || own));
     }
   }
+}
+
+TEST_CASE("the standard scene's 30 frames snap at least 98% of vertex coordinates as exact arithmetic does") {
+  // The measure (vertex_snap.h): every frame of the spinning icosphere, the precision scenes being checked
+  // by the suite's absolute targets above. Measured: 82,960 of 82,962 coordinates (99.998%).
+  const fixel::platform::Scene scene = fixel::test::standard_scene();
+  const fixel::platform::BakedMeshFile mesh = fixel::test::baked(make_icosphere(4, 1.0));
+  fixel::platform::SceneRenderer renderer(scene, mesh.view(), "standard");
+  fixel::platform::FrameImage frame;
+  SnapCount total;
+  for (int f = 0; f < 30; ++f) {
+    REQUIRE(renderer.render(f, frame) == fixel::Status::ok);
+    const SnapCount count = count_exact_snaps(scene, mesh.view(), renderer, f);
+    REQUIRE(count.coordinates > 2000);
+    total += count;
+  }
+  WARN(total.exact << " of " << total.coordinates << " coordinates on exact arithmetic's step");
+  REQUIRE(total.share() >= kMinExactSnapShare);
+}
+
+TEST_CASE("the vertex snap measure sees an error of a fraction of a step") {
+  // Exact arithmetic from a model moved sideways by 2^-16 units, one step of Q15.16 (a quarter of a 1/256-pixel step
+  // at about 70 pixels a unit): a renderer that far off would snap about a quarter of its x coordinates elsewhere.
+  fixel::platform::Scene scene = fixel::test::standard_scene();
+  const fixel::platform::BakedMeshFile mesh = fixel::test::baked(make_icosphere(4, 1.0));
+  fixel::platform::SceneRenderer renderer(scene, mesh.view(), "standard");
+  fixel::platform::FrameImage frame;
+  REQUIRE(renderer.render(0, frame) == fixel::Status::ok);
+  REQUIRE(count_exact_snaps(scene, mesh.view(), renderer, 0).share() >= kMinExactSnapShare);
+  scene.model.translate[0] += 1.0 / 65536;
+  const SnapCount off = count_exact_snaps(scene, mesh.view(), renderer, 0);
+  WARN("moved by 2^-16 units: " << off.exact << " of " << off.coordinates);
+  REQUIRE(off.share() < 0.95);  // measured 0.83
 }

@@ -19,6 +19,11 @@ using fixel::platform::Shading;
 
 namespace {
 
+// The analytic depth of a slanted surface at a pixel is the unsnapped triangle's; the reference snaps its corners to
+// 1/256 pixel (README "Screen"), which on these screens of a few dozen pixels moves w there by up to 5.3e-5 of
+// itself (measured): Approx's default 1.2e-5 is for the planes facing the camera, which the snap does not tilt.
+constexpr double snap_epsilon = 1e-4;
+
 using Vec3 = std::array<double, 3>;
 using Rgba = std::array<uint8_t, 4>;
 using Pixel = std::pair<int, int>;
@@ -347,7 +352,7 @@ TEST_CASE("depth: the nearest surface wins whatever the drawing order") {
             CHECK(frame.levels[i] == std::array<int, 3>{0, 255, 0});
             // On B along the pixel's ray: w = 2 + (x_eye - 0.4) / 4 with x_eye = ray_x * w.
             const double rx = ray(wide, x + 0.5, y + 0.5)[0];
-            CHECK(frame.w[i] == Approx(1.9 / (1 - rx / 4)));
+            CHECK(frame.w[i] == Approx(1.9 / (1 - rx / 4)).epsilon(snap_epsilon));
           } else {
             CHECK(frame.levels[i] == std::array<int, 3>{255, 0, 0});
             CHECK(frame.w[i] == Approx(2));
@@ -454,7 +459,7 @@ TEST_CASE("lighting follows the analytic formula") {
                         std::sqrt(to_light[0] * to_light[0] + to_light[1] * to_light[1] + to_light[2] * to_light[2]);
       const size_t i = at(frame, p.first, p.second);
       REQUIRE(frame.covered[i] == 1);
-      CHECK(frame.w[i] == Approx(w));
+      CHECK(frame.w[i] == Approx(w).epsilon(snap_epsilon));
       CHECK(std::abs(frame.levels[i][0] - level(std::max(nl, 0.0), 255)) <= 1);
     }
   }
@@ -595,7 +600,7 @@ TEST_CASE("clipping: a triangle through the near plane shows its visible part, a
   // w = 1 / (1 + 2 d.y).
   const size_t inside = at(frame, 32, 37);
   REQUIRE(frame.covered[inside] == 1);
-  CHECK(frame.w[inside] == Approx(1 / (1 + 2 * ray(scene, 32.5, 37.5)[1])));
+  CHECK(frame.w[inside] == Approx(1 / (1 + 2 * ray(scene, 32.5, 37.5)[1])).epsilon(snap_epsilon));
 
   SECTION("beyond far") {
     // A plane with w = 6 + 4 x running from w = 2 to w = 14, far = 10: drawn exactly where w <= 10.

@@ -50,7 +50,7 @@ TEST_CASE("bad configurations and out-of-order calls are refused with a status")
   platform::SceneSetup setup = platform::make_scene_setup(scene, "api");
   setup.frame.lights = setup.lights;
   const platform::BakedMeshFile mesh = test::baked(host::make_icosphere(2, 1.0));
-  REQUIRE(r.draw(mesh.view(), identity(), setup.material, setup.shading, setup.culling) == Status::not_in_frame);
+  REQUIRE(r.draw(mesh.view(), translate({}), setup.material, setup.shading, setup.culling) == Status::not_in_frame);
   REQUIRE(r.end_frame(nullptr, nullptr) == Status::not_in_frame);
 
   FrameSetup bad_camera = setup.frame;
@@ -65,7 +65,7 @@ TEST_CASE("bad configurations and out-of-order calls are refused with a status")
 
   REQUIRE(r.begin_frame(setup.frame) == Status::ok);
   REQUIRE(r.begin_frame(setup.frame) == Status::not_in_frame);  // twice
-  const mat4 model = platform::model_matrix(scene, 0);
+  const Affine model = platform::model_matrix(scene, 0);
   for (int i = 0; i < max_draws_per_frame; ++i)
     REQUIRE(r.draw(mesh.view(), model, setup.material, setup.shading, setup.culling) == Status::ok);
   REQUIRE(r.draw(mesh.view(), model, setup.material, setup.shading, setup.culling) == Status::too_many_draws);

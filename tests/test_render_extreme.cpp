@@ -126,7 +126,7 @@ std::vector<ScreenPos> firmware_screen(const platform::Scene& scene, const MeshV
       mesh_transform(model_view(make_view(c.eye, c.target, c.up), platform::model_matrix(scene, 0)), *mesh.header);
   std::vector<ScreenPos> out;
   for (uint32_t i = 0; i < mesh.vertex_count(); ++i)
-    out.push_back(to_screen(p, to_clip(transform_quantized(t, mesh.positions + 3 * size_t{i}))));
+    out.push_back(to_screen(p, transform_quantized(t, mesh.positions + 3 * size_t{i})));
   return out;
 }
 
@@ -261,21 +261,23 @@ TEST_CASE("a mesh straddling the near plane renders its part beyond it, at every
   // A sphere of radius near/2 (the cut, a circle up to that radius at w = near, is in view), its centre 0.6 radii
   // in front of the near plane, on it, or 0.6 radii beyond it; the inside shows through the cut (culling none).
   // At near 0.01 the radius is 0.005 and the eye-space Q15.16 step 0.3% of it, which the figures show; where the cut
-  // rim shows the inside next to the outside, a pixel or two may show the other one (max error 37 to 76).
+  // rim shows the inside next to the outside, a pixel or two may show the other one (max error 71 to 76). Measured
+  // with vertices projected from Q31.32 and the reference snapping them (README "Screen"): 7 of the 9 cases closer
+  // than with Q15.16 eye space, near 1 at offsets 0 and 0.6 a rim pixel and a few 1-level colours further.
   struct Case {
     double near, offset;
     Measured measured;
   };
   const Case cases[] = {
-      {0.01, -0.6, {64.73, 1, 0, 0, 28, 1}},
-      {0.01, 0.0, {59.58, 2, 0.000357696, 0, 20, 0}},
-      {0.01, 0.6, {42.74, 76, 0.0136778, 0.00185748, 19, 20}},
-      {1.0, -0.6, {78.76, 1, 0, 0, 0, 0}},
-      {1.0, 0.0, {78.16, 1, 0, 0, 0, 0}},
-      {1.0, 0.6, {56.73, 37, 0.000337553, 0.000168776, 0, 1}},
-      {30.0, -0.6, {83.23, 1, 0, 0, 1, 0}},
-      {30.0, 0.0, {79.59, 1, 0, 0, 0, 0}},
-      {30.0, 0.6, {49.90, 71, 0.000506329, 0.000337553, 0, 3}},
+      {0.01, -0.6, {67.52, 1, 0, 0, 27, 0}},
+      {0.01, 0.0, {60.04, 1, 0, 0, 20, 0}},
+      {0.01, 0.6, {43.34, 76, 0.00996285, 0.00185748, 14, 21}},
+      {1.0, -0.6, {85.45, 1, 0, 0, 1, 0}},
+      {1.0, 0.0, {76.95, 1, 0, 0, 0, 0}},
+      {1.0, 0.6, {51.12, 71, 0.000506329, 0.000168776, 1, 2}},
+      {30.0, -0.6, {999, 0, 0, 0, 0, 0}},
+      {30.0, 0.0, {87.36, 1, 0, 0, 0, 0}},
+      {30.0, 0.6, {77.01, 3, 0.000337553, 0, 0, 0}},
   };
   const platform::BakedMeshFile sphere = test::baked(host::make_icosphere(3, 1.0));
   for (const Case& c : cases) {

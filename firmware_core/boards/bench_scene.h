@@ -60,7 +60,7 @@ inline constexpr FrameSetup setup = [] {
 }();
 
 // Frame `frame`'s model matrix: computed in the frame, as an animation would.
-constexpr mat4 model(int32_t frame) { return translate({units(0), units(0), units(-3)}) * rotate_y(degrees(2 * frame)); }
+constexpr Affine model(int32_t frame) { return translate({units(0), units(0), units(-3)}) * rotate_y(degrees(2 * frame)); }
 
 // The statistics per frame of `frames` frames, as fixel-bench and the bench firmware print them (tools/bench.sh
 // checks them equal on every target): "tri N/frame: backface N ... ; rows N", at `out` (at most 254 bytes with the

@@ -10,8 +10,9 @@ namespace {
 enum class Plane { near, left, right, bottom, top };
 
 // Signed distance inside the plane (>= 0 is kept), Q32.
-int64_t distance(Plane plane, const ClipVertex& v, const Projection& p, const GuardBand& g) {
-  const int64_t x = clip_x(p, v.clip) << 16, y = clip_y(p, v.clip) << 16, w = v.clip.w.raw;  // below 2^62
+int64_t distance(Plane plane, const ClippedVertex& v, const Projection& p, const GuardBand& g) {
+  const ClipPos c = v.vertex.clip;
+  const int64_t x = clip_x(p, c) << 16, y = clip_y(p, c) << 16, w = c.w.raw;  // below 2^62
   switch (plane) {
     case Plane::near: return (w - p.near.raw) << 16;
     case Plane::left: return g.kx.raw * w + x;
@@ -27,8 +28,9 @@ int32_t lerp(int32_t a, int32_t b, int64_t t_q30) {
 }
 
 // The point where the edge a→b crosses the plane: t = da / (da − db), with da >= 0 > db.
-ClipVertex intersect(const ClipVertex& a, const ClipVertex& b, int64_t da, int64_t db, int attr_count,
-                     uint16_t screen_linear) {
+ClippedVertex intersect(const ClippedVertex& corner_a, const ClippedVertex& corner_b, int64_t da, int64_t db,
+                        int attr_count, uint16_t screen_linear) {
+  const ClipVertex &a = corner_a.vertex, &b = corner_b.vertex;
   // 0 <= num < den; each distance is below 2^62 + 2^51 in magnitude, so den is taken unsigned.
   uint64_t num = uint64_t(da), den = uint64_t(da) + uint64_t(-db);
   const int excess = 64 - std::countl_zero(den) - 32;
@@ -45,21 +47,22 @@ ClipVertex intersect(const ClipVertex& a, const ClipVertex& b, int64_t da, int64
   const int64_t ts = screen_linear != 0 ? round_div(t * b.clip.w.raw, r.clip.w.raw) : t;
   for (int i = 0; i < attr_count; ++i) r.attr[i] = lerp(a.attr[i], b.attr[i], (screen_linear >> i & 1) ? ts : t);
   for (int i = attr_count; i < max_vertex_attributes; ++i) r.attr[i] = 0;
-  return r;
+  return {r, -1};
 }
 
-int clip_against(Plane plane, const ClipVertex* in, int n, ClipVertex* out, const Projection& p, const GuardBand& g,
-                 int attr_count, uint16_t screen_linear) {
+int clip_against(Plane plane, const ClippedVertex* in, int n, ClippedVertex* out, const Projection& p,
+                 const GuardBand& g, int attr_count, uint16_t screen_linear) {
   int count = 0;
   for (int i = 0; i < n; ++i) {
-    const ClipVertex& a = in[i];
-    const ClipVertex& b = in[(i + 1) % n];
+    const ClippedVertex& a = in[i];
+    const ClippedVertex& b = in[(i + 1) % n];
     const int64_t da = distance(plane, a, p, g), db = distance(plane, b, p, g);
     if (da >= 0) out[count++] = a;
     if ((da >= 0) != (db >= 0)) {
       const uint16_t linear = plane == Plane::near ? 0 : screen_linear;  // README: clip-space at the near plane
-      ClipVertex v = da >= 0 ? intersect(a, b, da, db, attr_count, linear) : intersect(b, a, db, da, attr_count, linear);
-      if (plane == Plane::near && v.clip.w < p.near) v.clip.w = p.near;  // rounding must not put it behind
+      ClippedVertex v =
+          da >= 0 ? intersect(a, b, da, db, attr_count, linear) : intersect(b, a, db, da, attr_count, linear);
+      if (plane == Plane::near && v.vertex.clip.w < p.near) v.vertex.clip.w = p.near;  // rounding must not put it behind
       out[count++] = v;
     }
   }
@@ -68,11 +71,11 @@ int clip_against(Plane plane, const ClipVertex* in, int n, ClipVertex* out, cons
 
 }  // namespace
 
-int clip_triangle(const ClipVertex in[3], ClipVertex* out, uint16_t planes, const Projection& p, const GuardBand& g,
-                  int attr_count, uint16_t screen_linear) {
-  ClipVertex buffer[2][max_clip_vertices];
+int clip_triangle(const ClipVertex in[3], ClippedVertex* out, uint16_t planes, const Projection& p,
+                  const GuardBand& g, int attr_count, uint16_t screen_linear) {
+  ClippedVertex buffer[2][max_clip_vertices];
   int n = 3;
-  for (int i = 0; i < 3; ++i) buffer[0][i] = in[i];
+  for (int i = 0; i < 3; ++i) buffer[0][i] = {in[i], i};
   int current = 0;
   const Plane guard_planes[] = {Plane::left, Plane::right, Plane::bottom, Plane::top};
   auto apply = [&](Plane plane) {

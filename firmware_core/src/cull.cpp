@@ -61,13 +61,14 @@ q16 stretch_bound(const mat4& m) {
 }
 
 EyeSphere cluster_sphere(const MeshTransform& t, q16 stretch, const MeshCluster& c) {
-  const vec3 center = transform_quantized(t, c.center);
+  const vec3 center = to_vec3(held(transform_quantized(t, c.center)));
   // The radius in Q16.16 is radius · stretch · 2^position_exponent: radius <= 2^17 and stretch < 2^31, so the
   // product is below 2^48; rounded up by the shift, saturated by the multiply.
   const int64_t product = int64_t{c.radius} * stretch.raw;
+  const int e = t.position_exponent;
   const int64_t limit = int64_t{1} << 40;
-  const int64_t raw = t.shift > 0 ? (product + (int64_t{1} << t.shift) - 1) >> t.shift
-                                  : (product > limit / t.scale ? limit : product * t.scale);
+  const int64_t raw = e < 0 ? (product + (int64_t{1} << -e) - 1) >> -e
+                            : (product > (limit >> e) ? limit : product * (int64_t{1} << e));
   return {center, q16::from_raw(saturate32(raw + 4))};
 }
 

@@ -100,6 +100,14 @@ Status Renderer::init(const RendererConfig& c) {
   return Status::ok;
 }
 
+bool Renderer::projected_vertex(int draw, uint32_t vertex, ScreenPos& out) const {
+  if (draw < 0 || draw >= draw_count_ || vertex >= draws_[draw].mesh.vertex_count()) return false;
+  const FrameVertex& v = vertices()[draws_[draw].base + vertex];
+  if ((v.flags & vertex_projected) == 0) return false;
+  out = v.screen;
+  return true;
+}
+
 FrameVertex* Renderer::vertices() const { return static_cast<FrameVertex*>(config_.scratch); }
 
 Renderer::Triangle* Renderer::triangle(uint32_t i) const {
@@ -235,8 +243,8 @@ SphereSide mesh_side(const Projection& projection, const mat4& mv, const MeshHea
 
 }  // namespace
 
-Renderer::Draw& Renderer::start_draw(const MeshView& mesh, const mat4& model, const mat4& mv, const Material& material,
-                                     Shading shading, Culling culling) {
+Renderer::Draw& Renderer::start_draw(const MeshView& mesh, const Affine& mv, const mat4& mv_q16,
+                                     const Material& material, Shading shading, Culling culling) {
   Draw& d = draws_[draw_count_];
   d.mesh = mesh;
   d.shading = shading;
@@ -245,10 +253,10 @@ Renderer::Draw& Renderer::start_draw(const MeshView& mesh, const mat4& model, co
   d.base = vertex_count_;
   d.eye_attribute = shading == Shading::flat ? 0 : 3;
   d.transform = mesh_transform(mv, *mesh.header);
-  d.cone = make_cone_test(mv, culling);
-  d.stretch = stretch_bound(mv);
-  d.normals = normal_matrix(mv);
-  d.shade = make_shade_context(setup_.lights, setup_.light_count, view_, model, material, setup_.camera.near);
+  d.cone = make_cone_test(mv_q16, culling);
+  d.stretch = stretch_bound(mv_q16);
+  d.normals = normal_matrix(mv_q16);
+  d.shade = make_shade_context(setup_.lights, setup_.light_count, view_, material, setup_.camera.near);
   d.raster.depth = depth_;
   d.raster.shade = shading == Shading::phong ? &d.shade : nullptr;
   d.rasterizer = select_rasterizer(shading, config_.format, setup_.dither, mesh.colors != nullptr);
@@ -260,12 +268,13 @@ Renderer::Draw& Renderer::start_draw(const MeshView& mesh, const mat4& model, co
 // Inlined into the triangle stage: a call per vertex cost 16 instructions of its 170 (x86-64).
 template <bool MayClip>
 [[gnu::always_inline]] inline void Renderer::transform_vertex(const Draw& d, FrameVertex& v, uint32_t i) {
-  const vec3 eye = transform_quantized(d.transform, d.mesh.positions + 3 * size_t{i});
+  const EyePoint precise = held(transform_quantized(d.transform, d.mesh.positions + 3 * size_t{i}));
+  const vec3 eye = to_vec3(precise);
   v.v.clip = to_clip(eye);
   v.outcode = MayClip ? outcode(projection_, guard_, v.v.clip) : 0;
   v.flags = vertex_transformed;
   if ((v.outcode & outcodes_clip) == 0) {
-    v.screen = to_screen(projection_, v.v.clip);
+    v.screen = to_screen(projection_, precise);
     v.flags = vertex_transformed | vertex_projected;
   }
   v.v.attr[d.eye_attribute + 0] = eye.x.raw;
@@ -308,7 +317,7 @@ void Renderer::flat_color(const Draw& d, const FrameVertex* const tv[3], const u
 Status Renderer::clip_and_record(const Draw& d, const FrameVertex* const tv[3], uint16_t planes, const int32_t flat[3]) {
   ++stats_.clipped;
   const ClipVertex in[3] = {tv[0]->v, tv[1]->v, tv[2]->v};
-  ClipVertex out[max_clip_vertices];
+  ClippedVertex out[max_clip_vertices];
   // Gouraud's colours (attributes 0-2) and Phong's vertex colours (6-8) are linear in screen space.
   const uint16_t screen_linear = d.shading == Shading::gouraud ? 0x7 : d.shading == Shading::phong ? 0x1C0 : 0;
   const int attrs = attribute_count(d.shading, d.mesh.colors != nullptr);
@@ -322,9 +331,10 @@ Status Renderer::clip_and_record(const Draw& d, const FrameVertex* const tv[3], 
   const uint32_t first = vertex_count_;
   for (int k = 0; k < n; ++k) {
     FrameVertex& v = vertices()[vertex_count_++];
-    v.v = out[k];
+    v.v = out[k].vertex;
     v.outcode = 0;
-    v.screen = to_screen(projection_, v.v.clip);
+    // A corner the clip stage kept is where the triangle's own vertex is, from its Q31.32 eye position.
+    v.screen = out[k].corner >= 0 ? tv[out[k].corner]->screen : to_screen(projection_, v.v.clip);
     v.flags = vertex_projected | vertex_lit;
   }
   count_triangle_room();
@@ -431,21 +441,22 @@ Status Renderer::cluster_stage(const Draw& d, const Index* indices, bool mesh_in
   return Status::ok;
 }
 
-Status Renderer::draw(const MeshView& mesh, const mat4& model, const Material& material, Shading shading,
+Status Renderer::draw(const MeshView& mesh, const Affine& model, const Material& material, Shading shading,
                       Culling culling) {
   if (!in_frame_) return Status::not_in_frame;
   if (draw_count_ == max_draws_per_frame) return Status::too_many_draws;
   const MeshHeader& h = *mesh.header;
   stats_.triangles_submitted += h.triangle_count;
-  const mat4 mv = model_view(view_, model);
-  const SphereSide side = mesh_side(projection_, mv, h);
+  const Affine mv = model_view(view_, model);
+  const mat4 mv_q16 = to_mat4(mv);  // for the tests that carry their own margins: spheres, cones, normals
+  const SphereSide side = mesh_side(projection_, mv_q16, h);
   if (side == SphereSide::outside) {
     stats_.rejected_frustum += h.triangle_count;
     return Status::ok;
   }
   if (free_bytes() < size_t{h.vertex_count} * sizeof(FrameVertex)) return Status::scratch_full;
 
-  const Draw& d = start_draw(mesh, model, mv, material, shading, culling);
+  const Draw& d = start_draw(mesh, mv, mv_q16, material, shading, culling);
   FrameVertex* fv = vertices() + d.base;
   for (uint32_t i = 0; i < h.vertex_count; ++i) fv[i].flags = 0;  // transformed when a triangle needs it
   vertex_count_ += h.vertex_count;

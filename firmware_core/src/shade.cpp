@@ -15,8 +15,8 @@ int64_t dot30(unit3 a, unit3 b) {
 
 }  // namespace
 
-ShadeContext make_shade_context(const Light* lights, int light_count, const View& view, const mat4& model,
-                                const Material& material, q16 near) {
+ShadeContext make_shade_context(const Light* lights, int light_count, const View& view, const Material& material,
+                                q16 near) {
   ShadeContext ctx{};
   ctx.light_count = light_count < 0 ? 0 : light_count > max_lights ? max_lights : light_count;
   ctx.shininess = material.shininess;
@@ -31,7 +31,7 @@ ShadeContext make_shade_context(const Light* lights, int light_count, const View
     if (l.kind == LightKind::directional) {
       e.direction = to_eye_direction(view, l.vector);
     } else {
-      const vec3 p = to_eye_space(view, model, l.vector);
+      const vec3 p = to_eye_space(view, l.vector);
       const int32_t raw[3] = {p.x.raw, p.y.raw, p.z.raw};
       for (int c = 0; c < 3; ++c) {
         e.position[c] = raw[c];

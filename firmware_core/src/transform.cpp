@@ -8,28 +8,10 @@ namespace fixel {
 namespace {
 
 // Row `row` of the rotation applied to a vector v of Q15.16 raw values, |v| < 2^32 (a difference of two Q15.16
-// points): exactly, in Q.46 (each row a unit vector: below sqrt(3) · 2^62), and with the row rounded to Q15.16, in
-// Q.32 (below 3 · 2^48).
+// points): exactly, in Q.46 (each row a unit vector: below sqrt(3) · 2^62).
 int64_t rotate_exact(const View& view, int row, const int64_t v[3]) {
   const unit3 r = view.rows[row];
   return int64_t{r.x.raw} * v[0] + int64_t{r.y.raw} * v[1] + int64_t{r.z.raw} * v[2];
-}
-int64_t rotate_q16(const View& view, int row, const int64_t v[3]) {
-  const unit3 r = view.rows[row];
-  return int64_t{r.x.as<16>().raw} * v[0] + int64_t{r.y.as<16>().raw} * v[1] + int64_t{r.z.as<16>().raw} * v[2];
-}
-
-// The model's origin (its translation column), in world and in eye space (raw Q15.16).
-struct Origin {
-  int64_t world[3];
-  int32_t eye[3];
-};
-Origin model_origin(const View& view, const mat4& model) {
-  Origin o;
-  for (int k = 0; k < 3; ++k) o.world[k] = model.m[k][3].raw;
-  const int64_t moved[3] = {o.world[0] - view.eye.x.raw, o.world[1] - view.eye.y.raw, o.world[2] - view.eye.z.raw};
-  for (int i = 0; i < 3; ++i) o.eye[i] = saturate32(round_shift(rotate_exact(view, i, moved), 30));
-  return o;
 }
 
 }  // namespace
@@ -41,30 +23,31 @@ View make_view(vec3 eye, vec3 target, vec3 up) {
   return {{s, u, -f}, eye};
 }
 
-mat4 model_view(const View& view, const mat4& model) {
-  mat4 r = model;  // row 3 (0, 0, 0, 1 for an affine model) passes through
-  const Origin origin = model_origin(view, model);
+Affine model_view(const View& view, const Affine& model) {
+  int64_t l[3][3];  // R (Q1.30) times the model's mantissas (below 2^30): each sum below 3 · 2^60
+  int64_t t[3];
+  const int64_t eye[3] = {int64_t{view.eye.x.raw} << 16, int64_t{view.eye.y.raw} << 16, int64_t{view.eye.z.raw} << 16};
   for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) {
-      const int64_t column[3] = {model.m[0][j].raw, model.m[1][j].raw, model.m[2][j].raw};
-      r.m[i][j] = q16::from_raw(saturate32(round_shift(rotate_q16(view, i, column), 16)));
-    }
-    r.m[i][3] = q16::from_raw(origin.eye[i]);
+    const q30 r[3] = {view.rows[i].x, view.rows[i].y, view.rows[i].z};
+    for (int j = 0; j < 3; ++j)
+      l[i][j] = int64_t{r[0].raw} * model.m[0][j] + int64_t{r[1].raw} * model.m[1][j] + int64_t{r[2].raw} * model.m[2][j];
+    t[i] = 0;
+    for (int k = 0; k < 3; ++k) t[i] += mul_shift(model.t[k] - eye[k], r[k].raw, 30);  // differences below 2^48
   }
-  return r;
+  return normalized_affine(l, model.exponent - 30, t);
 }
 
-vec3 to_eye_space(const View& view, const mat4& model, vec3 p) {
-  const Origin origin = model_origin(view, model);
-  const int64_t offset[3] = {p.x.raw - origin.world[0], p.y.raw - origin.world[1], p.z.raw - origin.world[2]};
+vec3 to_eye_space(const View& view, vec3 p) {
+  const int64_t moved[3] = {int64_t{p.x.raw} - view.eye.x.raw, int64_t{p.y.raw} - view.eye.y.raw,
+                            int64_t{p.z.raw} - view.eye.z.raw};
   int32_t out[3];
-  for (int i = 0; i < 3; ++i) out[i] = saturate32(origin.eye[i] + round_shift(rotate_q16(view, i, offset), 16));
+  for (int i = 0; i < 3; ++i) out[i] = saturate32(round_shift(rotate_exact(view, i, moved), 30));
   return make_vec3(out[0], out[1], out[2]);
 }
 
 unit3 to_eye_direction(const View& view, vec3 d) {
   const int64_t v[3] = {d.x.raw, d.y.raw, d.z.raw};
-  return normalize64(rotate_q16(view, 0, v), rotate_q16(view, 1, v), rotate_q16(view, 2, v));
+  return normalize64(rotate_exact(view, 0, v), rotate_exact(view, 1, v), rotate_exact(view, 2, v));
 }
 
 mat4 perspective(Angle fovy, int32_t width, int32_t height, q16 near, q16 far) {
@@ -87,6 +70,30 @@ Projection make_projection(Angle fovy, int32_t width, int32_t height, q16 near, 
   // cot(fovy/2) and cot(fovy/2) / aspect, rounded once from the Q1.30 sine and cosine.
   p.p11 = q16::from_raw(saturate32(round_div(c << 16, s)));
   p.p00 = q16::from_raw(saturate32(round_div((c << 16) * height, s * width)));
+  // 1 / (256 F) = tan(fovy/2) / (height · 2^15), the tangent from small_angle's relatively precise sine and cosine
+  // of the half angle or of its complement (an angle over an eighth of a turn).
+  // 0 < fovy < 180 degrees is the caller's contract; outside it the half angle is held within (0, 90) degrees.
+  const uint32_t half_turns = fovy.turns / 2 == 0 ? 1 : fovy.turns / 2 >= (1u << 30) ? (1u << 30) - 1 : fovy.turns / 2;
+  const bool steep = half_turns > (1u << 29);
+  const SmallAngle a = small_angle(steep ? (1u << 30) - half_turns : half_turns);
+  // tan / height = x · S / (C · height), or C / (x · S · height) for the complement; x · S is below 2^62 and at
+  // least 2^60, so beside the height it drops 16 bits (2^-44 of it).
+  const uint64_t sine = uint64_t{a.x_mantissa} * uint64_t(a.sin_over_x);  // sin · 2^(x_exponent + 30)
+  const uint64_t num = steep ? uint64_t(a.cos) : sine;
+  const uint64_t den = steep ? (sine >> 16) * uint64_t(height) : uint64_t(a.cos) * uint64_t(height);
+  // The 32-bit mantissa of num / den: num brought to [2^63, 2^64), den to [2^31, 2^32) (truncated there: 2^-31).
+  const int den_shift = (64 - std::countl_zero(den)) - 32;
+  const uint64_t den32 = den_shift >= 0 ? den >> den_shift : den << -den_shift;
+  const int num_shift = std::countl_zero(num);
+  uint64_t quotient = (num << num_shift) / den32;  // in (2^31, 2^33)
+  int exponent = num_shift + den_shift + 15;       // 1 / (256 F) = quotient · 2^-exponent, for this height
+  exponent += steep ? 16 - a.x_exponent : a.x_exponent;  // the angle's scale, in the numerator or the denominator
+  if (quotient >= (uint64_t{1} << 32)) {
+    quotient >>= 1;
+    --exponent;
+  }
+  p.inverse_focal = static_cast<uint32_t>(quotient);
+  p.focal_shift = exponent - 32;
   p.near = near;
   p.far = far;
   p.width = width;
@@ -127,19 +134,22 @@ NormalMatrix normal_matrix(const mat4& mv) {
   return n;
 }
 
-MeshTransform mesh_transform(const mat4& mv, const MeshHeader& mesh) {
+MeshTransform mesh_transform(const Affine& mv, const MeshHeader& mesh) {
   MeshTransform t{};
+  const int p = mesh.position_exponent;  // -30..15 (validated)
+  const int shift = -(mv.exponent + p + 2);
+  const int drop = shift < -15 ? -15 - shift : 0;  // beyond 2^27 units: the mantissas lose bits instead
+  t.shift = shift < 0 ? 0 : shift > 62 ? 62 : shift;
+  t.left = shift < 0 ? -shift - drop : 0;
+  t.half = t.shift > 0 ? int64_t{1} << (t.shift - 1) : 0;
+  t.position_exponent = p;
   for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) t.linear[i][j] = mv.m[i][j].raw;
-    // Each product rounded to Q15.16 first, so the sum stays far from the int64 range whatever the inputs.
-    int64_t s = mv.m[i][3].raw;
-    for (int j = 0; j < 3; ++j) s += round_shift(int64_t{mv.m[i][j].raw} * mesh.center[j], 16);
-    t.base[i] = s;
+    for (int j = 0; j < 3; ++j) t.linear[i][j] = static_cast<int32_t>(shift_by(mv.m[i][j], -drop));
+    // The centre, Q16.16 model units, moved: L · c in Q.32 is m · c · 2^(e − 14).
+    int64_t base = mv.t[i];
+    for (int j = 0; j < 3; ++j) base += mul_shift(mesh.center[j], mv.m[i][j], 14 - mv.exponent);
+    t.base[i] = held_translation(base);
   }
-  const int e = mesh.position_exponent;  // -30..15 (validated)
-  t.scale = e >= 0 ? int32_t{1} << e : 1;
-  t.half = e < 0 ? int64_t{1} << (-e - 1) : 0;
-  t.shift = e < 0 ? -e : 0;
   return t;
 }
 

@@ -116,7 +116,7 @@ inline RasterCase read_raster_case(Bytes& in) {
     material.specular = colour(in);
     material.shininess = uint16_t(in.range(0, 1024));
     const View camera_at_origin = make_view(vec3{}, make_vec3(0, 0, -q16::one_raw), make_vec3(0, q16::one_raw, 0));
-    c.shade = make_shade_context(lights, count, camera_at_origin, identity(), material, near);
+    c.shade = make_shade_context(lights, count, camera_at_origin, material, near);
   }
 
   const int count = in.range(1, 4);
@@ -345,7 +345,7 @@ inline std::vector<uint32_t> read_mesh(Bytes& in, uint8_t wild, MeshView* view) 
 inline q16 small(Bytes& in, int32_t units) { return q16::from_raw(in.range(-units * q16::one_raw, units * q16::one_raw)); }
 inline vec3 small3(Bytes& in, int32_t units) { return {small(in, units), small(in, units), small(in, units)}; }
 
-inline mat4 read_model(Bytes& in, bool wild) {
+inline Affine read_model(Bytes& in, bool wild) {
   if (!wild) {
     const vec3 t = small3(in, 8);
     const Angle z{in.u32()}, y{in.u32()}, x{in.u32()};
@@ -354,7 +354,7 @@ inline mat4 read_model(Bytes& in, bool wild) {
   mat4 m = identity();
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 4; ++j) m.m[i][j] = q16::from_raw(in.i32());
-  return m;
+  return to_affine(m);
 }
 
 inline void raster_pipeline(Bytes& in) {

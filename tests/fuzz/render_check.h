@@ -58,7 +58,7 @@ inline uint32_t level_of(q30 v, int32_t max) {
 
 struct DrawCall {
   MeshView mesh;
-  mat4 model;
+  Affine model;
   Material material;
   Shading shading = Shading::gouraud;
   Culling culling = Culling::back;

@@ -53,7 +53,7 @@ constexpr FrameSetup setup() {
   s.dither = true;
   return s;
 }
-constexpr mat4 model = translate({units(0), units(0), units(-3)}) * rotate_x(degrees(25)) * rotate_y(degrees(30));
+constexpr Affine model = translate({units(0), units(0), units(-3)}) * rotate_x(degrees(25)) * rotate_y(degrees(30));
 
 struct CrcTable {
   uint32_t entry[256];

@@ -22,11 +22,18 @@ struct ClipVertex {
   int32_t attr[max_vertex_attributes];
 };
 
+// A vertex of a clipped polygon: one of the triangle's own (corner 0..2), or a new one on a plane (corner −1), which
+// the renderer projects from its Q15.16 position; a corner keeps its own, finer, screen position.
+struct ClippedVertex {
+  ClipVertex vertex;
+  int corner;
+};
+
 // Clips the triangle in[0..3) against the planes named in `planes` (outside_near and/or outside_guard); writes the
 // resulting convex polygon to out (room for max_clip_vertices) and returns its vertex count (0 when nothing is left).
 // Attributes whose bit is set in screen_linear are interpolated linearly in screen space (Gouraud colours, Phong
 // vertex colours): at the guard-band planes they take the screen-space parameter of the intersection.
-int clip_triangle(const ClipVertex in[3], ClipVertex* out, uint16_t planes, const Projection& p, const GuardBand& g,
+int clip_triangle(const ClipVertex in[3], ClippedVertex* out, uint16_t planes, const Projection& p, const GuardBand& g,
                   int attr_count, uint16_t screen_linear = 0);
 
 }  // namespace fixel

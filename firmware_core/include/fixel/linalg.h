@@ -5,6 +5,8 @@
 // m[row][col], and multiply column vectors on their right, as in OpenGL: p' = M p.
 //
 // Overflow: products accumulate in 64 bits and are rounded once, then saturated to int32 (see fixed.h).
+//
+// Models are placed with Affine (below), not mat4: block floating point, for the 2^-15 pixel README promises.
 #pragma once
 #include <bit>
 #include <cstdint>
@@ -133,39 +135,138 @@ constexpr vec3 transform_vector(const mat4& a, vec3 v) {
   return {r.x, r.y, r.z};
 }
 
-constexpr mat4 translate(vec3 t) {
-  mat4 r = identity();
-  r.m[0][3] = t.x;
-  r.m[1][3] = t.y;
-  r.m[2][3] = t.z;
+// A model transform p' = L·p + t, kept precise enough that a vertex lands within 2^-15 pixel of where exact
+// arithmetic would put it (README "How precise is it"): in mat4's Q15.16 a unit rotation is off by up to 2^-17,
+// which is up to 1/256 pixel a unit of model at 90 pixels a unit.
+//
+// L is block floating point, so that any scale keeps 30 bits: Q1.30 mantissas sharing a power of two,
+// L = m · 2^exponent / 2^30, the largest |m| in [2^29, 2^30) (all zero for a zero L). t is Q31.32 (int64), held
+// within ±2^15 units, as eye space is. Composed with *, built with translate, scale and rotate_x/y/z (glm's
+// conventions), or taken from a mat4's first three rows with to_affine.
+struct Affine {
+  int32_t m[3][3];
+  int exponent;
+  int64_t t[3];
+};
+
+inline constexpr int64_t affine_translation_limit = int64_t{1} << 47;  // ±2^15 units in Q.32
+
+// v · 2^e, rounded to nearest for e < 0; saturated to ±2^62 for e > 0.
+constexpr int64_t shift_by(int64_t v, int e) {
+  if (e <= 0) return e < -62 ? 0 : round_shift(v, -e);
+  const int64_t limit = (int64_t{1} << 62) >> (e > 62 ? 62 : e);
+  return v >= limit ? int64_t{1} << 62 : v <= -limit ? -(int64_t{1} << 62) : v * (int64_t{1} << e);
+}
+
+// a · b · 2^-s for |a| < 2^48 and |b| < 2^31, within one step: a split at bit 24 keeps each product below 2^55.
+constexpr int64_t mul_shift(int64_t a, int32_t b, int s) {
+  const int64_t high = a >> 24, low = a & 0xFFFFFF;
+  return shift_by(high * b, 24 - s) + shift_by(low * b, -s);
+}
+
+constexpr int64_t held_translation(int64_t v) {
+  return v > affine_translation_limit ? affine_translation_limit
+                                      : v < -affine_translation_limit ? -affine_translation_limit : v;
+}
+
+// L = a · 2^exponent / 2^30 for any int64 entries, brought to Affine's mantissas (one rounding).
+constexpr Affine normalized_affine(const int64_t a[3][3], int exponent, const int64_t t[3]) {
+  uint64_t largest = 0;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) largest |= uint64_t(a[i][j] < 0 ? -a[i][j] : a[i][j]);
+  const int shift = largest == 0 ? 0 : (64 - std::countl_zero(largest)) - 30;  // the largest lands in [2^29, 2^30)
+  Affine r{};
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) r.m[i][j] = static_cast<int32_t>(shift_by(a[i][j], -shift));
+    r.t[i] = held_translation(t[i]);
+  }
+  r.exponent = largest == 0 ? 0 : exponent + shift;
+  // Rounding may carry the largest to 2^30: one more bit off keeps it a mantissa.
+  bool carried = false;
+  for (auto& row : r.m)
+    for (int32_t v : row) carried = carried || v >= (1 << 30) || v <= -(1 << 30);
+  if (carried) {
+    for (auto& row : r.m)
+      for (int32_t& v : row) v = static_cast<int32_t>(round_shift(v, 1));
+    ++r.exponent;
+  }
   return r;
 }
 
-constexpr mat4 scale(vec3 s) {
+constexpr Affine affine_of_entries(const int64_t a[3][3], int exponent, vec3 t) {
+  const int64_t tq[3] = {int64_t{t.x.raw} << 16, int64_t{t.y.raw} << 16, int64_t{t.z.raw} << 16};
+  return normalized_affine(a, exponent, tq);
+}
+
+// A mat4's upper three rows (an affine matrix; row 3 is taken to be 0, 0, 0, 1), exactly.
+constexpr Affine to_affine(const mat4& m) {
+  int64_t a[3][3]{};
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) a[i][j] = m.m[i][j].raw;
+  return affine_of_entries(a, 14, {m.m[0][3], m.m[1][3], m.m[2][3]});  // Q.16 = Q.30 · 2^14
+}
+
+// The transform in Q15.16, each entry rounded once and saturated.
+constexpr mat4 to_mat4(const Affine& a) {
   mat4 r{};
-  r.m[0][0] = s.x;
-  r.m[1][1] = s.y;
-  r.m[2][2] = s.z;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) r.m[i][j] = q16::from_raw(saturate32(shift_by(a.m[i][j], a.exponent - 14)));
+    r.m[i][3] = q16::from_raw(saturate32(round_shift(a.t[i], 16)));
+  }
   r.m[3][3] = q16::one();
   return r;
 }
 
+constexpr Affine operator*(const Affine& a, const Affine& b) {
+  int64_t l[3][3];  // each sum of three products of mantissas below 2^30: below 2^62
+  int64_t t[3];
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j)
+      l[i][j] = int64_t{a.m[i][0]} * b.m[0][j] + int64_t{a.m[i][1]} * b.m[1][j] + int64_t{a.m[i][2]} * b.m[2][j];
+    t[i] = a.t[i];
+    for (int k = 0; k < 3; ++k) t[i] += mul_shift(b.t[k], a.m[i][k], 30 - a.exponent);
+  }
+  return normalized_affine(l, a.exponent + b.exponent - 30, t);
+}
+
+// L·p + t in Q15.16, rounded once per product and saturated.
+constexpr vec3 transform_point(const Affine& a, vec3 p) {
+  int32_t out[3];
+  for (int i = 0; i < 3; ++i) {
+    int64_t s = a.t[i];
+    s += mul_shift(p.x.raw, a.m[i][0], 14 - a.exponent) + mul_shift(p.y.raw, a.m[i][1], 14 - a.exponent) +
+         mul_shift(p.z.raw, a.m[i][2], 14 - a.exponent);  // Q.16 · Q.30 · 2^e → Q.32
+    out[i] = saturate32(round_shift(s, 16));
+  }
+  return make_vec3(out[0], out[1], out[2]);
+}
+
+constexpr Affine translate(vec3 t) {
+  const int64_t one[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  return affine_of_entries(one, 30, t);
+}
+
+constexpr Affine scale(vec3 s) {
+  const int64_t d[3][3] = {{s.x.raw, 0, 0}, {0, s.y.raw, 0}, {0, 0, s.z.raw}};
+  return affine_of_entries(d, 14, {});
+}
+
 // Rotations about the axes, counter-clockwise looking from the positive axis toward the origin (glm::rotate).
 // Rotation about `axis` (0 = x, 1 = y, 2 = z).
-constexpr mat4 rotate(int axis, Angle a) {
-  const q16 c = cos(a).as<16>();
-  const q16 s = sin(a).as<16>();
+constexpr Affine rotate(int axis, Angle a) {
+  const int64_t c = cos(a).raw, s = sin(a).raw;
   const int i = (axis + 1) % 3;  // the plane of rotation: (i, j) = (y, z), (z, x) or (x, y)
   const int j = (axis + 2) % 3;
-  mat4 r = identity();
-  r.m[i][i] = c;
-  r.m[i][j] = -s;
-  r.m[j][i] = s;
-  r.m[j][j] = c;
-  return r;
+  int64_t r[3][3]{};
+  r[axis][axis] = int64_t{1} << 30;
+  r[i][i] = c;
+  r[i][j] = -s;
+  r[j][i] = s;
+  r[j][j] = c;
+  return affine_of_entries(r, 0, {});
 }
-constexpr mat4 rotate_x(Angle a) { return rotate(0, a); }
-constexpr mat4 rotate_y(Angle a) { return rotate(1, a); }
-constexpr mat4 rotate_z(Angle a) { return rotate(2, a); }
+constexpr Affine rotate_x(Angle a) { return rotate(0, a); }
+constexpr Affine rotate_y(Angle a) { return rotate(1, a); }
+constexpr Affine rotate_z(Angle a) { return rotate(2, a); }
 
 }  // namespace fixel

@@ -7,8 +7,8 @@
 //   reciprocal(q16)    exact: round(2^32 / raw), saturated          (|error| <= 0.5 step)
 //   isqrt64(u64)       exact: floor(sqrt(x))
 //   rsqrt64(u64)       relative error < 2^-28 (8-bit seed table and two Newton steps)
-//   sin / cos(Angle)   |error| < 1.5e-6 (512-entry quarter-wave table in Q1.30, linear interpolation;
-//                      the interpolation bound is h^2/8 with h = pi/1024)
+//   sin / cos(Angle)   |error| < 4e-9, a few steps of Q1.30 (512-entry quarter-wave table in Q1.30, then the
+//                      angle sum with the rest's Taylor terms: setup precise enough for README's 2^-15 pixel)
 //   pow_q30(x, n)      |error| <= n * 2^-30 for x in [0, 1] (binary exponentiation, each product rounded once)
 #pragma once
 #include <bit>
@@ -108,14 +108,20 @@ constexpr SineTable make_sine_table() {
 }
 inline constexpr SineTable sine_table = make_sine_table();
 
-// sin of p/2^30 quarter turns, p in [0, 2^30].
+// sin of p/2^30 quarter turns, p in [0, 2^30]: the table's nearest point below, a, moved by the rest, d < pi/1024,
+// with sin(a + d) = sin a + (cos a · sin d − sin a · (1 − cos d)), sin d = d − d³/6 and 1 − cos d = d²/2 (the
+// terms left out are below 2^-36). cos a is the table read backwards. Within 3 steps of Q1.30: the table's and
+// the products' roundings.
 constexpr int32_t quarter_sine(uint32_t p) {
+  constexpr int64_t half_pi_q30 = 1686629713;  // round(pi/2 * 2^30)
   const uint32_t index = p >> 21;
   if (index >= 512) return sine_table.q30[512];
-  const int64_t frac = p & ((1u << 21) - 1);
-  const int64_t a = sine_table.q30[index];
-  const int64_t b = sine_table.q30[index + 1];
-  return static_cast<int32_t>(a + round_shift((b - a) * frac, 21));
+  const int64_t sin_a = sine_table.q30[index];
+  const int64_t cos_a = sine_table.q30[512 - index];
+  const int64_t d = round_shift(int64_t{p & ((1u << 21) - 1)} * half_pi_q30, 30);  // radians, Q.30, < 2^22
+  const int64_t d2 = round_shift(d * d, 30);
+  const int64_t sin_d = d - round_shift(d * d2, 30) / 6;
+  return static_cast<int32_t>(sin_a + round_shift(cos_a * sin_d - sin_a * (d2 / 2), 30));
 }
 
 }  // namespace detail
@@ -127,6 +133,33 @@ constexpr q30 sin(Angle a) {
   return q30::from_raw(quadrant >= 2 ? -s : s);
 }
 constexpr q30 cos(Angle a) { return sin(Angle{a.turns + (1u << 30)}); }
+
+// sin and cos of an angle of at most an eighth of a turn, each precise relative to itself: sin = x · S and
+// cos = C, with x the angle in radians as a 32-bit mantissa, x = x_mantissa · 2^-x_exponent, and S = sin(x)/x and C
+// in Q1.30 from their Taylor series to x^12 (the rest below 2^-36). The table's sine (above) is within 4e-9, which
+// is 2^-23 of a 3-degree sine: too coarse for a narrow field of view's focal length (transform.h), which this is
+// for, once a frame. Each Horner step multiplies by a reciprocal constant rather than divides: no 64-bit division.
+struct SmallAngle {
+  uint32_t x_mantissa;  // in [2^31, 2^32), or 0 for a zero angle
+  int x_exponent;
+  int64_t sin_over_x, cos;  // Q1.30, within 3 steps
+};
+constexpr SmallAngle small_angle(uint32_t turns) {  // turns <= 2^29
+  constexpr uint64_t two_pi_q29 = 3373259426u;     // round(2 pi · 2^29)
+  const uint64_t x61 = uint64_t{turns} * two_pi_q29;  // x · 2^61 (x = turns · 2 pi / 2^32), exact
+  const int64_t x = static_cast<int64_t>((x61 + (uint64_t{1} << 30)) >> 31);  // Q1.30
+  const int64_t x2 = round_shift(x * x, 30);
+  // 1 − x²/(k(k+1)) · (...), innermost first: 2^30 / (k(k+1)) rounded, for sin k = 12, 10, .., 2 and cos 11, .., 1.
+  constexpr int64_t sin_steps[6] = {6882960, 9761289, 14913081, 25565282, 53687091, 178956971};
+  constexpr int64_t cos_steps[6] = {8134408, 11930465, 19173961, 35791394, 89478485, 536870912};
+  int64_t s = int64_t{1} << 30, c = int64_t{1} << 30;
+  for (int i = 0; i < 6; ++i) {
+    s = (int64_t{1} << 30) - round_shift(round_shift(x2 * sin_steps[i], 30) * s, 30);
+    c = (int64_t{1} << 30) - round_shift(round_shift(x2 * cos_steps[i], 30) * c, 30);
+  }
+  const int shift = x61 == 0 ? 0 : (64 - std::countl_zero(x61)) - 32;
+  return {static_cast<uint32_t>(x61 >> shift), 61 - shift, s, c};
+}
 
 // x^n for x in Q1.30, clamped to [0, 1] first (specular highlights), n >= 0; 0^0 = 1.
 constexpr q30 pow_q30(q30 x, uint32_t n) {

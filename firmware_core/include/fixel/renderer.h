@@ -146,9 +146,13 @@ class Renderer {
  public:
   Status init(const RendererConfig& config);
   Status begin_frame(const FrameSetup& setup);
-  Status draw(const MeshView& mesh, const mat4& model, const Material& material, Shading shading, Culling culling);
+  Status draw(const MeshView& mesh, const Affine& model, const Material& material, Shading shading, Culling culling);
   Status end_frame(BandSink sink, void* user);
   const FrameStats& stats() const { return stats_; }
+  // Where this frame put vertex `vertex` of its draw number `draw` (0 for the first draw() that was not rejected
+  // whole), until the next begin_frame(): false when the vertex was not projected (no kept triangle needed it, or it
+  // was clipped). For tools and tests: the precision suite's vertex snap measurement.
+  bool projected_vertex(int draw, uint32_t vertex, ScreenPos& out) const;
 
   Status finish_geometry();
   uint32_t worker_list_words() const { return 2 * triangle_count_; }  // after finish_geometry()
@@ -177,7 +181,7 @@ class Renderer {
   FrameVertex* vertices() const;
   Triangle* triangle(uint32_t i) const;
   size_t free_bytes() const;
-  Draw& start_draw(const MeshView& mesh, const mat4& model, const mat4& model_view, const Material& material,
+  Draw& start_draw(const MeshView& mesh, const Affine& model_view, const mat4& model_view_q16, const Material& material,
                    Shading shading, Culling culling);
   template <bool MayClip>
   void transform_vertex(const Draw& d, FrameVertex& v, uint32_t mesh_index);

@@ -63,10 +63,9 @@ struct SurfacePoint {
 };
 inline constexpr int phong_position_bits = 20;  // p/w in Q11.20: |x/w|, |y/w| < 2048 (saturated beyond: frusta over 178°)
 
-// The lights of one draw in eye space: point lights placed as a vertex of the mesh drawn with `model` would be (see
-// View), so that the two carry the same rounding.
-ShadeContext make_shade_context(const Light* lights, int light_count, const View& view, const mat4& model,
-                                const Material& material, q16 near);
+// The lights of one draw in eye space, placed as precisely as the mesh's vertices (see View).
+ShadeContext make_shade_context(const Light* lights, int light_count, const View& view, const Material& material,
+                                q16 near);
 
 // Lit colour at a point, clamped to [0, 1]. vertex_color multiplies ambient and diffuse; nullptr for none.
 Rgb shade(const ShadeContext& ctx, unit3 normal, const SurfacePoint& point, const Rgb* vertex_color);

@@ -3,9 +3,12 @@
 // Conventions are OpenGL's (glm::lookAt, glm::perspective): eye space is right-handed and the camera looks down −Z;
 // clip space is −w..w; w = −z_eye; row 0 of the image is at the top.
 //
-// Formats: matrices and eye-space positions are Q15.16, so scenes live within ±32768 units of the camera with a step
-// of 2^-16. Screen positions are in 1/256 pixel (raster.h's subpixel grid).
+// Formats: world and eye-space positions are Q15.16, so scenes live within ±32768 units of the camera with a step
+// of 2^-16. A vertex on its way to the screen is kept finer: the model-view is an Affine (linalg.h: 30-bit
+// mantissas), the vertex's eye position Q31.32 (EyePoint) and the projection's focal length 2^-8 of a subpixel, so
+// that its screen position is within 2^-15 pixel of exact before it is rounded to raster.h's 1/256-pixel grid.
 #pragma once
+#include <bit>
 #include <cstdint>
 
 #include "fixel/divide.h"
@@ -20,21 +23,17 @@ namespace fixel {
 // Where a mesh is, the model-view's translation, is R · (t − eye), t the model's origin: the difference exact in 64
 // bits and R at full precision, so a mesh beside a camera far from the origin is placed as precisely as one beside a
 // camera at the origin. (glm::lookAt's R · t − R · eye cancels two large products, 17,000 units each for a camera at
-// 10,000 on each axis, the first rounded with R in Q15.16: a tenth of a unit off.) Offsets from the mesh's origin,
-// its vertices and the point lights, turn with R rounded to Q15.16, the precision of the model-view's 3×3: meshes
-// and lights carry the same rounding, so a light 5 cm above a floor stays 5 cm above it.
+// 10,000 on each axis.) Point lights are placed the same way, so a light 5 cm above a floor stays 5 cm above it.
 struct View {
   unit3 rows[3];
   vec3 eye;
 };
 // eye != target and up not parallel to the view direction (else an identity rotation).
 View make_view(vec3 eye, vec3 target, vec3 up);
-// view · model for an affine model matrix (model_view(view, identity()) is glm::lookAt's matrix), each entry rounded
-// once to Q15.16 and saturated (a mesh origin beyond ±32768 eye-space units saturates).
-mat4 model_view(const View& view, const mat4& model);
-// A world point in eye space as a vertex of a mesh drawn with `model` would be: the model-view's translation plus
-// the turned offset from the model's origin.
-vec3 to_eye_space(const View& view, const mat4& model, vec3 world_point);
+// view · model (model_view(view, translate({})) is glm::lookAt's matrix): the 3×3 a product of mantissas rounded
+// once, the translation R · (t − eye) within a step of Q31.32.
+Affine model_view(const View& view, const Affine& model);
+vec3 to_eye_space(const View& view, vec3 world_point);      // R · (p − eye), rounded once
 unit3 to_eye_direction(const View& view, vec3 world_direction);  // normalized
 
 // glm::perspective(fovy, width / height, near, far); 0 < fovy < 180 degrees, 0 < near < far.
@@ -47,28 +46,49 @@ struct NormalMatrix {
 };
 NormalMatrix normal_matrix(const mat4& model_view);
 
-// Model-view transform of a baked mesh's quantized positions, dequantization folded in:
-// eye = base + (linear · q) · 2^position_exponent, computed in 64 bits and rounded once per coordinate. The power of
-// two is a multiply when the exponent is >= 0, else a rounding half and a shift.
-struct MeshTransform {
-  int32_t linear[3][3];  // the model-view matrix's upper 3×3, Q15.16
-  int64_t base[3];       // model-view applied to the mesh's centre: eye position of q = 0, Q15.16
-  int32_t scale;         // 2^position_exponent when it is >= 0, else 1
-  int64_t half;          // 2^(−position_exponent − 1) when it is < 0, else 0
-  int shift;             // −position_exponent when it is < 0, else 0
+// An eye-space point in Q31.32: where a mesh vertex is before it is projected (to_screen), and rounded to Q15.16
+// (to_vec3) for everything else (clipping, lighting).
+struct EyePoint {
+  int64_t x, y, z;
 };
-MeshTransform mesh_transform(const mat4& model_view, const MeshHeader& mesh);
+// Held within Q15.16's range, as fixed.h saturates (a vertex beyond ±32768 units is drawn at its saturated
+// position), so that the point and its Q15.16 rounding, which the clip stage tests, agree to 2^-17 units.
+inline EyePoint held(EyePoint e) {
+  constexpr int64_t lo = -(int64_t{1} << 47), hi = (int64_t{1} << 47) - (int64_t{1} << 15) - 1;  // rounds to int32
+  auto hold = [](int64_t v) { return v < lo ? lo : v > hi ? hi : v; };
+  return {hold(e.x), hold(e.y), hold(e.z)};
+}
+inline vec3 to_vec3(EyePoint held_point) {
+  auto q = [](int64_t v) { return static_cast<int32_t>(round_shift(v, 16)); };
+  return make_vec3(q(held_point.x), q(held_point.y), q(held_point.z));
+}
 
-inline vec3 transform_quantized(const MeshTransform& t, const int16_t* q) {
+// Model-view transform of a baked mesh's quantized positions, dequantization folded in:
+// eye = base + (linear · q) · 2^-shift, the products exact in 64 bits and rounded once per coordinate.
+// linear holds the model-view's mantissas m (L = m · 2^e / 2^30) and q is in steps of 2^p model units, so the sum is
+// eye space in 2^-(32 + shift) units with shift = −(e + p + 2). It is negative for a large mesh (steps of a few
+// units, e + p > −2): the sum is then multiplied, by at most 2^15, past which (e + p > 13: a mesh beyond 2^27 units)
+// the mantissas lose the bits instead.
+struct MeshTransform {
+  int32_t linear[3][3];
+  int64_t base[3];  // the eye position of q = 0 (the mesh's centre), Q31.32
+  int64_t half;     // 2^(shift − 1) when shift > 0, else 0
+  int shift;        // right shift, 0..62, or 0 when left > 0
+  int left;         // left shift, 0..15
+  int position_exponent;  // the mesh's p, for the clusters' radii (cull.h)
+};
+MeshTransform mesh_transform(const Affine& model_view, const MeshHeader& mesh);
+
+inline EyePoint transform_quantized(const MeshTransform& t, const int16_t* q) {
   const int64_t q0 = q[0], q1 = q[1], q2 = q[2];
   auto row = [&](int i) {
-    // |linear| < 2^31 and |q| < 2^15: each product < 2^46, the sum < 2^48, times at most 2^15 below 2^63.
+    // |linear| < 2^30 and |q| < 2^15: each product is below 2^45, the sum below 2^47, shifted left below 2^62.
     const int64_t s = t.linear[i][0] * q0 + t.linear[i][1] * q1 + t.linear[i][2] * q2;
-    // One of the two sides is the identity; the branch is the same for every vertex of the mesh, and cheaper on a
-    // 32-bit core than a 64-bit multiply and a variable 64-bit shift both.
-    return saturate32(t.base[i] + (t.shift == 0 ? s * t.scale : (s + t.half) >> t.shift));
+    // One of the two shifts is none; the branch is the same for every vertex of the mesh, and cheaper on a 32-bit
+    // core than two variable 64-bit shifts.
+    return t.base[i] + (t.left == 0 ? (s + t.half) >> t.shift : s * (int64_t{1} << t.left));
   };
-  return make_vec3(row(0), row(1), row(2));
+  return {row(0), row(1), row(2)};
 }
 
 // The perspective projection as the pipeline uses it: clip x = p00·x_eye, clip y = p11·y_eye, w = −z_eye (clip z is
@@ -77,6 +97,12 @@ struct Projection {
   q16 p00, p11;
   q16 near, far;
   int32_t width, height;
+  // The focal length F = 128 · height · cot(fovy/2): subpixels (1/256 pixel) from the centre per unit of x/w or
+  // y/w (square pixels make the two the same). Kept as its reciprocal in 2^-8 subpixel, 1 / (256 · F) =
+  // inverse_focal · 2^-(32 + focal_shift) with inverse_focal in [2^31, 2^32): from the 30-bit sine and cosine, within
+  // 2^-28 of exact. See to_screen.
+  uint32_t inverse_focal;
+  int focal_shift;
 };
 Projection make_projection(Angle fovy, int32_t width, int32_t height, q16 near, q16 far);
 
@@ -101,24 +127,48 @@ struct ScreenPos {
   uint32_t s;
 };
 // For w >= near and clip |x|, |y| <= w · (guard band factor, at most 17): the clip stage guarantees both before it
-// calls this. x_s = (x/w + 1) · width/2 and y_s = (1 − y/w) · height/2, in 1/256 pixel, each rounded to nearest
-// (ties away from zero): the numerators are below 17 · 2^31 · 2^19 < 2^55 for targets up to 4096 pixels and the
-// quotients below 2^31; the three divide by the one w (divide.h).
-inline ScreenPos to_screen(const Projection& p, ClipPos c) {
-  const Divisor w = Divisor::of(static_cast<uint32_t>(c.w.raw));
-  auto divide = [&](int64_t a) { return round_divide(a, w); };
-  const int64_t half_w = int64_t{p.width} * 128;
-  const int64_t half_h = int64_t{p.height} * 128;
+// calls this (a vertex it passes may be a rounding step of Q15.16 beyond either). x_s = width·128 + F · x/w and
+// y_s = height·128 − F · y/w in 1/256 pixel, each rounded to nearest (ties toward +x and +y: README
+// "Screen"), and s rounded to nearest.
+//
+// Why it is within 2^-15 pixel of exact. x_s − width·128 = F · x/w = x / (w / F), and w / F is one 32 × 32-bit
+// multiply once w is brought to the scale where it is in [2^31, 2^32): W = floor(w · 2^-n), then
+// D = floor(W · inverse_focal / 2^32), in [2^30, 2^32), is W / (256 F) · 2^-focal_shift within 2^-30 of itself.
+// The quotient of x · 2^-(n − focal_shift) (rounded) by D is then F · x/w in 2^-8 subpixel: off by W's and D's
+// truncations (2^-31 and 2^-30 of the quotient, which the guard band holds within (size/2 + 4096) · 256 < 2^20.6
+// subpixels: below 2^-9.4 subpixel) and x's rounding (half of 256 F / W in 2^-8 subpixel: F / 2^32 subpixel, 2^-8.5
+// at worst, a 4096-pixel target and a 5-degree field of view). The numerator is below 2^(20.6 + 8 + 32) and the
+// quotient below 2^28.6, as the divide needs (divide.h: one divisor for x, y and s). The quotient is floored in
+// 2^-8 subpixel and rounded from there, which is exactly the rounding of the undivided one.
+inline ScreenPos to_screen(const Projection& p, EyePoint e) {
+  const int64_t w = -e.z;  // >= near - 2^-17 > 0
+  const int n = (64 - std::countl_zero(uint64_t(w))) - 32;  // w · 2^-n in [2^31, 2^32)
+  // v · 2^-k: floored, or rounded, or exact (k < 0; n >= -16 as w >= 2^16)
+  auto floored = [](int64_t v, int k) { return k >= 0 ? v >> k : v * (int64_t{1} << -k); };
+  auto rounded = [](int64_t v, int k) { return k > 0 ? (v + (int64_t{1} << (k - 1))) >> k : v * (int64_t{1} << -k); };
+  const auto scaled_w = static_cast<uint32_t>(floored(w, n));
+  const auto w_over_focal = static_cast<uint32_t>((uint64_t{scaled_w} * p.inverse_focal) >> 32);
+  const Divisor d = Divisor::of(w_over_focal);
   // The guard band keeps vertices within raster.h's bound, |x|, |y| < 2^21 (8192 pixels); one the clip stage puts
-  // on a guard plane may pass it by a rounding step of eye x (times p00 / w): it is held at the bound.
+  // on a guard plane may pass it by a rounding step: it is held at the bound.
   constexpr int64_t limit = (int64_t{1} << 21) - 1;
-  auto held = [&](int64_t v) { return static_cast<int32_t>(v < -limit ? -limit : v > limit ? limit : v); };
+  const int k = n - p.focal_shift;
+  auto subpixels = [&](int64_t v) {
+    const int64_t q = (floor_divide(rounded(v, k), d) + 128) >> 8;
+    return q < -limit ? -limit : q > limit ? limit : q;
+  };
   ScreenPos s;
-  s.x = held(half_w + divide(clip_x(p, c) * half_w));
-  s.y = held(half_h - divide(clip_y(p, c) * half_h));
-  const int64_t ratio = divide(int64_t{p.near.raw} << 31);
+  s.x = static_cast<int32_t>(int64_t{p.width} * 128 + subpixels(e.x));
+  s.y = static_cast<int32_t>(int64_t{p.height} * 128 + subpixels(-e.y));  // rounded toward +y, as x toward +x
+  // s = near / w = (near · 2^-n) · inverse_focal / 2^32 / D: near <= w, so the numerator is below 2^63.
+  const auto scaled_near = static_cast<uint64_t>(floored(int64_t{p.near.raw} << 16, n));
+  const int64_t ratio = round_divide(static_cast<int64_t>((scaled_near * p.inverse_focal) >> 1), d);
   s.s = ratio >= (int64_t{1} << 31) ? (1u << 31) : static_cast<uint32_t>(ratio);
   return s;
+}
+// A vertex the clip stage made, from its Q15.16 clip position.
+inline ScreenPos to_screen(const Projection& p, ClipPos c) {
+  return to_screen(p, EyePoint{int64_t{c.x.raw} << 16, int64_t{c.y.raw} << 16, -(int64_t{c.w.raw} << 16)});
 }
 
 }  // namespace fixel
