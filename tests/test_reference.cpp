@@ -175,6 +175,21 @@ TEST_CASE("a triangle covers the pixel centres inside it, edges by the top-left 
   CHECK(reference_covered_pixels({{{std::nan(""), 1}, {7, 1}, {1, 7}}}, 8, 8).empty());
 }
 
+TEST_CASE("vertices are snapped to the nearest 1/256 pixel before coverage is decided") {
+  // 20×20, fovy 90°, a quad at w = 1: screen x = 10·x + 10. Its left edge 0.001 pixel right of the centres of
+  // column 5 snaps onto them, which the left-edge rule covers; 0.003 pixel right (0.77 of a step) snaps to the next
+  // step, right of them.
+  const Scene scene = unlit_scene(20, 20);
+  for (const auto& [offset, covered] : {std::pair{0.001, true}, std::pair{0.003, false}}) {
+    HostMesh quad;
+    add_quad(quad, (5.5 + offset - 10) / 10, 0.5, -0.5, 0.5, -1, {255, 255, 255, 255});
+    const ReferenceFrame frame = render_reference(scene, quad, 0);
+    INFO("edge " << offset << " pixel right of the centres");
+    for (int y = 6; y < 14; ++y) CHECK((frame.covered[at(frame, 5, y)] != 0) == covered);
+    for (int y = 6; y < 14; ++y) CHECK(frame.covered[at(frame, 6, y)] != 0);
+  }
+}
+
 TEST_CASE("triangles sharing edges cover each pixel exactly once") {
   SECTION("a quad split along either diagonal") {
     const ScreenTriangle a{{{1.5, 1.5}, {1.5, 6.5}, {6.5, 6.5}}}, b{{{1.5, 1.5}, {6.5, 6.5}, {6.5, 1.5}}};
