@@ -263,3 +263,28 @@ TEST_CASE("to_screen from a Q31.32 eye point is within 2^-15 pixel of exact befo
              << " of 1/256 pixel");
   REQUIRE(double(exact) / double(coordinates) > 0.999);
 }
+
+TEST_CASE("mesh_transform past its shifts' ranges: a mesh of 8192-unit steps and one within a step of Q15.16") {
+  // Quantization step 2^15 units at scale 1/4: the sum needs 2^18, three more than the left shift's 15, which the
+  // mantissas take. Step 2^-30 at scale 2^-10: a right shift of 37, six past 31, which the mantissas lose.
+  MeshHeader big{}, tiny{};
+  big.position_exponent = 15;
+  tiny.position_exponent = -30;
+  const MeshTransform b = mesh_transform(scale(v3(0.25, 0.25, 0.25)), big);
+  const MeshTransform t = mesh_transform(scale(v3(1.0 / 1024, 1.0 / 1024, 1.0 / 1024)), tiny);
+  REQUIRE(b.left == 15);
+  REQUIRE(t.shift == 31);
+  const int16_t qs[3][3] = {{1, -1, 0}, {-1, 3, 1}, {0, 0, -2}};
+  for (const auto& q : qs) {
+    const EyePoint e = transform_quantized(b, q);
+    CHECK(e.x == int64_t{q[0]} * 8192 * (int64_t{1} << 32));  // 2^15 · 1/4 units, exactly
+    CHECK(e.y == int64_t{q[1]} * 8192 * (int64_t{1} << 32));
+    CHECK(e.z == int64_t{q[2]} * 8192 * (int64_t{1} << 32));
+    const int16_t fine[3] = {int16_t(q[0] * 10000), int16_t(q[1] * 10000), int16_t(q[2] * 5000)};
+    const EyePoint f = transform_quantized(t, fine);
+    // q · 2^-40 units is q · 2^-8 in Q31.32: within a step.
+    CHECK(std::abs(double(f.x) - fine[0] / 256.0) <= 1);
+    CHECK(std::abs(double(f.y) - fine[1] / 256.0) <= 1);
+    CHECK(std::abs(double(f.z) - fine[2] / 256.0) <= 1);
+  }
+}

@@ -93,7 +93,7 @@ Projection make_projection(Angle fovy, int32_t width, int32_t height, q16 near, 
     --exponent;
   }
   p.inverse_focal = static_cast<uint32_t>(quotient);
-  p.focal_shift = exponent - 32;
+  p.focal_shift = exponent - 40;  // the numerator's scale: 2^-focal_shift, in subpixels (256 F of a 2^-8 subpixel)
   p.near = near;
   p.far = far;
   p.width = width;
@@ -138,13 +138,15 @@ MeshTransform mesh_transform(const Affine& mv, const MeshHeader& mesh) {
   MeshTransform t{};
   const int p = mesh.position_exponent;  // -30..15 (validated)
   const int shift = -(mv.exponent + p + 2);
-  const int drop = shift < -15 ? -15 - shift : 0;  // beyond 2^27 units: the mantissas lose bits instead
-  t.shift = shift < 0 ? 0 : shift > 62 ? 62 : shift;
-  t.left = shift < 0 ? -shift - drop : 0;
+  // Past the shifts' ranges the mantissas take the rest: divided for a mesh within 2^-17 units (a step of Q15.16),
+  // multiplied (and saturated) for one whose quantization step is 2^13 units or more, beyond eye space's range.
+  const int rest = shift > 31 ? -(shift - 31) : shift < -15 ? -shift - 15 : 0;
+  t.shift = shift < 0 ? 0 : shift > 31 ? 31 : shift;
+  t.left = shift < 0 ? (shift < -15 ? 15 : -shift) : 0;
   t.half = t.shift > 0 ? int64_t{1} << (t.shift - 1) : 0;
   t.position_exponent = p;
   for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) t.linear[i][j] = static_cast<int32_t>(shift_by(mv.m[i][j], -drop));
+    for (int j = 0; j < 3; ++j) t.linear[i][j] = saturate32(shift_by(mv.m[i][j], rest));
     // The centre, Q16.16 model units, moved: L · c in Q.32 is m · c · 2^(e − 14).
     int64_t base = mv.t[i];
     for (int j = 0; j < 3; ++j) base += mul_shift(mesh.center[j], mv.m[i][j], 14 - mv.exponent);

@@ -54,6 +54,10 @@ struct EyePoint {
 // Held within Q15.16's range, as fixed.h saturates (a vertex beyond ±32768 units is drawn at its saturated
 // position), so that the point and its Q15.16 rounding, which the clip stage tests, agree to 2^-17 units.
 inline EyePoint held(EyePoint e) {
+  // Within ±2^46 (16,384 units) the top 18 bits are all equal: one test of the high words for the common case.
+  auto near_enough = [](int64_t v) { return uint64_t((v >> 46) + 1) <= 1; };
+  if (near_enough(e.x) && near_enough(e.y) && near_enough(e.z)) [[likely]]
+    return e;
   constexpr int64_t lo = -(int64_t{1} << 47), hi = (int64_t{1} << 47) - (int64_t{1} << 15) - 1;  // rounds to int32
   auto hold = [](int64_t v) { return v < lo ? lo : v > hi ? hi : v; };
   return {hold(e.x), hold(e.y), hold(e.z)};
@@ -67,13 +71,13 @@ inline vec3 to_vec3(EyePoint held_point) {
 // eye = base + (linear · q) · 2^-shift, the products exact in 64 bits and rounded once per coordinate.
 // linear holds the model-view's mantissas m (L = m · 2^e / 2^30) and q is in steps of 2^p model units, so the sum is
 // eye space in 2^-(32 + shift) units with shift = −(e + p + 2). It is negative for a large mesh (steps of a few
-// units, e + p > −2): the sum is then multiplied, by at most 2^15, past which (e + p > 13: a mesh beyond 2^27 units)
-// the mantissas lose the bits instead.
+// units, e + p > −2): the sum is then multiplied, by at most 2^15; past that, and past a right shift of 31, the
+// mantissas take the rest (mesh_transform).
 struct MeshTransform {
   int32_t linear[3][3];
   int64_t base[3];  // the eye position of q = 0 (the mesh's centre), Q31.32
   int64_t half;     // 2^(shift − 1) when shift > 0, else 0
-  int shift;        // right shift, 0..62, or 0 when left > 0
+  int shift;        // right shift, 0..31, or 0 when left > 0
   int left;         // left shift, 0..15
   int position_exponent;  // the mesh's p, for the clusters' radii (cull.h)
 };
@@ -86,6 +90,7 @@ inline EyePoint transform_quantized(const MeshTransform& t, const int16_t* q) {
     const int64_t s = t.linear[i][0] * q0 + t.linear[i][1] * q1 + t.linear[i][2] * q2;
     // One of the two shifts is none; the branch is the same for every vertex of the mesh, and cheaper on a 32-bit
     // core than two variable 64-bit shifts.
+    if (t.shift > 31 || t.left > 15) __builtin_unreachable();  // mesh_transform's ranges: cheaper 64-bit shifts
     return t.base[i] + (t.left == 0 ? (s + t.half) >> t.shift : s * (int64_t{1} << t.left));
   };
   return {row(0), row(1), row(2)};
@@ -98,9 +103,8 @@ struct Projection {
   q16 near, far;
   int32_t width, height;
   // The focal length F = 128 · height · cot(fovy/2): subpixels (1/256 pixel) from the centre per unit of x/w or
-  // y/w (square pixels make the two the same). Kept as its reciprocal in 2^-8 subpixel, 1 / (256 · F) =
-  // inverse_focal · 2^-(32 + focal_shift) with inverse_focal in [2^31, 2^32): from the 30-bit sine and cosine, within
-  // 2^-28 of exact. See to_screen.
+  // y/w (square pixels make the two the same). Kept as its reciprocal, 1 / F = inverse_focal · 2^-(32 + focal_shift)
+  // with inverse_focal in [2^31, 2^32): from the 30-bit sine and cosine, within 2^-28 of exact. See to_screen.
   uint32_t inverse_focal;
   int focal_shift;
 };
@@ -133,35 +137,37 @@ struct ScreenPos {
 //
 // Why it is within 2^-15 pixel of exact. x_s − width·128 = F · x/w = x / (w / F), and w / F is one 32 × 32-bit
 // multiply once w is brought to the scale where it is in [2^31, 2^32): W = floor(w · 2^-n), then
-// D = floor(W · inverse_focal / 2^32), in [2^30, 2^32), is W / (256 F) · 2^-focal_shift within 2^-30 of itself.
-// The quotient of x · 2^-(n − focal_shift) (rounded) by D is then F · x/w in 2^-8 subpixel: off by W's and D's
-// truncations (2^-31 and 2^-30 of the quotient, which the guard band holds within (size/2 + 4096) · 256 < 2^20.6
-// subpixels: below 2^-9.4 subpixel) and x's rounding (half of 256 F / W in 2^-8 subpixel: F / 2^32 subpixel, 2^-8.5
-// at worst, a 4096-pixel target and a 5-degree field of view). The numerator is below 2^(20.6 + 8 + 32) and the
-// quotient below 2^28.6, as the divide needs (divide.h: one divisor for x, y and s). The quotient is floored in
-// 2^-8 subpixel and rounded from there, which is exactly the rounding of the undivided one.
+// D = floor(W · inverse_focal / 2^32), in [2^30, 2^32), is W / F · 2^-focal_shift within 2^-30 of itself.
+// The quotient of x · 2^-(n − focal_shift) by D is then F · x/w in subpixels: off by W's and D's truncations
+// (2^-31 and 2^-30 of the quotient, which the guard band holds within (size/2 + 4096) · 256 < 2^20.6 subpixels:
+// below 2^-9.4 subpixel, 2^-17.4 pixel) and the numerator's rounding (half a unit: 2^-31 subpixel). The numerator
+// is below 2^(20.6 + 32) and the quotient below 2^20.6, as the divide needs (divide.h: one divisor for x, y and s).
 inline ScreenPos to_screen(const Projection& p, EyePoint e) {
-  const int64_t w = -e.z;  // >= near - 2^-17 > 0
-  const int n = (64 - std::countl_zero(uint64_t(w))) - 32;  // w · 2^-n in [2^31, 2^32)
-  // v · 2^-k: floored, or rounded, or exact (k < 0; n >= -16 as w >= 2^16)
-  auto floored = [](int64_t v, int k) { return k >= 0 ? v >> k : v * (int64_t{1} << -k); };
+  const int64_t w = -e.z;  // >= near - 2^-17 > 0, and below 2^47 (held)
+  const int n = (64 - std::countl_zero(uint64_t(w))) - 32;  // w · 2^-n in [2^31, 2^32): -16 <= n <= 15
+  // v · 2^-n, floored: |n| < 32 lets a 32-bit core shift the 64-bit value in a few instructions.
+  auto floored = [n](int64_t v) {
+    if (n < -31 || n > 31) __builtin_unreachable();
+    return n >= 0 ? v >> n : v * (int64_t{1} << -n);
+  };
+  // v · 2^-k, rounded to nearest (k > 0) or exact.
   auto rounded = [](int64_t v, int k) { return k > 0 ? (v + (int64_t{1} << (k - 1))) >> k : v * (int64_t{1} << -k); };
-  const auto scaled_w = static_cast<uint32_t>(floored(w, n));
+  const auto scaled_w = static_cast<uint32_t>(floored(w));
   const auto w_over_focal = static_cast<uint32_t>((uint64_t{scaled_w} * p.inverse_focal) >> 32);
   const Divisor d = Divisor::of(w_over_focal);
   // The guard band keeps vertices within raster.h's bound, |x|, |y| < 2^21 (8192 pixels); one the clip stage puts
   // on a guard plane may pass it by a rounding step: it is held at the bound.
   constexpr int64_t limit = (int64_t{1} << 21) - 1;
-  const int k = n - p.focal_shift;
+  const int k = n - p.focal_shift;  // the subpixel quotient's numerator: x · 2^-k
   auto subpixels = [&](int64_t v) {
-    const int64_t q = (floor_divide(rounded(v, k), d) + 128) >> 8;
+    const int64_t q = round_divide(rounded(v, k), d);
     return q < -limit ? -limit : q > limit ? limit : q;
   };
   ScreenPos s;
   s.x = static_cast<int32_t>(int64_t{p.width} * 128 + subpixels(e.x));
   s.y = static_cast<int32_t>(int64_t{p.height} * 128 + subpixels(-e.y));  // rounded toward +y, as x toward +x
   // s = near / w = (near · 2^-n) · inverse_focal / 2^32 / D: near <= w, so the numerator is below 2^63.
-  const auto scaled_near = static_cast<uint64_t>(floored(int64_t{p.near.raw} << 16, n));
+  const auto scaled_near = static_cast<uint64_t>(floored(int64_t{p.near.raw} << 16));
   const int64_t ratio = round_divide(static_cast<int64_t>((scaled_near * p.inverse_focal) >> 1), d);
   s.s = ratio >= (int64_t{1} << 31) ? (1u << 31) : static_cast<uint32_t>(ratio);
   return s;
