@@ -142,7 +142,7 @@ struct ScreenPos {
 // (2^-31 and 2^-30 of the quotient, which the guard band holds within (size/2 + 4096) · 256 < 2^20.6 subpixels:
 // below 2^-9.4 subpixel, 2^-17.4 pixel) and the numerator's rounding (half a unit: 2^-31 subpixel). The numerator
 // is below 2^(20.6 + 32) and the quotient below 2^20.6, as the divide needs (divide.h: one divisor for x, y and s).
-inline ScreenPos to_screen(const Projection& p, EyePoint e) {
+[[gnu::always_inline]] inline ScreenPos to_screen(const Projection& p, EyePoint e) {
   const int64_t w = -e.z;  // >= near - 2^-17 > 0, and below 2^47 (held)
   const int n = (64 - std::countl_zero(uint64_t(w))) - 32;  // w · 2^-n in [2^31, 2^32): -16 <= n <= 15
   // v · 2^-n, floored: |n| < 32 lets a 32-bit core shift the 64-bit value in a few instructions.
