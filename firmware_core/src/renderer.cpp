@@ -138,6 +138,7 @@ Status Renderer::begin_frame(const FrameSetup& s) {
   view_ = make_view(cam.eye, cam.target, cam.up);
   projection_ = make_projection(cam.fovy, config_.width, config_.height, cam.near, cam.far);
   guard_ = make_guard_band(config_.width, config_.height);
+  frustum_in_range_ = frustum_within(projection_, int64_t{1} << 30);
   depth_ = make_depth_params(cam.near, cam.far);
   const ChannelMax m = channel_max(config_.format);
   background_ = {to_level(s.background.r, m.r), to_level(s.background.g, m.g), to_level(s.background.b, m.b)};
@@ -268,7 +269,9 @@ Renderer::Draw& Renderer::start_draw(const MeshView& mesh, const Affine& mv, con
 // Inlined into the triangle stage: a call per vertex cost 16 instructions of its 170 (x86-64).
 template <bool MayClip>
 [[gnu::always_inline]] inline void Renderer::transform_vertex(const Draw& d, FrameVertex& v, uint32_t i) {
-  const EyePoint precise = held(transform_quantized(d.transform, d.mesh.positions + 3 * size_t{i}));
+  const EyePoint moved = transform_quantized(d.transform, d.mesh.positions + 3 * size_t{i});
+  // A vertex of a mesh or cluster inside the frustum is within Q15.16's range already when the frustum is.
+  const EyePoint precise = MayClip || !frustum_in_range_ ? held(moved) : moved;
   const vec3 eye = to_vec3(precise);
   v.v.clip = to_clip(eye);
   v.outcode = MayClip ? outcode(projection_, guard_, v.v.clip) : 0;

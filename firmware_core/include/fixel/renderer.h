@@ -211,6 +211,7 @@ class Renderer {
   View view_{};
   Projection projection_{};
   GuardBand guard_{};
+  bool frustum_in_range_ = false;  // every point of the frustum within ±2^14 eye units (frustum_within)
   DepthParams depth_{};
   Levels background_{};
   FrameStats stats_{};

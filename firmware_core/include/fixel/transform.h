@@ -110,6 +110,13 @@ struct Projection {
 };
 Projection make_projection(Angle fovy, int32_t width, int32_t height, q16 near, q16 far);
 
+// Whether every point of the frustum, near to far, lies within ±bound in eye space (bound in Q15.16 raw, at most
+// 2^30): far itself, and far's x and y at the frustum's edges, far / p00 and far / p11.
+inline bool frustum_within(const Projection& p, int64_t bound) {
+  const int64_t far = p.far.raw;
+  return far < bound && far * 65536 < bound * p.p00.raw && far * 65536 < bound * p.p11.raw;
+}
+
 // A vertex of clip space kept in eye units: x and y are eye-space x and y, w = −z_eye, all Q15.16. Clip x and y
 // proper (p00·x, p11·y) are formed in 64 bits by clip_x / clip_y where a test or the divide needs them: with a
 // narrow field of view p00 = cot(fovy/2) is large (3.73 at 30°), and clip coordinates of off-screen vertices in big
