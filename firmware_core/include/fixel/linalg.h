@@ -151,14 +151,16 @@ struct Affine {
 
 inline constexpr int64_t affine_translation_limit = int64_t{1} << 47;  // ±2^15 units in Q.32
 
-// v · 2^e, rounded to nearest for e < 0; saturated to ±2^62 for e > 0.
+// v · 2^e, rounded to nearest for e < 0; for e > 0 saturated to ±2^60, so that a few such terms (mul_shift's two,
+// three products of a row and a translation) sum without overflow.
 constexpr int64_t shift_by(int64_t v, int e) {
   if (e <= 0) return e < -62 ? 0 : round_shift(v, -e);
-  const int64_t limit = (int64_t{1} << 62) >> (e > 62 ? 62 : e);
-  return v >= limit ? int64_t{1} << 62 : v <= -limit ? -(int64_t{1} << 62) : v * (int64_t{1} << e);
+  const int64_t limit = (int64_t{1} << 60) >> (e > 60 ? 60 : e);
+  return v >= limit ? int64_t{1} << 60 : v <= -limit ? -(int64_t{1} << 60) : v * (int64_t{1} << e);
 }
 
 // a · b · 2^-s for |a| < 2^48 and |b| < 2^31, within one step: a split at bit 24 keeps each product below 2^55.
+// Below 2^61 in magnitude (shift_by's saturation), so three of them and a translation stay below 2^63.
 constexpr int64_t mul_shift(int64_t a, int32_t b, int s) {
   const int64_t high = a >> 24, low = a & 0xFFFFFF;
   return shift_by(high * b, 24 - s) + shift_by(low * b, -s);
