@@ -42,7 +42,7 @@ constexpr Angle degrees(int32_t d) {
   return Angle{r * 11930464u + (r * 256u + 180u) / 360u};
 }
 
-constexpr q16 units(int32_t n) { return q16::ratio(n, 1); }
+constexpr q16 units(int32_t n) { return q16::from_int(n); }  // no division: see degrees()
 constexpr q30 percent(int32_t p) { return q30::ratio(p, 100); }
 constexpr Rgb grey(int32_t p) { return {percent(p), percent(p), percent(p)}; }
 
