@@ -92,7 +92,7 @@ TEST_CASE("normalize gives unit vectors within a few Q1.30 steps") {
   REQUIRE(normalize_raw(0, 0, 0).x.raw == 0);
 }
 
-TEST_CASE("sine and cosine are within 4e-9 everywhere (measured 3.3e-9: 3.6 steps of Q1.30)") {
+TEST_CASE("sine and cosine are within 4e-9 everywhere (measured 3.0e-9: 3.2 steps of Q1.30)") {
   double worst = 0;
   for (uint64_t t = 0; t < (uint64_t{1} << 32); t += 4001) {  // a prime step visits every table interval, many points in each
     const Angle a{uint32_t(t)};

@@ -288,3 +288,14 @@ TEST_CASE("mesh_transform past its shifts' ranges: a mesh of 8192-unit steps and
     CHECK(std::abs(double(f.z) - fine[2] / 256.0) <= 1);
   }
 }
+
+TEST_CASE("frustum_within: the frustum's far corners against a bound") {
+  // fovy 60° at 320×240: p11 = 1.73, p00 = 1.30; the far corners are at far / p00 and far / p11 sideways.
+  const Projection normal = make_projection(degrees(60), 320, 240, q(1), q(10));
+  REQUIRE(frustum_within(normal, int64_t{1} << 30));
+  REQUIRE_FALSE(frustum_within(make_projection(degrees(60), 320, 240, q(1), q(20000)), int64_t{1} << 30));
+  // fovy 170° (p11 = 0.087): a far plane of 1000 units reaches 11,430 units up and 15,240 across (aspect 4/3).
+  const Projection wide = make_projection(degrees(170), 320, 240, q(1), q(1000));
+  REQUIRE(frustum_within(wide, int64_t{16000} << 16));
+  REQUIRE_FALSE(frustum_within(wide, int64_t{15000} << 16));
+}
