@@ -87,10 +87,8 @@ constexpr double cluster_cone_degrees = 30;
 
 // The face normal of quantized positions (counter-clockwise), exact: as validate_mesh() computes it.
 std::array<double, 3> quantized_face_normal(const int16_t* p, const int16_t* q, const int16_t* r) {
-  const int64_t e1[3] = {q[0] - p[0], q[1] - p[1], q[2] - p[2]};
-  const int64_t e2[3] = {r[0] - p[0], r[1] - p[1], r[2] - p[2]};
-  return {double(e1[1] * e2[2] - e1[2] * e2[1]), double(e1[2] * e2[0] - e1[0] * e2[2]),
-          double(e1[0] * e2[1] - e1[1] * e2[0])};
+  const FaceCross n = face_cross(p, q, r);
+  return {double(n.x), double(n.y), double(n.z)};
 }
 
 double length(const std::array<double, 3>& v) { return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); }

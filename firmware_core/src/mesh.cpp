@@ -48,16 +48,12 @@ bool sphere_holds_positions(const MeshHeader& h, const int16_t* positions) {
   return true;
 }
 
-// The face normal of quantized positions p, q, r reduced to at most 10 bits a component (an arithmetic shift, so
-// each component moves by less than one of its steps: under 0.25° for a vector of 9 to 10 bits); zero for a
-// triangle of zero area. The cross product of differences below 2^16 is below 2^33 a component.
-struct ReducedNormal {
-  int64_t x, y, z;
-};
+// The face normal of quantized positions p, q, r (face_cross) reduced to at most 10 bits a component (an arithmetic
+// shift, so each component moves by less than one of its steps: under 0.25° for a vector of 9 to 10 bits); zero for
+// a triangle of zero area.
+using ReducedNormal = FaceCross;
 ReducedNormal reduced_normal(const int16_t* p, const int16_t* q, const int16_t* r) {
-  const int64_t e1[3] = {int64_t{q[0]} - p[0], int64_t{q[1]} - p[1], int64_t{q[2]} - p[2]};
-  const int64_t e2[3] = {int64_t{r[0]} - p[0], int64_t{r[1]} - p[1], int64_t{r[2]} - p[2]};
-  ReducedNormal n{e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+  const FaceCross n = face_cross(p, q, r);
   auto magnitude = [](int64_t v) { return uint64_t(v < 0 ? -v : v); };
   const uint64_t largest = magnitude(n.x) | magnitude(n.y) | magnitude(n.z);
   const int bits = 64 - std::countl_zero(largest);
@@ -106,7 +102,7 @@ bool clusters_hold(const MeshView& v, const Index* indices) {
     }
     next += c.triangle_count;
   }
-  return next == h.triangle_count || h.cluster_count == 0;
+  return next == h.triangle_count;
 }
 
 }  // namespace

@@ -78,6 +78,18 @@ static_assert(sizeof(MeshCluster) == 28, "MeshCluster is part of the file format
 inline constexpr uint32_t mesh_max_cluster_radius = 1u << 17;
 inline constexpr int32_t mesh_cone_one = 16384;  // cone_sine of a cluster with no cone
 
+// (q − p) × (r − p) of three quantized positions, exact: a face's normal up to its length, the one cluster cones hold
+// (the baker builds them from it, validate_mesh checks them with it). Differences below 2^16: each component below
+// 2^33.
+struct FaceCross {
+  int64_t x, y, z;
+};
+constexpr FaceCross face_cross(const int16_t* p, const int16_t* q, const int16_t* r) {
+  const int64_t e1[3] = {int64_t{q[0]} - p[0], int64_t{q[1]} - p[1], int64_t{q[2]} - p[2]};
+  const int64_t e2[3] = {int64_t{r[0]} - p[0], int64_t{r[1]} - p[1], int64_t{r[2]} - p[2]};
+  return {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+}
+
 // A validated mesh: pointers into the blob it was checked from. Cheap to copy.
 struct MeshView {
   const MeshHeader* header = nullptr;
