@@ -147,10 +147,7 @@ MeshTransform mesh_transform(const Affine& mv, const MeshHeader& mesh) {
   t.position_exponent = p;
   for (int i = 0; i < 3; ++i) {
     for (int j = 0; j < 3; ++j) t.linear[i][j] = saturate32(shift_by(mv.m[i][j], rest));
-    // The centre, Q16.16 model units, moved: L · c in Q.32 is m · c · 2^(e − 14).
-    int64_t base = mv.t[i];
-    for (int j = 0; j < 3; ++j) base += mul_shift(mesh.center[j], mv.m[i][j], 14 - mv.exponent);
-    t.base[i] = held_translation(base);
+    t.base[i] = held_translation(transform_row(mv, i, mesh.center));  // the centre (Q16.16 model units), moved
   }
   return t;
 }

@@ -231,15 +231,19 @@ constexpr Affine operator*(const Affine& a, const Affine& b) {
   return normalized_affine(l, a.exponent + b.exponent - 30, t);
 }
 
-// L·p + t in Q15.16, rounded once per product and saturated.
+// Row i of L·p + t in Q31.32 for a point p of Q15.16 raw values: each product within a step (Q.16 · Q.30 · 2^e
+// → Q.32), below 2^61, so the sum stays within int64.
+constexpr int64_t transform_row(const Affine& a, int i, const int32_t p[3]) {
+  int64_t s = a.t[i];
+  for (int j = 0; j < 3; ++j) s += mul_shift(p[j], a.m[i][j], 14 - a.exponent);
+  return s;
+}
+
+// L·p + t in Q15.16, rounded once more and saturated.
 constexpr vec3 transform_point(const Affine& a, vec3 p) {
+  const int32_t raw[3] = {p.x.raw, p.y.raw, p.z.raw};
   int32_t out[3];
-  for (int i = 0; i < 3; ++i) {
-    int64_t s = a.t[i];
-    s += mul_shift(p.x.raw, a.m[i][0], 14 - a.exponent) + mul_shift(p.y.raw, a.m[i][1], 14 - a.exponent) +
-         mul_shift(p.z.raw, a.m[i][2], 14 - a.exponent);  // Q.16 · Q.30 · 2^e → Q.32
-    out[i] = saturate32(round_shift(s, 16));
-  }
+  for (int i = 0; i < 3; ++i) out[i] = saturate32(round_shift(transform_row(a, i, raw), 16));
   return make_vec3(out[0], out[1], out[2]);
 }
 

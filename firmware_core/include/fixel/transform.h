@@ -5,8 +5,9 @@
 //
 // Formats: world and eye-space positions are Q15.16, so scenes live within ±32768 units of the camera with a step
 // of 2^-16. A vertex on its way to the screen is kept finer: the model-view is an Affine (linalg.h: 30-bit
-// mantissas), the vertex's eye position Q31.32 (EyePoint) and the projection's focal length 2^-8 of a subpixel, so
-// that its screen position is within 2^-15 pixel of exact before it is rounded to raster.h's 1/256-pixel grid.
+// mantissas), the vertex's eye position Q31.32 (EyePoint) and the projection's focal length a 32-bit mantissa of its
+// reciprocal, so that its screen position is within 2^-15 pixel of exact before it is rounded to raster.h's
+// 1/256-pixel grid.
 #pragma once
 #include <bit>
 #include <cstdint>
