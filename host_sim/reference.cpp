@@ -203,7 +203,9 @@ void check_inputs(const platform::Scene& scene, const HostMesh& mesh) {
       if (index >= count) fail(name, "triangle index " + std::to_string(index) + " out of range");
 }
 
-dmat4 model_matrix(const platform::ModelTransform& model, double extra_y_degrees) {
+}  // namespace
+
+dmat4 reference_model_matrix(const platform::ModelTransform& model, double extra_y_degrees) {
   // README: M = T · Rz · Ry · Rx · S; each glm call multiplies on the right.
   dmat4 m = glm::translate(dmat4(1), to_dvec3(model.translate));
   m = glm::rotate(m, glm::radians(model.rotate_degrees[2]), dvec3(0, 0, 1));
@@ -211,8 +213,6 @@ dmat4 model_matrix(const platform::ModelTransform& model, double extra_y_degrees
   m = glm::rotate(m, glm::radians(model.rotate_degrees[0]), dvec3(1, 0, 0));
   return glm::scale(m, to_dvec3(model.scale));
 }
-
-}  // namespace
 
 int reference_depth_mantissa_bits(double near, double far) {
   check_depth_range(near, far);
@@ -284,7 +284,7 @@ ReferenceFrame render_reference(const platform::Scene& scene, const HostMesh& me
                                      to_dvec3(platform::scaled_direction(camera.up)));  // any length, as in firmware
   const dmat4 projection =
       glm::perspective(glm::radians(camera.fovy_degrees), double(width) / double(height), camera.near, camera.far);
-  const dmat4 view_model = view * model_matrix(scene.model, frame_index * scene.spin_y_degrees);
+  const dmat4 view_model = view * reference_model_matrix(scene.model, frame_index * scene.spin_y_degrees);
   const dmat3 normal_matrix = glm::transpose(glm::inverse(dmat3(view_model)));
   const Lighting lighting = eye_lighting(scene, view);
 

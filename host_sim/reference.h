@@ -5,6 +5,8 @@
 #include <cstdint>
 #include <vector>
 
+#include <glm/glm.hpp>
+
 #include "host_mesh.h"
 #include "scene.h"
 
@@ -22,6 +24,9 @@ struct ReferenceFrame {
 // Renders frame `frame_index` of the scene: the model's y rotation grows by frame_index * scene.spin_y_degrees.
 // Throws ToolError on a mesh or scene it cannot draw (bad indices, counts, sizes, unknown pixel format).
 ReferenceFrame render_reference(const platform::Scene& scene, const HostMesh& mesh, int frame_index);
+
+// README "Model matrix": M = T(translate) · Rz · Ry · Rx · S(scale), with extra_y_degrees added to the y rotation.
+glm::dmat4 reference_model_matrix(const platform::ModelTransform& model, double extra_y_degrees);
 
 // README depth code of eye depth w: 65535 for w > far (or NaN); w below near (rounding after clipping) counts as near.
 uint16_t reference_depth_code(double w, double near, double far);

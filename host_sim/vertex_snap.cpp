@@ -7,6 +7,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "bake.h"
+#include "reference.h"
 #include "scene_setup.h"
 
 namespace fixel::host {
@@ -17,9 +18,7 @@ using glm::dmat4, glm::dvec3, glm::dvec4;
 
 double as_q16(double v) { return platform::to_q16(v).raw / 65536.0; }
 dvec3 as_q16(const platform::Vec3d& v) { return {as_q16(v[0]), as_q16(v[1]), as_q16(v[2])}; }
-double as_angle_radians(double degrees) {
-  return double(platform::to_angle(degrees).turns) / 4294967296.0 * 2 * 3.14159265358979323846;
-}
+double as_angle_degrees(double degrees) { return double(platform::to_angle(degrees).turns) / 4294967296.0 * 360; }
 
 // View · model, exactly from the held inputs: R · (M · p − eye), the eye subtracted before turning, as
 // firmware_core does (glm::lookAt's R · p − R · eye would cancel).
@@ -27,12 +26,13 @@ dmat4 exact_view_model(const platform::Scene& scene, int frame) {
   const platform::Camera& c = scene.camera;
   const dvec3 eye = as_q16(c.eye), target = as_q16(c.target), up = as_q16(platform::scaled_direction(c.up));
   const dmat4 turn(glm::dmat3(glm::lookAt(eye, target, up)));
-  const platform::ModelTransform& m = scene.model;
-  dmat4 model = glm::translate(dmat4(1), as_q16(m.translate) - eye);
-  model = glm::rotate(model, as_angle_radians(m.rotate_degrees[2]), dvec3(0, 0, 1));
-  model = glm::rotate(model, as_angle_radians(m.rotate_degrees[1] + scene.spin_y_degrees * frame), dvec3(0, 1, 0));
-  model = glm::rotate(model, as_angle_radians(m.rotate_degrees[0]), dvec3(1, 0, 0));
-  return turn * glm::scale(model, as_q16(m.scale));
+  platform::ModelTransform held = scene.model;
+  for (size_t k = 0; k < 3; ++k) {
+    held.translate[k] = as_q16(held.translate[k]);
+    held.scale[k] = as_q16(held.scale[k]);
+    held.rotate_degrees[k] = as_angle_degrees(held.rotate_degrees[k] + (k == 1 ? scene.spin_y_degrees * frame : 0));
+  }
+  return turn * glm::translate(dmat4(1), -eye) * reference_model_matrix(held, 0);
 }
 
 }  // namespace
@@ -40,7 +40,7 @@ dmat4 exact_view_model(const platform::Scene& scene, int frame) {
 SnapCount count_exact_snaps(const platform::Scene& scene, const MeshView& mesh, const platform::SceneRenderer& rendered,
                             int frame) {
   const dmat4 view_model = exact_view_model(scene, frame);
-  const double cot = 1 / std::tan(as_angle_radians(scene.camera.fovy_degrees) / 2);
+  const double cot = 1 / std::tan(glm::radians(as_angle_degrees(scene.camera.fovy_degrees)) / 2);
   const double width = scene.width, height = scene.height;
   auto step = [](double pixels) { return std::floor(pixels * 256 + 0.5); };
   const HostMesh exact = dequantize(mesh);
