@@ -133,7 +133,10 @@ void init_bench(Bench& b, Buffers& buf, const bench::Case& c, const Options& o) 
   const int32_t w = o.width, h = o.height, band = case_band_height(c, o);
   buf.color.resize(size_t(w) * size_t(band) * size_t(bytes_per_pixel(c.format)));
   buf.depth.resize(size_t(w) * size_t(band));
-  buf.scratch.resize(scratch_bytes(b.mesh.vertex_count(), b.mesh.triangle_count(), 64, band_count(h, band)) / 8);
+  buf.scratch.resize((c.streamed_scratch ? c.streamed_scratch
+                                         : scratch_bytes(b.mesh.vertex_count(), b.mesh.triangle_count(), 64,
+                                                         band_count(h, band))) /
+                     8);
   RendererConfig& cfg = b.config;
   cfg.width = w;
   cfg.height = h;
@@ -144,6 +147,7 @@ void init_bench(Bench& b, Buffers& buf, const bench::Case& c, const Options& o) 
   cfg.depth = buf.depth.data();
   cfg.scratch = buf.scratch.data();
   cfg.scratch_bytes = buf.scratch.size() * 8;
+  cfg.geometry = c.streamed_scratch ? Geometry::streamed : Geometry::stored;
   if (b.renderer.init(cfg) != Status::ok) throw std::runtime_error("renderer init failed");
   b.shading = c.shading;
 }

@@ -129,12 +129,14 @@ Status BandThreads::finish(Renderer& renderer) {
   }
   if (sink_error_) std::rethrow_exception(std::exchange(sink_error_, nullptr));
   RasterCounters counters;
+  FrameStats geometry;
   Status status = Status::ok;
   for (const Slot& s : slots_) {
     counters += s.worker.counters;
+    geometry += s.worker.geometry;
     if (status == Status::ok) status = s.status;
   }
-  renderer.add_band_counters(counters);
+  renderer.add_band_counters(counters, geometry);
   return status;
 }
 

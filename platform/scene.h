@@ -63,6 +63,7 @@ struct Scene {
   std::string pixel_format = "rgb565";  // rgb565 rgb565_be bgr565 rgb888 bgr888 xrgb8888 xbgr8888
   bool dither = false;                  // ordered dithering when reducing to 565
   int band_height = 0;                  // 0: render the whole frame at once
+  int scratch = 0;  // bytes: the geometry streamed through this much (Geometry::streamed); 0: stored, as it needs
   int frames = 1;                       // animation length
   double spin_y_degrees = 0;            // added to model.rotate_degrees[1] each frame
 };

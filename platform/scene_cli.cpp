@@ -161,6 +161,10 @@ void add_scene_options(CLI::App& cmd, SceneOverrides& o) {
   g.add_option("--band-height", o.band_height,
                help("Rows rendered per band, 0..height; 0 renders the whole frame at once", "band_height",
                     shown(d.band_height, b.band_height)));
+  g.add_option("--scratch", o.scratch,
+               help("Bytes of geometry memory: 0 stores the frame's geometry (as much as the mesh needs), 2496 or "
+                    "more streams it through a vertex cache",
+                    "scratch", shown(d.scratch, b.scratch)));
   g.add_option("--frames", o.frames, help("Animation length, frames, 1..100000", "frames", shown(d.frames, b.frames)));
   g.add_option("--spin-y", o.spin_y_degrees,
                help("Rotation about y added per frame, degrees", "spin_y",
@@ -233,6 +237,7 @@ Scene apply_overrides(Scene s, const SceneOverrides& o) {
   set(s.pixel_format, o.pixel_format);
   set(s.dither, o.dither);
   set(s.band_height, o.band_height);
+  set(s.scratch, o.scratch);
   set(s.frames, o.frames);
   set(s.spin_y_degrees, o.spin_y_degrees);
   set(s.camera.eye, o.eye);

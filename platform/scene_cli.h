@@ -28,6 +28,7 @@ struct SceneOverrides {
   std::optional<std::string> pixel_format;
   std::optional<bool> dither;
   std::optional<int> band_height;
+  std::optional<int> scratch;
   std::optional<int> frames;
   std::optional<double> spin_y_degrees;
   std::optional<Vec3d> eye;

@@ -64,6 +64,7 @@ SceneRenderer::SceneRenderer(const Scene& scene, const MeshView& mesh, const std
   cfg.depth = depth_.data();
   cfg.scratch = scratch_.data();
   cfg.scratch_bytes = scratch_.size() * sizeof(uint64_t);
+  cfg.geometry = scene.scratch > 0 ? Geometry::streamed : Geometry::stored;
   const Status s = renderer_.init(cfg);
   if (s != Status::ok) throw SceneError(name + ": " + status_text(s));
   banded_ = cfg;
@@ -76,6 +77,7 @@ size_t SceneRenderer::memory_bytes() const {
 }
 
 size_t SceneRenderer::scratch_size(uint32_t clip_budget) const {
+  if (scene_.scratch > 0) return size_t(scene_.scratch) / sizeof(uint64_t) * sizeof(uint64_t);  // streamed
   return scratch_bytes(mesh_.vertex_count(), mesh_.triangle_count(), clip_budget,
                        band_count(scene_.height, setup_.band_height));
 }

@@ -24,6 +24,7 @@ struct Case {
   PixelFormat format;
   int32_t band_height;
   bool big_mesh;  // the 20,000-triangle torus, generated and baked at start-up (host only) instead of the icosphere
+  uint32_t streamed_scratch = 0;  // bytes of scratch for Geometry::streamed; 0: stored, scratch for the frame
 };
 
 inline constexpr Case cases[] = {
@@ -33,6 +34,11 @@ inline constexpr Case cases[] = {
     {"xrgb8888", "standard into XRGB8888", Shading::gouraud, PixelFormat::xrgb8888, 240, false},
     {"bands16", "standard in 16-line bands", Shading::gouraud, PixelFormat::rgb565, 16, false},
     {"mesh20k", "torus of 20,000 triangles, Gouraud, RGB565", Shading::gouraud, PixelFormat::rgb565, 240, true},
+    {"streamed", "standard, geometry streamed through 32 KB", Shading::gouraud, PixelFormat::rgb565, 240, false, 32768},
+    {"bands16-32k", "bands16, geometry streamed through 32 KB", Shading::gouraud, PixelFormat::rgb565, 16, false,
+     32768},
+    {"mesh20k-32k", "mesh20k in 16-line bands, streamed through 32 KB", Shading::gouraud, PixelFormat::rgb565, 16, true,
+     32768},
 };
 
 // d ≥ 0 degrees, rounded to the nearest Angle step, in 32-bit arithmetic (2^32 = 360 · 11930464 + 256) so that the

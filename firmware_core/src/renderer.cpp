@@ -25,6 +25,7 @@ namespace {
 constexpr uint16_t vertex_lit = 1u << 0;          // Gouraud colour computed
 constexpr uint16_t vertex_projected = 1u << 1;    // screen position valid
 constexpr uint16_t vertex_transformed = 1u << 2;  // eye and clip position, outcode valid
+constexpr uint16_t vertex_phong = 1u << 3;        // Phong's attributes rewritten for the rasterizer (project_phong)
 
 
 int attribute_count(Shading s, bool colors) {
@@ -90,7 +91,14 @@ Status Renderer::init(const RendererConfig& c) {
   if ((reinterpret_cast<uintptr_t>(c.scratch) & 7u) != 0 || (reinterpret_cast<uintptr_t>(c.depth) & 1u) != 0)
     return Status::bad_config;
   const int32_t bands = band_count(c.height, c.band_height);
-  if (c.scratch_bytes < scratch_bytes(0, 0, 0, bands)) return Status::bad_config;
+  if (c.geometry == Geometry::streamed) {  // the largest cache the scratch holds
+    if (c.scratch_bytes < streamed_scratch_bytes(min_cache_entries)) return Status::bad_config;
+    cache_entries_ = min_cache_entries;
+    while (cache_entries_ < (1u << 24) && streamed_scratch_bytes(2 * cache_entries_) <= c.scratch_bytes)
+      cache_entries_ *= 2;
+  } else if (c.scratch_bytes < scratch_bytes(0, 0, 0, bands)) {
+    return Status::bad_config;
+  }
   config_ = c;
   bands_ = bands;
   band_divisor_ = Divisor::of(static_cast<uint32_t>(c.band_height));
@@ -101,6 +109,7 @@ Status Renderer::init(const RendererConfig& c) {
 }
 
 bool Renderer::projected_vertex(int draw, uint32_t vertex, ScreenPos& out) const {
+  if (config_.geometry == Geometry::streamed) return false;  // kept only while their bands lasted
   if (draw < 0 || draw >= draw_count_ || vertex >= draws_[draw].mesh.vertex_count()) return false;
   const FrameVertex& v = vertices()[draws_[draw].base + vertex];
   if ((v.flags & vertex_projected) == 0) return false;
@@ -233,13 +242,17 @@ void Renderer::count_triangle_room() {
 namespace {
 
 // The bounding sphere in eye space: its centre moved by the model-view, its radius stretched by at most
-// stretch_bound() and allowed 4 steps for the rounding of the centre and of each vertex. An unbounded mesh is tested
-// triangle by triangle.
-SphereSide mesh_side(const Projection& projection, const mat4& mv, const MeshHeader& h) {
-  if (h.bound_radius == mesh_unbounded) return SphereSide::crossing;
+// stretch_bound() and allowed 4 steps for the rounding of the centre and of each vertex; radius −1 for an unbounded
+// mesh, which is tested triangle by triangle.
+EyeSphere mesh_sphere(const mat4& mv, const MeshHeader& h) {
+  if (h.bound_radius == mesh_unbounded) return {{}, q16::from_raw(-1)};
   const vec3 c = transform_point(mv, make_vec3(h.bound_center[0], h.bound_center[1], h.bound_center[2]));
   const int64_t stretched = (int64_t{h.bound_radius} * stretch_bound(mv).raw + 0xFFFF) >> 16;
-  return classify_sphere(projection, c, q16::from_raw(saturate32(stretched + 4)));
+  return {c, q16::from_raw(saturate32(stretched + 4))};
+}
+
+SphereSide mesh_side(const Projection& projection, const EyeSphere& bound) {
+  return bound.radius.raw < 0 ? SphereSide::crossing : classify_sphere(projection, bound.center, bound.radius);
 }
 
 }  // namespace
@@ -268,7 +281,8 @@ Renderer::Draw& Renderer::start_draw(const MeshView& mesh, const Affine& mv, con
 // mesh is inside the frustum) and, where it needs no clipping, its screen position.
 // Inlined into the triangle stage: a call per vertex cost 16 instructions of its 170 (x86-64).
 template <bool MayClip>
-[[gnu::always_inline]] inline void Renderer::transform_vertex(const Draw& d, FrameVertex& v, uint32_t i) {
+[[gnu::always_inline]] inline void Renderer::transform_vertex(const Draw& d, FrameVertex& v, uint32_t i,
+                                                              FrameStats& stats) const {
   const EyePoint moved = transform_quantized(d.transform, d.mesh.positions + 3 * size_t{i});
   // A vertex of a mesh or cluster inside the frustum is within Q15.16's range already when the frustum is.
   const EyePoint precise = MayClip || !frustum_in_range_ ? held(moved) : moved;
@@ -283,7 +297,7 @@ template <bool MayClip>
   v.v.attr[d.eye_attribute + 0] = eye.x.raw;
   v.v.attr[d.eye_attribute + 1] = eye.y.raw;
   v.v.attr[d.eye_attribute + 2] = eye.z.raw;
-  ++stats_.vertices_transformed;
+  ++stats.vertices_transformed;
 }
 
 // Flat shading's colour: the face normal from the eye positions, lit at the centroid with the corners' mean colour.
@@ -315,69 +329,262 @@ void Renderer::flat_color(const Draw& d, const FrameVertex* const tv[3], const u
   flat[2] = levels_q20(c.b, m.b);
 }
 
-// A triangle crossing the near plane or the guard band: clipped to a polygon whose vertices are added to the frame,
-// then recorded as a fan, each piece culled again by its own winding.
-Status Renderer::clip_and_record(const Draw& d, const FrameVertex* const tv[3], uint16_t planes, const int32_t flat[3]) {
-  ++stats_.clipped;
+// A triangle crossing the near plane or the guard band, clipped to a polygon (out: room for max_clip_vertices):
+// its vertex count, or 0 when nothing is left. A corner the clip stage kept is where the triangle's own vertex is,
+// from its Q31.32 eye position.
+int Renderer::clip_polygon(const Draw& d, const FrameVertex* const tv[3], uint16_t planes, FrameVertex* out,
+                           FrameStats& stats) const {
+  ++stats.clipped;
   const ClipVertex in[3] = {tv[0]->v, tv[1]->v, tv[2]->v};
-  ClippedVertex out[max_clip_vertices];
+  ClippedVertex clipped[max_clip_vertices];
   // Gouraud's colours (attributes 0-2) and Phong's vertex colours (6-8) are linear in screen space.
   const uint16_t screen_linear = d.shading == Shading::gouraud ? 0x7 : d.shading == Shading::phong ? 0x1C0 : 0;
   const int attrs = attribute_count(d.shading, d.mesh.colors != nullptr);
-  const int n = clip_triangle(in, out, planes, projection_, guard_, attrs, screen_linear);
+  const int n = clip_triangle(in, clipped, planes, projection_, guard_, attrs, screen_linear);
   if (n < 3) {
-    ++stats_.rejected_frustum;
-    return Status::ok;
+    ++stats.rejected_frustum;
+    return 0;
   }
-  if (free_bytes() < size_t(n) * sizeof(FrameVertex) + size_t(n - 2) * (sizeof(Triangle) + binning_bytes_per_triangle))
-    return Status::scratch_full;
-  const uint32_t first = vertex_count_;
   for (int k = 0; k < n; ++k) {
-    FrameVertex& v = vertices()[vertex_count_++];
-    v.v = out[k].vertex;
+    FrameVertex& v = out[k];
+    v.v = clipped[k].vertex;
     v.outcode = 0;
-    // A corner the clip stage kept is where the triangle's own vertex is, from its Q31.32 eye position.
-    v.screen = out[k].corner >= 0 ? tv[out[k].corner]->screen : to_screen(projection_, v.v.clip);
+    v.screen = clipped[k].corner >= 0 ? tv[clipped[k].corner]->screen : to_screen(projection_, v.v.clip);
     v.flags = vertex_projected | vertex_lit;
   }
-  count_triangle_room();
+  return n;
+}
+
+// A clipped polygon as a fan, each piece culled again by its own winding and handed to emit(k) (the piece 0, k,
+// k + 1), which returns false when the frame is full.
+template <class Emit>
+bool Renderer::emit_fan(const Draw& d, const FrameVertex* polygon, int n, FrameStats& stats, Emit emit) const {
   bool drawn = false, any_culled = false;
-  const FrameVertex* nv = vertices() + first;
   for (int k = 1; k + 1 < n; ++k) {
-    const int64_t piece = screen_area2(nv[0].screen.x, nv[0].screen.y, nv[k].screen.x, nv[k].screen.y,
-                                       nv[k + 1].screen.x, nv[k + 1].screen.y);
+    const int64_t piece = screen_area2(polygon[0].screen.x, polygon[0].screen.y, polygon[k].screen.x,
+                                       polygon[k].screen.y, polygon[k + 1].screen.x, polygon[k + 1].screen.y);
     if (piece == 0) continue;
     if (culled(d.culling, piece)) {
       any_culled = true;
       continue;
     }
-    if (!add_triangle(first, first + uint32_t(k), first + uint32_t(k) + 1, flat, d.index)) return Status::scratch_full;
+    if (!emit(k)) return false;
     drawn = true;
   }
   if (drawn)
-    ++stats_.rasterized;
+    ++stats.rasterized;
   else if (any_culled)
-    ++stats_.rejected_backface;
+    ++stats.rejected_backface;
   else
-    ++stats_.rejected_degenerate;
-  return Status::ok;
+    ++stats.rejected_degenerate;
+  return true;
 }
+
+// Stored geometry: the frame's vertices in the scratch memory, one per mesh vertex of each draw, and a record per
+// triangle for the bands to rasterize.
+class Renderer::StoredGeometry {
+ public:
+  StoredGeometry(Renderer& r, const Draw& d) : r_(r), vertices_(r.vertices() + d.base) {}
+  FrameStats& counts() { return r_.stats_; }
+  FrameStats& work() { return r_.stats_; }
+  static bool take(const EyeSphere&) { return true; }
+  FrameVertex* vertex(uint32_t i, int, FrameVertex* const*) { return &vertices_[i]; }
+  static bool touches(const FrameVertex* const[3]) { return true; }
+  Status triangle(const Draw& d, FrameVertex* const[3], const uint32_t idx[3], const int32_t flat[3]) {
+    return r_.add_triangle(d.base + idx[0], d.base + idx[1], d.base + idx[2], flat, d.index) ? Status::ok
+                                                                                              : Status::scratch_full;
+  }
+  // The polygon's vertices are added to the frame, its pieces recorded.
+  Status clipped(const Draw& d, const FrameVertex* const tv[3], const uint32_t[3], uint16_t planes,
+                 const int32_t flat[3]) {
+    FrameVertex polygon[max_clip_vertices];
+    const int n = r_.clip_polygon(d, tv, planes, polygon, r_.stats_);
+    if (n == 0) return Status::ok;
+    if (r_.free_bytes() <
+        size_t(n) * sizeof(FrameVertex) + size_t(n - 2) * (sizeof(Triangle) + binning_bytes_per_triangle))
+      return Status::scratch_full;
+    const uint32_t first = r_.vertex_count_;
+    for (int k = 0; k < n; ++k) r_.vertices()[r_.vertex_count_++] = polygon[k];
+    r_.count_triangle_room();
+    const bool fits = r_.emit_fan(d, polygon, n, r_.stats_, [&](int k) {
+      return r_.add_triangle(first, first + uint32_t(k), first + uint32_t(k) + 1, flat, d.index);
+    });
+    return fits ? Status::ok : Status::scratch_full;
+  }
+
+ private:
+  Renderer& r_;
+  FrameVertex* vertices_;
+};
+
+namespace {
+
+// A line of constant screen y through the eye, at the row boundary y (pixels): the plane p11·y_eye = k·w with
+// k = (height − 2y) / height in Q16 (truncated: the line moves by under 2^-16 of the half height), and the length
+// of its normal (p11, −k), rounded up in Q16 as classify_sphere's side planes are.
+struct RowLine {
+  int64_t k = 0, norm = 0;
+  bool used = false;
+};
+
+RowLine row_line(const Projection& p, int32_t y) {
+  const int32_t k = (p.height - 2 * y) * 65536 / p.height;  // |height − 2y| <= height + 2: the product below 2^29
+  const int64_t p11 = p.p11.raw;
+  return {k, int64_t{isqrt64(uint64_t(p11 * p11) + uint64_t(int64_t{k} * k))} + 1, true};
+}
+
+// p11·y − k·w of the centre (Q32, below 2^63 as in classify_sphere) against the radius times the normal's length:
+// the sphere lies entirely above the line (every point's screen y smaller), or entirely below it.
+int64_t line_offset(const Projection& p, const RowLine& l, const EyeSphere& s) {
+  return int64_t{p.p11.raw} * s.center.y.raw + l.k * s.center.z.raw;  // w = −z
+}
+bool above(const Projection& p, const RowLine& l, const EyeSphere& s) {
+  return line_offset(p, l, s) > int64_t{s.radius.raw} * l.norm;
+}
+bool below(const Projection& p, const RowLine& l, const EyeSphere& s) {
+  return line_offset(p, l, s) < -int64_t{s.radius.raw} * l.norm;
+}
+
+// Which spheres a band's triangles can come from: not entirely above a line a pixel above its first row, nor
+// entirely below one a pixel below its last (the first band tests no line above, the last none below, so every
+// sphere reaches some band, and the bands it reaches are consecutive). The pixel covers a vertex's rounding many
+// times over: a triangle whose vertices all lie above the band's first row centre, or below its last, has no row
+// in it. A sphere reaching behind the eye reaches every band. `first`: the band is the first the sphere reaches,
+// which is when it lies entirely below the line a pixel below the band before.
+struct BandLines {
+  const Projection* projection;
+  RowLine top, bottom, before;
+  bool reaches(const EyeSphere& s, bool& first) const {
+    if (s.radius.raw < 0 || -int64_t{s.center.z.raw} - s.radius.raw <= 0) return true;
+    const Projection& p = *projection;
+    const bool in = !(top.used && above(p, top, s)) && !(bottom.used && below(p, bottom, s));
+    first = in && (!before.used || below(p, before, s));
+    return in;
+  }
+};
+
+BandLines band_lines(const Projection& p, int32_t y_begin, int32_t y_end) {
+  BandLines lines{&p, {}, {}, {}};
+  if (y_begin > 0) {
+    lines.top = row_line(p, y_begin - 1);
+    lines.before = row_line(p, y_begin + 1);
+  }
+  if (y_end < p.height) lines.bottom = row_line(p, y_end + 1);
+  return lines;
+}
+
+}  // namespace
+
+// Streamed geometry, one band: the clusters whose spheres reach the band's rows (BandLines), their vertices through
+// the worker's cache, their triangles rasterized into the band as they come, in submission order as the stored
+// frame draws them. A cluster's triangles are counted in the first band it reaches.
+//
+// The cache is direct-mapped by mesh vertex index (the baker numbers a mesh's vertices in the order its clusters
+// first use them, so a cluster's vertices mostly take distinct entries), tagged with the vertex and its draw; a
+// vertex of a triangle whose entry another vertex of the same triangle holds takes one of the 3 spare entries, which
+// keep nothing. Phong's cached vertices are rewritten for the rasterizer when first drawn (project_phong), so a
+// clipped triangle's corners are transformed and lit again from the mesh: the same bits, for a rare case.
+class Renderer::StreamedGeometry {
+ public:
+  StreamedGeometry(const Renderer& r, BandWorker& w, const BandBuffers& band, const BandLines& lines, int32_t band_index)
+      : r_(r), w_(w), band_(band), lines_(lines), first_band_(band_index == 0) {
+    entries_ = reinterpret_cast<FrameVertex*>(w.lists);
+    tags_ = reinterpret_cast<VertexTag*>(entries_ + r.cache_entries_ + cache_spare_entries);
+    mask_ = r.cache_entries_ - 1;
+  }
+  void start_draw(uint32_t draw) { draw_ = draw; }
+  FrameStats& counts() { return *counts_; }
+  FrameStats& work() { return w_.geometry; }
+  bool take(const EyeSphere& sphere) {
+    bool first = first_band_;
+    const bool reaches = lines_.reaches(sphere, first);
+    counts_ = first ? &w_.geometry : &discarded_;
+    return reaches;
+  }
+  FrameVertex* vertex(uint32_t i, int k, FrameVertex* const* earlier) {
+    const uint32_t slot = i & mask_;
+    FrameVertex* e = &entries_[slot];
+    if (tags_[slot].vertex == i && tags_[slot].draw == draw_) return e;
+    for (int j = 0; j < k; ++j)
+      if (earlier[j] == e) {
+        e = &entries_[r_.cache_entries_ + uint32_t(k)];
+        e->flags = 0;
+        return e;
+      }
+    tags_[slot] = {i, draw_};
+    e->flags = 0;
+    return e;
+  }
+  bool touches(const FrameVertex* const tv[3]) const {
+    const int32_t y0 = tv[0]->screen.y, y1 = tv[1]->screen.y, y2 = tv[2]->screen.y;
+    const int32_t low = y0 < y1 ? (y0 < y2 ? y0 : y2) : (y1 < y2 ? y1 : y2);
+    const int32_t high = y0 > y1 ? (y0 > y2 ? y0 : y2) : (y1 > y2 ? y1 : y2);
+    return row_at_or_below(low) < band_.y_end && row_at_or_below(high) > band_.y_begin;
+  }
+  Status triangle(const Draw& d, FrameVertex* const tv[3], const uint32_t[3], const int32_t flat[3]) {
+    if (d.shading == Shading::phong)
+      for (int k = 0; k < 3; ++k)
+        if ((tv[k]->flags & vertex_phong) == 0) {
+          r_.project_phong(*tv[k]);
+          tv[k]->flags |= vertex_phong;
+        }
+    const FrameVertex* const v[3] = {tv[0], tv[1], tv[2]};
+    d.rasterizer(v, flat, d.raster, band_, w_.counters, nullptr, nullptr);
+    return Status::ok;
+  }
+  Status clipped(const Draw& d, const FrameVertex* const tv[3], const uint32_t idx[3], uint16_t planes,
+                 const int32_t flat[3]) {
+    FrameVertex raw[3];
+    const FrameVertex* in[3] = {tv[0], tv[1], tv[2]};
+    if (d.shading == Shading::phong)
+      for (int k = 0; k < 3; ++k)
+        if ((tv[k]->flags & vertex_phong) != 0) {
+          r_.transform_vertex<true>(d, raw[k], idx[k], w_.geometry);
+          r_.light_vertex(d, raw[k], idx[k]);
+          in[k] = &raw[k];
+        }
+    FrameVertex polygon[max_clip_vertices];
+    const int n = r_.clip_polygon(d, in, planes, polygon, counts());
+    if (d.shading == Shading::phong)
+      for (int k = 0; k < n; ++k) r_.project_phong(polygon[k]);
+    r_.emit_fan(d, polygon, n, counts(), [&](int k) {
+      const FrameVertex* const v[3] = {&polygon[0], &polygon[k], &polygon[k + 1]};
+      d.rasterizer(v, flat, d.raster, band_, w_.counters, nullptr, nullptr);
+      return true;
+    });
+    return Status::ok;
+  }
+
+ private:
+  const Renderer& r_;
+  BandWorker& w_;
+  const BandBuffers& band_;
+  const BandLines& lines_;
+  bool first_band_;
+  FrameVertex* entries_;
+  VertexTag* tags_;
+  uint32_t mask_;
+  uint32_t draw_ = 0;
+  FrameStats* counts_ = nullptr;
+  FrameStats discarded_{};  // a cluster's triangles in the bands after its first
+};
 
 // Each triangle: rejected by outcodes, winding or zero area; lit (once per vertex, or once per face); recorded, or
 // clipped first. MayClip is false for a mesh inside the frustum: its vertices have no outcodes to test.
-template <bool MayClip, class Index>
-Status Renderer::triangle_stage(const Draw& d, const Index* indices, uint32_t first, uint32_t end) {
-  FrameVertex* fv = vertices() + d.base;
+template <bool MayClip, class Geometry, class Index>
+Status Renderer::triangle_stage(const Draw& d, const Index* indices, uint32_t first, uint32_t end, Geometry& g) const {
   for (uint32_t t = first; t < end; ++t) {
     const uint32_t idx[3] = {indices[3 * t], indices[3 * t + 1], indices[3 * t + 2]};
-    FrameVertex* tv[3] = {&fv[idx[0]], &fv[idx[1]], &fv[idx[2]]};
+    FrameVertex* tv[3];
 #pragma GCC unroll 3
-    for (int k = 0; k < 3; ++k)
-      if ((tv[k]->flags & vertex_transformed) == 0) transform_vertex<MayClip>(d, *tv[k], idx[k]);
+    for (int k = 0; k < 3; ++k) {
+      tv[k] = g.vertex(idx[k], k, tv);
+      if ((tv[k]->flags & vertex_transformed) == 0) transform_vertex<MayClip>(d, *tv[k], idx[k], g.work());
+    }
     uint16_t clip_planes = 0;
     if constexpr (MayClip) {
       if (tv[0]->outcode & tv[1]->outcode & tv[2]->outcode & outcodes_frustum) {
-        ++stats_.rejected_frustum;
+        ++g.counts().rejected_frustum;
         continue;
       }
       clip_planes = (tv[0]->outcode | tv[1]->outcode | tv[2]->outcode) & outcodes_clip;
@@ -386,13 +593,15 @@ Status Renderer::triangle_stage(const Draw& d, const Index* indices, uint32_t fi
       const int64_t area2 = screen_area2(tv[0]->screen.x, tv[0]->screen.y, tv[1]->screen.x, tv[1]->screen.y,
                                          tv[2]->screen.x, tv[2]->screen.y);
       if (area2 == 0) {
-        ++stats_.rejected_degenerate;
+        ++g.counts().rejected_degenerate;
         continue;
       }
       if (culled(d.culling, area2)) {
-        ++stats_.rejected_backface;
+        ++g.counts().rejected_backface;
         continue;
       }
+      ++g.counts().rasterized;
+      if (!g.touches(tv)) continue;
     }
     int32_t flat[3] = {0, 0, 0};
     if (d.shading == Shading::flat) {
@@ -402,43 +611,43 @@ Status Renderer::triangle_stage(const Draw& d, const Index* indices, uint32_t fi
       for (int k = 0; k < 3; ++k)
         if ((tv[k]->flags & vertex_lit) == 0) {
           light_vertex(d, *tv[k], idx[k]);
-          ++stats_.vertices_lit;
+          ++g.work().vertices_lit;
         }
     }
-    if (clip_planes == 0) {
-      if (!add_triangle(d.base + idx[0], d.base + idx[1], d.base + idx[2], flat, d.index)) return Status::scratch_full;
-      ++stats_.rasterized;
-    } else if (const Status s = clip_and_record(d, tv, clip_planes, flat); s != Status::ok) {
-      return s;
-    }
+    const Status s = clip_planes == 0 ? g.triangle(d, tv, idx, flat) : g.clipped(d, tv, idx, clip_planes, flat);
+    if (s != Status::ok) return s;
   }
   return Status::ok;
 }
 
 // The mesh's clusters in order, each dropped whole when its sphere is outside the frustum or its cone faces away
-// (cull.h), else its triangles; a mesh without clusters is one. A cluster inside the frustum needs no outcodes.
-template <class Index>
-Status Renderer::cluster_stage(const Draw& d, const Index* indices, bool mesh_inside) {
+// (cull.h), else its triangles; a mesh without clusters is one, its sphere the mesh's. A cluster inside the frustum
+// needs no outcodes.
+template <class Geometry, class Index>
+Status Renderer::cluster_stage(const Draw& d, const Index* indices, Geometry& g) const {
   const MeshView& mesh = d.mesh;
-  if (mesh.clusters == nullptr)
-    return mesh_inside ? triangle_stage<false>(d, indices, 0, mesh.triangle_count())
-                       : triangle_stage<true>(d, indices, 0, mesh.triangle_count());
+  if (mesh.clusters == nullptr) {
+    if (!g.take(d.bound)) return Status::ok;
+    return d.inside ? triangle_stage<false>(d, indices, 0, mesh.triangle_count(), g)
+                    : triangle_stage<true>(d, indices, 0, mesh.triangle_count(), g);
+  }
   for (uint32_t k = 0; k < mesh.cluster_count(); ++k) {
     const MeshCluster& c = mesh.clusters[k];
     const EyeSphere sphere = cluster_sphere(d.transform, d.stretch, c);
+    if (!g.take(sphere)) continue;
     const SphereSide side =
-        mesh_inside ? SphereSide::inside : classify_sphere(projection_, sphere.center, sphere.radius);
+        d.inside ? SphereSide::inside : classify_sphere(projection_, sphere.center, sphere.radius);
     if (side == SphereSide::outside) {
-      stats_.rejected_frustum += c.triangle_count;
+      g.counts().rejected_frustum += c.triangle_count;
       continue;
     }
     if (cone_culled(d.cone, c, sphere)) {
-      stats_.rejected_backface += c.triangle_count;
+      g.counts().rejected_backface += c.triangle_count;
       continue;
     }
     const uint32_t end = c.first_triangle + c.triangle_count;
-    const Status s = side == SphereSide::inside ? triangle_stage<false>(d, indices, c.first_triangle, end)
-                                                : triangle_stage<true>(d, indices, c.first_triangle, end);
+    const Status s = side == SphereSide::inside ? triangle_stage<false>(d, indices, c.first_triangle, end, g)
+                                                : triangle_stage<true>(d, indices, c.first_triangle, end, g);
     if (s != Status::ok) return s;
   }
   return Status::ok;
@@ -452,22 +661,26 @@ Status Renderer::draw(const MeshView& mesh, const Affine& model, const Material&
   stats_.triangles_submitted += h.triangle_count;
   const Affine mv = model_view(view_, model);
   const mat4 mv_q16 = to_mat4(mv);  // for the tests that carry their own margins: spheres, cones, normals
-  const SphereSide side = mesh_side(projection_, mv_q16, h);
+  const EyeSphere bound = mesh_sphere(mv_q16, h);
+  const SphereSide side = mesh_side(projection_, bound);
   if (side == SphereSide::outside) {
     stats_.rejected_frustum += h.triangle_count;
     return Status::ok;
   }
-  if (free_bytes() < size_t{h.vertex_count} * sizeof(FrameVertex)) return Status::scratch_full;
+  const bool streamed = config_.geometry == Geometry::streamed;
+  if (!streamed && free_bytes() < size_t{h.vertex_count} * sizeof(FrameVertex)) return Status::scratch_full;
 
-  const Draw& d = start_draw(mesh, mv, mv_q16, material, shading, culling);
+  Draw& d = start_draw(mesh, mv, mv_q16, material, shading, culling);
+  d.bound = bound;
+  d.inside = side == SphereSide::inside;
+  if (streamed) return Status::ok;  // the bands do the rest
   FrameVertex* fv = vertices() + d.base;
   for (uint32_t i = 0; i < h.vertex_count; ++i) fv[i].flags = 0;  // transformed when a triangle needs it
   vertex_count_ += h.vertex_count;
   count_triangle_room();
-  const bool inside = side == SphereSide::inside;
   // One loop per index width (mesh.index() would test the width at every index) and per need of clipping.
-  const Status status =
-      mesh.indices32 ? cluster_stage(d, mesh.indices32, inside) : cluster_stage(d, mesh.indices16, inside);
+  StoredGeometry g(*this, d);
+  const Status status = mesh.indices32 ? cluster_stage(d, mesh.indices32, g) : cluster_stage(d, mesh.indices16, g);
   if (shading == Shading::phong)
     for (uint32_t i = d.base; i < vertex_count_; ++i) {
       FrameVertex& v = vertices()[i];
@@ -522,7 +735,7 @@ Status Renderer::finish_geometry() {
   if (!in_frame_) return Status::not_in_frame;
   in_frame_ = false;
   binned_ = true;
-  if (bands_ == 1) return Status::ok;
+  if (bands_ == 1 || config_.geometry == Geometry::streamed) return Status::ok;
   const uint32_t bands = uint32_t(bands_);
   uint32_t* bin_end = bin_ends();
   uint32_t* sorted = bin_end + bands;
@@ -543,11 +756,7 @@ Status Renderer::finish_geometry() {
 // those past their last band dropped), so that each band draws in submission order, as a full frame does, and ties
 // in depth resolve the same way at any band height. Each worker sweeps every band (a few instructions a triangle)
 // and draws its own.
-Status Renderer::render_bands(BandWorker& w) const {
-  if (!binned_) return Status::not_in_frame;
-  if (w.color == nullptr || w.depth == nullptr || w.color_stride < config_.width * bytes_per_pixel(config_.format) ||
-      w.first < 0 || w.step < 1 || (bands_ > 1 && w.lists == nullptr))
-    return Status::bad_config;
+Status Renderer::render_stored(BandWorker& w) const {
   if (bands_ == 1) {
     int32_t next = w.first;
     if (takes_band(w, 0, next)) {
@@ -610,11 +819,50 @@ Status Renderer::render_bands(BandWorker& w) const {
   return Status::ok;
 }
 
+// Each band the worker takes: the clusters that reach it, through the worker's vertex cache (emptied first: the
+// draws are new), straight into the band.
+Status Renderer::render_streamed(BandWorker& w) const {
+  auto* tags = reinterpret_cast<VertexTag*>(reinterpret_cast<FrameVertex*>(w.lists) + cache_entries_ +
+                                            cache_spare_entries);
+  for (uint32_t i = 0; i < cache_entries_; ++i) tags[i] = {0, uint32_t(max_draws_per_frame)};  // no draw's
+  for (int32_t b = 0, next = w.first; b < bands_; ++b) {
+    if (!takes_band(w, b, next)) continue;
+    const BandBuffers band = band_buffers(w, b);
+    clear_band(band);
+    const BandLines lines = band_lines(projection_, band.y_begin, band.y_end);
+    StreamedGeometry g(*this, w, band, lines, b);
+    for (int k = 0; k < draw_count_; ++k) {
+      const Draw& d = draws_[k];
+      g.start_draw(uint32_t(k));
+      const Status s = d.mesh.indices32 ? cluster_stage(d, d.mesh.indices32, g) : cluster_stage(d, d.mesh.indices16, g);
+      if (s != Status::ok) return s;
+    }
+    finish_band(w, band);
+  }
+  return Status::ok;
+}
+
+uint32_t Renderer::worker_list_words() const {
+  if (config_.geometry == Geometry::streamed) return uint32_t(streamed_scratch_bytes(cache_entries_) / sizeof(uint32_t));
+  return 2 * triangle_count_;
+}
+
+Status Renderer::render_bands(BandWorker& w) const {
+  if (!binned_) return Status::not_in_frame;
+  const bool streamed = config_.geometry == Geometry::streamed;
+  if (w.color == nullptr || w.depth == nullptr || w.color_stride < config_.width * bytes_per_pixel(config_.format) ||
+      w.first < 0 || w.step < 1 || ((bands_ > 1 || streamed) && w.lists == nullptr))
+    return Status::bad_config;
+  return streamed ? render_streamed(w) : render_stored(w);
+}
+
 Status Renderer::end_frame(BandSink sink, void* user) {
   if (const Status s = finish_geometry(); s != Status::ok) return s;
-  uint32_t* lists = bin_ends() + bands_ + triangle_count_;  // in the space free_bytes() kept back
+  const bool streamed = config_.geometry == Geometry::streamed;
+  // Stored: in the space free_bytes() kept back; streamed: the vertex cache is the scratch memory.
+  uint32_t* lists = streamed ? static_cast<uint32_t*>(config_.scratch) : bin_ends() + bands_ + triangle_count_;
   BandWorker w{config_.color, config_.color_stride, config_.depth, lists, 0, 1, sink, user, {}};
-  if constexpr (walks_kept) {  // the walks in what is left between the lists and the triangle records
+  if (walks_kept && !streamed) {  // the walks in what is left between the lists and the triangle records
     const auto walks_at = (reinterpret_cast<uintptr_t>(lists + 2 * size_t{triangle_count_}) + 7) & ~uintptr_t{7};
     const auto records_at = reinterpret_cast<uintptr_t>(triangle_count_ > 0 ? triangle(triangle_count_ - 1)
                                                                             : triangle(0) + 1);
@@ -624,11 +872,12 @@ Status Renderer::end_frame(BandSink sink, void* user) {
     }
   }
   const Status s = render_bands(w);
-  add_band_counters(w.counters);
+  add_band_counters(w.counters, w.geometry);
   return s;
 }
 
-void Renderer::add_band_counters(const RasterCounters& c) {
+void Renderer::add_band_counters(const RasterCounters& c, const FrameStats& geometry) {
+  stats_ += geometry;
   stats_.bands = uint32_t(bands_);
   stats_.pixels_tested += c.tested;
   stats_.pixels_written += c.written;

@@ -74,7 +74,8 @@ Status init(const bench::Case& c) {
   config.color_stride = bench::frame_width * bytes_per_pixel(c.format);
   config.depth = depth;
   config.scratch = scratch;
-  config.scratch_bytes = sizeof scratch;
+  config.scratch_bytes = c.streamed_scratch ? c.streamed_scratch : sizeof scratch;
+  config.geometry = c.streamed_scratch ? Geometry::streamed : Geometry::stored;
   return renderer.init(config);
 }
 

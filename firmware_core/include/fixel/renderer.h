@@ -39,6 +39,15 @@ enum class Status : uint8_t {
 };
 const char* status_text(Status s);
 
+// Where a frame's geometry lives between draw() and the bands (README "Memory"):
+//   stored    draw() transforms, culls and clips every triangle into the scratch memory, and each band rasterizes
+//             the records that reach it: the scratch grows with the meshes (scratch_bytes());
+//   streamed  draw() only records the draw; each band walks the draws' clusters whose spheres reach its rows and
+//             transforms, culls and rasterizes their triangles there and then, through a cache of transformed
+//             vertices in the scratch memory (streamed_scratch_bytes()): the same few kilobytes for any mesh, and the
+//             same bits as stored, at the cost of the vertices and set-ups that bands share.
+enum class Geometry : uint8_t { stored, streamed };
+
 struct RendererConfig {
   int32_t width = 0, height = 0;  // the frame, 1..max_target_size
   PixelFormat format = PixelFormat::rgb565;
@@ -48,6 +57,7 @@ struct RendererConfig {
   uint16_t* depth = nullptr;   // width × band_height
   void* scratch = nullptr;     // per-frame geometry, 8-byte aligned
   size_t scratch_bytes = 0;
+  Geometry geometry = Geometry::stored;
 };
 
 struct Camera {
@@ -64,6 +74,8 @@ struct FrameSetup {
   bool dither = false;  // ordered dithering when the format is 565
 };
 
+// Streamed geometry counts each triangle once (in the first band its cluster reaches), but vertices each time one
+// is transformed or lit: again in a band whose vertex cache lost them.
 struct FrameStats {
   uint32_t vertices_transformed = 0;  // each vertex of a triangle not rejected with its mesh or cluster, once
   uint32_t vertices_lit = 0;          // Gouraud and Phong: vertices of triangles that passed culling, once each
@@ -110,6 +122,18 @@ constexpr size_t scratch_bytes(uint32_t vertices, uint32_t triangles, uint32_t c
   return (bytes + triangle_record_bytes - 1) / triangle_record_bytes * triangle_record_bytes;
 }
 
+// Streamed geometry's scratch memory: a direct-mapped cache of transformed vertices, `entries` of them (a power of
+// two, at least min_cache_entries), each a FrameVertex and its tag, and 3 more FrameVertex for the vertices of a
+// triangle that would evict each other. Renderer::init() takes the largest power of two the scratch holds.
+struct VertexTag {
+  uint32_t vertex, draw;
+};
+inline constexpr uint32_t min_cache_entries = 32;
+inline constexpr uint32_t cache_spare_entries = 3;
+constexpr size_t streamed_scratch_bytes(uint32_t entries) {
+  return (size_t{entries} + cache_spare_entries) * sizeof(FrameVertex) + size_t{entries} * sizeof(VertexTag);
+}
+
 // Bytes of the band buffers: colour (width · bytes per pixel · band_height) and depth (2 · width · band_height).
 constexpr size_t band_bytes(int32_t width, int32_t band_height, PixelFormat format) {
   return size_t(width) * size_t(band_height) * size_t(bytes_per_pixel(format) + 2);
@@ -140,6 +164,7 @@ struct BandWorker {
   // for the triangles past it) each band sets its triangles up again. The same bits either way.
   WalkState* walks = nullptr;
   uint32_t walk_count = 0;
+  FrameStats geometry{};  // streamed geometry: this worker's vertices and triangles
 };
 
 class Renderer {
@@ -155,9 +180,11 @@ class Renderer {
   bool projected_vertex(int draw, uint32_t vertex, ScreenPos& out) const;
 
   Status finish_geometry();
-  uint32_t worker_list_words() const { return 2 * triangle_count_; }  // after finish_geometry()
+  // After finish_geometry(): stored geometry's lists, or streamed geometry's vertex cache.
+  uint32_t worker_list_words() const;
   Status render_bands(BandWorker& worker) const;
-  void add_band_counters(const RasterCounters& counters);  // the workers' sum, into stats() (end_frame() does it)
+  // The workers' sums, into stats() (end_frame() does it).
+  void add_band_counters(const RasterCounters& counters, const FrameStats& geometry = {});
 
   struct Triangle;  // a triangle record in scratch memory (renderer.cpp)
 
@@ -167,9 +194,11 @@ class Renderer {
     Shading shading;
     Culling culling;
     uint16_t index;       // in draws_
-    uint32_t base;        // its first frame vertex
+    bool inside;          // the mesh's sphere is inside the frustum
+    uint32_t base;        // its first frame vertex (stored geometry)
     int eye_attribute;    // where a frame vertex keeps its eye position (FrameVertex)
     MeshTransform transform;
+    EyeSphere bound;      // the mesh's sphere in eye space, radius 0 when unbounded
     ConeTest cone;
     q16 stretch;          // stretch_bound() of the model-view: the clusters' spheres
     NormalMatrix normals;
@@ -177,6 +206,10 @@ class Renderer {
     RasterState raster;
     TriangleRasterizer rasterizer;
   };
+  // Where the triangle stage gets its vertices and puts its triangles (renderer.cpp): the frame's records, or a
+  // band there and then.
+  class StoredGeometry;
+  class StreamedGeometry;
 
   FrameVertex* vertices() const;
   Triangle* triangle(uint32_t i) const;
@@ -184,14 +217,17 @@ class Renderer {
   Draw& start_draw(const MeshView& mesh, const Affine& model_view, const mat4& model_view_q16, const Material& material,
                    Shading shading, Culling culling);
   template <bool MayClip>
-  void transform_vertex(const Draw& d, FrameVertex& v, uint32_t mesh_index);
-  template <class Index>
-  Status cluster_stage(const Draw& d, const Index* indices, bool mesh_inside);
-  template <bool MayClip, class Index>
-  Status triangle_stage(const Draw& d, const Index* indices, uint32_t first, uint32_t end);
+  void transform_vertex(const Draw& d, FrameVertex& v, uint32_t mesh_index, FrameStats& stats) const;
+  template <class Geometry, class Index>
+  Status cluster_stage(const Draw& d, const Index* indices, Geometry& g) const;
+  template <bool MayClip, class Geometry, class Index>
+  Status triangle_stage(const Draw& d, const Index* indices, uint32_t first, uint32_t end, Geometry& g) const;
   void light_vertex(const Draw& d, FrameVertex& v, uint32_t mesh_index) const;
   void flat_color(const Draw& d, const FrameVertex* const tv[3], const uint32_t idx[3], int32_t flat[3]) const;
-  Status clip_and_record(const Draw& d, const FrameVertex* const tv[3], uint16_t planes, const int32_t flat[3]);
+  int clip_polygon(const Draw& d, const FrameVertex* const tv[3], uint16_t planes, FrameVertex* out,
+                   FrameStats& stats) const;
+  template <class Emit>
+  bool emit_fan(const Draw& d, const FrameVertex* polygon, int n, FrameStats& stats, Emit emit) const;
   void project_phong(FrameVertex& v) const;
   bool add_triangle(uint32_t i0, uint32_t i1, uint32_t i2, const int32_t flat[3], uint16_t draw);
   void bin_range(Triangle& t) const;
@@ -202,6 +238,8 @@ class Renderer {
                  WalkState* to) const;
   void finish_band(BandWorker& worker, const BandBuffers& band) const;
   uint32_t* bin_ends() const;
+  Status render_stored(BandWorker& worker) const;
+  Status render_streamed(BandWorker& worker) const;
 
   RendererConfig config_{};
   bool ready_ = false;
@@ -222,6 +260,7 @@ class Renderer {
   uint32_t vertex_count_ = 0;
   uint32_t triangle_count_ = 0;
   uint32_t triangle_room_ = 0;  // triangles that still fit the scratch memory (count_triangle_room())
+  uint32_t cache_entries_ = 0;  // streamed geometry's vertex cache: a power of two
 };
 
 }  // namespace fixel

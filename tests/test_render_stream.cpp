@@ -1,0 +1,118 @@
+// Streamed geometry (RendererConfig::geometry, renderer.h): every frame renders bit for bit as the stored frame does,
+// with the same triangle counts, at any band height and through any cache size, from 32 KB down to the smallest the
+// renderer takes, where most vertices evict each other.
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "scene_fixture.h"
+#include "scene_renderer.h"
+
+using namespace fixel;
+
+namespace {
+
+constexpr int smallest_scratch = int(streamed_scratch_bytes(min_cache_entries));
+
+struct Streaming {
+  int band_height;
+  int scratch;
+  int threads;
+};
+constexpr Streaming streamings[] = {{0, 32768, 1}, {16, 32768, 1}, {16, smallest_scratch, 1}, {7, 32768, 2}};
+
+// Frame `frame` stored in one band, then streamed each way: pixels, depth and the triangle and pixel counts equal.
+void compare(platform::Scene scene, const MeshView& mesh, int frame, const std::string& name) {
+  scene.band_height = 0;
+  scene.scratch = 0;
+  platform::SceneRenderer stored(scene, mesh, name);
+  platform::FrameImage expected;
+  REQUIRE(stored.render(frame, expected) == Status::ok);
+  const FrameStats a = stored.stats();
+  for (const Streaming& s : streamings) {
+    scene.band_height = s.band_height;
+    scene.scratch = s.scratch;
+    platform::SceneRenderer streamed(scene, mesh, name, false, s.threads);
+    platform::FrameImage got;
+    REQUIRE(streamed.render(frame, got) == Status::ok);
+    INFO(name << " frame " << frame << ": band height " << s.band_height << ", scratch " << s.scratch << ", "
+              << s.threads << " threads");
+    REQUIRE(got.pixels == expected.pixels);
+    REQUIRE(got.depth == expected.depth);
+    const FrameStats& b = streamed.stats();
+    CHECK(b.pixels_tested == a.pixels_tested);
+    CHECK(b.pixels_written == a.pixels_written);
+    CHECK(b.rows == a.rows);
+    CHECK(b.triangles_submitted == a.triangles_submitted);
+    CHECK(b.rasterized == a.rasterized);
+    CHECK(b.clipped == a.clipped);
+    CHECK(b.rejected_backface == a.rejected_backface);
+    CHECK(b.rejected_frustum == a.rejected_frustum);
+    CHECK(b.rejected_degenerate == a.rejected_degenerate);
+    CHECK(b.vertices_transformed >= a.vertices_transformed);
+    if (s.threads == 1) {  // whatever the mesh: the band buffers and the scratch
+      const int32_t rows = s.band_height > 0 ? s.band_height : scene.height;
+      CHECK(streamed.memory_bytes() == band_bytes(scene.width, rows, streamed.setup().format) + size_t(s.scratch) / 8 * 8);
+    }
+  }
+}
+
+}  // namespace
+
+TEST_CASE("every precision scene renders streamed as stored, bit for bit") {
+  int scenes = 0, clipped = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(FIXEL_SOURCE_DIR "/tests/precision")) {
+    if (entry.path().extension() != ".toml") continue;
+    const platform::Scene scene = platform::load_scene(entry.path().string());
+    const platform::BakedMeshFile mesh(scene.mesh);
+    compare(scene, mesh.view(), 0, entry.path().filename().string());
+    ++scenes;
+    platform::SceneRenderer probe(scene, mesh.view(), "probe");
+    platform::FrameImage image;
+    REQUIRE(probe.render(0, image) == Status::ok);
+    if (probe.stats().clipped > 0) ++clipped;
+  }
+  REQUIRE(scenes >= 40);
+  REQUIRE(clipped >= 3);  // the clipping paths run too
+}
+
+TEST_CASE("the standard scene's frames and the band tests' close-ups render streamed as stored") {
+  const platform::BakedMeshFile sphere = test::baked(host::make_icosphere(4, 1.0));
+  for (int f = 0; f < 30; f += 7) compare(test::standard_scene(), sphere.view(), f, "standard");
+  const test::BandMeshes meshes;
+  for (const test::BandVariant& v : test::band_variants) compare(test::close_scene(v), meshes.of(v).view(), 3, "close");
+}
+
+TEST_CASE("a streamed renderer needs a cache of min_cache_entries, and takes the largest its scratch holds") {
+  std::vector<uint64_t> scratch(4096);
+  std::vector<uint8_t> color(320 * 16 * 2);
+  std::vector<uint16_t> depth(320 * 16);
+  RendererConfig cfg;
+  cfg.width = 320;
+  cfg.height = 240;
+  cfg.band_height = 16;
+  cfg.color = color.data();
+  cfg.color_stride = 640;
+  cfg.depth = depth.data();
+  cfg.scratch = scratch.data();
+  cfg.geometry = Geometry::streamed;
+  FrameSetup setup;
+  setup.camera = {{}, {q16{}, q16{}, q16::from_int(-1)}, {q16{}, q16::from_int(1), q16{}}, Angle{1u << 29},
+                  q16::from_int(1), q16::from_int(10)};
+  Renderer r;
+  cfg.scratch_bytes = streamed_scratch_bytes(min_cache_entries) - 1;
+  CHECK(r.init(cfg) == Status::bad_config);
+  cfg.scratch_bytes = streamed_scratch_bytes(min_cache_entries);
+  REQUIRE(r.init(cfg) == Status::ok);
+  REQUIRE(r.begin_frame(setup) == Status::ok);
+  REQUIRE(r.finish_geometry() == Status::ok);
+  CHECK(r.worker_list_words() * sizeof(uint32_t) == streamed_scratch_bytes(min_cache_entries));
+  cfg.scratch_bytes = 32768;
+  REQUIRE(r.init(cfg) == Status::ok);
+  REQUIRE(r.begin_frame(setup) == Status::ok);
+  REQUIRE(r.finish_geometry() == Status::ok);
+  // 32 KB: 256 entries of 72 bytes and 3 spare FrameVertex (18,624 bytes); 512 would need 37,056.
+  CHECK(r.worker_list_words() * sizeof(uint32_t) == streamed_scratch_bytes(256));
+}
