@@ -159,6 +159,36 @@ void set_cluster_cone(MeshCluster& c, const std::vector<int16_t>& positions,
 // HostMesh's colours and triangles are copied as whole arrays, which needs them unpadded.
 static_assert(sizeof(std::array<uint8_t, 4>) == 4 && sizeof(std::array<uint32_t, 3>) == 12);
 
+// The vertices renumbered in the order the clustered triangles first use them (any no triangle uses after them), so
+// that a cluster's vertices have neighbouring numbers, which a streamed frame's direct-mapped vertex cache keeps in
+// distinct entries (renderer.h). The triangles are rewritten, positions, normals and colours moved along; returns
+// each old vertex's new number.
+std::vector<uint32_t> number_by_first_use(std::vector<std::array<uint32_t, 3>>& triangles, std::vector<int16_t>& positions,
+                         std::vector<int16_t>& normals, std::vector<std::array<uint8_t, 4>>& colors) {
+  const size_t vertices = positions.size() / 3;
+  constexpr uint32_t unused = std::numeric_limits<uint32_t>::max();
+  std::vector<uint32_t> renumbered(vertices, unused);
+  uint32_t next = 0;
+  for (auto& t : triangles)
+    for (uint32_t& v : t) {
+      if (renumbered[v] == unused) renumbered[v] = next++;
+      v = renumbered[v];
+    }
+  for (uint32_t& r : renumbered)
+    if (r == unused) r = next++;
+  const std::vector<int16_t> old_positions = positions, old_normals = normals;
+  const std::vector<std::array<uint8_t, 4>> old_colors = colors;
+  for (size_t i = 0; i < vertices; ++i) {
+    const size_t to = renumbered[i];
+    for (size_t k = 0; k < 3; ++k) {
+      positions[3 * to + k] = old_positions[3 * i + k];
+      normals[3 * to + k] = old_normals[3 * i + k];
+    }
+    if (!colors.empty()) colors[to] = old_colors[i];
+  }
+  return renumbered;
+}
+
 template <typename T>
 void put(std::vector<uint8_t>& blob, size_t offset, const T* values, size_t count) {
   std::memcpy(blob.data() + offset, values, count * sizeof(T));
@@ -166,7 +196,7 @@ void put(std::vector<uint8_t>& blob, size_t offset, const T* values, size_t coun
 
 }  // namespace
 
-std::vector<uint8_t> bake_mesh(const HostMesh& mesh, const std::string& name) {
+std::vector<uint8_t> bake_mesh(const HostMesh& mesh, const std::string& name, std::vector<uint32_t>* numbers) {
   check_bakeable(mesh, name);
   const auto vertices = static_cast<uint32_t>(mesh.positions.size());
   const auto triangles = static_cast<uint32_t>(mesh.triangles.size());
@@ -232,6 +262,9 @@ std::vector<uint8_t> bake_mesh(const HostMesh& mesh, const std::string& name) {
   std::vector<std::array<uint32_t, 3>> ordered;
   ordered.reserve(triangles);
   for (const uint32_t t : grouping.order) ordered.push_back(mesh.triangles[t]);
+  std::vector<std::array<uint8_t, 4>> colors = mesh.colors;
+  const std::vector<uint32_t> renumbered = number_by_first_use(ordered, positions, normals, colors);
+  if (numbers) *numbers = renumbered;
   std::vector<MeshCluster> clusters(grouping.sizes.size());
   for (size_t k = 0, first = 0; k < clusters.size(); first += grouping.sizes[k], ++k) {
     clusters[k].first_triangle = static_cast<uint32_t>(first);
@@ -258,7 +291,7 @@ std::vector<uint8_t> bake_mesh(const HostMesh& mesh, const std::string& name) {
   put(blob, 0, &h, 1);
   put(blob, h.positions_offset, positions.data(), positions.size());
   put(blob, h.normals_offset, normals.data(), normals.size());
-  if (has_colors) put(blob, h.colors_offset, mesh.colors.data()->data(), size_t{vertices} * 4);
+  if (has_colors) put(blob, h.colors_offset, colors.data()->data(), size_t{vertices} * 4);
   if (wide) {
     put(blob, h.indices_offset, ordered.data()->data(), size_t{triangles} * 3);
   } else {

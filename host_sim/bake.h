@@ -13,10 +13,12 @@ namespace fixel::host {
 // The baked form of mesh, laid out exactly as fixel/mesh.h describes. Positions are quantized around the
 // bounding-box centre with the smallest power-of-two step that keeps every |q| <= 32767, so the error of any
 // coordinate is at most half a step (see baked_position_step). The triangles are reordered in clusters
-// (mesh_clusters.h), each with its sphere and normal cone (fixel/mesh.h); the vertices keep their order. Throws
-// ToolError "name: problem" for an empty mesh, a mesh over the format's maxima, coordinates outside Q16.16
-// (|x| >= 32768), non-finite values or indices out of range.
-std::vector<uint8_t> bake_mesh(const HostMesh& mesh, const std::string& name = "mesh");
+// (mesh_clusters.h), each with its sphere and normal cone (fixel/mesh.h), and the vertices numbered in the order the
+// clustered triangles first use them (for the vertex cache of streamed geometry, fixel/renderer.h): `numbers`, when
+// given, receives each vertex's new number. Throws ToolError "name: problem" for an empty mesh, a mesh over the
+// format's maxima, coordinates outside Q16.16 (|x| >= 32768), non-finite values or indices out of range.
+std::vector<uint8_t> bake_mesh(const HostMesh& mesh, const std::string& name = "mesh",
+                               std::vector<uint32_t>* numbers = nullptr);
 
 // The quantization step 2^position_exponent of a baked mesh, in model units.
 double baked_position_step(const fixel::MeshView& view);

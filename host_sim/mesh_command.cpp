@@ -37,12 +37,13 @@ void print_report(const std::string& title, const MeshReport& r) {
 }
 
 // The largest distance between a position and its baked counterpart, and the mesh's largest extent.
-void print_quantization(const HostMesh& mesh, const std::vector<uint8_t>& blob) {
+// `numbers`: where bake_mesh() put each vertex.
+void print_quantization(const HostMesh& mesh, const std::vector<uint8_t>& blob, const std::vector<uint32_t>& numbers) {
   const HostMesh baked = unbake(blob.data(), blob.size(), "baked mesh");
   double error = 0;
   for (size_t i = 0; i < mesh.positions.size(); ++i) {
     double d2 = 0;
-    for (size_t k = 0; k < 3; ++k) d2 += std::pow(mesh.positions[i][k] - baked.positions[i][k], 2);
+    for (size_t k = 0; k < 3; ++k) d2 += std::pow(mesh.positions[i][k] - baked.positions[numbers[i]][k], 2);
     error = std::max(error, std::sqrt(d2));
   }
   const MeshReport r = inspect_mesh(mesh);
@@ -79,13 +80,14 @@ void run(const MeshOptions& o) {
   // Baking is always tried for the report; it is an error only when a baked output was asked for.
   const bool bake_wanted = !o.output.empty() || !o.header.empty();
   std::vector<uint8_t> blob;
+  std::vector<uint32_t> numbers;
   try {
-    blob = bake_mesh(mesh, o.input);
+    blob = bake_mesh(mesh, o.input, &numbers);
   } catch (const ToolError& e) {
     if (bake_wanted) throw;
     std::printf("not bakeable: %s\n", e.what());
   }
-  if (!blob.empty()) print_quantization(mesh, blob);
+  if (!blob.empty()) print_quantization(mesh, blob, numbers);
 
   // All the outputs or none: each staged, then renamed together.
   OutputSet outputs;

@@ -57,7 +57,9 @@ struct Aligned {
 };
 
 void check_round_trip(const HostMesh& mesh) {
-  const std::vector<uint8_t> blob = bake_mesh(mesh);
+  std::vector<uint32_t> numbers;
+  const std::vector<uint8_t> blob = bake_mesh(mesh, "mesh", &numbers);
+  REQUIRE(numbers.size() == mesh.positions.size());
   Aligned aligned(blob);
   MeshView view;
   REQUIRE(aligned.validate(&view) == MeshError::ok);
@@ -86,23 +88,38 @@ void check_round_trip(const HostMesh& mesh) {
 
   const HostMesh back = dequantize(view);
   REQUIRE(back.positions.size() == mesh.positions.size());
-  // The triangles come back in the clusters' order: the same triangles, each with its vertices in order.
+  // The triangles come back in the clusters' order: the same triangles, each with its vertices in order, and the
+  // vertices renumbered in the order those triangles first use them.
   auto sorted = [](std::vector<std::array<uint32_t, 3>> t) {
     std::sort(t.begin(), t.end());
     return t;
   };
-  CHECK(sorted(back.triangles) == sorted(mesh.triangles));
+  std::vector<std::array<uint32_t, 3>> renumbered = mesh.triangles;
+  for (auto& t : renumbered)
+    for (uint32_t& v : t) v = numbers[v];
+  CHECK(sorted(back.triangles) == sorted(renumbered));
+  uint32_t next = 0;
+  bool first_use_order = true;
+  for (const auto& t : back.triangles)
+    for (const uint32_t v : t)
+      if (v == next)
+        ++next;
+      else
+        first_use_order = first_use_order && v < next;
+  CHECK(first_use_order);
   REQUIRE(h.cluster_count >= 1);
   for (uint32_t k = 0; k < h.cluster_count; ++k) CHECK(view.clusters[k].triangle_count <= 32);
-  CHECK(back.colors == mesh.colors);
+  if (!mesh.colors.empty())
+    for (size_t i = 0; i < mesh.colors.size(); ++i) REQUIRE(back.colors[numbers[i]] == mesh.colors[i]);
   // Worst cases, checked once (a CHECK per coordinate would slow the 70000-vertex case down).
   double position_error = 0, normal_error = 0, farthest = 0;
   for (size_t i = 0; i < mesh.positions.size(); ++i) {
     double d2 = 0;
+    const size_t j = numbers[i];
     for (size_t k = 0; k < 3; ++k) {
-      position_error = std::max(position_error, std::fabs(back.positions[i][k] - mesh.positions[i][k]));
-      normal_error = std::max(normal_error, std::fabs(back.normals[i][k] - mesh.normals[i][k]));
-      d2 += std::pow(back.positions[i][k] - h.bound_center[k] / 65536.0, 2);
+      position_error = std::max(position_error, std::fabs(back.positions[j][k] - mesh.positions[i][k]));
+      normal_error = std::max(normal_error, std::fabs(back.normals[j][k] - mesh.normals[i][k]));
+      d2 += std::pow(back.positions[j][k] - h.bound_center[k] / 65536.0, 2);
     }
     farthest = std::max(farthest, std::sqrt(d2));
   }

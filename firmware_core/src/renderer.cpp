@@ -388,7 +388,9 @@ class Renderer::StoredGeometry {
   FrameStats& counts() { return r_.stats_; }
   FrameStats& work() { return r_.stats_; }
   static bool take(const EyeSphere&) { return true; }
-  FrameVertex* vertex(uint32_t i, int, FrameVertex* const*) { return &vertices_[i]; }
+  void vertices(const uint32_t idx[3], FrameVertex* tv[3]) {
+    for (int k = 0; k < 3; ++k) tv[k] = &vertices_[idx[k]];
+  }
   static bool touches(const FrameVertex* const[3]) { return true; }
   Status triangle(const Draw& d, FrameVertex* const[3], const uint32_t idx[3], const int32_t flat[3]) {
     return r_.add_triangle(d.base + idx[0], d.base + idx[1], d.base + idx[2], flat, d.index) ? Status::ok
@@ -501,19 +503,20 @@ class Renderer::StreamedGeometry {
     counts_ = first ? &w_.geometry : &discarded_;
     return reaches;
   }
-  FrameVertex* vertex(uint32_t i, int k, FrameVertex* const* earlier) {
-    const uint32_t slot = i & mask_;
-    FrameVertex* e = &entries_[slot];
-    if (tags_[slot].vertex == i && tags_[slot].draw == draw_) return e;
-    for (int j = 0; j < k; ++j)
-      if (earlier[j] == e) {
-        e = &entries_[r_.cache_entries_ + uint32_t(k)];
+  void vertices(const uint32_t idx[3], FrameVertex* tv[3]) {
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t slot = idx[k] & mask_;
+      FrameVertex* e = &entries_[slot];
+      if (tags_[slot].vertex != idx[k] || tags_[slot].draw != draw_) {
+        if ((k > 0 && tv[0] == e) || (k > 1 && tv[1] == e)) {  // held by another vertex of the triangle
+          e = &entries_[r_.cache_entries_ + uint32_t(k)];
+        } else {
+          tags_[slot] = {idx[k], draw_};
+        }
         e->flags = 0;
-        return e;
       }
-    tags_[slot] = {i, draw_};
-    e->flags = 0;
-    return e;
+      tv[k] = e;
+    }
   }
   bool touches(const FrameVertex* const tv[3]) const {
     const int32_t y0 = tv[0]->screen.y, y1 = tv[1]->screen.y, y2 = tv[2]->screen.y;
@@ -576,11 +579,10 @@ Status Renderer::triangle_stage(const Draw& d, const Index* indices, uint32_t fi
   for (uint32_t t = first; t < end; ++t) {
     const uint32_t idx[3] = {indices[3 * t], indices[3 * t + 1], indices[3 * t + 2]};
     FrameVertex* tv[3];
+    g.vertices(idx, tv);
 #pragma GCC unroll 3
-    for (int k = 0; k < 3; ++k) {
-      tv[k] = g.vertex(idx[k], k, tv);
+    for (int k = 0; k < 3; ++k)
       if ((tv[k]->flags & vertex_transformed) == 0) transform_vertex<MayClip>(d, *tv[k], idx[k], g.work());
-    }
     uint16_t clip_planes = 0;
     if constexpr (MayClip) {
       if (tv[0]->outcode & tv[1]->outcode & tv[2]->outcode & outcodes_frustum) {

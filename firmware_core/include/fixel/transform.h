@@ -84,7 +84,7 @@ struct MeshTransform {
 };
 MeshTransform mesh_transform(const Affine& model_view, const MeshHeader& mesh);
 
-inline EyePoint transform_quantized(const MeshTransform& t, const int16_t* q) {
+[[gnu::always_inline]] inline EyePoint transform_quantized(const MeshTransform& t, const int16_t* q) {
   const int64_t q0 = q[0], q1 = q[1], q2 = q[2];
   auto row = [&](int i) {
     // |linear| < 2^30 and |q| < 2^15: each product is below 2^45, the sum below 2^47, shifted left below 2^62.
