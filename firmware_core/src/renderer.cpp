@@ -91,11 +91,8 @@ Status Renderer::init(const RendererConfig& c) {
   if ((reinterpret_cast<uintptr_t>(c.scratch) & 7u) != 0 || (reinterpret_cast<uintptr_t>(c.depth) & 1u) != 0)
     return Status::bad_config;
   const int32_t bands = band_count(c.height, c.band_height);
-  if (c.geometry == Geometry::streamed) {  // the largest cache the scratch holds
+  if (c.geometry == Geometry::streamed) {  // at least the smallest cache (finish_geometry() sizes it)
     if (c.scratch_bytes < streamed_scratch_bytes(min_cache_entries)) return Status::bad_config;
-    cache_entries_ = min_cache_entries;
-    while (cache_entries_ < (1u << 24) && streamed_scratch_bytes(2 * cache_entries_) <= c.scratch_bytes)
-      cache_entries_ *= 2;
   } else if (c.scratch_bytes < scratch_bytes(0, 0, 0, bands)) {
     return Status::bad_config;
   }
@@ -387,7 +384,7 @@ class Renderer::StoredGeometry {
   StoredGeometry(Renderer& r, const Draw& d) : r_(r), vertices_(r.vertices() + d.base) {}
   FrameStats& counts() { return r_.stats_; }
   FrameStats& work() { return r_.stats_; }
-  static bool take(const EyeSphere&) { return true; }
+  SphereSide side(const Draw& d, uint32_t k) const { return r_.cluster_side(d, k, r_.cluster_bound(d, k), r_.stats_); }
   void vertices(const uint32_t idx[3], FrameVertex* tv[3]) {
     for (int k = 0; k < 3; ++k) tv[k] = &vertices_[idx[k]];
   }
@@ -453,17 +450,48 @@ bool below(const Projection& p, const RowLine& l, const EyeSphere& s) {
 // times over: a triangle whose vertices all lie above the band's first row centre, or below its last, has no row
 // in it. A sphere reaching behind the eye reaches every band. `first`: the band is the first the sphere reaches,
 // which is when it lies entirely below the line a pixel below the band before.
+// An unbounded sphere (radius −1), or one reaching behind the eye, where the lines do not tell.
+bool reaches_every_band(const EyeSphere& s) {
+  return s.radius.raw < 0 || -int64_t{s.center.z.raw} - s.radius.raw <= 0;
+}
+
 struct BandLines {
   const Projection* projection;
   RowLine top, bottom, before;
   bool reaches(const EyeSphere& s, bool& first) const {
-    if (s.radius.raw < 0 || -int64_t{s.center.z.raw} - s.radius.raw <= 0) return true;
+    if (reaches_every_band(s)) return true;
     const Projection& p = *projection;
     const bool in = !(top.used && above(p, top, s)) && !(bottom.used && below(p, bottom, s));
     first = in && (!before.used || below(p, before, s));
     return in;
   }
 };
+
+// The first band a sphere reaches, and the last, by bisection over the bands' lines (top[b], bottom[b]; the first
+// band's top and the last band's bottom unused), as BandLines::reaches() decides band by band.
+int32_t first_band_reached(const Projection& p, const RowLine* bottom, int32_t bands, const EyeSphere& s) {
+  int32_t lo = 0, hi = bands - 1;
+  while (lo < hi) {
+    const int32_t mid = (lo + hi) / 2;
+    if (below(p, bottom[mid], s))
+      lo = mid + 1;
+    else
+      hi = mid;
+  }
+  return lo;
+}
+
+int32_t last_band_reached(const Projection& p, const RowLine* top, int32_t first, int32_t bands, const EyeSphere& s) {
+  int32_t lo = first, hi = bands - 1;
+  while (lo < hi) {
+    const int32_t mid = (lo + hi + 1) / 2;
+    if (above(p, top[mid], s))
+      hi = mid - 1;
+    else
+      lo = mid;
+  }
+  return lo;
+}
 
 BandLines band_lines(const Projection& p, int32_t y_begin, int32_t y_end) {
   BandLines lines{&p, {}, {}, {}};
@@ -477,6 +505,15 @@ BandLines band_lines(const Projection& p, int32_t y_begin, int32_t y_end) {
 
 }  // namespace
 
+// Streamed geometry's table for the frame, at the end of the scratch memory when it fits beside the smallest cache:
+// the lines above and below each band, then each cluster's bands, so that a band looks its clusters up (two
+// compares) instead of moving and testing their spheres. Clusters outside the frustum or facing away are counted
+// here, once.
+struct Renderer::ClusterReach {
+  uint16_t first_band, last_band;  // the bands its sphere reaches; none when first_band > last_band (culled)
+  bool inside;                      // inside the frustum: its vertices need no outcodes
+};
+
 // Streamed geometry, one band: the clusters whose spheres reach the band's rows (BandLines), their vertices through
 // the worker's cache, their triangles rasterized into the band as they come, in submission order as the stored
 // frame draws them. A cluster's triangles are counted in the first band it reaches.
@@ -489,7 +526,7 @@ BandLines band_lines(const Projection& p, int32_t y_begin, int32_t y_end) {
 class Renderer::StreamedGeometry {
  public:
   StreamedGeometry(const Renderer& r, BandWorker& w, const BandBuffers& band, const BandLines& lines, int32_t band_index)
-      : r_(r), w_(w), band_(band), lines_(lines), first_band_(band_index == 0) {
+      : r_(r), w_(w), band_(band), lines_(lines), band_index_(band_index) {
     entries_ = reinterpret_cast<FrameVertex*>(w.lists);
     tags_ = reinterpret_cast<VertexTag*>(entries_ + r.cache_entries_ + cache_spare_entries);
     mask_ = r.cache_entries_ - 1;
@@ -497,11 +534,19 @@ class Renderer::StreamedGeometry {
   void start_draw(uint32_t draw) { draw_ = draw; }
   FrameStats& counts() { return *counts_; }
   FrameStats& work() { return w_.geometry; }
-  bool take(const EyeSphere& sphere) {
-    bool first = first_band_;
-    const bool reaches = lines_.reaches(sphere, first);
+  // From the frame's table where there is one, else tested here; counted in the cluster's first band.
+  SphereSide side(const Draw& d, uint32_t k) {
+    if (const ClusterReach* table = r_.reach_) {
+      const ClusterReach& c = table[d.reach_base + k];
+      if (band_index_ < c.first_band || band_index_ > c.last_band) return SphereSide::outside;
+      counts_ = band_index_ == c.first_band ? &w_.geometry : &discarded_;
+      return c.inside ? SphereSide::inside : SphereSide::crossing;
+    }
+    const EyeSphere sphere = r_.cluster_bound(d, k);
+    bool first = band_index_ == 0;
+    if (!lines_.reaches(sphere, first)) return SphereSide::outside;
     counts_ = first ? &w_.geometry : &discarded_;
-    return reaches;
+    return r_.cluster_side(d, k, sphere, *counts_);
   }
   void vertices(const uint32_t idx[3], FrameVertex* tv[3]) {
     for (int k = 0; k < 3; ++k) {
@@ -563,7 +608,7 @@ class Renderer::StreamedGeometry {
   BandWorker& w_;
   const BandBuffers& band_;
   const BandLines& lines_;
-  bool first_band_;
+  int32_t band_index_;
   FrameVertex* entries_;
   VertexTag* tags_;
   uint32_t mask_;
@@ -625,31 +670,39 @@ Status Renderer::triangle_stage(const Draw& d, const Index* indices, uint32_t fi
 // The mesh's clusters in order, each dropped whole when its sphere is outside the frustum or its cone faces away
 // (cull.h), else its triangles; a mesh without clusters is one, its sphere the mesh's. A cluster inside the frustum
 // needs no outcodes.
+// Cluster k of a draw, or its whole mesh when it has no clusters (k = 0): its sphere in eye space.
+EyeSphere Renderer::cluster_bound(const Draw& d, uint32_t k) const {
+  return d.mesh.clusters ? cluster_sphere(d.transform, d.stretch, d.mesh.clusters[k]) : d.bound;
+}
+
+// Where cluster k lies: outside the frustum or facing away (cull.h; its triangles counted so in `counts`), inside
+// the frustum, or crossing it. A mesh without clusters was tested whole by draw().
+SphereSide Renderer::cluster_side(const Draw& d, uint32_t k, const EyeSphere& sphere, FrameStats& counts) const {
+  if (d.mesh.clusters == nullptr) return d.inside ? SphereSide::inside : SphereSide::crossing;
+  const MeshCluster& c = d.mesh.clusters[k];
+  const SphereSide side = d.inside ? SphereSide::inside : classify_sphere(projection_, sphere.center, sphere.radius);
+  if (side == SphereSide::outside) {
+    counts.rejected_frustum += c.triangle_count;
+  } else if (cone_culled(d.cone, c, sphere)) {
+    counts.rejected_backface += c.triangle_count;
+    return SphereSide::outside;
+  }
+  return side;
+}
+
+// The mesh's clusters in order (a mesh without clusters is one), each dropped whole where the geometry says so
+// (culled, or not reaching the band), else its triangles. A cluster inside the frustum needs no outcodes.
 template <class Geometry, class Index>
 Status Renderer::cluster_stage(const Draw& d, const Index* indices, Geometry& g) const {
   const MeshView& mesh = d.mesh;
-  if (mesh.clusters == nullptr) {
-    if (!g.take(d.bound)) return Status::ok;
-    return d.inside ? triangle_stage<false>(d, indices, 0, mesh.triangle_count(), g)
-                    : triangle_stage<true>(d, indices, 0, mesh.triangle_count(), g);
-  }
-  for (uint32_t k = 0; k < mesh.cluster_count(); ++k) {
-    const MeshCluster& c = mesh.clusters[k];
-    const EyeSphere sphere = cluster_sphere(d.transform, d.stretch, c);
-    if (!g.take(sphere)) continue;
-    const SphereSide side =
-        d.inside ? SphereSide::inside : classify_sphere(projection_, sphere.center, sphere.radius);
-    if (side == SphereSide::outside) {
-      g.counts().rejected_frustum += c.triangle_count;
-      continue;
-    }
-    if (cone_culled(d.cone, c, sphere)) {
-      g.counts().rejected_backface += c.triangle_count;
-      continue;
-    }
-    const uint32_t end = c.first_triangle + c.triangle_count;
-    const Status s = side == SphereSide::inside ? triangle_stage<false>(d, indices, c.first_triangle, end, g)
-                                                : triangle_stage<true>(d, indices, c.first_triangle, end, g);
+  const uint32_t clusters = mesh.clusters ? mesh.cluster_count() : 1;
+  for (uint32_t k = 0; k < clusters; ++k) {
+    const SphereSide side = g.side(d, k);
+    if (side == SphereSide::outside) continue;
+    const uint32_t first = mesh.clusters ? mesh.clusters[k].first_triangle : 0;
+    const uint32_t end = mesh.clusters ? first + mesh.clusters[k].triangle_count : mesh.triangle_count();
+    const Status s = side == SphereSide::inside ? triangle_stage<false>(d, indices, first, end, g)
+                                                : triangle_stage<true>(d, indices, first, end, g);
     if (s != Status::ok) return s;
   }
   return Status::ok;
@@ -737,7 +790,11 @@ Status Renderer::finish_geometry() {
   if (!in_frame_) return Status::not_in_frame;
   in_frame_ = false;
   binned_ = true;
-  if (bands_ == 1 || config_.geometry == Geometry::streamed) return Status::ok;
+  if (config_.geometry == Geometry::streamed) {
+    plan_streamed();
+    return Status::ok;
+  }
+  if (bands_ == 1) return Status::ok;
   const uint32_t bands = uint32_t(bands_);
   uint32_t* bin_end = bin_ends();
   uint32_t* sorted = bin_end + bands;
@@ -819,6 +876,49 @@ Status Renderer::render_stored(BandWorker& w) const {
     finish_band(w, band);
   }
   return Status::ok;
+}
+
+void Renderer::plan_streamed() {
+  uint32_t clusters = 0;
+  for (int i = 0; i < draw_count_; ++i) {
+    draws_[i].reach_base = clusters;
+    clusters += draws_[i].mesh.clusters ? draws_[i].mesh.cluster_count() : 1;
+  }
+  const size_t table = (2 * size_t(bands_) * sizeof(RowLine) + size_t{clusters} * sizeof(ClusterReach) + 7) & ~size_t{7};
+  size_t cache_room = config_.scratch_bytes;
+  reach_ = nullptr;
+  if (cache_room >= table + streamed_scratch_bytes(min_cache_entries)) {
+    cache_room = (cache_room - table) & ~size_t{7};
+    auto* top = reinterpret_cast<RowLine*>(static_cast<uint8_t*>(config_.scratch) + cache_room);
+    RowLine* bottom = top + bands_;
+    auto* reach = reinterpret_cast<ClusterReach*>(bottom + bands_);
+    for (int32_t b = 0; b < bands_; ++b) {
+      const BandLines lines = band_lines(projection_, b * config_.band_height,
+                                         b + 1 < bands_ ? (b + 1) * config_.band_height : config_.height);
+      top[b] = lines.top;
+      bottom[b] = lines.bottom;
+    }
+    for (int i = 0; i < draw_count_; ++i) {
+      const Draw& d = draws_[i];
+      const uint32_t count = d.mesh.clusters ? d.mesh.cluster_count() : 1;
+      for (uint32_t k = 0; k < count; ++k) {
+        const EyeSphere sphere = cluster_bound(d, k);
+        const SphereSide side = cluster_side(d, k, sphere, stats_);
+        ClusterReach& r = reach[d.reach_base + k];
+        r = {1, 0, side == SphereSide::inside};
+        if (side == SphereSide::outside) continue;
+        const bool everywhere = reaches_every_band(sphere);
+        const int32_t first = everywhere ? 0 : first_band_reached(projection_, bottom, bands_, sphere);
+        const int32_t last = everywhere ? bands_ - 1 : last_band_reached(projection_, top, first, bands_, sphere);
+        r.first_band = uint16_t(first);
+        r.last_band = uint16_t(last);
+      }
+    }
+    reach_ = reach;
+  }
+  cache_entries_ = min_cache_entries;
+  while (cache_entries_ < mesh_max_vertices && streamed_scratch_bytes(2 * cache_entries_) <= cache_room)
+    cache_entries_ *= 2;
 }
 
 // Each band the worker takes: the clusters that reach it, through the worker's vertex cache (emptied first: the

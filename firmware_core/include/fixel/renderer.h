@@ -196,6 +196,7 @@ class Renderer {
     uint16_t index;       // in draws_
     bool inside;          // the mesh's sphere is inside the frustum
     uint32_t base;        // its first frame vertex (stored geometry)
+    uint32_t reach_base;  // its first cluster's ClusterReach (streamed geometry)
     int eye_attribute;    // where a frame vertex keeps its eye position (FrameVertex)
     MeshTransform transform;
     EyeSphere bound;      // the mesh's sphere in eye space, radius 0 when unbounded
@@ -210,6 +211,7 @@ class Renderer {
   // band there and then.
   class StoredGeometry;
   class StreamedGeometry;
+  struct ClusterReach;
 
   FrameVertex* vertices() const;
   Triangle* triangle(uint32_t i) const;
@@ -218,6 +220,8 @@ class Renderer {
                    Shading shading, Culling culling);
   template <bool MayClip>
   void transform_vertex(const Draw& d, FrameVertex& v, uint32_t mesh_index, FrameStats& stats) const;
+  EyeSphere cluster_bound(const Draw& d, uint32_t k) const;
+  SphereSide cluster_side(const Draw& d, uint32_t k, const EyeSphere& sphere, FrameStats& counts) const;
   template <class Geometry, class Index>
   Status cluster_stage(const Draw& d, const Index* indices, Geometry& g) const;
   template <bool MayClip, class Geometry, class Index>
@@ -240,6 +244,7 @@ class Renderer {
   uint32_t* bin_ends() const;
   Status render_stored(BandWorker& worker) const;
   Status render_streamed(BandWorker& worker) const;
+  void plan_streamed();
 
   RendererConfig config_{};
   bool ready_ = false;
@@ -260,7 +265,8 @@ class Renderer {
   uint32_t vertex_count_ = 0;
   uint32_t triangle_count_ = 0;
   uint32_t triangle_room_ = 0;  // triangles that still fit the scratch memory (count_triangle_room())
-  uint32_t cache_entries_ = 0;  // streamed geometry's vertex cache: a power of two
+  uint32_t cache_entries_ = 0;  // streamed geometry's vertex cache: a power of two (finish_geometry())
+  const ClusterReach* reach_ = nullptr;  // streamed geometry's table of the clusters' bands, if it fit
 };
 
 }  // namespace fixel
