@@ -351,7 +351,7 @@ void validate_scene(const Scene& s, const std::string& name) {
     fail(name, "pixel_format must be one of " + name_list(pixel_format_names) + " (got \"" + printable(s.pixel_format) +
                    "\")");
   v.int_range("band_height", s.band_height, 0, s.height);
-  if (s.scratch != 0) v.int_range("scratch", s.scratch, int(streamed_scratch_bytes(min_cache_entries)), 1 << 30);
+  if (s.scratch != 0) v.int_range("scratch", s.scratch, int(min_streamed_scratch_bytes), 1 << 30);
   v.int_range("frames", s.frames, 1, 100000);
   v.finite("spin_y", s.spin_y_degrees);
   v.angle("spin_y * (frames - 1)", s.spin_y_degrees * (s.frames - 1));

@@ -13,7 +13,7 @@
 //   pixel_format = "rgb565"             # rgb565 | rgb565_be | bgr565 | rgb888 | bgr888 | xrgb8888 | xbgr8888
 //   dither = false                      # ordered dithering when reducing to 565
 //   band_height = 0                     # rows per band, 0..height; 0 renders the whole frame at once
-//   scratch = 0                         # bytes of geometry memory, 0 or 2496..2^30: 0 stores the frame's geometry
+//   scratch = 0                         # bytes of geometry memory, 0 or 1952..2^30: 0 stores the frame's geometry
 //                                       # (as much as the mesh needs), else it is streamed through a vertex cache
 //   frames = 1                          # animation length, 1..100000
 //   spin_y = 0.0                        # degrees added to model.rotate[1] per frame; |spin_y| * (frames - 1) <= 1e7

@@ -14,7 +14,7 @@ using namespace fixel;
 
 namespace {
 
-constexpr int smallest_scratch = int(streamed_scratch_bytes(min_cache_entries));
+constexpr int smallest_scratch = int(min_streamed_scratch_bytes);
 
 struct Streaming {
   int band_height;
@@ -102,9 +102,9 @@ TEST_CASE("a streamed renderer needs a cache of min_cache_entries, and takes the
   setup.camera = {{}, {q16{}, q16{}, q16::from_int(-1)}, {q16{}, q16::from_int(1), q16{}}, Angle{1u << 29},
                   q16::from_int(1), q16::from_int(10)};
   Renderer r;
-  cfg.scratch_bytes = streamed_scratch_bytes(min_cache_entries) - 1;
+  cfg.scratch_bytes = min_streamed_scratch_bytes - 1;
   CHECK(r.init(cfg) == Status::bad_config);
-  cfg.scratch_bytes = streamed_scratch_bytes(min_cache_entries);
+  cfg.scratch_bytes = min_streamed_scratch_bytes;
   REQUIRE(r.init(cfg) == Status::ok);
   REQUIRE(r.begin_frame(setup) == Status::ok);
   REQUIRE(r.finish_geometry() == Status::ok);
@@ -113,6 +113,7 @@ TEST_CASE("a streamed renderer needs a cache of min_cache_entries, and takes the
   REQUIRE(r.init(cfg) == Status::ok);
   REQUIRE(r.begin_frame(setup) == Status::ok);
   REQUIRE(r.finish_geometry() == Status::ok);
-  // 32 KB: 256 entries of 72 bytes and 3 spare FrameVertex (18,624 bytes); 512 would need 37,056.
-  CHECK(r.worker_list_words() * sizeof(uint32_t) == streamed_scratch_bytes(256));
+  // 32 KB less the table's 720 bytes (2 lines of 24 bytes for each of 15 bands): 512 entries of 56 bytes and 3
+  // spare FrameVertex of 52 (28,828 bytes); 1,024 would need 57,500.
+  CHECK(r.worker_list_words() * sizeof(uint32_t) == streamed_scratch_bytes(512));
 }

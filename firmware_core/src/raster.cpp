@@ -253,7 +253,8 @@ struct ColorSpan {
 
 template <PixelFormat F, bool Dither, bool Colors>
 struct PhongSpan {
-  // N·s (3), p/w in x and y (2), and with vertex colours their levels (3; kept at attributes 6..8).
+  // N·s (3), p/w in x and y (2; kept in the vertex's clip x and y), and with vertex colours their levels (3; kept at
+  // attributes 3..5).
   static constexpr int attribute_count = Colors ? 8 : 5;
   static constexpr uint32_t start_bias(int) { return 0; }
   FIXEL_INLINE static void fill(uint8_t* crow, uint16_t* zrow, int32_t x0, int32_t x1, int32_t row,
@@ -302,16 +303,17 @@ struct PhongSpan {
   }
 };
 
-// Which FrameVertex attribute feeds span attribute i (Phong's colours sit at 6..8 of the vertex).
-template <class Span>
-constexpr int source_attribute(int i) {
-  return (Span::attribute_count == 8 && i >= 5) ? i + 1 : i;
-}
-
-// Value i of a vertex for the span loop: s, then the attributes the span interpolates.
+// Value i of a vertex for the span loop: s, then the attributes the span interpolates. Phong's p/w sit in the
+// vertex's clip x and y, its colours after its N·s (raster.h's FrameVertex).
 template <class Span>
 FIXEL_INLINE int64_t vertex_value(const FrameVertex* v, int i) {
-  return i == 0 ? int64_t{v->screen.s} : int64_t{v->v.attr[source_attribute<Span>(i - 1)]};
+  if (i == 0) return v->screen.s;
+  if constexpr (Span::attribute_count >= 5) {
+    if (i == 4) return v->v.clip.x.raw;
+    if (i == 5) return v->v.clip.y.raw;
+    if (i > 5) return v->v.attr[i - 3];
+  }
+  return v->v.attr[i - 1];
 }
 
 // A triangle sorted by y (a on top), with what both forms of its planes and the row walk need.

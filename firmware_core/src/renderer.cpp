@@ -30,12 +30,15 @@ constexpr uint16_t vertex_phong = 1u << 3;        // Phong's attributes rewritte
 
 int attribute_count(Shading s, bool colors) {
   switch (s) {
-    case Shading::flat: return 3;
-    case Shading::gouraud: return 6;
-    case Shading::phong: return colors ? 9 : 6;
+    case Shading::flat: return 0;
+    case Shading::gouraud: return 3;
+    case Shading::phong: return colors ? 6 : 3;
   }
   return 0;
 }
+
+// A vertex's eye position, which its clip position holds: x and y, and z = −w.
+vec3 eye_position(const FrameVertex& v) { return {v.v.clip.x, v.v.clip.y, q16::from_raw(-v.v.clip.w.raw)}; }
 
 int32_t levels_q20(q30 v, int32_t max) { return saturate32(round_shift(int64_t{v.raw} * max, 30 - color_fraction_bits)); }
 
@@ -92,7 +95,7 @@ Status Renderer::init(const RendererConfig& c) {
     return Status::bad_config;
   const int32_t bands = band_count(c.height, c.band_height);
   if (c.geometry == Geometry::streamed) {  // at least the smallest cache (finish_geometry() sizes it)
-    if (c.scratch_bytes < streamed_scratch_bytes(min_cache_entries)) return Status::bad_config;
+    if (c.scratch_bytes < min_streamed_scratch_bytes) return Status::bad_config;
   } else if (c.scratch_bytes < scratch_bytes(0, 0, 0, bands)) {
     return Status::bad_config;
   }
@@ -167,7 +170,8 @@ void Renderer::light_vertex(const Draw& d, FrameVertex& fv, uint32_t i) const {
   const unit3 normal = normalize64(t[0], t[1], t[2]);
   const ChannelMax m = channel_max(config_.format);
   if (d.raster.shade == nullptr) {  // Gouraud: light now, keep the colour
-    const SurfacePoint p{{fv.v.attr[3], fv.v.attr[4], fv.v.attr[5]}, 0};
+    const vec3 eye = eye_position(fv);
+    const SurfacePoint p{{eye.x.raw, eye.y.raw, eye.z.raw}, 0};
     const uint8_t* const own[1] = {d.mesh.colors ? d.mesh.colors + 4 * size_t{i} : nullptr};
     const Rgb tint = d.mesh.colors ? vertex_color_mean(own, 1) : Rgb{};
     const Rgb c = shade(d.shade, normal, p, d.mesh.colors ? &tint : nullptr);
@@ -180,21 +184,23 @@ void Renderer::light_vertex(const Draw& d, FrameVertex& fv, uint32_t i) const {
     fv.v.attr[2] = normal.z.raw;
     if (d.mesh.colors)
       for (int c = 0; c < 3; ++c)  // c / 255 in Q1.30, interpolated in screen space like Gouraud colours
-        fv.v.attr[6 + c] = saturate32(round_div(int64_t{d.mesh.colors[4 * size_t{i} + size_t(c)]} << 30, 255));
+        fv.v.attr[3 + c] = saturate32(round_div(int64_t{d.mesh.colors[4 * size_t{i} + size_t(c)]} << 30, 255));
   }
   fv.flags |= vertex_lit;
 }
 
 void Renderer::project_phong(FrameVertex& fv) const {
-  // N·s (Q1.30) and p/w (Q11.20): linear in screen space, see raster.h.
+  // N·s (Q1.30) and p/w (Q11.20): linear in screen space, see raster.h. p/w takes the place of the clip position's
+  // x and y, which a projected vertex no longer needs.
   const uint32_t s = fv.screen.s;
   for (int c = 0; c < 3; ++c) fv.v.attr[c] = saturate32(round_shift(int64_t{fv.v.attr[c]} * s, 31));
   const Divisor w = Divisor::of(static_cast<uint32_t>(fv.v.clip.w.raw));
   const uint64_t limit = uint64_t{w.d} << 31;  // |p/w| below 2^11, as Q11.20 holds; beyond it saturates
-  for (int c = 3; c < 5; ++c) {
-    const int64_t a = int64_t{fv.v.attr[c]} * (int64_t{1} << phong_position_bits);
+  q16* const positions[2] = {&fv.v.clip.x, &fv.v.clip.y};
+  for (q16* c : positions) {
+    const int64_t a = int64_t{c->raw} * (int64_t{1} << phong_position_bits);
     const uint64_t magnitude = a < 0 ? uint64_t(-a) : uint64_t(a);
-    fv.v.attr[c] = magnitude >= limit ? (a < 0 ? int32_min : int32_max) : saturate32(round_divide(a, w));
+    *c = q16::from_raw(magnitude >= limit ? (a < 0 ? int32_min : int32_max) : saturate32(round_divide(a, w)));
   }
 }
 
@@ -262,7 +268,6 @@ Renderer::Draw& Renderer::start_draw(const MeshView& mesh, const Affine& mv, con
   d.culling = culling;
   d.index = static_cast<uint16_t>(draw_count_++);
   d.base = vertex_count_;
-  d.eye_attribute = shading == Shading::flat ? 0 : 3;
   d.transform = mesh_transform(mv, *mesh.header);
   d.cone = make_cone_test(mv_q16, culling);
   d.stretch = stretch_bound(mv_q16);
@@ -291,9 +296,6 @@ template <bool MayClip>
     v.screen = to_screen(projection_, precise);
     v.flags = vertex_transformed | vertex_projected;
   }
-  v.v.attr[d.eye_attribute + 0] = eye.x.raw;
-  v.v.attr[d.eye_attribute + 1] = eye.y.raw;
-  v.v.attr[d.eye_attribute + 2] = eye.z.raw;
   ++stats.vertices_transformed;
 }
 
@@ -301,8 +303,12 @@ template <bool MayClip>
 void Renderer::flat_color(const Draw& d, const FrameVertex* const tv[3], const uint32_t idx[3], int32_t flat[3]) const {
   int64_t p[3][3];
 #pragma GCC unroll 3
-  for (int k = 0; k < 3; ++k)
-    for (int c = 0; c < 3; ++c) p[k][c] = tv[k]->v.attr[c];
+  for (int k = 0; k < 3; ++k) {
+    const vec3 eye = eye_position(*tv[k]);
+    p[k][0] = eye.x.raw;
+    p[k][1] = eye.y.raw;
+    p[k][2] = eye.z.raw;
+  }
   const int64_t e1[3] = {p[1][0] - p[0][0], p[1][1] - p[0][1], p[1][2] - p[0][2]};
   const int64_t e2[3] = {p[2][0] - p[0][0], p[2][1] - p[0][1], p[2][2] - p[0][2]};
   // Edges are below 2^32 (Q15.16 differences): two bits off each keeps every cross-product term below 2^61;
@@ -334,8 +340,8 @@ int Renderer::clip_polygon(const Draw& d, const FrameVertex* const tv[3], uint16
   ++stats.clipped;
   const ClipVertex in[3] = {tv[0]->v, tv[1]->v, tv[2]->v};
   ClippedVertex clipped[max_clip_vertices];
-  // Gouraud's colours (attributes 0-2) and Phong's vertex colours (6-8) are linear in screen space.
-  const uint16_t screen_linear = d.shading == Shading::gouraud ? 0x7 : d.shading == Shading::phong ? 0x1C0 : 0;
+  // Gouraud's colours (attributes 0-2) and Phong's vertex colours (3-5) are linear in screen space.
+  const uint16_t screen_linear = d.shading == Shading::gouraud ? 0x7 : d.shading == Shading::phong ? 0x38 : 0;
   const int attrs = attribute_count(d.shading, d.mesh.colors != nullptr);
   const int n = clip_triangle(in, clipped, planes, projection_, guard_, attrs, screen_linear);
   if (n < 3) {
@@ -528,10 +534,10 @@ class Renderer::StreamedGeometry {
   StreamedGeometry(const Renderer& r, BandWorker& w, const BandBuffers& band, const BandLines& lines, int32_t band_index)
       : r_(r), w_(w), band_(band), lines_(lines), band_index_(band_index) {
     entries_ = reinterpret_cast<FrameVertex*>(w.lists);
-    tags_ = reinterpret_cast<VertexTag*>(entries_ + r.cache_entries_ + cache_spare_entries);
+    tags_ = reinterpret_cast<uint32_t*>(entries_ + r.cache_entries_ + cache_spare_entries);
     mask_ = r.cache_entries_ - 1;
   }
-  void start_draw(uint32_t draw) { draw_ = draw; }
+  void start_draw(uint32_t draw) { draw_tag_ = draw << 24; }
   FrameStats& counts() { return *counts_; }
   FrameStats& work() { return w_.geometry; }
   // From the frame's table where there is one, else tested here; counted in the cluster's first band.
@@ -550,13 +556,13 @@ class Renderer::StreamedGeometry {
   }
   void vertices(const uint32_t idx[3], FrameVertex* tv[3]) {
     for (int k = 0; k < 3; ++k) {
-      const uint32_t slot = idx[k] & mask_;
+      const uint32_t slot = idx[k] & mask_, tag = draw_tag_ | idx[k];
       FrameVertex* e = &entries_[slot];
-      if (tags_[slot].vertex != idx[k] || tags_[slot].draw != draw_) {
+      if (tags_[slot] != tag) {
         if ((k > 0 && tv[0] == e) || (k > 1 && tv[1] == e)) {  // held by another vertex of the triangle
           e = &entries_[r_.cache_entries_ + uint32_t(k)];
         } else {
-          tags_[slot] = {idx[k], draw_};
+          tags_[slot] = tag;
         }
         e->flags = 0;
       }
@@ -610,9 +616,9 @@ class Renderer::StreamedGeometry {
   const BandLines& lines_;
   int32_t band_index_;
   FrameVertex* entries_;
-  VertexTag* tags_;
+  uint32_t* tags_;
   uint32_t mask_;
-  uint32_t draw_ = 0;
+  uint32_t draw_tag_ = 0;
   FrameStats* counts_ = nullptr;
   FrameStats discarded_{};  // a cluster's triangles in the bands after its first
 };
@@ -924,9 +930,9 @@ void Renderer::plan_streamed() {
 // Each band the worker takes: the clusters that reach it, through the worker's vertex cache (emptied first: the
 // draws are new), straight into the band.
 Status Renderer::render_streamed(BandWorker& w) const {
-  auto* tags = reinterpret_cast<VertexTag*>(reinterpret_cast<FrameVertex*>(w.lists) + cache_entries_ +
-                                            cache_spare_entries);
-  for (uint32_t i = 0; i < cache_entries_; ++i) tags[i] = {0, uint32_t(max_draws_per_frame)};  // no draw's
+  auto* tags = reinterpret_cast<uint32_t*>(reinterpret_cast<FrameVertex*>(w.lists) + cache_entries_ +
+                                           cache_spare_entries);
+  for (uint32_t i = 0; i < cache_entries_; ++i) tags[i] = ~0u;  // no draw's: there are at most 16
   for (int32_t b = 0, next = w.first; b < bands_; ++b) {
     if (!takes_band(w, b, next)) continue;
     const BandBuffers band = band_buffers(w, b);

@@ -131,9 +131,9 @@ inline RasterCase read_raster_case(Bytes& in) {
         std::copy(l.begin(), l.end(), v.v.attr);
       } else if (c.shading == Shading::phong) {
         for (int k = 0; k < 3; ++k) v.v.attr[k] = in.range(-q30::one_raw, q30::one_raw);  // N·s, |N| <= 1, s <= 1
-        v.v.attr[3] = in.i32();  // p/w in Q11.20, saturated
-        v.v.attr[4] = in.i32();
-        for (int k = 6; k < 9; ++k) v.v.attr[k] = unit_channel(in).raw;
+        v.v.clip.x = q16::from_raw(in.i32());  // p/w in Q11.20, saturated (where the renderer puts it)
+        v.v.clip.y = q16::from_raw(in.i32());
+        for (int k = 3; k < 6; ++k) v.v.attr[k] = unit_channel(in).raw;
       }
     }
     c.triangles.push_back(tri);

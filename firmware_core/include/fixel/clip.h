@@ -14,7 +14,7 @@
 
 namespace fixel {
 
-inline constexpr int max_vertex_attributes = 9;  // the most any shading mode carries (raster.h)
+inline constexpr int max_vertex_attributes = 6;  // the most any shading mode carries (raster.h)
 inline constexpr int max_clip_vertices = 3 + 5;
 
 struct ClipVertex {

@@ -52,11 +52,13 @@ constexpr int32_t row_at_or_below(int32_t y) { return static_cast<int32_t>((int6
 enum class Shading : uint8_t { flat, gouraud, phong };
 
 // A vertex as the frame holds it: clip-space position and attributes (clipping interpolates these), its screen
-// position once projected, and its outcode. Attributes by shading mode:
-//   flat     eye position (Q15.16) in 0..2, for the face normal and centroid
-//   gouraud  colour levels in Q.20 in 0..2 (once lit), eye position in 3..5
-//   phong    unit normal (Q1.30) in 0..2, eye position (Q15.16) in 3..5, vertex colour (Q1.30, 0..1) in 6..8;
-//            before rasterization the renderer rewrites them as N·s in 0..2 and p/w (Q11.20) in 3..4.
+// position once projected, and its outcode. The clip position is also the eye position (x, y, and z = −w: the face
+// normal and centroid of flat shading, the lit point of Gouraud's). Attributes by shading mode:
+//   flat     none
+//   gouraud  colour levels in Q.20 in 0..2 (once lit)
+//   phong    unit normal (Q1.30) in 0..2, vertex colour (Q1.30, 0..1) in 3..5; before rasterization the renderer
+//            rewrites the normal as N·s and the clip x and y, no longer needed, as p/w (Q11.20).
+// 52 bytes.
 struct FrameVertex {
   ClipVertex v;
   ScreenPos screen;

@@ -123,16 +123,17 @@ constexpr size_t scratch_bytes(uint32_t vertices, uint32_t triangles, uint32_t c
 }
 
 // Streamed geometry's scratch memory: a direct-mapped cache of transformed vertices, `entries` of them (a power of
-// two, at least min_cache_entries), each a FrameVertex and its tag, and 3 more FrameVertex for the vertices of a
-// triangle that would evict each other. Renderer::init() takes the largest power of two the scratch holds.
-struct VertexTag {
-  uint32_t vertex, draw;
-};
+// two, at least min_cache_entries), each a FrameVertex and a 32-bit tag (draw · 2^24 + vertex: mesh.h's
+// mesh_max_vertices is 2^24), and 3 more FrameVertex for the vertices of a triangle that would evict each other;
+// beside it, when it fits, the frame's table of the clusters' bands (renderer.cpp). Each frame the cache takes
+// the largest power of two that the scratch holds beside the table.
 inline constexpr uint32_t min_cache_entries = 32;
 inline constexpr uint32_t cache_spare_entries = 3;
 constexpr size_t streamed_scratch_bytes(uint32_t entries) {
-  return (size_t{entries} + cache_spare_entries) * sizeof(FrameVertex) + size_t{entries} * sizeof(VertexTag);
+  return (size_t{entries} + cache_spare_entries) * sizeof(FrameVertex) + size_t{entries} * sizeof(uint32_t);
 }
+// The least scratch a streamed renderer takes, in whole 8-byte words.
+inline constexpr size_t min_streamed_scratch_bytes = (streamed_scratch_bytes(min_cache_entries) + 7) / 8 * 8;
 
 // Bytes of the band buffers: colour (width · bytes per pixel · band_height) and depth (2 · width · band_height).
 constexpr size_t band_bytes(int32_t width, int32_t band_height, PixelFormat format) {
@@ -197,7 +198,6 @@ class Renderer {
     bool inside;          // the mesh's sphere is inside the frustum
     uint32_t base;        // its first frame vertex (stored geometry)
     uint32_t reach_base;  // its first cluster's ClusterReach (streamed geometry)
-    int eye_attribute;    // where a frame vertex keeps its eye position (FrameVertex)
     MeshTransform transform;
     EyeSphere bound;      // the mesh's sphere in eye space, radius 0 when unbounded
     ConeTest cone;
