@@ -155,6 +155,18 @@ TEST_CASE("both divisors give the exact floor, and the reciprocal is within 2^-2
   }
 }
 
+TEST_CASE("Modulus gives the remainder of any 32-bit value") {
+  std::mt19937_64 rng(10);
+  for (int i = 0; i < 300000; ++i) {
+    const uint32_t d = uint32_t(rng() >> (32 + rng() % 32)) | 1u;
+    const auto a = uint32_t(rng());
+    INFO("a " << a << " d " << d);
+    REQUIRE(Modulus::of(d).of_value(a) == a % d);
+  }
+  for (const uint32_t d : {1u, 2u, 3u, 569u, 0x80000000u, 0xFFFFFFFFu})
+    for (const uint32_t a : {0u, d - 1, d, 0xFFFFFFFFu}) REQUIRE(Modulus::of(d).of_value(a) == a % d);
+}
+
 TEST_CASE("signed quotients round as floor, ceiling and round_div do") {
   std::mt19937_64 rng(10);
   for (int i = 0; i < 100000; ++i) {

@@ -113,7 +113,7 @@ TEST_CASE("a streamed renderer needs a cache of min_cache_entries, and takes the
   REQUIRE(r.init(cfg) == Status::ok);
   REQUIRE(r.begin_frame(setup) == Status::ok);
   REQUIRE(r.finish_geometry() == Status::ok);
-  // 32 KB less the table's 720 bytes (2 lines of 24 bytes for each of 15 bands): 512 entries of 56 bytes and 3
-  // spare FrameVertex of 52 (28,828 bytes); 1,024 would need 57,500.
-  CHECK(r.worker_list_words() * sizeof(uint32_t) == streamed_scratch_bytes(512));
+  // 32 KB less the table's 720 bytes (2 lines of 24 bytes for each of 15 bands): 569 entries of 56 bytes and 3
+  // spare FrameVertex of 52 (32,020 bytes); 570 would need 32,076.
+  CHECK(r.worker_list_words() * sizeof(uint32_t) == streamed_scratch_bytes(569));
 }

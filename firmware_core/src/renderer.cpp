@@ -535,7 +535,7 @@ class Renderer::StreamedGeometry {
       : r_(r), w_(w), band_(band), lines_(lines), band_index_(band_index) {
     entries_ = reinterpret_cast<FrameVertex*>(w.lists);
     tags_ = reinterpret_cast<uint32_t*>(entries_ + r.cache_entries_ + cache_spare_entries);
-    mask_ = r.cache_entries_ - 1;
+    slots_ = Modulus::of(r.cache_entries_);
   }
   void start_draw(uint32_t draw) { draw_tag_ = draw << 24; }
   FrameStats& counts() { return *counts_; }
@@ -556,7 +556,8 @@ class Renderer::StreamedGeometry {
   }
   void vertices(const uint32_t idx[3], FrameVertex* tv[3]) {
     for (int k = 0; k < 3; ++k) {
-      const uint32_t slot = idx[k] & mask_, tag = draw_tag_ | idx[k];
+      const uint32_t tag = draw_tag_ | idx[k];
+      const uint32_t slot = slots_.of_value(idx[k]);  // a run of numbers shorter than the cache: distinct entries
       FrameVertex* e = &entries_[slot];
       if (tags_[slot] != tag) {
         if ((k > 0 && tv[0] == e) || (k > 1 && tv[1] == e)) {  // held by another vertex of the triangle
@@ -617,7 +618,7 @@ class Renderer::StreamedGeometry {
   int32_t band_index_;
   FrameVertex* entries_;
   uint32_t* tags_;
-  uint32_t mask_;
+  Modulus slots_;  // the vertex number's entry
   uint32_t draw_tag_ = 0;
   FrameStats* counts_ = nullptr;
   FrameStats discarded_{};  // a cluster's triangles in the bands after its first
@@ -922,9 +923,9 @@ void Renderer::plan_streamed() {
     }
     reach_ = reach;
   }
-  cache_entries_ = min_cache_entries;
-  while (cache_entries_ < mesh_max_vertices && streamed_scratch_bytes(2 * cache_entries_) <= cache_room)
-    cache_entries_ *= 2;
+  const size_t per_entry = sizeof(FrameVertex) + sizeof(uint32_t);
+  const size_t fits = (cache_room - cache_spare_entries * sizeof(FrameVertex)) / per_entry;
+  cache_entries_ = uint32_t(fits < mesh_max_vertices ? fits : mesh_max_vertices);
 }
 
 // Each band the worker takes: the clusters that reach it, through the worker's vertex cache (emptied first: the

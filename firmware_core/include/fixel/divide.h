@@ -96,6 +96,21 @@ using Divisor = NativeDivisor;  // 64-bit cores divide 64-bit numbers in one ins
 using Divisor = ReciprocalDivisor;
 #endif
 
+// 32-bit remainders: the divide instruction where the core has one (the 64-bit cores, Cortex-M3/M4/M7, armv7ve),
+// else the reciprocal (Debian's armhf baseline would call libgcc for each).
+struct Modulus {
+  uint32_t d = 1;
+  Divisor divisor{};
+  static constexpr Modulus of(uint32_t d) { return {d, Divisor::of(d)}; }
+  constexpr uint32_t of_value(uint32_t a) const {
+#if UINTPTR_MAX > 0xFFFFFFFFu || defined(__ARM_FEATURE_IDIV)
+    return a % d;
+#else
+    return a - divisor.floor(a) * d;
+#endif
+  }
+};
+
 // Signed quotients, for |a / d| < 2^32: floor, ceiling, and rounded to nearest with ties away from zero
 // (round_div's rule). The native forms are the plain signed division and its remainder, as the compiler fuses them.
 constexpr int64_t floor_divide(int64_t a, NativeDivisor d) {

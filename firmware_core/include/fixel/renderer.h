@@ -122,11 +122,10 @@ constexpr size_t scratch_bytes(uint32_t vertices, uint32_t triangles, uint32_t c
   return (bytes + triangle_record_bytes - 1) / triangle_record_bytes * triangle_record_bytes;
 }
 
-// Streamed geometry's scratch memory: a direct-mapped cache of transformed vertices, `entries` of them (a power of
-// two, at least min_cache_entries), each a FrameVertex and a 32-bit tag (draw · 2^24 + vertex: mesh.h's
-// mesh_max_vertices is 2^24), and 3 more FrameVertex for the vertices of a triangle that would evict each other;
-// beside it, when it fits, the frame's table of the clusters' bands (renderer.cpp). Each frame the cache takes
-// the largest power of two that the scratch holds beside the table.
+// Streamed geometry's scratch memory: a direct-mapped cache of transformed vertices, `entries` of them (at least
+// min_cache_entries), each a FrameVertex and a 32-bit tag (draw · 2^24 + vertex: mesh.h's mesh_max_vertices is
+// 2^24), and 3 more FrameVertex for the vertices of a triangle that would evict each other; beside it, when it
+// fits, the frame's table of the clusters' bands (renderer.cpp). Each frame the cache takes what the table leaves.
 inline constexpr uint32_t min_cache_entries = 32;
 inline constexpr uint32_t cache_spare_entries = 3;
 constexpr size_t streamed_scratch_bytes(uint32_t entries) {
@@ -265,7 +264,7 @@ class Renderer {
   uint32_t vertex_count_ = 0;
   uint32_t triangle_count_ = 0;
   uint32_t triangle_room_ = 0;  // triangles that still fit the scratch memory (count_triangle_room())
-  uint32_t cache_entries_ = 0;  // streamed geometry's vertex cache: a power of two (finish_geometry())
+  uint32_t cache_entries_ = 0;  // streamed geometry's vertex cache (finish_geometry())
   const ClusterReach* reach_ = nullptr;  // streamed geometry's table of the clusters' bands, if it fit
 };
 
