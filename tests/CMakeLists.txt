@@ -87,24 +87,24 @@ elseif(NOT FIXEL_ARM_CXX OR NOT FIXEL_ARM_NM)
 else()
   set(board_dir ${PROJECT_SOURCE_DIR}/firmware_core/boards/cortex_m4)
   set(board_build ${CMAKE_CURRENT_BINARY_DIR}/bare_metal)
-  # The 1,000-triangle mesh both builds render: meshes/torus simplified by fixel-sim (500 vertices).
-  set(board_mesh ${board_build}/torus1k_mesh.h)
+  # The mesh both builds render from flash: the 20,000-triangle torus (10,000 vertices).
+  set(board_mesh ${board_build}/torus20k_mesh.h)
   add_custom_command(OUTPUT ${board_mesh}
                      COMMAND ${CMAKE_COMMAND} -E make_directory ${board_build}
-                     COMMAND fixel-sim mesh ${PROJECT_SOURCE_DIR}/meshes/torus.obj --faces 1000 --header ${board_mesh}
-                             --symbol torus1k_mesh
-                     DEPENDS fixel-sim ${PROJECT_SOURCE_DIR}/meshes/torus.obj)
+                     COMMAND fixel-sim mesh ${PROJECT_SOURCE_DIR}/meshes/torus-20k.obj --header ${board_mesh}
+                             --symbol torus20k_mesh
+                     DEPENDS fixel-sim ${PROJECT_SOURCE_DIR}/meshes/torus-20k.obj)
   include(${board_dir}/board_frame.cmake)
   add_executable(bare_metal_host ${board_dir}/host_main.cpp)
   target_link_libraries(bare_metal_host PRIVATE fixel_core)
   target_compile_options(bare_metal_host PRIVATE ${FIXEL_WARNINGS})
-  fixel_board_frame(bare_metal_host ${board_mesh} torus1k_mesh)
+  fixel_board_frame(bare_metal_host ${board_mesh} torus20k_mesh)
 
   add_test(NAME bare_metal_build
            COMMAND ${CMAKE_CTEST_COMMAND} --build-and-test ${board_dir} ${board_build}/build
                    --build-generator ${CMAKE_GENERATOR} --build-makeprogram ${CMAKE_MAKE_PROGRAM} --build-noclean
                    --build-options -DCMAKE_TOOLCHAIN_FILE=${PROJECT_SOURCE_DIR}/cmake/toolchains/cortex-m4.cmake
-                                   -DFIXEL_MESH_HEADER=${board_mesh} -DFIXEL_MESH_SYMBOL=torus1k_mesh
+                                   -DFIXEL_MESH_HEADER=${board_mesh} -DFIXEL_MESH_SYMBOL=torus20k_mesh
                                    -DFIXEL_WERROR=${FIXEL_WERROR})
   set_tests_properties(bare_metal_build PROPERTIES FIXTURES_SETUP bare_metal ENVIRONMENT CMAKE_BUILD_PARALLEL_LEVEL=2)
   add_test(NAME bare_metal_link_check_catches_new

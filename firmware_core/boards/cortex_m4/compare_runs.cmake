@@ -1,6 +1,7 @@
 # Runs the firmware under QEMU (mps2-an386; semihosting output goes to QEMU's stderr) and the host build of the
 # same frames, and fails unless both print the same checksum lines, with no error: firmware_core is then bit-exact
-# on the Cortex-M4.
+# on the Cortex-M4. It fails too when the firmware's RAM (bands, scratch, Renderer and the stack's reservation, as
+# it prints them) passes 64 KB.
 # Usage: cmake -DQEMU=<qemu-system-arm> -DFIRMWARE=<firmware.elf> -DHOST=<bare_metal_host> -P compare_runs.cmake
 execute_process(COMMAND ${QEMU} -machine mps2-an386 -cpu cortex-m4 -nographic -monitor none -serial null
                         -semihosting-config enable=on,target=native -kernel ${FIRMWARE}
@@ -25,3 +26,10 @@ if(NOT board_lines STREQUAL host_lines)
   message(FATAL_ERROR "the Cortex-M4 frames differ from the host's")
 endif()
 message(STATUS "the Cortex-M4 and the host render the same three frames")
+if(NOT board_out MATCHES "RAM ([0-9]+) in all")
+  message(FATAL_ERROR "the firmware printed no RAM figure")
+endif()
+if(CMAKE_MATCH_1 GREATER 65536)
+  message(FATAL_ERROR "the firmware's RAM, ${CMAKE_MATCH_1} bytes, is more than 64 KB")
+endif()
+message(STATUS "the firmware's RAM: ${CMAKE_MATCH_1} bytes, within 64 KB")

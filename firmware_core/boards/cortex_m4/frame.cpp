@@ -19,11 +19,6 @@ constexpr const char* mesh_name = FIXEL_STRING(FIXEL_MESH_SYMBOL);
 
 constexpr uint32_t mesh_vertices = baked_vertex_count(mesh_data);
 constexpr uint32_t mesh_triangles = baked_triangle_count(mesh_data);
-constexpr uint32_t clip_reserve = 64;  // triangles that may cross the near plane or guard band (as the README)
-
-// Sized at compile time for this mesh and this band layout.
-constexpr size_t scratch_size =
-    scratch_bytes(mesh_vertices, mesh_triangles, clip_reserve, band_count(frame_height, band_rows));
 
 alignas(4) uint8_t color_band[frame_width * band_rows * bytes_per_pixel(frame_format)];
 uint16_t depth_band[frame_width * band_rows];
@@ -99,6 +94,7 @@ FrameResult render_frame(Shading shading) {
   config.depth = depth_band;
   config.scratch = scratch;
   config.scratch_bytes = sizeof scratch;
+  config.geometry = Geometry::streamed;
 
   uint32_t crc = ~0u;
   Status s = renderer.init(config);
@@ -116,7 +112,7 @@ FrameResult render_frame(Shading shading) {
 
 FrameMemory frame_memory() {
   return {band_bytes(frame_width, band_rows, frame_format), sizeof scratch, sizeof(Renderer), mesh_vertices,
-          mesh_triangles, clip_reserve, uint32_t(band_count(frame_height, band_rows)), uint32_t(mesh_size)};
+          mesh_triangles, uint32_t(mesh_size)};
 }
 
 void format_result(char* out, Shading shading, const FrameResult& result) {

@@ -15,6 +15,9 @@ inline constexpr int32_t frame_width = 320;
 inline constexpr int32_t frame_height = 240;
 inline constexpr int32_t band_rows = 16;
 inline constexpr PixelFormat frame_format = PixelFormat::rgb565;
+// The geometry is streamed through this much scratch memory (renderer.h, Geometry::streamed), whatever the mesh:
+// with the bands, the Renderer and the stack, the firmware's RAM stays within 64 KB.
+inline constexpr size_t scratch_size = 24 * 1024;
 
 struct FrameResult {
   const char* error = nullptr;  // what failed (the mesh, the scratch size, a renderer Status), or nullptr
@@ -23,7 +26,7 @@ struct FrameResult {
 };
 
 // The counts in a baked mesh's header (mesh.h: vertex_count at byte 8, triangle_count at 12, little-endian), read at
-// compile time so that scratch arrays can be sized for the mesh.
+// compile time (the bench firmware sizes its stored scratch with them).
 constexpr uint32_t baked_le32(const unsigned char* p) {
   return uint32_t{p[0]} | uint32_t{p[1]} << 8 | uint32_t{p[2]} << 16 | uint32_t{p[3]} << 24;
 }
@@ -34,15 +37,15 @@ constexpr uint32_t baked_triangle_count(const unsigned char* baked) { return bak
 // start at ~0u, invert after the last band.
 void fold_band(void* user, const Band& band);
 
-// Renders the frame with one shading mode into static band buffers and scratch memory.
+// Renders the frame with one shading mode into static band buffers and scratch memory, streaming the geometry.
 FrameResult render_frame(Shading shading);
 
 // What the frame's memory is: the static buffers, and what firmware_core says the mesh needs.
 struct FrameMemory {
-  size_t band_bytes;            // colour and depth band
-  size_t scratch_bytes;         // the static scratch array: scratch_bytes(mesh_vertices, mesh_triangles, clip_reserve, bands)
-  size_t renderer_bytes;        // sizeof(Renderer)
-  uint32_t mesh_vertices, mesh_triangles, clip_reserve, bands, mesh_bytes;
+  size_t band_bytes;      // colour and depth band
+  size_t scratch_bytes;   // the static scratch array, scratch_size whatever the mesh
+  size_t renderer_bytes;  // sizeof(Renderer)
+  uint32_t mesh_vertices, mesh_triangles, mesh_bytes;
 };
 FrameMemory frame_memory();
 

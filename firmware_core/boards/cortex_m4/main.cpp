@@ -18,18 +18,18 @@ bool run() {
     ok = ok && result.error == nullptr;
   }
 
+  // RAM in all counts the stack's whole reservation, not only its peak.
   const FrameMemory m = frame_memory();
   char* out = append_decimal(append(line, "memory: bands "), m.band_bytes);
   out = append_decimal(append(out, ", scratch "), m.scratch_bytes);
-  out = append_decimal(append(out, " = scratch_bytes("), m.mesh_vertices);
-  out = append_decimal(append(out, ", "), m.mesh_triangles);
-  out = append_decimal(append(out, ", "), m.clip_reserve);
-  out = append_decimal(append(out, ", "), m.bands);
-  out = append_decimal(append(out, "), Renderer "), m.renderer_bytes);
+  out = append_decimal(append(out, ", Renderer "), m.renderer_bytes);
   out = append_decimal(append(out, ", stack peak "), stack_peak_bytes());
   out = append_decimal(append(out, " of "), stack_bytes());
-  out = append_decimal(append(out, "; mesh "), m.mesh_bytes);
-  append(out, " bytes in flash\n");
+  out = append_decimal(append(out, "; RAM "), m.band_bytes + m.scratch_bytes + m.renderer_bytes + stack_bytes());
+  out = append_decimal(append(out, " in all; mesh "), m.mesh_bytes);
+  out = append_decimal(append(out, " bytes in flash ("), m.mesh_vertices);
+  out = append_decimal(append(out, " vertices, "), m.mesh_triangles);
+  append(out, " triangles)\n");
   semihosting::write0(line);
   return ok;
 }
