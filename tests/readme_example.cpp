@@ -7,7 +7,7 @@ using namespace fixel;
 
 static uint8_t color[320 * 16 * 2];   // one 16-row band, RGB565
 static uint16_t depth[320 * 16];
-alignas(8) static uint8_t scratch[scratch_bytes(2562, 5120, 64, band_count(240, 16))];  // the mesh's counts
+alignas(8) static uint8_t scratch[24 * 1024];  // the geometry, streamed: the same for any mesh
 
 void send_band(void*, const Band& band) { /* e.g. CASET/RASET/RAMWR rows band.y_begin..band.y_end */ (void)band; }
 
@@ -18,7 +18,7 @@ int main() {
   RendererConfig cfg;
   cfg.width = 320; cfg.height = 240; cfg.format = PixelFormat::rgb565_be; cfg.band_height = 16;
   cfg.color = color; cfg.color_stride = 320 * 2; cfg.depth = depth;
-  cfg.scratch = scratch; cfg.scratch_bytes = sizeof scratch;
+  cfg.scratch = scratch; cfg.scratch_bytes = sizeof scratch; cfg.geometry = Geometry::streamed;
   if (r.init(cfg) != Status::ok) return 1;
 
   const q16 one = q16::one();

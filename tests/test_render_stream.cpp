@@ -22,7 +22,9 @@ struct Streaming {
   int threads;
 };
 // 24 KB in 16-row bands is the Cortex-M4 firmware's (firmware_core/boards/cortex_m4/frame.h).
-constexpr Streaming streamings[] = {{0, 32768, 1}, {16, 32768, 1}, {16, 24576, 1}, {16, smallest_scratch, 1}, {7, 32768, 2}};
+constexpr Streaming streamings[] = {
+    {0, 32768, 1}, {16, 32768, 1}, {16, 24576, 1}, {16, smallest_scratch, 1}, {7, 32768, 2},
+};
 
 // Frame `frame` stored in one band, then streamed each way: pixels, depth and the triangle and pixel counts equal.
 void compare(platform::Scene scene, const MeshView& mesh, int frame, const std::string& name) {

@@ -37,9 +37,6 @@ inline constexpr Case cases[] = {
     {"streamed", "standard, geometry streamed through 32 KB", Shading::gouraud, PixelFormat::rgb565, 240, false, 32768},
     {"bands16-32k", "bands16, geometry streamed through 32 KB", Shading::gouraud, PixelFormat::rgb565, 16, false,
      32768},
-    {"bands16-big", "x", Shading::gouraud, PixelFormat::rgb565, 16, false, 300000},
-    {"bands16-64k", "x", Shading::gouraud, PixelFormat::rgb565, 16, false, 65536},
-    {"streamed-big", "x", Shading::gouraud, PixelFormat::rgb565, 240, false, 300000},
     {"mesh20k-32k", "mesh20k in 16-line bands, streamed through 32 KB", Shading::gouraud, PixelFormat::rgb565, 16, true,
      32768},
 };

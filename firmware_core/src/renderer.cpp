@@ -395,6 +395,7 @@ class Renderer::StoredGeometry {
     for (int k = 0; k < 3; ++k) tv[k] = &vertices_[idx[k]];
   }
   static bool touches(const FrameVertex* const[3]) { return true; }
+  static void cluster_done(const Draw&, uint32_t) {}
   Status triangle(const Draw& d, FrameVertex* const[3], const uint32_t idx[3], const int32_t flat[3]) {
     return r_.add_triangle(d.base + idx[0], d.base + idx[1], d.base + idx[2], flat, d.index) ? Status::ok
                                                                                               : Status::scratch_full;
@@ -529,10 +530,15 @@ struct Renderer::ClusterReach {
 // vertex of a triangle whose entry another vertex of the same triangle holds takes one of the 3 spare entries, which
 // keep nothing. Phong's cached vertices are rewritten for the rasterizer when first drawn (project_phong), so a
 // clipped triangle's corners are transformed and lit again from the mesh: the same bits, for a rare case.
+//
+// A worker that draws every band in order (end_frame()'s) also narrows the table as it goes: in a cluster's first
+// band it sees every triangle the cluster keeps, and where none was clipped, the last row those reach ends the
+// cluster's bands (the sphere is looser, and a cluster its cone did not drop may keep no triangle at all).
 class Renderer::StreamedGeometry {
  public:
   StreamedGeometry(const Renderer& r, BandWorker& w, const BandBuffers& band, const BandLines& lines, int32_t band_index)
-      : r_(r), w_(w), band_(band), lines_(lines), band_index_(band_index) {
+      : r_(r), w_(w), band_(band), lines_(lines), band_index_(band_index),
+        narrows_(r.reach_ != nullptr && w.claim == nullptr && w.first == 0 && w.step == 1) {
     entries_ = reinterpret_cast<FrameVertex*>(w.lists);
     tags_ = reinterpret_cast<uint32_t*>(entries_ + r.cache_entries_ + cache_spare_entries);
     slots_ = Modulus::of(r.cache_entries_);
@@ -545,7 +551,10 @@ class Renderer::StreamedGeometry {
     if (const ClusterReach* table = r_.reach_) {
       const ClusterReach& c = table[d.reach_base + k];
       if (band_index_ < c.first_band || band_index_ > c.last_band) return SphereSide::outside;
-      counts_ = band_index_ == c.first_band ? &w_.geometry : &discarded_;
+      const bool first = band_index_ == c.first_band;
+      counts_ = first ? &w_.geometry : &discarded_;
+      narrowing_ = narrows_ && first;
+      lowest_ = int32_min;
       return c.inside ? SphereSide::inside : SphereSide::crossing;
     }
     const EyeSphere sphere = r_.cluster_bound(d, k);
@@ -570,11 +579,21 @@ class Renderer::StreamedGeometry {
       tv[k] = e;
     }
   }
-  bool touches(const FrameVertex* const tv[3]) const {
+  bool touches(const FrameVertex* const tv[3]) {
     const int32_t y0 = tv[0]->screen.y, y1 = tv[1]->screen.y, y2 = tv[2]->screen.y;
     const int32_t low = y0 < y1 ? (y0 < y2 ? y0 : y2) : (y1 < y2 ? y1 : y2);
     const int32_t high = y0 > y1 ? (y0 > y2 ? y0 : y2) : (y1 > y2 ? y1 : y2);
+    if (high > lowest_) lowest_ = high;
     return row_at_or_below(low) < band_.y_end && row_at_or_below(high) > band_.y_begin;
+  }
+  // After cluster k in the band: its last band narrowed to its kept triangles' last row (renderer.cpp above).
+  void cluster_done(const Draw& d, uint32_t k) {
+    if (!narrowing_) return;
+    narrowing_ = false;
+    ClusterReach& c = r_.reach_[d.reach_base + k];
+    const int32_t last_row = row_at_or_below(lowest_) - 1;  // int32_min when it kept none: no row
+    const int32_t last = last_row < band_.y_end ? band_index_ : int32_t(r_.band_divisor_.floor(uint32_t(last_row)));
+    if (last < c.last_band) c.last_band = uint16_t(last);
   }
   Status triangle(const Draw& d, FrameVertex* const tv[3], const uint32_t[3], const int32_t flat[3]) {
     if (d.shading == Shading::phong)
@@ -589,6 +608,7 @@ class Renderer::StreamedGeometry {
   }
   Status clipped(const Draw& d, const FrameVertex* const tv[3], const uint32_t idx[3], uint16_t planes,
                  const int32_t flat[3]) {
+    narrowing_ = false;  // the polygon's rows are not the triangle's
     FrameVertex raw[3];
     const FrameVertex* in[3] = {tv[0], tv[1], tv[2]};
     if (d.shading == Shading::phong)
@@ -616,6 +636,9 @@ class Renderer::StreamedGeometry {
   const BandBuffers& band_;
   const BandLines& lines_;
   int32_t band_index_;
+  bool narrows_;            // this worker narrows the table (it draws every band in order)
+  bool narrowing_ = false;  // in the current cluster's first band
+  int32_t lowest_ = 0;      // the largest screen y of the cluster's kept triangles so far
   FrameVertex* entries_;
   uint32_t* tags_;
   Modulus slots_;  // the vertex number's entry
@@ -711,6 +734,7 @@ Status Renderer::cluster_stage(const Draw& d, const Index* indices, Geometry& g)
     const Status s = side == SphereSide::inside ? triangle_stage<false>(d, indices, first, end, g)
                                                 : triangle_stage<true>(d, indices, first, end, g);
     if (s != Status::ok) return s;
+    g.cluster_done(d, k);
   }
   return Status::ok;
 }

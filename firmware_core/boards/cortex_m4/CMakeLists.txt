@@ -3,7 +3,7 @@
 # frame's CRC-32 through semihosting (frame.h). A project of its own, configured with the cortex-m4 toolchain:
 #
 #   cmake -S firmware_core/boards/cortex_m4 -B build-m4 -DCMAKE_TOOLCHAIN_FILE=$PWD/cmake/toolchains/cortex-m4.cmake
-#         [-DFIXEL_MESH_HEADER=torus1k_mesh.h -DFIXEL_MESH_SYMBOL=torus1k_mesh]   (default: meshes/icosphere4_mesh.h)
+#         [-DFIXEL_MESH_HEADER=torus20k_mesh.h -DFIXEL_MESH_SYMBOL=torus20k_mesh]   (default: meshes/icosphere4_mesh.h)
 #   cmake --build build-m4      # prints arm-none-eabi-size of firmware.elf
 #   qemu-system-arm -machine mps2-an386 -cpu cortex-m4 -nographic -semihosting-config enable=on,target=native \
 #                   -kernel build-m4/firmware.elf

@@ -265,7 +265,7 @@ class Renderer {
   uint32_t triangle_count_ = 0;
   uint32_t triangle_room_ = 0;  // triangles that still fit the scratch memory (count_triangle_room())
   uint32_t cache_entries_ = 0;  // streamed geometry's vertex cache (finish_geometry())
-  const ClusterReach* reach_ = nullptr;  // streamed geometry's table of the clusters' bands, if it fit
+  ClusterReach* reach_ = nullptr;  // streamed geometry's table of the clusters' bands, if it fit (in the scratch)
 };
 
 }  // namespace fixel
