@@ -71,7 +71,8 @@ struct FrameCase {
   FrameSetup setup;            // setup.lights is pointed at `lights` for the render
   std::array<Light, max_lights> lights{};
   std::vector<DrawCall> draws;
-  uint8_t scratch_share = 255;  // scratch memory as a share (of 255) of what the draws can need, at least the minimum
+  uint8_t scratch_share = 255;  // scratch memory as a share (of 255) of what the draws can need, at least the minimum;
+                                // streamed, the share of 64 KB beyond the minimum
 };
 
 struct FrameOutcome {
@@ -120,7 +121,7 @@ inline void watch_band(void* user, const Band& band) {
 }  // namespace detail
 
 // Renders the case in bands of band_height rows, checking memory and bands on the way and the statistics at the end.
-inline FrameOutcome render_watched(const FrameCase& c, int32_t band_height) {
+inline FrameOutcome render_watched(const FrameCase& c, int32_t band_height, Geometry geometry = Geometry::stored) {
   const int bpp = bytes_per_pixel(c.format);
   const int32_t stride = c.width * bpp + c.stride_padding;
   uint32_t vertices = 0, triangles = 0;
@@ -128,8 +129,9 @@ inline FrameOutcome render_watched(const FrameCase& c, int32_t band_height) {
     vertices += d.mesh.vertex_count();
     triangles += d.mesh.triangle_count();
   }
-  const size_t least = scratch_bytes(0, 0, 0);
-  const size_t most = scratch_bytes(vertices, triangles, triangles);
+  const bool streamed = geometry == Geometry::streamed;
+  const size_t least = streamed ? min_streamed_scratch_bytes : scratch_bytes(0, 0, 0);
+  const size_t most = streamed ? 65536 : scratch_bytes(vertices, triangles, triangles);
   const size_t share = least + (most - least) * c.scratch_share / 255;
 
   Guarded color(size_t(stride) * size_t(band_height));
@@ -145,6 +147,7 @@ inline FrameOutcome render_watched(const FrameCase& c, int32_t band_height) {
   config.depth = reinterpret_cast<uint16_t*>(depth.data());
   config.scratch = scratch.data();
   config.scratch_bytes = scratch.size();
+  config.geometry = geometry;
   const auto renderer = std::make_unique<Renderer>();
   FIXEL_FUZZ_CHECK(renderer->init(config) == Status::ok);
 
@@ -202,21 +205,33 @@ inline FrameOutcome render_watched(const FrameCase& c, int32_t band_height) {
   return out;
 }
 
-// Renders the case at its band height and, if that is not the whole frame, again in one band: same bits, same
-// statistics (but for the band count).
+namespace detail {
+
+// The same frame two ways: the same bits and statistics (but for the band count and the vertex counts, which
+// streamed geometry counts each time it transforms one).
+inline void check_same(const FrameOutcome& a, const FrameOutcome& b) {
+  FIXEL_FUZZ_CHECK(a.begin == b.begin && a.end == b.end && a.draws == b.draws);
+  const FrameStats& s = a.stats;
+  const FrameStats& t = b.stats;
+  FIXEL_FUZZ_CHECK(s.triangles_submitted == t.triangles_submitted && s.rejected_frustum == t.rejected_frustum &&
+                   s.rejected_backface == t.rejected_backface && s.rejected_degenerate == t.rejected_degenerate &&
+                   s.clipped == t.clipped && s.rasterized == t.rasterized);
+  FIXEL_FUZZ_CHECK(s.pixels_tested == t.pixels_tested && s.pixels_written == t.pixels_written);
+  FIXEL_FUZZ_CHECK(a.color == b.color);
+  FIXEL_FUZZ_CHECK(a.depth == b.depth);
+}
+
+}  // namespace detail
+
+// Renders the case at its band height and, if that is not the whole frame, again in one band, and streamed at its
+// band height: same bits, same statistics, wherever the stored frame had the scratch memory it needed.
 inline FrameOutcome check_frame(const FrameCase& c) {
   FrameOutcome banded = render_watched(c, c.band_height);
-  if (c.band_height == c.height) return banded;
-  const FrameOutcome whole = render_watched(c, c.height);
-  FIXEL_FUZZ_CHECK(banded.begin == whole.begin && banded.end == whole.end && banded.draws == whole.draws);
-  const FrameStats& a = banded.stats;
-  const FrameStats& b = whole.stats;
-  FIXEL_FUZZ_CHECK(a.triangles_submitted == b.triangles_submitted && a.rejected_frustum == b.rejected_frustum &&
-                   a.rejected_backface == b.rejected_backface && a.rejected_degenerate == b.rejected_degenerate &&
-                   a.clipped == b.clipped && a.rasterized == b.rasterized);
-  FIXEL_FUZZ_CHECK(a.pixels_tested == b.pixels_tested && a.pixels_written == b.pixels_written);
-  FIXEL_FUZZ_CHECK(banded.color == whole.color);
-  FIXEL_FUZZ_CHECK(banded.depth == whole.depth);
+  const FrameOutcome whole = c.band_height == c.height ? banded : render_watched(c, c.height);
+  if (c.band_height != c.height) detail::check_same(banded, whole);
+  const FrameOutcome streamed = render_watched(c, c.band_height, Geometry::streamed);
+  if (std::none_of(whole.draws.begin(), whole.draws.end(), [](Status d) { return d == Status::scratch_full; }))
+    detail::check_same(streamed, whole);
   return banded;
 }
 

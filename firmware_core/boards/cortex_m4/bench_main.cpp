@@ -91,7 +91,7 @@ void report(const bench::Case& c, const FrameStats& t, uint32_t frames, uint32_t
 }  // namespace
 
 bool run() {
-  const bench::Case* c;
+  const bench::Case* c = nullptr;
   uint32_t frames;
   if (!parse_command_line(&c, &frames)) return false;
   MeshView mesh;
