@@ -123,7 +123,8 @@ TEST_CASE("exactly scratch_bytes() for the frame's bands is enough, for every ba
     c.scratch_bytes = scratch_bytes(0, 0, 0, band_count(240, band_height)) - 1;
     REQUIRE(r.init(c) == Status::bad_config);
   }
-  static_assert(scratch_bytes(100, 200, 0, 15) % triangle_record_bytes == 0, "usable by a static array");
+  static_assert(scratch_bytes(100, 200, 0, 15) % triangle_record_bytes == 0 && scratch_bytes(100, 200, 0, 15) % 8 == 0,
+                "usable by a static array of records, or of 8-byte words");
 }
 
 TEST_CASE("frame statistics add up") {

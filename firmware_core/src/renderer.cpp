@@ -8,17 +8,16 @@
 
 namespace fixel {
 
-// A triangle after the triangle stage: indices of its frame vertices, its flat colour (flat shading), its draw
-// and the bands it touches.
+// A triangle after the triangle stage: indices of its frame vertices, its flat colour (flat shading) and the bands
+// it touches (none when last_band < first_band: it covers no pixel row, and is not binned). Its draw is the last
+// whose first_triangle it is not below: a draw's triangles are recorded together.
 struct Renderer::Triangle {
   uint32_t v[3];
   int32_t flat[3];
-  uint16_t draw;
-  uint16_t first_band;
-  uint16_t last_band;
-  uint16_t empty;  // covers no pixel row: not binned
+  uint16_t first_band, last_band;
+  bool empty() const { return last_band < first_band; }
 };
-static_assert(sizeof(Renderer::Triangle) == triangle_record_bytes, "renderer.h's scratch_bytes() counts 32 bytes");
+static_assert(sizeof(Renderer::Triangle) == triangle_record_bytes, "renderer.h's scratch_bytes() counts 28 bytes");
 
 namespace {
 
@@ -204,7 +203,7 @@ void Renderer::project_phong(FrameVertex& fv) const {
   }
 }
 
-bool Renderer::add_triangle(uint32_t i0, uint32_t i1, uint32_t i2, const int32_t flat[3], uint16_t draw) {
+bool Renderer::add_triangle(uint32_t i0, uint32_t i1, uint32_t i2, const int32_t flat[3]) {
   if (triangle_room_ == 0) return false;
   --triangle_room_;
   Triangle* t = triangle(triangle_count_++);
@@ -212,14 +211,12 @@ bool Renderer::add_triangle(uint32_t i0, uint32_t i1, uint32_t i2, const int32_t
   t->v[1] = i1;
   t->v[2] = i2;
   for (int c = 0; c < 3; ++c) t->flat[c] = flat[c];
-  t->draw = draw;
   t->first_band = t->last_band = 0;
-  t->empty = 0;
   if (bands_ > 1) bin_range(*t);  // a full frame is not binned: the rasterizer skips rows outside it itself
   return true;
 }
 
-// The bands a triangle's rows reach, or `empty` when it reaches no row of the frame.
+// The bands a triangle's rows reach, or none (empty()) when it reaches no row of the frame.
 void Renderer::bin_range(Triangle& t) const {
   const FrameVertex* fv = vertices();
   int32_t ymin = fv[t.v[0]].screen.y, ymax = ymin;
@@ -231,9 +228,13 @@ void Renderer::bin_range(Triangle& t) const {
   const int32_t last = row_at_or_below(ymax) - 1;
   const int32_t lo = first < 0 ? 0 : first;
   const int32_t hi = last >= config_.height ? config_.height - 1 : last;
-  t.empty = lo > hi;
-  t.first_band = static_cast<uint16_t>(t.empty ? 0 : band_divisor_.floor(uint32_t(lo)));
-  t.last_band = static_cast<uint16_t>(t.empty ? 0 : band_divisor_.floor(uint32_t(hi)));
+  if (lo > hi) {
+    t.first_band = 1;
+    t.last_band = 0;
+    return;
+  }
+  t.first_band = static_cast<uint16_t>(band_divisor_.floor(uint32_t(lo)));
+  t.last_band = static_cast<uint16_t>(band_divisor_.floor(uint32_t(hi)));
 }
 
 // How many more triangles fit beside the frame's vertices: taken once a draw has reserved its vertices, and again
@@ -268,6 +269,7 @@ Renderer::Draw& Renderer::start_draw(const MeshView& mesh, const Affine& mv, con
   d.culling = culling;
   d.index = static_cast<uint16_t>(draw_count_++);
   d.base = vertex_count_;
+  d.first_triangle = triangle_count_;
   d.transform = mesh_transform(mv, *mesh.header);
   d.cone = make_cone_test(mv_q16, culling);
   d.stretch = stretch_bound(mv_q16);
@@ -397,7 +399,7 @@ class Renderer::StoredGeometry {
   static bool touches(const FrameVertex* const[3]) { return true; }
   static void cluster_done(const Draw&, uint32_t) {}
   Status triangle(const Draw& d, FrameVertex* const[3], const uint32_t idx[3], const int32_t flat[3]) {
-    return r_.add_triangle(d.base + idx[0], d.base + idx[1], d.base + idx[2], flat, d.index) ? Status::ok
+    return r_.add_triangle(d.base + idx[0], d.base + idx[1], d.base + idx[2], flat) ? Status::ok
                                                                                               : Status::scratch_full;
   }
   // The polygon's vertices are added to the frame, its pieces recorded.
@@ -413,7 +415,7 @@ class Renderer::StoredGeometry {
     for (int k = 0; k < n; ++k) r_.vertices()[r_.vertex_count_++] = polygon[k];
     r_.count_triangle_room();
     const bool fits = r_.emit_fan(d, polygon, n, r_.stats_, [&](int k) {
-      return r_.add_triangle(first, first + uint32_t(k), first + uint32_t(k) + 1, flat, d.index);
+      return r_.add_triangle(first, first + uint32_t(k), first + uint32_t(k) + 1, flat);
     });
     return fits ? Status::ok : Status::scratch_full;
   }
@@ -786,12 +788,18 @@ void Renderer::clear_band(const BandBuffers& band) const {
   clear_depth(band.depth, band.color.width, band.y_end - band.y_begin);
 }
 
-bool Renderer::rasterize(uint32_t triangle_index, const BandBuffers& band, RasterCounters& counters,
+// The draw of triangle t, for triangles asked for in increasing order from `cursor` (a draw index, 0 at first).
+const Renderer::Draw& Renderer::draw_of(uint32_t t, int& cursor) const {
+  if (draw_count_ > 1) [[unlikely]]
+    while (cursor + 1 < draw_count_ && t >= draws_[cursor + 1].first_triangle) ++cursor;
+  return draws_[cursor];
+}
+
+bool Renderer::rasterize(uint32_t triangle_index, const Draw& d, const BandBuffers& band, RasterCounters& counters,
                          const WalkState* from, WalkState* to) const {
   const Triangle& t = *triangle(triangle_index);
   const FrameVertex* fv = vertices();
   const FrameVertex* const v[3] = {&fv[t.v[0]], &fv[t.v[1]], &fv[t.v[2]]};
-  const Draw& d = draws_[t.draw];
   return d.rasterizer(v, t.flat, d.raster, band, counters, from, to);
 }
 
@@ -831,14 +839,14 @@ Status Renderer::finish_geometry() {
   uint32_t* sorted = bin_end + bands;
   for (uint32_t b = 0; b < bands; ++b) bin_end[b] = 0;
   for (uint32_t t = 0; t < triangle_count_; ++t)
-    if (!triangle(t)->empty) ++bin_end[triangle(t)->first_band];
+    if (!triangle(t)->empty()) ++bin_end[triangle(t)->first_band];
   for (uint32_t b = 0, sum = 0; b < bands; ++b) {  // bin_end[b] = first slot of bin b
     const uint32_t count = bin_end[b];
     bin_end[b] = sum;
     sum += count;
   }
   for (uint32_t t = 0; t < triangle_count_; ++t)  // afterwards bin_end[b] is one past bin b's last slot
-    if (!triangle(t)->empty) sorted[bin_end[triangle(t)->first_band]++] = t;
+    if (!triangle(t)->empty()) sorted[bin_end[triangle(t)->first_band]++] = t;
   return Status::ok;
 }
 
@@ -852,8 +860,8 @@ Status Renderer::render_stored(BandWorker& w) const {
     if (takes_band(w, 0, next)) {
       const BandBuffers band = band_buffers(w, 0);
       clear_band(band);
-      for (uint32_t t = 0; t < triangle_count_; ++t)
-        if (!triangle(t)->empty) rasterize(t, band, w.counters, nullptr, nullptr);
+      int cursor = 0;  // a full frame is not binned: every triangle, in order
+      for (uint32_t t = 0; t < triangle_count_; ++t) rasterize(t, draw_of(t, cursor), band, w.counters, nullptr, nullptr);
       finish_band(w, band);
     }
     return Status::ok;
@@ -889,12 +897,17 @@ Status Renderer::render_stored(BandWorker& w) const {
     const BandBuffers band = band_buffers(w, b);
     clear_band(band);
     uint32_t saving_count = 0;
+    int cursor = 0;
     for (uint32_t k = 0, s = 0; k < active_count; ++k) {
       const uint32_t t = active[k];
+      if constexpr (!walks_kept) {  // no bookkeeping for walks a 64-bit core does not keep (raster.h)
+        rasterize(t, draw_of(t, cursor), band, w.counters, nullptr, nullptr);
+        continue;
+      }
       while (s < saved_count && saved[s].tag < t) ++s;  // walks of triangles that left the list
       const WalkState* from = s < saved_count && saved[s].tag == t ? &saved[s] : nullptr;
       WalkState* to = saving_count < w.walk_count / 2 ? &saving[saving_count] : nullptr;
-      const bool saved_walk = rasterize(t, band, w.counters, from, to);  // only into a `to` given
+      const bool saved_walk = rasterize(t, draw_of(t, cursor), band, w.counters, from, to);  // into a `to` given
       if (saved_walk && to != nullptr) {
         to->tag = t;
         ++saving_count;

@@ -104,7 +104,7 @@ using BandSink = void (*)(void* user, const Band& band);
 // Scratch memory holds a frame's geometry (layout in renderer.cpp): a FrameVertex per vertex; per triangle a
 // record and 3 words of binning; one binning word per band and one more. Constant, so that a firmware can size a
 // static array with scratch_bytes().
-inline constexpr size_t triangle_record_bytes = 32;  // Renderer::Triangle (checked in renderer.cpp)
+inline constexpr size_t triangle_record_bytes = 28;  // Renderer::Triangle (checked in renderer.cpp)
 inline constexpr size_t binning_bytes_per_triangle = 3 * sizeof(uint32_t);
 
 constexpr int32_t band_count(int32_t height, int32_t band_height) { return (height + band_height - 1) / band_height; }
@@ -112,14 +112,16 @@ constexpr int32_t band_count(int32_t height, int32_t band_height) { return (heig
 // Scratch bytes a frame needs for `vertices` and `triangles` in all its draws, of which up to `clipped_triangles`
 // cross the near plane or the guard band (each may add up to 10 vertices and 6 triangles), in `bands` bands
 // (band_count(); the default is the most any frame has). Rounded up to whole triangle records, which are placed
-// downwards from the end of the scratch memory at multiples of their size.
+// downwards from the end of the scratch memory at multiples of their size, and to whole 8-byte words: a multiple
+// of 56.
 constexpr size_t scratch_bytes(uint32_t vertices, uint32_t triangles, uint32_t clipped_triangles,
                                int32_t bands = max_target_size) {
   const size_t v = size_t{vertices} + size_t{clipped_triangles} * 10;
   const size_t t = size_t{triangles} + size_t{clipped_triangles} * 5;
   const size_t bytes = v * sizeof(FrameVertex) + t * (triangle_record_bytes + binning_bytes_per_triangle) +
                        (size_t(bands) + 1) * sizeof(uint32_t);
-  return (bytes + triangle_record_bytes - 1) / triangle_record_bytes * triangle_record_bytes;
+  constexpr size_t granule = 2 * triangle_record_bytes;  // 28 and 8 divide it
+  return (bytes + granule - 1) / granule * granule;
 }
 
 // Streamed geometry's scratch memory: a direct-mapped cache of transformed vertices, `entries` of them (at least
@@ -197,6 +199,7 @@ class Renderer {
     bool inside;          // the mesh's sphere is inside the frustum
     uint32_t base;        // its first frame vertex (stored geometry)
     uint32_t reach_base;  // its first cluster's ClusterReach (streamed geometry)
+    uint32_t first_triangle;  // its first triangle record (stored geometry)
     MeshTransform transform;
     EyeSphere bound;      // the mesh's sphere in eye space, radius 0 when unbounded
     ConeTest cone;
@@ -232,13 +235,14 @@ class Renderer {
   template <class Emit>
   bool emit_fan(const Draw& d, const FrameVertex* polygon, int n, FrameStats& stats, Emit emit) const;
   void project_phong(FrameVertex& v) const;
-  bool add_triangle(uint32_t i0, uint32_t i1, uint32_t i2, const int32_t flat[3], uint16_t draw);
+  bool add_triangle(uint32_t i0, uint32_t i1, uint32_t i2, const int32_t flat[3]);
   void bin_range(Triangle& t) const;
   void count_triangle_room();
   BandBuffers band_buffers(const BandWorker& worker, int32_t band) const;
   void clear_band(const BandBuffers& band) const;
-  bool rasterize(uint32_t triangle_index, const BandBuffers& band, RasterCounters& counters, const WalkState* from,
-                 WalkState* to) const;
+  const Draw& draw_of(uint32_t triangle_index, int& cursor) const;
+  bool rasterize(uint32_t triangle_index, const Draw& d, const BandBuffers& band, RasterCounters& counters,
+                 const WalkState* from, WalkState* to) const;
   void finish_band(BandWorker& worker, const BandBuffers& band) const;
   uint32_t* bin_ends() const;
   Status render_stored(BandWorker& worker) const;
