@@ -622,6 +622,7 @@ class Renderer::StreamedGeometry {
         }
     FrameVertex polygon[max_clip_vertices];
     const int n = r_.clip_polygon(d, in, planes, polygon, counts());
+    if (n == 0) return Status::ok;
     if (d.shading == Shading::phong)
       for (int k = 0; k < n; ++k) r_.project_phong(polygon[k]);
     r_.emit_fan(d, polygon, n, counts(), [&](int k) {
