@@ -457,19 +457,37 @@ bool below(const Projection& p, const RowLine& l, const EyeSphere& s) {
 // entirely below one a pixel below its last (the first band tests no line above, the last none below, so every
 // sphere reaches some band, and the bands it reaches are consecutive). The pixel covers a vertex's rounding many
 // times over: a triangle whose vertices all lie above the band's first row centre, or below its last, has no row
-// in it. A sphere reaching behind the eye reaches every band. `first`: the band is the first the sphere reaches,
-// which is when it lies entirely below the line a pixel below the band before.
-// An unbounded sphere (radius −1), or one reaching behind the eye, where the lines do not tell.
-bool reaches_every_band(const EyeSphere& s) {
-  return s.radius.raw < 0 || -int64_t{s.center.z.raw} - s.radius.raw <= 0;
+// in it. A sphere whose triangles may be clipped reaches every band (ClipReach). `first`: the band is the first the
+// sphere reaches, which is when it lies entirely below the line a pixel below the band before.
+
+// Where the lines do not tell: an unbounded sphere (radius −1), or one whose triangles may be clipped, as it reaches
+// the near plane or past the guard band (|x| = kx·w, |y| = ky·w: planes through the eye like the frustum's sides).
+// A clipped polygon's new vertices are interpolated in Q15.16 eye space, and close to the eye a step of it is many
+// pixels on screen: the sphere no longer bounds where they land.
+struct ClipReach {
+  const Projection* projection;
+  const GuardBand* guard;
+  int64_t x_norm, y_norm;  // |(p00, kx)| and |(p11, ky)| in Q16, rounded up
+  bool everywhere(const EyeSphere& s) const {
+    const int64_t w = -int64_t{s.center.z.raw}, r = s.radius.raw;
+    if (r < 0 || w - r < projection->near.raw) return true;
+    const int64_t x = int64_t{projection->p00.raw} * s.center.x.raw, y = int64_t{projection->p11.raw} * s.center.y.raw;
+    // kx·w − |p00·x| against r·|(p00, kx)|, in Q32: each below 2^62 (kx < 2^21, |w| < 2^31; cull.cpp's bounds).
+    return guard->kx.raw * w - (x < 0 ? -x : x) < r * x_norm || guard->ky.raw * w - (y < 0 ? -y : y) < r * y_norm;
+  }
+};
+
+ClipReach clip_reach(const Projection& p, const GuardBand& g) {
+  auto norm = [](int64_t a, int64_t b) { return int64_t{isqrt64(uint64_t(a * a) + uint64_t(b * b))} + 1; };
+  return {&p, &g, norm(p.p00.raw, g.kx.raw), norm(p.p11.raw, g.ky.raw)};
 }
 
 struct BandLines {
-  const Projection* projection;
+  const ClipReach* clip;
   RowLine top, bottom, before;
   bool reaches(const EyeSphere& s, bool& first) const {
-    if (reaches_every_band(s)) return true;
-    const Projection& p = *projection;
+    if (clip->everywhere(s)) return true;
+    const Projection& p = *clip->projection;
     const bool in = !(top.used && above(p, top, s)) && !(bottom.used && below(p, bottom, s));
     first = in && (!before.used || below(p, before, s));
     return in;
@@ -502,8 +520,9 @@ int32_t last_band_reached(const Projection& p, const RowLine* top, int32_t first
   return lo;
 }
 
-BandLines band_lines(const Projection& p, int32_t y_begin, int32_t y_end) {
-  BandLines lines{&p, {}, {}, {}};
+BandLines band_lines(const ClipReach& clip, int32_t y_begin, int32_t y_end) {
+  const Projection& p = *clip.projection;
+  BandLines lines{&clip, {}, {}, {}};
   if (y_begin > 0) {
     lines.top = row_line(p, y_begin - 1);
     lines.before = row_line(p, y_begin + 1);
@@ -937,8 +956,9 @@ void Renderer::plan_streamed() {
     auto* top = reinterpret_cast<RowLine*>(static_cast<uint8_t*>(config_.scratch) + cache_room);
     RowLine* bottom = top + bands_;
     auto* reach = reinterpret_cast<ClusterReach*>(bottom + bands_);
+    const ClipReach clip = clip_reach(projection_, guard_);
     for (int32_t b = 0; b < bands_; ++b) {
-      const BandLines lines = band_lines(projection_, b * config_.band_height,
+      const BandLines lines = band_lines(clip, b * config_.band_height,
                                          b + 1 < bands_ ? (b + 1) * config_.band_height : config_.height);
       top[b] = lines.top;
       bottom[b] = lines.bottom;
@@ -952,7 +972,7 @@ void Renderer::plan_streamed() {
         ClusterReach& r = reach[d.reach_base + k];
         r = {1, 0, side == SphereSide::inside};
         if (side == SphereSide::outside) continue;
-        const bool everywhere = reaches_every_band(sphere);
+        const bool everywhere = clip.everywhere(sphere);
         const int32_t first = everywhere ? 0 : first_band_reached(projection_, bottom, bands_, sphere);
         const int32_t last = everywhere ? bands_ - 1 : last_band_reached(projection_, top, first, bands_, sphere);
         r.first_band = uint16_t(first);
@@ -972,11 +992,12 @@ Status Renderer::render_streamed(BandWorker& w) const {
   auto* tags = reinterpret_cast<uint32_t*>(reinterpret_cast<FrameVertex*>(w.lists) + cache_entries_ +
                                            cache_spare_entries);
   for (uint32_t i = 0; i < cache_entries_; ++i) tags[i] = ~0u;  // no draw's: there are at most 16
+  const ClipReach clip = clip_reach(projection_, guard_);
   for (int32_t b = 0, next = w.first; b < bands_; ++b) {
     if (!takes_band(w, b, next)) continue;
     const BandBuffers band = band_buffers(w, b);
     clear_band(band);
-    const BandLines lines = band_lines(projection_, band.y_begin, band.y_end);
+    const BandLines lines = band_lines(clip, band.y_begin, band.y_end);
     StreamedGeometry g(*this, w, band, lines, b);
     for (int k = 0; k < draw_count_; ++k) {
       const Draw& d = draws_[k];
