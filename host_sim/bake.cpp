@@ -163,8 +163,9 @@ static_assert(sizeof(std::array<uint8_t, 4>) == 4 && sizeof(std::array<uint32_t,
 // that a cluster's vertices have neighbouring numbers, which a streamed frame's direct-mapped vertex cache keeps in
 // distinct entries (renderer.h). The triangles are rewritten, positions, normals and colours moved along; returns
 // each old vertex's new number.
-std::vector<uint32_t> number_by_first_use(std::vector<std::array<uint32_t, 3>>& triangles, std::vector<int16_t>& positions,
-                         std::vector<int16_t>& normals, std::vector<std::array<uint8_t, 4>>& colors) {
+std::vector<uint32_t> number_by_first_use(std::vector<std::array<uint32_t, 3>>& triangles,
+                                          std::vector<int16_t>& positions, std::vector<int16_t>& normals,
+                                          std::vector<std::array<uint8_t, 4>>& colors) {
   const size_t vertices = positions.size() / 3;
   constexpr uint32_t unused = std::numeric_limits<uint32_t>::max();
   std::vector<uint32_t> renumbered(vertices, unused);

@@ -165,7 +165,8 @@ void add_scene_options(CLI::App& cmd, SceneOverrides& o) {
                     shown(d.band_height, b.band_height)));
   g.add_option("--scratch", o.scratch,
                help("Bytes of geometry memory: 0 stores the frame's geometry (as much as the mesh needs), " +
-                        std::to_string(fixel::min_streamed_scratch_bytes) + " or more streams it through a vertex cache",
+                        std::to_string(fixel::min_streamed_scratch_bytes) +
+                        " or more streams it through a vertex cache",
                     "scratch", shown(d.scratch, b.scratch)));
   g.add_option("--frames", o.frames, help("Animation length, frames, 1..100000", "frames", shown(d.frames, b.frames)));
   g.add_option("--spin-y", o.spin_y_degrees,

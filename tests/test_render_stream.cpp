@@ -57,7 +57,8 @@ void compare(platform::Scene scene, const MeshView& mesh, int frame, const std::
     CHECK(b.vertices_transformed >= a.vertices_transformed);
     if (s.threads == 1) {  // whatever the mesh: the band buffers and the scratch
       const int32_t rows = s.band_height > 0 ? s.band_height : scene.height;
-      CHECK(streamed.memory_bytes() == band_bytes(scene.width, rows, streamed.setup().format) + size_t(s.scratch) / 8 * 8);
+      const size_t bands = band_bytes(scene.width, rows, streamed.setup().format);
+      CHECK(streamed.memory_bytes() == bands + size_t(s.scratch) / 8 * 8);
     }
   }
 }

@@ -557,7 +557,8 @@ struct Renderer::ClusterReach {
 // cluster's bands (the sphere is looser, and a cluster its cone did not drop may keep no triangle at all).
 class Renderer::StreamedGeometry {
  public:
-  StreamedGeometry(const Renderer& r, BandWorker& w, const BandBuffers& band, const BandLines& lines, int32_t band_index)
+  StreamedGeometry(const Renderer& r, BandWorker& w, const BandBuffers& band, const BandLines& lines,
+                   int32_t band_index)
       : r_(r), w_(w), band_(band), lines_(lines), band_index_(band_index),
         narrows_(r.reach_ != nullptr && w.claim == nullptr && w.first == 0 && w.step == 1) {
     entries_ = reinterpret_cast<FrameVertex*>(w.lists);
@@ -870,6 +871,33 @@ Status Renderer::finish_geometry() {
   return Status::ok;
 }
 
+// One band's triangles (`active`, in submission order), each going on from its walk in `saved` where the band before
+// saved one, and saving its own in `saving` while there is room: returns how many it saved. A 64-bit core keeps no
+// walks (raster.h), and no bookkeeping for them.
+uint32_t Renderer::draw_band(const uint32_t* active, uint32_t count, const BandBuffers& band, BandWorker& w,
+                             const WalkState* saved, uint32_t saved_count, WalkState* saving) const {
+  int cursor = 0;
+  if constexpr (!walks_kept) {
+    for (uint32_t k = 0; k < count; ++k)
+      rasterize(active[k], draw_of(active[k], cursor), band, w.counters, nullptr, nullptr);
+    return 0;
+  } else {
+    uint32_t saving_count = 0;
+    for (uint32_t k = 0, s = 0; k < count; ++k) {
+      const uint32_t t = active[k];
+      while (s < saved_count && saved[s].tag < t) ++s;  // walks of triangles that left the list
+      const WalkState* from = s < saved_count && saved[s].tag == t ? &saved[s] : nullptr;
+      WalkState* to = saving_count < w.walk_count / 2 ? &saving[saving_count] : nullptr;
+      const bool saved_walk = rasterize(t, draw_of(t, cursor), band, w.counters, from, to);  // into a `to` given
+      if (saved_walk && to != nullptr) {
+        to->tag = t;
+        ++saving_count;
+      }
+    }
+    return saving_count;
+  }
+}
+
 // A sweep over every band keeps the triangles touching it sorted by index (the bins merged in as their band comes,
 // those past their last band dropped), so that each band draws in submission order, as a full frame does, and ties
 // in depth resolve the same way at any band height. Each worker sweeps every band (a few instructions a triangle)
@@ -881,7 +909,8 @@ Status Renderer::render_stored(BandWorker& w) const {
       const BandBuffers band = band_buffers(w, 0);
       clear_band(band);
       int cursor = 0;  // a full frame is not binned: every triangle, in order
-      for (uint32_t t = 0; t < triangle_count_; ++t) rasterize(t, draw_of(t, cursor), band, w.counters, nullptr, nullptr);
+      for (uint32_t t = 0; t < triangle_count_; ++t)
+        rasterize(t, draw_of(t, cursor), band, w.counters, nullptr, nullptr);
       finish_band(w, band);
     }
     return Status::ok;
@@ -916,23 +945,7 @@ Status Renderer::render_stored(BandWorker& w) const {
     }
     const BandBuffers band = band_buffers(w, b);
     clear_band(band);
-    uint32_t saving_count = 0;
-    int cursor = 0;
-    for (uint32_t k = 0, s = 0; k < active_count; ++k) {
-      const uint32_t t = active[k];
-      if constexpr (!walks_kept) {  // no bookkeeping for walks a 64-bit core does not keep (raster.h)
-        rasterize(t, draw_of(t, cursor), band, w.counters, nullptr, nullptr);
-        continue;
-      }
-      while (s < saved_count && saved[s].tag < t) ++s;  // walks of triangles that left the list
-      const WalkState* from = s < saved_count && saved[s].tag == t ? &saved[s] : nullptr;
-      WalkState* to = saving_count < w.walk_count / 2 ? &saving[saving_count] : nullptr;
-      const bool saved_walk = rasterize(t, draw_of(t, cursor), band, w.counters, from, to);  // into a `to` given
-      if (saved_walk && to != nullptr) {
-        to->tag = t;
-        ++saving_count;
-      }
-    }
+    const uint32_t saving_count = draw_band(active, active_count, band, w, saved, saved_count, saving);
     WalkState* swap_walks = saved;
     saved = saving;
     saving = swap_walks;
@@ -948,7 +961,8 @@ void Renderer::plan_streamed() {
     draws_[i].reach_base = clusters;
     clusters += draws_[i].mesh.clusters ? draws_[i].mesh.cluster_count() : 1;
   }
-  const size_t table = (2 * size_t(bands_) * sizeof(RowLine) + size_t{clusters} * sizeof(ClusterReach) + 7) & ~size_t{7};
+  const size_t table_bytes = 2 * size_t(bands_) * sizeof(RowLine) + size_t{clusters} * sizeof(ClusterReach);
+  const size_t table = (table_bytes + 7) & ~size_t{7};
   size_t cache_room = config_.scratch_bytes;
   reach_ = nullptr;
   if (cache_room >= table + streamed_scratch_bytes(min_cache_entries)) {
@@ -1011,7 +1025,8 @@ Status Renderer::render_streamed(BandWorker& w) const {
 }
 
 uint32_t Renderer::worker_list_words() const {
-  if (config_.geometry == Geometry::streamed) return uint32_t(streamed_scratch_bytes(cache_entries_) / sizeof(uint32_t));
+  if (config_.geometry == Geometry::streamed)
+    return uint32_t(streamed_scratch_bytes(cache_entries_) / sizeof(uint32_t));
   return 2 * triangle_count_;
 }
 

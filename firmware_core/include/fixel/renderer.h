@@ -246,6 +246,8 @@ class Renderer {
   void finish_band(BandWorker& worker, const BandBuffers& band) const;
   uint32_t* bin_ends() const;
   Status render_stored(BandWorker& worker) const;
+  uint32_t draw_band(const uint32_t* active, uint32_t count, const BandBuffers& band, BandWorker& worker,
+                     const WalkState* saved, uint32_t saved_count, WalkState* saving) const;
   Status render_streamed(BandWorker& worker) const;
   void plan_streamed();
 
