@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "frame_checks.h"
 #include "scene_fixture.h"
 #include "scene_renderer.h"
 
@@ -42,14 +43,10 @@ void compare(platform::Scene scene, const MeshView& mesh, int frame, const std::
     REQUIRE(streamed.render(frame, got) == Status::ok);
     INFO(name << " frame " << frame << ": band height " << s.band_height << ", scratch " << s.scratch << ", "
               << s.threads << " threads");
-    REQUIRE(got.pixels == expected.pixels);
-    REQUIRE(got.depth == expected.depth);
     const FrameStats& b = streamed.stats();
-    CHECK(b.pixels_tested == a.pixels_tested);
-    CHECK(b.pixels_written == a.pixels_written);
+    test::require_same_frame(got, b, expected, a);
     CHECK(b.rows == a.rows);
     CHECK(b.triangles_submitted == a.triangles_submitted);
-    CHECK(b.rasterized == a.rasterized);
     CHECK(b.clipped == a.clipped);
     CHECK(b.rejected_backface == a.rejected_backface);
     CHECK(b.rejected_frustum == a.rejected_frustum);

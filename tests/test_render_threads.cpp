@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "band_threads.h"
+#include "frame_checks.h"
 #include "scene_fixture.h"
 #include "scene_renderer.h"
 
@@ -16,12 +17,7 @@ namespace {
 
 void require_same_frame(const platform::FrameImage& got, const FrameStats& got_stats,
                         const platform::FrameImage& expected, const FrameStats& expected_stats) {
-  REQUIRE(got.pixels == expected.pixels);
-  REQUIRE(got.depth == expected.depth);
-  REQUIRE(got_stats.pixels_tested == expected_stats.pixels_tested);
-  REQUIRE(got_stats.pixels_written == expected_stats.pixels_written);
-  REQUIRE(got_stats.pixels_depth_rejected == expected_stats.pixels_depth_rejected);
-  REQUIRE(got_stats.rasterized == expected_stats.rasterized);
+  test::require_same_frame(got, got_stats, expected, expected_stats);
   REQUIRE(got_stats.bands == expected_stats.bands);
 }
 
