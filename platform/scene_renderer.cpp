@@ -93,7 +93,8 @@ void SceneRenderer::allocate_scratch() {
   const size_t bytes = scratch_size(clip_budget_);
   scratch_ = {};  // it holds nothing between frames: only the new size need fit
   try {
-    scratch_.resize(bytes / sizeof(uint64_t));  // scratch_bytes() is a multiple of 56, the size streamed of 8
+    // Whole words: scratch_bytes() is a multiple of 56, and scratch_size() rounds a streamed size down to 8.
+    scratch_.resize(bytes / sizeof(uint64_t));
   } catch (const std::bad_alloc&) {
     throw out_of_memory(color_.size() + depth_.size() * sizeof(uint16_t) + bytes);
   }

@@ -267,7 +267,7 @@ Renderer::Draw& Renderer::start_draw(const MeshView& mesh, const Affine& mv, con
   d.mesh = mesh;
   d.shading = shading;
   d.culling = culling;
-  d.index = static_cast<uint16_t>(draw_count_++);
+  ++draw_count_;
   d.base = vertex_count_;
   d.first_triangle = triangle_count_;
   d.transform = mesh_transform(mv, *mesh.header);
@@ -399,8 +399,8 @@ class Renderer::StoredGeometry {
   static bool touches(const FrameVertex* const[3]) { return true; }
   static void cluster_done(const Draw&, uint32_t) {}
   Status triangle(const Draw& d, FrameVertex* const[3], const uint32_t idx[3], const int32_t flat[3]) {
-    return r_.add_triangle(d.base + idx[0], d.base + idx[1], d.base + idx[2], flat) ? Status::ok
-                                                                                              : Status::scratch_full;
+    const bool fits = r_.add_triangle(d.base + idx[0], d.base + idx[1], d.base + idx[2], flat);
+    return fits ? Status::ok : Status::scratch_full;
   }
   // The polygon's vertices are added to the frame, its pieces recorded.
   Status clipped(const Draw& d, const FrameVertex* const tv[3], const uint32_t[3], uint16_t planes,
@@ -453,13 +453,6 @@ bool below(const Projection& p, const RowLine& l, const EyeSphere& s) {
   return line_offset(p, l, s) < -int64_t{s.radius.raw} * l.norm;
 }
 
-// Which spheres a band's triangles can come from: not entirely above a line a pixel above its first row, nor
-// entirely below one a pixel below its last (the first band tests no line above, the last none below, so every
-// sphere reaches some band, and the bands it reaches are consecutive). The pixel covers a vertex's rounding many
-// times over: a triangle whose vertices all lie above the band's first row centre, or below its last, has no row
-// in it. A sphere whose triangles may be clipped reaches every band (ClipReach). `first`: the band is the first the
-// sphere reaches, which is when it lies entirely below the line a pixel below the band before.
-
 // Where the lines do not tell: an unbounded sphere (radius −1), or one whose triangles may be clipped, as it reaches
 // the near plane or past the guard band (|x| = kx·w, |y| = ky·w: planes through the eye like the frustum's sides).
 // A clipped polygon's new vertices are interpolated in Q15.16 eye space, and close to the eye a step of it is many
@@ -482,6 +475,12 @@ ClipReach clip_reach(const Projection& p, const GuardBand& g) {
   return {&p, &g, norm(p.p00.raw, g.kx.raw), norm(p.p11.raw, g.ky.raw)};
 }
 
+// Which spheres a band's triangles can come from: not entirely above a line a pixel above its first row, nor
+// entirely below one a pixel below its last (the first band tests no line above, the last none below, so every
+// sphere reaches some band, and the bands it reaches are consecutive). The pixel covers a vertex's rounding many
+// times over: a triangle whose vertices all lie above the band's first row centre, or below its last, has no row
+// in it. A sphere whose triangles may be clipped reaches every band (ClipReach). `first`: the band is the first the
+// sphere reaches, which is when it lies entirely below the line a pixel below the band before.
 struct BandLines {
   const ClipReach* clip;
   RowLine top, bottom, before;
@@ -720,9 +719,6 @@ Status Renderer::triangle_stage(const Draw& d, const Index* indices, uint32_t fi
   return Status::ok;
 }
 
-// The mesh's clusters in order, each dropped whole when its sphere is outside the frustum or its cone faces away
-// (cull.h), else its triangles; a mesh without clusters is one, its sphere the mesh's. A cluster inside the frustum
-// needs no outcodes.
 // Cluster k of a draw, or its whole mesh when it has no clusters (k = 0): its sphere in eye space.
 EyeSphere Renderer::cluster_bound(const Draw& d, uint32_t k) const {
   return d.mesh.clusters ? cluster_sphere(d.transform, d.stretch, d.mesh.clusters[k]) : d.bound;
@@ -1011,7 +1007,8 @@ Status Renderer::render_streamed(BandWorker& w) const {
     if (!takes_band(w, b, next)) continue;
     const BandBuffers band = band_buffers(w, b);
     clear_band(band);
-    const BandLines lines = band_lines(clip, band.y_begin, band.y_end);
+    // The lines only where there is no table: the table holds what they would tell.
+    const BandLines lines = reach_ ? BandLines{&clip, {}, {}, {}} : band_lines(clip, band.y_begin, band.y_end);
     StreamedGeometry g(*this, w, band, lines, b);
     for (int k = 0; k < draw_count_; ++k) {
       const Draw& d = draws_[k];

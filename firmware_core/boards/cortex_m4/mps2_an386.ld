@@ -7,7 +7,7 @@ MEMORY
   RAM   (rwx) : ORIGIN = 0x20000000, LENGTH = 4M
 }
 
-/* The firmware prints its measured peak (2,320 bytes, streaming the 20,000-triangle torus in Phong shading). */
+/* The firmware prints its measured peak (2,344 bytes, streaming the 20,000-triangle torus in Phong shading). */
 STACK_BYTES = 6K;
 
 ENTRY(Reset_Handler)

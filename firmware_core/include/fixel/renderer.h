@@ -39,7 +39,7 @@ enum class Status : uint8_t {
 };
 const char* status_text(Status s);
 
-// Where a frame's geometry lives between draw() and the bands (README "Memory"):
+// Where a frame's geometry lives between draw() and the bands (README "Band rendering and memory"):
 //   stored    draw() transforms, culls and clips every triangle into the scratch memory, and each band rasterizes
 //             the records that reach it: the scratch grows with the meshes (scratch_bytes());
 //   streamed  draw() only records the draw; each band walks the draws' clusters whose spheres reach its rows and
@@ -195,13 +195,12 @@ class Renderer {
     MeshView mesh;
     Shading shading;
     Culling culling;
-    uint16_t index;       // in draws_
     bool inside;          // the mesh's sphere is inside the frustum
     uint32_t base;        // its first frame vertex (stored geometry)
     uint32_t reach_base;  // its first cluster's ClusterReach (streamed geometry)
     uint32_t first_triangle;  // its first triangle record (stored geometry)
     MeshTransform transform;
-    EyeSphere bound;      // the mesh's sphere in eye space, radius 0 when unbounded
+    EyeSphere bound;      // the mesh's sphere in eye space, radius −1 when unbounded
     ConeTest cone;
     q16 stretch;          // stretch_bound() of the model-view: the clusters' spheres
     NormalMatrix normals;
