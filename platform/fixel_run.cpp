@@ -105,11 +105,9 @@ int main(int argc, char** argv) {
                            : std::make_unique<BakedMeshFile>(scene.mesh);
     install_stop_handlers();
     std::unique_ptr<Display> display = open_display(display_options);
-    // The display decides size and format: the scene is rendered as it is shown.
-    scene.width = display->width();
-    scene.height = display->height();
-    scene.pixel_format = std::string(pixel_format_names[size_t(display->format())]);
-    if (scene.band_height > scene.height) scene.band_height = 0;
+    // Said even with --quiet, which silences the reports a second: a scene drawn otherwise than it reads is news.
+    const std::string fitted = fit_scene_to_display(scene, *display, name);
+    if (!fitted.empty()) std::fprintf(stderr, "fixel-run: %s\n", fitted.c_str());
     SceneRenderer renderer(scene, mesh->view(), name, true, threads);
     if (!quiet) run.report = stderr;
     const RunResult r = run_scene(renderer, *display, run);

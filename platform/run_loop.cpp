@@ -14,6 +14,7 @@
 #include <system_error>
 
 #include "console.h"
+#include "scene_file.h"
 
 namespace fixel::platform {
 
@@ -81,6 +82,24 @@ void install_stop_handlers() {
 bool valid_frame_rate_cap(double fps) { return fps == 0 || (fps >= min_frame_rate_cap && fps <= max_frame_rate_cap); }
 
 bool stop_requested() { return stop_flag != 0; }
+
+std::string fit_scene_to_display(Scene& scene, const Display& display, const std::string& name) {
+  const std::string format(pixel_format_names[size_t(display.format())]);
+  const bool size_differs = scene.width != display.width() || scene.height != display.height();
+  const bool format_differs = scene.pixel_format != format;
+  const auto size = [](int width, int height) { return std::to_string(width) + "x" + std::to_string(height); };
+  std::string line;
+  if (size_differs || format_differs)
+    line = "drawing " + size(display.width(), display.height()) + " " + format + ", the display's " +
+           (size_differs && format_differs ? "size and format" : size_differs ? "size" : "format") +
+           ", in place of the scene's " + size(scene.width, scene.height) + " " + scene.pixel_format + " (" + name +
+           ")";
+  scene.width = display.width();
+  scene.height = display.height();
+  scene.pixel_format = format;
+  if (scene.band_height > scene.height) scene.band_height = 0;
+  return line;
+}
 
 RunResult run_scene(SceneRenderer& renderer, Display& display, const RunOptions& options) {
   const auto start = clock::now();

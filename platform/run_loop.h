@@ -2,6 +2,7 @@
 // The soak tests drive this same loop.
 #pragma once
 #include <cstdio>
+#include <string>
 
 #include "display.h"
 #include "scene_renderer.h"
@@ -34,6 +35,11 @@ struct RunResult {
 // the wake-up pipe cannot be made.
 void install_stop_handlers();
 bool stop_requested();
+
+// fixel-run draws at the display's size and in its format, so that a frame is shown as it is rendered: sets the
+// scene's width, height and pixel format to the display's (a band height beyond the new height to 0, the whole
+// frame). Returns the line that says so, naming the scene `name`, when they differed; "" when they did not.
+std::string fit_scene_to_display(Scene& scene, const Display& display, const std::string& name);
 
 // Throws std::invalid_argument for a max_fps out of range, DisplayError for a render that fails.
 RunResult run_scene(SceneRenderer& renderer, Display& display, const RunOptions& options);

@@ -505,3 +505,37 @@ TEST_CASE("a frame limit and a frame-rate cap are kept") {
   CHECK(display.frames == 5);
   CHECK(r.seconds >= 4 * 0.02 * 0.9);  // 5 frames at 50 fps take at least 4 frame periods
 }
+
+TEST_CASE("fixel-run draws at the framebuffer's size and format, and says so only when the scene's differ") {
+  TempDir dir;
+  FakeFramebuffer fb = test::fake_device(dir.path, test::rgb565, 1);
+  FakeConsole console;
+  DisplayOptions options;
+  options.fb = "/dev/fb0";
+  const std::unique_ptr<Display> display = open_framebuffer(options, fb, console);
+  const std::string drawing = "drawing 40x30 rgb565, the display's ", in = ", in place of the scene's ";
+  struct Case {
+    int width, height;
+    const char* format;
+    int band_height;
+    std::string line;
+  };
+  for (const Case& c : {
+           Case{320, 240, "xrgb8888", 16, drawing + "size and format" + in + "320x240 xrgb8888 (s.toml)"},
+           Case{320, 240, "rgb565", 64, drawing + "size" + in + "320x240 rgb565 (s.toml)"},
+           Case{40, 30, "rgb565_be", 0, drawing + "format" + in + "40x30 rgb565_be (s.toml)"},
+           Case{40, 30, "rgb565", 16, ""},
+       }) {
+    INFO(c.width << "x" << c.height << " " << c.format);
+    Scene scene = test::standard_scene();
+    scene.width = c.width;
+    scene.height = c.height;
+    scene.pixel_format = c.format;
+    scene.band_height = c.band_height;
+    CHECK(fit_scene_to_display(scene, *display, "s.toml") == c.line);
+    CHECK(scene.width == 40);
+    CHECK(scene.height == 30);
+    CHECK(scene.pixel_format == "rgb565");
+    CHECK(scene.band_height == (c.band_height > 30 ? 0 : c.band_height));  // a band taller than the frame: whole
+  }
+}
