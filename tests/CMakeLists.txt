@@ -53,12 +53,20 @@ add_test(NAME core_symbols_check_catches_new
                  ${CMAKE_CURRENT_SOURCE_DIR}/check_core_symbols.cmake)
 set_tests_properties(core_symbols_check_catches_new PROPERTIES WILL_FAIL TRUE)
 
-# The README's example of firmware use: only firmware_core and a compiled-in mesh.
+# The README's example of firmware use ("In your firmware"): only firmware_core and a compiled-in mesh.
 add_executable(readme_example readme_example.cpp)
 target_link_libraries(readme_example PRIVATE fixel_core)
 target_include_directories(readme_example PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_options(readme_example PRIVATE ${FIXEL_WARNINGS})
 add_test(NAME readme_example COMMAND readme_example)
+# The README's code is that file's, verbatim; the twin checks a doctored copy, to show the check can fail.
+set(readme_check -DREADME=${PROJECT_SOURCE_DIR}/README.md -DEXAMPLE=${CMAKE_CURRENT_SOURCE_DIR}/readme_example.cpp
+    "-DSECTION=In your firmware")
+add_test(NAME readme_example_matches COMMAND ${CMAKE_COMMAND} ${readme_check}
+         -P ${CMAKE_CURRENT_SOURCE_DIR}/check_readme_example.cmake)
+add_test(NAME readme_example_check_catches_drift COMMAND ${CMAKE_COMMAND} ${readme_check} -DDOCTOR=ON
+         -P ${CMAKE_CURRENT_SOURCE_DIR}/check_readme_example.cmake)
+set_tests_properties(readme_example_check_catches_drift PROPERTIES WILL_FAIL TRUE)
 
 # The emulated board's SPI record replayed into the panel emulator (run by tools/board-vm/run.sh).
 add_executable(panel-replay panel_replay.cpp)

@@ -1,15 +1,31 @@
-// The README's firmware example, built and run by CTest (readme_example) so that it stays true.
+// The README's firmware example ("In your firmware"), built and run by CTest (readme_example) so that it stays
+// true; readme_example_matches checks that the README's code blocks there are this file's, verbatim. After the
+// README's code, a panel_write that checks what the band sink sends, and traps on a fault: no library calls, since
+// tests/package also builds this for the bare-metal board.
 #include <fixel/renderer.h>
 
 #include "meshes/icosphere4_mesh.h"  // const array from `fixel-sim mesh ... --header`
 
 using namespace fixel;
 
-static uint8_t color[320 * 16 * 2];   // one 16-row band, RGB565
+static uint8_t color[320 * 16 * 2];   // one 16-row band, RGB565 big-endian, as SPI panels take it
 static uint16_t depth[320 * 16];
 alignas(8) static uint8_t scratch[24 * 1024];  // the geometry, streamed: the same for any mesh
+static_assert(sizeof scratch >= min_streamed_scratch_bytes);
 
-void send_band(void*, const Band& band) { /* e.g. CASET/RASET/RAMWR rows band.y_begin..band.y_end */ (void)band; }
+// The board's SPI link to the panel: the command byte with D/C low, then its data with D/C high.
+void panel_write(uint8_t command, const uint8_t* data, size_t size);
+
+// A band to an ILI9341 or ST7789 in landscape: the window of its rows (CASET, RASET), then its pixels (RAMWR),
+// whole rows, since color_stride is the row's width.
+void send_band(void*, const Band& band) {
+  const int32_t last_x = band.color->width - 1, last_y = band.y_end - 1;
+  const uint8_t columns[] = {0, 0, uint8_t(last_x >> 8), uint8_t(last_x)};
+  const uint8_t rows[] = {uint8_t(band.y_begin >> 8), uint8_t(band.y_begin), uint8_t(last_y >> 8), uint8_t(last_y)};
+  panel_write(0x2A, columns, sizeof columns);
+  panel_write(0x2B, rows, sizeof rows);
+  panel_write(0x2C, band.color->pixels, size_t(band.color->stride) * size_t(band.y_end - band.y_begin));
+}
 
 int main() {
   MeshView mesh;
@@ -40,4 +56,32 @@ int main() {
     if (t > 0x10000000) break;
   }
   return r.stats().pixels_written > 0 ? 0 : 1;
+}
+
+namespace {
+
+// What the panel has been sent: the window's rows, and the next row a frame's bands must start at.
+int32_t window_first = 0, window_last = 0, next_row = 0;
+
+int32_t word(const uint8_t* data) { return data[0] << 8 | data[1]; }
+
+void require(bool holds) {
+  if (!holds) __builtin_trap();
+}
+
+}  // namespace
+
+// The panel's side: each band a window of whole 320-pixel rows, bands top to bottom, each frame all 240 rows.
+void panel_write(uint8_t command, const uint8_t* data, size_t size) {
+  if (command == 0x2A) require(size == 4 && word(data) == 0 && word(data + 2) == 319);
+  if (command == 0x2B) {
+    require(size == 4);
+    window_first = word(data);
+    window_last = word(data + 2);
+    require(window_first == next_row && window_last >= window_first && window_last <= 239);
+  }
+  if (command == 0x2C) {
+    require(size == size_t(window_last - window_first + 1) * 320 * 2);
+    next_row = window_last == 239 ? 0 : window_last + 1;
+  }
 }
