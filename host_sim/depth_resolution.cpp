@@ -1,4 +1,4 @@
-// fixel-sim depth-resolution: the depth figures README states, measured from the real depth code.
+// fixel-sim depth-resolution: the depth figures docs/pipeline.md states, measured from the real depth code.
 #include "depth_resolution.h"
 
 #include <CLI/CLI.hpp>

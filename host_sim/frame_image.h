@@ -11,7 +11,8 @@
 
 namespace fixel::host {
 
-// A level of a channel whose largest level is `max`, widened to 8 bits: round(level · 255 / max) (README's rule).
+// A level of a channel whose largest level is `max`, widened to 8 bits: round(level · 255 / max) (docs/pipeline.md's
+// rule).
 uint8_t widen_level(uint32_t level, int32_t max);
 
 // Every pixel of the frame, widened to RGB8.

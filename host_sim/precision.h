@@ -126,7 +126,7 @@ std::vector<std::string> stale_baseline_scenes(const PrecisionBaseline& baseline
                                                const std::map<std::string, PsnrPair>& floors,
                                                const std::vector<PrecisionResult>& results);
 
-// The results as a table: aligned text for the terminal, or Markdown for README.
+// The results as a table: aligned text for the terminal, or Markdown for docs/precision.md.
 std::string precision_table_text(const std::vector<PrecisionResult>& results);
 std::string precision_table_markdown(const std::vector<PrecisionResult>& results);
 

@@ -1,5 +1,5 @@
-// The double-precision reference renderer (see reference.h): each step exactly as README's "exact rules" state it,
-// written for clarity, not speed.
+// The double-precision reference renderer (see reference.h): each step exactly as docs/pipeline.md's "exact rules"
+// state it, written for clarity, not speed.
 #include "reference.h"
 
 #include <algorithm>
@@ -37,8 +37,8 @@ double clamp01(double v) { return v > 0 ? (v < 1 ? v : 1) : 0; }
 
 // ---- depth code --------------------------------------------------------------------------------------------------
 
-// README: e = 31 - floor(log2 S) with S = 2^31 near / w. frexp gives S = f * 2^k, f in [0.5, 1), so floor(log2 S) =
-// k - 1 exactly, with no log2 rounding at powers of two.
+// docs/pipeline.md: e = 31 - floor(log2 S) with S = 2^31 near / w. frexp gives S = f * 2^k, f in [0.5, 1), so
+// floor(log2 S) = k - 1 exactly, with no log2 rounding at powers of two.
 int depth_exponent(double w, double near) {
   int k = 0;
   std::frexp(std::ldexp(near / w, 31), &k);
@@ -59,9 +59,9 @@ double edge_function(dvec2 a, dvec2 b, dvec2 p) {
   return (b.x - a.x) * (p.y - a.y) - (b.y - a.y) * (p.x - a.x);
 }
 
-// README: a top edge is horizontal with the third vertex c below it (larger screen y); a left edge is any other edge
-// with the triangle to its right. With a above b (or left of b when level), edge_function(a, b, c) is positive when
-// c is below a level edge and negative when c is right of a descending one.
+// docs/pipeline.md: a top edge is horizontal with the third vertex c below it (larger screen y); a left edge is any
+// other edge with the triangle to its right. With a above b (or left of b when level), edge_function(a, b, c) is
+// positive when c is below a level edge and negative when c is right of a descending one.
 bool is_top_left(dvec2 a, dvec2 b, dvec2 c) {
   if (b.y < a.y || (b.y == a.y && b.x < a.x)) std::swap(a, b);
   const double side = edge_function(a, b, c);
@@ -80,8 +80,8 @@ struct Lighting {
   std::vector<EyeLight> lights;
   platform::Material material;
 
-  // README lighting at eye-space point p with unit normal n; tint is the vertex colour ((1, 1, 1) without colours),
-  // which multiplies the ambient and diffuse material colours.
+  // docs/pipeline.md lighting at eye-space point p with unit normal n; tint is the vertex colour ((1, 1, 1) without
+  // colours), which multiplies the ambient and diffuse material colours.
   dvec3 shade(dvec3 p, dvec3 n, dvec3 tint) const {
     const dvec3 ma = to_dvec3(material.ambient) * tint;
     const dvec3 md = to_dvec3(material.diffuse) * tint;
@@ -121,7 +121,7 @@ Lighting eye_lighting(const platform::Scene& scene, const dmat4& view) {
 
 // ---- colour quantization -----------------------------------------------------------------------------------------
 
-// README names the 4x4 ordered-dither matrix bayer4 without listing it: this is the standard Bayer matrix.
+// docs/pipeline.md names the 4x4 ordered-dither matrix bayer4 without listing it: this is the standard Bayer matrix.
 constexpr int bayer4[4][4] = {{0, 8, 2, 10}, {12, 4, 14, 6}, {3, 11, 1, 9}, {15, 7, 13, 5}};
 
 // Largest r, g, b level of a pixel format: 31, 63, 31 for the 565 formats, 255 otherwise. The channel order in
@@ -136,8 +136,8 @@ struct Quantizer {
   std::array<int, 3> max;
   bool dither;
 
-  // README: level = round(v * max), or floor(v * max + d) with d = (bayer4[y & 3][x & 3] + 0.5) / 16 when dithering.
-  // The background is never dithered (README): `dithered` is false there.
+  // docs/pipeline.md: level = round(v * max), or floor(v * max + d) with d = (bayer4[y & 3][x & 3] + 0.5) / 16 when
+  // dithering. The background is never dithered (docs/pipeline.md): `dithered` is false there.
   std::array<int, 3> levels(dvec3 colour, int x, int y, bool dithered) const {
     const double d = (bayer4[y & 3][x & 3] + 0.5) / 16;
     std::array<int, 3> out{};
@@ -206,7 +206,7 @@ void check_inputs(const platform::Scene& scene, const HostMesh& mesh) {
 }  // namespace
 
 dmat4 reference_model_matrix(const platform::ModelTransform& model, double extra_y_degrees) {
-  // README: M = T · Rz · Ry · Rx · S; each glm call multiplies on the right.
+  // docs/pipeline.md: M = T · Rz · Ry · Rx · S; each glm call multiplies on the right.
   dmat4 m = glm::translate(dmat4(1), to_dvec3(model.translate));
   m = glm::rotate(m, glm::radians(model.rotate_degrees[2]), dvec3(0, 0, 1));
   m = glm::rotate(m, glm::radians(model.rotate_degrees[1] + extra_y_degrees), dvec3(0, 1, 0));
@@ -279,7 +279,7 @@ ReferenceFrame render_reference(const platform::Scene& scene, const HostMesh& me
   // Dithering applies to the 565 formats only.
   const Quantizer quantizer{max_level, scene.dither && max_level[1] == 63};
 
-  // ---- transforms (README "Model matrix", "Camera", "Normals")
+  // ---- transforms (docs/pipeline.md "Model matrix", "Camera", "Normals")
   const dmat4 view = glm::lookAt(to_dvec3(camera.eye), to_dvec3(camera.target),
                                      to_dvec3(platform::scaled_direction(camera.up)));  // any length, as in firmware
   const dmat4 projection =
@@ -307,7 +307,7 @@ ReferenceFrame render_reference(const platform::Scene& scene, const HostMesh& me
   frame.w.assign(pixel_count, std::numeric_limits<double>::infinity());
   frame.covered.assign(pixel_count, 0);
 
-  // README "Screen": snapped to the 1/256-pixel grid, the nearest step (ties toward +x and +y).
+  // docs/pipeline.md "Screen": snapped to the 1/256-pixel grid, the nearest step (ties toward +x and +y).
   auto snapped = [](double v) { return std::floor(v * 256 + 0.5) / 256; };
   auto to_screen = [&](const dvec4& c) {
     return std::array<double, 2>{snapped((c.x / c.w + 1) * width / 2), snapped((1 - c.y / c.w) * height / 2)};
@@ -317,7 +317,7 @@ ReferenceFrame render_reference(const platform::Scene& scene, const HostMesh& me
     const std::array<Vertex, 3> triangle{vertices[indices[0]], vertices[indices[1]], vertices[indices[2]]};
 
     // Flat: lit once, at the centroid of the unclipped eye-space triangle, with its face normal. The vertex colour
-    // there is the mean of the three (README is silent; it is the colour at the centroid).
+    // there is the mean of the three (docs/pipeline.md is silent; it is the colour at the centroid).
     dvec3 flat_colour(0);
     if (scene.shading == platform::Shading::flat) {
       const dvec3 face = glm::cross(triangle[1].eye - triangle[0].eye, triangle[2].eye - triangle[0].eye);
@@ -367,7 +367,7 @@ ReferenceFrame render_reference(const platform::Scene& scene, const HostMesh& me
             const double weight = pixel.barycentric[i] / fan[i]->clip.w / inverse_w;
             eye += weight * fan[i]->eye;
             normal += weight * fan[i]->normal;
-            tint += pixel.barycentric[i] * fan[i]->tint;  // vertex colours: screen-linear, as in Gouraud (README)
+            tint += pixel.barycentric[i] * fan[i]->tint;  // vertex colours: screen-linear, as Gouraud
           }
           shaded = lighting.shade(eye, normalize_or_zero(normal), tint);
         }

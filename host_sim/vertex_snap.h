@@ -1,11 +1,11 @@
 // Vertex snap agreement: how many of the screen coordinates firmware_core snapped its vertices to are the 1/256-pixel
-// step that exact arithmetic rounds to (README "How precise is it"; issue: at least 98%).
+// step that exact arithmetic rounds to (docs/precision.md; issue: at least 98%).
 //
 // "Exact" starts from the inputs as firmware_core holds them, so that only its arithmetic is measured: the scene's
 // positions, scales, directions and distances rounded to Q15.16 as scene setup rounds them, its angles to 2^-32 turns,
 // the baked mesh's positions dequantized (exactly, in double). From there M = T · Rz · Ry · Rx · S, the view
 // R · (p − eye) and the projection are computed in double and rounded to the nearest 1/256 pixel, ties toward +x and
-// +y, as README "Screen" says.
+// +y, as docs/pipeline.md's "Screen" says.
 #pragma once
 #include <fixel/mesh.h>
 

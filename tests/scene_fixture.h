@@ -12,7 +12,7 @@
 
 namespace fixel::test {
 
-// The standard scene of the benchmark (README "Performance"), without a mesh path.
+// The standard scene of the benchmark (docs/performance.md), without a mesh path.
 inline platform::Scene standard_scene() {
   platform::Scene s = platform::default_scene();
   s.mesh = "icosphere-4";

@@ -23,7 +23,7 @@ struct LightD {
   glm::dvec3 vector, ambient, diffuse, specular;
 };
 
-// README's lighting rule, in double.
+// docs/pipeline.md's lighting rule, in double.
 glm::dvec3 expected(const std::vector<LightD>& lights, glm::dvec3 ma, glm::dvec3 md, glm::dvec3 ms, int n,
                     glm::dvec3 normal, glm::dvec3 p) {
   glm::dvec3 sum(0);
@@ -36,7 +36,7 @@ glm::dvec3 expected(const std::vector<LightD>& lights, glm::dvec3 ma, glm::dvec3
     sum += md * l.diffuse * ndl;
     const glm::dvec3 r = 2 * ndl * normal - to;
     const double rdv = glm::dot(r, v);
-    sum += ms * l.specular * std::pow(std::max(rdv, 0.0), n);  // std::pow(0, 0) = 1, as README says
+    sum += ms * l.specular * std::pow(std::max(rdv, 0.0), n);  // std::pow(0, 0) = 1, as docs/pipeline.md says
   }
   return glm::clamp(sum, 0.0, 1.0);
 }

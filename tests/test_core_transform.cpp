@@ -233,7 +233,7 @@ TEST_CASE("to_screen follows the viewport convention with row 0 at the top") {
 
 TEST_CASE("to_screen from a Q31.32 eye point is within 2^-15 pixel of exact before it rounds") {
   // Random eye points in the frustum of random cameras and targets: each screen coordinate is the exact one
-  // rounded, but for those within 2^-15 pixel of a rounding boundary (README "How precise is it").
+  // rounded, but for those within 2^-15 pixel of a rounding boundary (docs/pipeline.md, "Fixed-point formats").
   std::mt19937 rng(12);
   std::uniform_real_distribution<double> fov(5, 170), unit(-1, 1), depth(0.1, 1000);
   const double tolerance = 256.0 / 32768;  // 2^-15 pixel in 1/256 pixels

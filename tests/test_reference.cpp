@@ -1,5 +1,6 @@
-// Tests of the double-precision reference renderer against values derived by hand or analytically from README's
-// "exact rules": coverage and the top-left rule, culling, depth order, lighting, near-plane clipping, depth code.
+// Tests of the double-precision reference renderer against values derived by hand or analytically from
+// docs/pipeline.md's "exact rules": coverage and the top-left rule, culling, depth order, lighting, near-plane
+// clipping, depth code.
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -20,8 +21,8 @@ using fixel::platform::Shading;
 namespace {
 
 // The analytic depth of a slanted surface at a pixel is the unsnapped triangle's; the reference snaps its corners to
-// 1/256 pixel (README "Screen"), which on these screens of a few dozen pixels moves w there by up to 5.3e-5 of
-// itself (measured): Approx's default 1.2e-5 is for the planes facing the camera, which the snap does not tilt.
+// 1/256 pixel (docs/pipeline.md "Screen"), which on these screens of a few dozen pixels moves w there by up to 5.3e-5
+// of itself (measured): Approx's default 1.2e-5 is for the planes facing the camera, which the snap does not tilt.
 constexpr double snap_epsilon = 1e-4;
 
 using Vec3 = std::array<double, 3>;
@@ -80,7 +81,8 @@ Scene unlit_scene(int width, int height) {
   return scene;
 }
 
-// The eye-space ray through a pixel centre, scaled to eye depth w = 1 (README screen mapping and glm::perspective).
+// The eye-space ray through a pixel centre, scaled to eye depth w = 1 (docs/pipeline.md screen mapping and
+// glm::perspective).
 Vec3 ray(const Scene& scene, double xs, double ys) {
   const double tan_half = std::tan(scene.camera.fovy_degrees * pi / 360);
   const double aspect = double(scene.width) / scene.height;
@@ -635,7 +637,7 @@ TEST_CASE("clipping: a triangle through the near plane shows its visible part, a
   }
 }
 
-TEST_CASE("depth code follows README's formula") {
+TEST_CASE("depth code follows docs/pipeline.md's formula") {
   // M for near 0.1, far 100: S(far) = 2^31 / 1000, log2 = 31 - 9.97 = 21.03, e = 31 - 21 = 10, and the largest M
   // with 2^(16-M) - 1 > 10 is 12 (2^4 - 1 = 15 > 10, 2^3 - 1 = 7 is not).
   CHECK(reference_depth_mantissa_bits(0.1, 100) == 12);

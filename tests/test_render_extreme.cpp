@@ -130,8 +130,8 @@ std::vector<ScreenPos> firmware_screen(const platform::Scene& scene, const MeshV
   return out;
 }
 
-// firmware_core's coverage is exactly README's edge rule (the reference's reference_covered_pixels) applied to the
-// screen triangles firmware_core snapped its vertices to: the rasterizer's fill rule, pixel for pixel.
+// firmware_core's coverage is exactly the edge rule of docs/pipeline.md (the reference's reference_covered_pixels)
+// applied to the screen triangles firmware_core snapped its vertices to: the rasterizer's fill rule, pixel for pixel.
 void require_exact_edge_rule(const Rendered& r, const platform::Scene& scene, const MeshView& mesh) {
   const std::vector<ScreenPos> screen = firmware_screen(scene, mesh);
   std::vector<uint8_t> expected(size_t(scene.width) * size_t(scene.height), 0);
@@ -262,8 +262,8 @@ TEST_CASE("a mesh straddling the near plane renders its part beyond it, at every
   // in front of the near plane, on it, or 0.6 radii beyond it; the inside shows through the cut (culling none).
   // At near 0.01 the radius is 0.005 and the eye-space Q15.16 step 0.3% of it, which the figures show; where the cut
   // rim shows the inside next to the outside, a pixel or two may show the other one (max error 71 to 76). Measured
-  // with vertices projected from Q31.32 and the reference snapping them (README "Screen"): 7 of the 9 cases closer
-  // than with Q15.16 eye space, near 1 at offsets 0 and 0.6 a rim pixel and a few 1-level colours further.
+  // with vertices projected from Q31.32 and the reference snapping them (docs/pipeline.md, "Screen"): 7 of the 9
+  // cases closer than with Q15.16 eye space, near 1 at offsets 0 and 0.6 a rim pixel and a few 1-level colours further.
   struct Case {
     double near, offset;
     Measured measured;
@@ -349,7 +349,7 @@ TEST_CASE("a triangle of 10^10 pixel² reaching behind the camera is clipped and
 }
 
 // Colours interpolated in screen space (Gouraud's, Phong's vertex colours) must stay so where the guard band cuts a
-// triangle: the guard band is firmware_core's own, not one of README's rules, and the reference interpolates them
+// triangle: the guard band is firmware_core's own, not a rule of docs/pipeline.md, and the reference interpolates them
 // over the whole (near-clipped) triangle. clip.cpp interpolates every attribute linearly in clip space at the guard
 // planes, right for the perspective-correct ones only. Targets one pixel wide or high clip almost every triangle there.
 // The limits are the figures measured with the guard-band intersection taking the screen-space parameter

@@ -202,7 +202,7 @@ Soak soak(const Scene& scene, const MeshView& mesh, Display& display, long frame
   return s;
 }
 
-// One line of figures, for tools/soak.sh and the README; then the checks.
+// One line of figures, for tools/soak.sh and docs/robustness.md; then the checks.
 void report_and_check(const char* name, const Soak& s, long frames, long wrong_pixels, long wrong_before) {
   char memory[200] = "memory not measured (ASan)";
   if (FIXEL_SOAK_COUNTS_MEMORY)

@@ -8,7 +8,7 @@
 #                              (-O3), the other builds RelWithDebInfo (-O2 -g), so both optimization levels are tested
 #   tidy      build/           tools/tidy.sh: clang-tidy 14 over every translation unit, clean or it fails
 #   bench     build/ and       tools/bench.sh --target all: instructions per frame of every benchmark case on x86-64,
-#             build-bench-*/   aarch64, armhf and the Cortex-M4, printed as the README's tables (figures, no
+#             build-bench-*/   aarch64, armhf and the Cortex-M4, printed as docs/performance.md's tables (figures, no
 #                              thresholds: a regression shows in the table's diff)
 # Every build treats warnings as errors (FIXEL_WERROR). Both cross suites include the precision scenes' golden
 # checksums: the output is bit-exact on all three.

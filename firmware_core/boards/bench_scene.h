@@ -1,4 +1,4 @@
-// The benchmark's scenes (README "Performance"), shared by fixel-bench (host_sim/fixel_bench.cpp) and the Cortex-M4
+// The benchmark's scenes (docs/performance.md), shared by fixel-bench (host_sim/fixel_bench.cpp) and the Cortex-M4
 // bench firmware (cortex_m4/bench_main.cpp), so that every target draws exactly the same frames.
 //
 // The standard scene: a level-4 icosphere (meshes/icosphere4_mesh.h) at (0, 0, −3) before a camera at the origin

@@ -59,7 +59,8 @@ int clip_against(Plane plane, const ClippedVertex* in, int n, ClippedVertex* out
     const int64_t da = distance(plane, a, p, g), db = distance(plane, b, p, g);
     if (da >= 0) out[count++] = a;
     if ((da >= 0) != (db >= 0)) {
-      const uint16_t linear = plane == Plane::near ? 0 : screen_linear;  // README: clip-space at the near plane
+      // Screen-linear attributes are interpolated in clip space at the near plane (docs/pipeline.md, "Clipping").
+      const uint16_t linear = plane == Plane::near ? 0 : screen_linear;
       ClippedVertex v =
           da >= 0 ? intersect(a, b, da, db, attr_count, linear) : intersect(b, a, db, da, attr_count, linear);
       if (plane == Plane::near && v.vertex.clip.w < p.near) v.vertex.clip.w = p.near;  // rounding must not put it behind

@@ -409,7 +409,7 @@ FIXEL_INLINE void WidePlanes<Span>::set_up(const SortedTriangle& t, int32_t row_
 // 2^-16 of s unless far/near passes 2^16, depth.h). WidePlanes' error grows along a span the same way, and the
 // limit of 16 pixels keeps the two alike: with 64, close-sphere's frame changed 565 level at 3 pixels (the same 3
 // that change when only the vertex colours get 3 more fraction bits: values on a rounding boundary) and its PSNR
-// fell below the floor (README "Performance").
+// fell below the floor (docs/performance.md, "The rounds so far").
 // Small: every edge spans less than 2^12 in x and y, so |area2| < 2^25, and every attribute difference fits int32
 // (s is in [1, 2^31], colours below 2^28 levels, N·s below 2^30 in magnitude; Phong's p/w are checked), so the
 // numerators (below 2^44) are two widening 32 × 32-bit multiplies on a 32-bit core, and one division by |area2|

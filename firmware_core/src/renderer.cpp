@@ -325,7 +325,7 @@ void Renderer::flat_color(const Draw& d, const FrameVertex* const tv[3], const u
   if (colors) {
     const uint8_t* const corners[3] = {colors + 4 * size_t{idx[0]}, colors + 4 * size_t{idx[1]},
                                        colors + 4 * size_t{idx[2]}};
-    tint = vertex_color_mean(corners, 3);  // the colour at the centroid (README)
+    tint = vertex_color_mean(corners, 3);  // the colour at the centroid (docs/pipeline.md)
   }
   const Rgb c = shade(d.shade, normal, centroid, colors ? &tint : nullptr);
   const ChannelMax m = channel_max(config_.format);

@@ -253,7 +253,7 @@ inline void check_triangle_alone(const RasterCase& c, int t) {
       FIXEL_FUZZ_CHECK(x >= spans[size_t(y)][0] && x < spans[size_t(y)][1]);
       for (int k = 0; k < 3; ++k) {
         if (c.shading == Shading::flat) {
-          // README: level = round(v · max), or floor(v · max + d) with the ordered-dither threshold d.
+          // docs/pipeline.md: level = round(v · max), or floor(v · max + d) with the ordered-dither threshold d.
           const int64_t offset = dithered ? dither_offset(x, y) + (1 << (color_fraction_bits - 1))
                                           : 1 << (color_fraction_bits - 1);
           FIXEL_FUZZ_CHECK(int64_t{got[k]} == (c.flat[size_t(t)][size_t(k)] + offset) >> color_fraction_bits);

@@ -51,7 +51,7 @@ inline bool row_padding_intact(const uint8_t* rows, int32_t count, int32_t strid
   return true;
 }
 
-// The level a channel value v = raw / 2^30 in [0, 1] becomes: round(v · max) (README "colour quantization").
+// The level a channel value v = raw / 2^30 in [0, 1] becomes: round(v · max) (docs/pipeline.md, "Colour quantization").
 inline uint32_t level_of(q30 v, int32_t max) {
   return uint32_t((int64_t{v.raw} * max + (int64_t{1} << 29)) >> 30);
 }

@@ -11,11 +11,11 @@
 //
 // (s << e has its top bit set, so its complement is below 2^31 and the shifted complement is 2^M − 1 − mantissa.)
 //
-// M is chosen per frame as the widest mantissa whose exponent field still holds e(far). The relative depth step is
-// then 2^−M to 2^−(M+1) of the distance everywhere: M = 12 for near = 0.1, far = 100 (ratio 1000) gives steps of
-// 1.22e-5 units at the near plane, 0.0119 in the middle and 0.0105 at the far plane (measured by
-// `fixel-sim depth-resolution`, see README). Pixels beyond the far plane (s < s_far) are discarded, which is the far
-// clip. Cost per pixel (depth_code below): a bit scan, two table loads, a shift, a subtraction and the compare.
+// M is chosen per frame as the widest mantissa whose exponent field still holds e(far). The relative depth step is then
+// 2^−M to 2^−(M+1) of the distance everywhere: M = 12 for near = 0.1, far = 100 (ratio 1000) gives steps of 1.22e-5
+// units at the near plane, 0.0119 in the middle and 0.0105 at the far plane (measured by `fixel-sim depth-resolution`,
+// docs/pipeline.md). Pixels beyond the far plane (s < s_far) are discarded, which is the far clip. Cost per pixel
+// (depth_code below): a bit scan, two table loads, a shift, a subtraction and the compare.
 #pragma once
 #include <bit>
 #include <cstdint>

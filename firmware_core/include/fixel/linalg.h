@@ -6,7 +6,7 @@
 //
 // Overflow: products accumulate in 64 bits and are rounded once, then saturated to int32 (see fixed.h).
 //
-// Models are placed with Affine (below), not mat4: block floating point, for the 2^-15 pixel README promises.
+// Models are placed with Affine (below), not mat4: block floating point, for the 2^-15 pixel docs/pipeline.md promises.
 #pragma once
 #include <bit>
 #include <cstdint>
@@ -135,9 +135,9 @@ constexpr vec3 transform_vector(const mat4& a, vec3 v) {
   return {r.x, r.y, r.z};
 }
 
-// A model transform p' = L·p + t, kept precise enough that a vertex lands within 2^-15 pixel of where exact
-// arithmetic would put it (README "How precise is it"): in mat4's Q15.16 a unit rotation is off by up to 2^-17,
-// which is up to 1/256 pixel a unit of model at 90 pixels a unit.
+// A model transform p' = L·p + t, kept precise enough that a vertex lands within 2^-15 pixel of where exact arithmetic
+// would put it (docs/pipeline.md, "Fixed-point formats"): in mat4's Q15.16 a unit rotation is off by up to 2^-17, which
+// is up to 1/256 pixel a unit of model at 90 pixels a unit.
 //
 // L is block floating point, so that any scale keeps 30 bits: Q1.30 mantissas sharing a power of two,
 // L = m · 2^exponent / 2^30, the largest |m| in [2^29, 2^30) (all zero for a zero L). t is Q31.32 (int64), held

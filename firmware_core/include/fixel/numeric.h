@@ -8,7 +8,8 @@
 //   isqrt64(u64)       exact: floor(sqrt(x))
 //   rsqrt64(u64)       relative error < 2^-28 (8-bit seed table and two Newton steps)
 //   sin / cos(Angle)   |error| < 4e-9 (measured 3.0e-9), a few steps of Q1.30 (512-entry quarter-wave table in Q1.30, then the
-//                      angle sum with the rest's Taylor terms: setup precise enough for README's 2^-15 pixel)
+//                      angle sum with the rest's Taylor terms: setup precise enough for the 2^-15 pixel of
+//                      docs/pipeline.md)
 //   pow_q30(x, n)      |error| <= n * 2^-30 for x in [0, 1] (binary exponentiation, each product rounded once)
 #pragma once
 #include <bit>

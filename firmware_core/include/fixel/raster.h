@@ -18,9 +18,9 @@
 //   practice and the pack needs no clamp (raster.cpp has the derivation).
 //
 // Interpolation: s = near/w (depth) is linear in screen space. Gouraud colours are interpolated linearly in screen
-// space (README "exact rules"). Phong interpolates N·s and p/w, both linear in screen space: normalizing them gives
-// exactly the perspective-correct normal and view direction, with no division per pixel. Attributes are set up once
-// per triangle as gradients, in one of two forms (raster.cpp):
+// space (docs/pipeline.md, "The exact rules"). Phong interpolates N·s and p/w, both linear in screen space:
+// normalizing them gives exactly the perspective-correct normal and view direction, with no division per pixel.
+// Attributes are set up once per triangle as gradients, in one of two forms (raster.cpp):
 // - a small triangle (every edge under 16 pixels in x and y: most of a mesh's) keeps 32-bit state: gradients in
 //   whole units, at each pixel centre the plane through its top vertex with those gradients, rounded, taken once
 //   and then stepped by whole gradients, modulo 2^32 (error: half a unit, plus half a unit per pixel of distance

@@ -39,7 +39,7 @@ enum class Status : uint8_t {
 };
 const char* status_text(Status s);
 
-// Where a frame's geometry lives between draw() and the bands (README "Band rendering and memory"):
+// Where a frame's geometry lives between draw() and the bands (docs/pipeline.md, "Band rendering and memory"):
 //   stored    draw() transforms, culls and clips every triangle into the scratch memory, and each band rasterizes
 //             the records that reach it: the scratch grows with the meshes (scratch_bytes());
 //   streamed  draw() only records the draw; each band walks the draws' clusters whose spheres reach its rows and

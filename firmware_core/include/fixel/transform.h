@@ -140,8 +140,8 @@ struct ScreenPos {
 };
 // For w >= near and clip |x|, |y| <= w · (guard band factor, at most 17): the clip stage guarantees both before it
 // calls this (a vertex it passes may be a rounding step of Q15.16 beyond either). x_s = width·128 + F · x/w and
-// y_s = height·128 − F · y/w in 1/256 pixel, each rounded to nearest (ties toward +x and +y: README
-// "Screen"), and s rounded to nearest.
+// y_s = height·128 − F · y/w in 1/256 pixel, each rounded to nearest (ties toward +x and +y:
+// docs/pipeline.md, "Screen"), and s rounded to nearest.
 //
 // Why it is within 2^-15 pixel of exact. x_s − width·128 = F · x/w = x / (w / F), and w / F is one 32 × 32-bit
 // multiply once w is brought to the scale where it is in [2^31, 2^32): W = floor(w · 2^-n), then
