@@ -1,5 +1,6 @@
 cmake_minimum_required(VERSION 3.25)
-project(fixel CXX)
+include(firmware_core/cmake/version.cmake)  # FIXEL_VERSION, from firmware_core/include/fixel/version.h
+project(fixel VERSION ${FIXEL_VERSION} LANGUAGES CXX)
 
 # Fixel: a fixed-point, allocation-free 3D renderer for small devices.
 #   firmware_core/  the device pipeline (freestanding C++20, no dependencies)

@@ -8,6 +8,8 @@
 #include <cstdio>
 #include <memory>
 
+#include <fixel/version.h>
+
 #include "band_threads.h"
 #include "scene_file.h"
 
@@ -113,6 +115,7 @@ class TomlConfig final : public CLI::Config {
 }  // namespace
 
 std::optional<int> parse_command_line(CLI::App& app, int argc, const char* const* argv, const char* program) {
+  app.set_version_flag("--version", std::string(program) + " " + fixel::version_string, "Print the version and exit");
   apply_conventions(app);
   try {
     app.parse(argc, argv);

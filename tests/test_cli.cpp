@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include <fixel/version.h>
+
 #include "temp_dir.h"
 #include "tool_command.h"
 
@@ -120,6 +122,17 @@ TEST_CASE("fixel-sim: a bad file and a failed comparison exit 1, help 0") {
   CHECK(r.status == 1);  // compare's own failure, not a usage error
   CHECK(run(dir.path, "fixel-sim", {"--help"}).status == 0);
   CHECK(run(dir.path, "fixel-sim", {"render", "--help"}).status == 0);
+}
+
+TEST_CASE("--version prints the tool's name and firmware_core's version, and exits 0") {
+  TempDir dir;
+  for (const std::string tool : {"fixel-sim", "fixel-run", "fixel-bench"}) {
+    const ToolRun r = run(dir.path, tool, {"--version"});
+    INFO(tool << ": " << r.err);
+    CHECK(r.status == 0);
+    CHECK(r.out == tool + " " + fixel::version_string + "\n");
+    CHECK(r.err.empty());
+  }
 }
 
 TEST_CASE("fixel-sim render --help states the defaults the built-in scene uses") {
