@@ -146,3 +146,7 @@ if(CMAKE_CROSSCOMPILING AND CMAKE_SYSTEM_PROCESSOR STREQUAL "aarch64")
     message(STATUS "qemu-system-aarch64 not found: no emulated-board test (apt-get install qemu-system-arm)")
   endif()
 endif()
+
+if(NOT CMAKE_CROSSCOMPILING AND NOT FIXEL_SANITIZE)
+  add_subdirectory(package)
+endif()

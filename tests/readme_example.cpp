@@ -8,13 +8,13 @@ using namespace fixel;
 static uint8_t color[320 * 16 * 2];   // one 16-row band, RGB565
 static uint16_t depth[320 * 16];
 alignas(8) static uint8_t scratch[24 * 1024];  // the geometry, streamed: the same for any mesh
+static Renderer r;                              // 13 KB: static, not on a microcontroller's small stack
 
 void send_band(void*, const Band& band) { /* e.g. CASET/RASET/RAMWR rows band.y_begin..band.y_end */ (void)band; }
 
 int main() {
   MeshView mesh;
   if (validate_mesh(icosphere4_mesh, icosphere4_mesh_size, &mesh) != MeshError::ok) return 1;
-  Renderer r;
   RendererConfig cfg;
   cfg.width = 320; cfg.height = 240; cfg.format = PixelFormat::rgb565_be; cfg.band_height = 16;
   cfg.color = color; cfg.color_stride = 320 * 2; cfg.depth = depth;
