@@ -38,6 +38,13 @@ endif()
 # libFuzzer targets (tests/fuzz): needs clang; combine with FIXEL_SANITIZE, as tools/test.sh's sanitize build does.
 option(FIXEL_FUZZ "Build the libFuzzer targets in tests/fuzz (clang only)" OFF)
 
+# Bare metal (cmake --preset cortex-m4): no host, so no platform layer, tools or tests; the board's project builds
+# firmware_core its own way (one pixel format compiled in) with its firmware.
+if(CMAKE_SYSTEM_NAME STREQUAL "Generic")
+  add_subdirectory(firmware_core/boards/cortex_m4)
+  return()
+endif()
+
 enable_testing()
 add_subdirectory(firmware_core)
 add_subdirectory(platform)

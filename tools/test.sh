@@ -10,34 +10,31 @@
 #   bench     build/ and       tools/bench.sh --target all: instructions per frame of every benchmark case on x86-64,
 #             build-bench-*/   aarch64, armhf and the Cortex-M4, printed as the README's tables (figures, no
 #                              thresholds: a regression shows in the table's diff)
+# The builds are CMakePresets.json's presets default, fuzz, armhf and arm64 (native is `cmake --preset default`).
 # Every build treats warnings as errors (FIXEL_WERROR). Both cross suites include the precision scenes' golden
 # checksums: the output is bit-exact on all three.
 #   tools/test.sh [native|sanitize|armhf|arm64|tidy|bench]...    (no argument: all six, in that order)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=$(nproc)
-run() {  # DIR CMAKE-ARGS...
-  local dir=$1
+run() {  # PRESET [CMAKE-ARGS...]: configure, build and test with CMakePresets.json's presets of that name
+  local preset=$1
   shift
-  cmake -S . -B "$dir" -DFIXEL_WERROR=ON "$@" >/dev/null
-  cmake --build "$dir" -j"$jobs"
-  ctest --test-dir "$dir" --output-on-failure -j"$jobs"
+  cmake --preset "$preset" -DFIXEL_WERROR=ON "$@" >/dev/null
+  cmake --build --preset "$preset" -j"$jobs"
+  ctest --preset "$preset" -j"$jobs"
 }
 builds=("$@")
 [ ${#builds[@]} -gt 0 ] || builds=(native sanitize armhf arm64 tidy bench)
 for v in "${builds[@]}"; do
   case $v in
-    native) run build -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFIXEL_SANITIZE=OFF ;;
+    native) run default ;;
     sanitize)  # clang, for libFuzzer; a build tree configured with another compiler is made afresh
       grep -qs 'CMAKE_CXX_COMPILER:.*clang' build-sanitize/CMakeCache.txt || rm -rf build-sanitize
-      CC=clang-14 CXX=clang++-14 run build-sanitize -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFIXEL_SANITIZE=ON \
-        -DFIXEL_FUZZ=ON -DFIXEL_FUZZ_SECONDS="${FIXEL_FUZZ_SECONDS:-60}" ;;
+      run fuzz -DFIXEL_FUZZ_SECONDS="${FIXEL_FUZZ_SECONDS:-60}" ;;
     armhf | arm64)
       tools/cross/sysroot.sh "$v" "build-sysroot/$v"
-      type=RelWithDebInfo
-      [ "$v" = arm64 ] && type=Release
-      run "build-$v" -DCMAKE_BUILD_TYPE=$type -DCMAKE_TOOLCHAIN_FILE="cmake/toolchains/$v.cmake" \
-        -DFIXEL_SYSROOT="$PWD/build-sysroot/$v" ;;
+      run "$v" ;;
     tidy) tools/tidy.sh build ;;
     bench) tools/bench.sh --target all build ;;
     *) echo "tools/test.sh: unknown build '$v' (native, sanitize, armhf, arm64, tidy or bench)" >&2; exit 2 ;;
