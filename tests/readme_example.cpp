@@ -12,6 +12,7 @@ static uint8_t color[320 * 16 * 2];   // one 16-row band, RGB565 big-endian, as 
 static uint16_t depth[320 * 16];
 alignas(8) static uint8_t scratch[24 * 1024];  // the geometry, streamed: the same for any mesh
 static_assert(sizeof scratch >= min_streamed_scratch_bytes);
+static Renderer r;                              // 13 KB: static, not on a microcontroller's small stack
 
 // The board's SPI link to the panel: the command byte with D/C low, then its data with D/C high.
 void panel_write(uint8_t command, const uint8_t* data, size_t size);
@@ -30,7 +31,6 @@ void send_band(void*, const Band& band) {
 int main() {
   MeshView mesh;
   if (validate_mesh(icosphere4_mesh, icosphere4_mesh_size, &mesh) != MeshError::ok) return 1;
-  Renderer r;
   RendererConfig cfg;
   cfg.width = 320; cfg.height = 240; cfg.format = PixelFormat::rgb565_be; cfg.band_height = 16;
   cfg.color = color; cfg.color_stride = 320 * 2; cfg.depth = depth;
