@@ -513,17 +513,19 @@ TEST_CASE("fixel-run draws at the framebuffer's size and format, and says so onl
   DisplayOptions options;
   options.fb = "/dev/fb0";
   const std::unique_ptr<Display> display = open_framebuffer(options, fb, console);
-  const std::string drawing = "drawing 40x30 rgb565, the display's ", in = ", in place of the scene's ";
   struct Case {
     int width, height;
     const char* format;
     int band_height;
-    std::string line;
+    const char* line;
   };
   for (const Case& c : {
-           Case{320, 240, "xrgb8888", 16, drawing + "size and format" + in + "320x240 xrgb8888 (s.toml)"},
-           Case{320, 240, "rgb565", 64, drawing + "size" + in + "320x240 rgb565 (s.toml)"},
-           Case{40, 30, "rgb565_be", 0, drawing + "format" + in + "40x30 rgb565_be (s.toml)"},
+           Case{320, 240, "xrgb8888", 16,
+                "drawing 40x30 rgb565, the display's size and format, in place of the scene's 320x240 xrgb8888 (s)"},
+           Case{320, 240, "rgb565", 64,
+                "drawing 40x30 rgb565, the display's size, in place of the scene's 320x240 rgb565 (s)"},
+           Case{40, 30, "rgb565_be", 0,
+                "drawing 40x30 rgb565, the display's format, in place of the scene's 40x30 rgb565_be (s)"},
            Case{40, 30, "rgb565", 16, ""},
        }) {
     INFO(c.width << "x" << c.height << " " << c.format);
@@ -532,7 +534,7 @@ TEST_CASE("fixel-run draws at the framebuffer's size and format, and says so onl
     scene.height = c.height;
     scene.pixel_format = c.format;
     scene.band_height = c.band_height;
-    CHECK(fit_scene_to_display(scene, *display, "s.toml") == c.line);
+    CHECK(fit_scene_to_display(scene, *display, "s") == c.line);
     CHECK(scene.width == 40);
     CHECK(scene.height == 30);
     CHECK(scene.pixel_format == "rgb565");
