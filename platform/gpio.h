@@ -1,9 +1,10 @@
 // GPIO output lines (a panel's D/C, reset and backlight), behind a small interface so the panel driver can be tested
-// with recording lines and so another libgpiod API could be bound here without touching its users.
+// with recording lines, and so that both libgpiod APIs are bound here (below) without touching its users.
 //
-// The binding is libgpiod 1.6 (Debian 12); every libgpiod call is in gpio.cpp. libgpiod 2 changed the API (chips by
-// path, line requests built from settings objects), so a binding for it would be a second gpio.cpp chosen by CMake
-// from the pkg-config version.
+// Two bindings, one compiled (platform/CMakeLists.txt picks it from libgpiod's pkg-config version): gpio_v1.cpp for
+// libgpiod 1.6 (Debian 12), gpio_v2.cpp for libgpiod 2 (Debian 13, Raspberry Pi OS), whose API is another (chips by
+// path, line requests built from settings objects). Every libgpiod call is in those two; every message they give is
+// in gpio_errors.cpp, so both read alike.
 #pragma once
 #include <memory>
 #include <string>
@@ -17,7 +18,7 @@ class OutputLine {
 };
 
 // A GPIO chip: "gpiochip0", "0" or "/dev/gpiochip0". Lines requested from it are released when their OutputLine is
-// destroyed; they keep the chip open, so they may outlive the GpioChip object. Failures throw DisplayError naming the
+// destroyed; they may outlive the GpioChip object. Failures throw DisplayError naming the
 // chip and what to do (no such chip, permission, no such line, line in use by another consumer).
 class GpioChip {
  public:
@@ -28,7 +29,7 @@ class GpioChip {
 
   std::unique_ptr<OutputLine> request_output(unsigned line, bool initial);
 
-  struct Handle;  // the open chip (gpio.cpp)
+  struct Handle;  // the open chip (gpio_v1.cpp, gpio_v2.cpp)
 
  private:
   std::shared_ptr<Handle> chip_;
