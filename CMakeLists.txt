@@ -37,11 +37,16 @@ endif()
 # libFuzzer targets (tests/fuzz): needs clang; combine with FIXEL_SANITIZE, as tools/test.sh's sanitize build does.
 option(FIXEL_FUZZ "Build the libFuzzer targets in tests/fuzz (clang only)" OFF)
 
+# The test suite needs Catch2 2.x and more (tools/deps.sh tests); a board building only the programs goes without.
+option(FIXEL_TESTS "Build the test suite (tests/)" ON)
+
 enable_testing()
 add_subdirectory(firmware_core)
 add_subdirectory(platform)
 add_subdirectory(host_sim)
-add_subdirectory(tests)
+if(FIXEL_TESTS)
+  add_subdirectory(tests)
+endif()
 if(FIXEL_FUZZ)
   add_subdirectory(tests/fuzz)
 endif()

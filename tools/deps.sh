@@ -1,21 +1,43 @@
 #!/usr/bin/env bash
-# Installs the Debian 12 packages that the build and the whole test suite need: the host libraries, the armhf and
-# arm64 cross compilers with qemu-user (cross suites), arm-none-eabi (bare metal), qemu-system-arm (the emulated
-# board), clang-14 with libFuzzer and clang-tidy-14 (the sanitizer and fuzz build, tools/tidy.sh), glib for the
-# QEMU counting plugin (tools/qemu-plugin, tools/bench.sh). The cross builds'
-# own libraries are not installed but unpacked by tools/cross/sysroot.sh, which needs the two foreign architectures
-# known to dpkg and apt (added here). Used by tools/setup.sh and .ci/run.
+# Installs the Debian packages the project needs, in three nested sets:
+#   tools/deps.sh board   building and running fixel-run, fixel-sim and fixel-bench (configured -DFIXEL_TESTS=OFF):
+#                         what an arm64 or armhf board needs (tools/setup.sh on one). Only -dev names, which
+#                         pull the runtime libraries in: libgpiod-dev is libgpiod 1.6 on Debian 12 and libgpiod 2
+#                         (runtime libgpiod3) on Debian 13 / Raspberry Pi OS, both bound (platform/gpio_v*.cpp).
+#   tools/deps.sh tests   board, and the native test suite: Catch2 2.x, the assimp test models (test_mesh_io).
+#   tools/deps.sh dev     (the default) tests, and the rest of tools/test.sh on Debian 12: the armhf and arm64 cross
+#                         compilers with qemu-user (cross suites), arm-none-eabi (bare metal), qemu-system-arm with
+#                         kmod, cpio and xz (the emulated board), clang-14 with libFuzzer and clang-tidy-14 (the
+#                         sanitizer and fuzz build, tools/tidy.sh), valgrind and glib for the benchmarks and QEMU's
+#                         counting plugin (tools/bench.sh, tools/qemu-plugin). The cross builds' own libraries are
+#                         not installed but unpacked by tools/cross/sysroot.sh, which needs the two foreign
+#                         architectures known to dpkg and apt (added here, for dev only).
+# Used by tools/setup.sh and .ci/run (dev).
 set -euo pipefail
+set_name=${1:-dev}
+board=(build-essential cmake pkg-config libgpiod-dev libtomlplusplus-dev libcli11-dev nlohmann-json3-dev libpng-dev
+  libopenmesh-dev libglm-dev)
+tests=(catch2 assimp-testmodels)
+dev=(
+  crossbuild-essential-armhf crossbuild-essential-arm64 qemu-user
+  gcc-arm-none-eabi libstdc++-arm-none-eabi-newlib binutils-arm-none-eabi
+  qemu-system-arm kmod cpio xz-utils
+  clang-14 libclang-rt-14-dev clang-tidy-14
+  valgrind libglib2.0-dev
+  # packaging checks (the Debian packages CPack makes) go here
+)
+case $set_name in
+  board) packages=("${board[@]}") ;;
+  tests) packages=("${board[@]}" "${tests[@]}") ;;
+  dev) packages=("${board[@]}" "${tests[@]}" "${dev[@]}") ;;
+  *) echo "usage: tools/deps.sh [board|tests|dev]" >&2; exit 2 ;;
+esac
 sudo=""
 [ "$(id -u)" -eq 0 ] || sudo="sudo"
 export DEBIAN_FRONTEND=noninteractive
-$sudo dpkg --add-architecture armhf
-$sudo dpkg --add-architecture arm64
+if [ "$set_name" = dev ]; then
+  $sudo dpkg --add-architecture armhf
+  $sudo dpkg --add-architecture arm64
+fi
 $sudo apt-get update -qq
-$sudo apt-get install -y -qq --no-install-recommends \
-  build-essential cmake pkg-config catch2 libglm-dev libopenmesh-dev libpng-dev libcli11-dev libtomlplusplus-dev \
-  nlohmann-json3-dev libgpiod-dev assimp-testmodels valgrind libglib2.0-dev \
-  crossbuild-essential-armhf crossbuild-essential-arm64 qemu-user \
-  gcc-arm-none-eabi libstdc++-arm-none-eabi-newlib binutils-arm-none-eabi \
-  qemu-system-arm kmod cpio xz-utils \
-  clang-14 libclang-rt-14-dev clang-tidy-14 >/dev/null
+$sudo apt-get install -y -qq --no-install-recommends "${packages[@]}" >/dev/null
