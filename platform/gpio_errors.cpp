@@ -26,9 +26,11 @@ std::string chip_path(const std::string& name) {
 std::string line_name(const std::string& chip, unsigned line) { return chip + ": line " + std::to_string(line); }
 
 void chip_open_failed(const std::string& chip, int err) {
-  if (err == ENOENT)
-    throw DisplayError(chip + ": no such GPIO chip — list the chips with gpiodetect (package gpiod)");
+  const std::string list = " — list the chips with gpiodetect (package gpiod)";
+  if (err == ENOENT) throw DisplayError(chip + ": no such GPIO chip" + list);
   if (permission_error(err)) throw DisplayError(chip + ": permission denied — " + group_gpio_hint());
+  // A file that is not a GPIO chip: libgpiod 1.6 says ENOTTY, 2.x ENODEV for another subsystem's character device.
+  if (err == ENOTTY || err == ENODEV) throw DisplayError(chip + ": not a usable GPIO chip (not a GPIO device)" + list);
   throw DisplayError(chip + ": not a usable GPIO chip (" + std::strerror(err) + ")");
 }
 

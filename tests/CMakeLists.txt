@@ -146,3 +146,19 @@ if(CMAKE_CROSSCOMPILING AND CMAKE_SYSTEM_PROCESSOR STREQUAL "aarch64")
     message(STATUS "qemu-system-aarch64 not found: no emulated-board test (apt-get install qemu-system-arm)")
   endif()
 endif()
+
+# gpio-probe: a chip's lines requested through this build's GPIO binding, the message printed (for the test below).
+add_executable(gpio-probe gpio_probe.cpp)
+target_link_libraries(gpio-probe PRIVATE fixel_platform)
+target_compile_options(gpio-probe PRIVATE ${FIXEL_WARNINGS})
+
+# The libgpiod 2 binding, where the machine's libgpiod is 1.x (Debian 12): built against libgpiod 2 from Debian's
+# source package (downloaded once into the build tree) and compared with this build's (tests/gpio_libgpiod2.cmake).
+if(NOT CMAKE_CROSSCOMPILING AND NOT FIXEL_SANITIZE AND LIBGPIOD_VERSION VERSION_LESS 2)
+  add_test(NAME gpio_libgpiod2_build
+           COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DTREE=${CMAKE_BINARY_DIR}/gpiod2/build
+                   -DGPIOD_DIR=${CMAKE_BINARY_DIR}/gpiod2 -DGENERATOR=${CMAKE_GENERATOR}
+                   -DCXX=${CMAKE_CXX_COMPILER} -DNM=${CMAKE_NM} -DPROBE_V1=$<TARGET_FILE:gpio-probe>
+                   -DWERROR=${FIXEL_WERROR} -P ${CMAKE_CURRENT_SOURCE_DIR}/gpio_libgpiod2.cmake)
+  set_tests_properties(gpio_libgpiod2_build PROPERTIES TIMEOUT 900 PROCESSORS 2)
+endif()
