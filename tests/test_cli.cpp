@@ -124,7 +124,7 @@ TEST_CASE("fixel-sim: a bad file and a failed comparison exit 1, help 0") {
   CHECK(run(dir.path, "fixel-sim", {"render", "--help"}).status == 0);
 }
 
-TEST_CASE("--version prints the tool's name and firmware_core's version, and exits 0") {
+TEST_CASE("fixel-sim, fixel-run and fixel-bench: --version prints the name and firmware_core's version, exits 0") {
   TempDir dir;
   for (const std::string tool : {"fixel-sim", "fixel-run", "fixel-bench"}) {
     const ToolRun r = run(dir.path, tool, {"--version"});

@@ -1,0 +1,27 @@
+# cmake -DROOT=REPOSITORY -P check_spdx.cmake   or   cmake -DFILES=F1;F2 -P check_spdx.cmake
+# Every source file of the project (C++, C, shell, CMake, linker scripts, templates, unit files) names its licence
+# in its first three lines: "SPDX-License-Identifier: MIT". Generated mesh headers under meshes/ are data, not
+# sources, and are left out. Fails listing every file without the line.
+if(ROOT)
+  set(globs "")
+  foreach(dir cmake firmware_core host_sim platform tests tools .ci)
+    foreach(pattern *.cpp *.h *.c *.sh *.cmake *.ld *.in *.service CMakeLists.txt run)
+      list(APPEND globs ${ROOT}/${dir}/${pattern})
+    endforeach()
+  endforeach()
+  file(GLOB_RECURSE FILES LIST_DIRECTORIES false ${globs})
+  list(APPEND FILES ${ROOT}/CMakeLists.txt)
+  list(FILTER FILES EXCLUDE REGEX "/(build[^/]*|corpus|regressions)/")
+endif()
+set(missing "")
+foreach(file ${FILES})
+  file(STRINGS ${file} head LIMIT_COUNT 3)
+  if(NOT head MATCHES "SPDX-License-Identifier: MIT")
+    string(APPEND missing "\n  ${file}")
+  endif()
+endforeach()
+list(LENGTH FILES count)
+if(missing)
+  message(FATAL_ERROR "no 'SPDX-License-Identifier: MIT' in the first three lines of:${missing}")
+endif()
+message(STATUS "${count} source files name their licence")
