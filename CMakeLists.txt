@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(fixel CXX)
+project(fixel VERSION 0.2.0 LANGUAGES CXX)
 
 # Fixel: a fixed-point, allocation-free 3D renderer for small devices.
 #   firmware_core/  the device pipeline (freestanding C++20, no dependencies)
@@ -45,3 +45,4 @@ add_subdirectory(tests)
 if(FIXEL_FUZZ)
   add_subdirectory(tests/fuzz)
 endif()
+include(cmake/packaging.cmake)

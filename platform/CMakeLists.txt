@@ -19,3 +19,6 @@ add_executable(fixel-run fixel_run.cpp)
 target_link_libraries(fixel-run PRIVATE fixel_platform)
 target_include_directories(fixel-run PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_options(fixel-run PRIVATE ${FIXEL_WARNINGS})
+
+include(GNUInstallDirs)
+install(TARGETS fixel-run RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT tools)

@@ -124,24 +124,26 @@ else()
   set_tests_properties(${board_tests} PROPERTIES LABELS bare-metal)
 endif()
 
+include(${CMAKE_CURRENT_SOURCE_DIR}/packaging.cmake)
+
 # The emulated arm64 board (tools/board-vm/run.sh, label vm): a Debian arm64 kernel in qemu-system-aarch64 with a
-# virtio-gpu display; fixel-run's frame on the kernel's framebuffer must equal fixel-sim's (this build's, through
-# qemu-user), and a SIGTERM run must leave the console in text mode; an SPI panel on simulated wires (board_sim.c)
-# through the kernel's spidev and GPIO chip must show the same frame, hold and release its lines, and refuse what
-# the controller refuses. Arm64 cross builds only; the kernel, headers and busybox packages are downloaded once into
-# the build tree.
+# virtio-gpu display, the `fixel` package (deb_packages) installed; fixel-run's frame on the kernel's framebuffer must
+# equal fixel-sim's (this build's, through qemu-user), and a SIGTERM run and fixel-run.service's command must leave
+# the console in text mode; an SPI panel on simulated wires (board_sim.c) through the kernel's spidev and GPIO chip
+# must show the same frame, hold and release its lines, and refuse what the controller refuses. Arm64 cross builds
+# only; the kernel, headers and busybox packages are downloaded once into the build tree.
 if(CMAKE_CROSSCOMPILING AND CMAKE_SYSTEM_PROCESSOR STREQUAL "aarch64")
   find_program(FIXEL_QEMU_AARCH64 qemu-system-aarch64)
   if(FIXEL_QEMU_AARCH64)
     set(vm_libs ${FIXEL_SYSROOT}/usr/lib/${FIXEL_CROSS_TRIPLE}:${FIXEL_SYSROOT}/lib/${FIXEL_CROSS_TRIPLE})
     add_test(NAME board_vm
              COMMAND ${PROJECT_SOURCE_DIR}/tools/board-vm/run.sh --lib-path ${vm_libs}:/usr/${FIXEL_CROSS_TRIPLE}/lib
-                     $<TARGET_FILE:fixel-run> ${PROJECT_SOURCE_DIR}/scenes/demo.toml
+                     ${fixel_deb} ${PROJECT_SOURCE_DIR}/scenes/demo.toml
                      ${PROJECT_SOURCE_DIR}/meshes/icosphere-3.fxm ${CMAKE_BINARY_DIR}/board-vm
                      -- ${CMAKE_CROSSCOMPILING_EMULATOR} $<TARGET_FILE:fixel-sim>
                      -- ${CMAKE_CROSSCOMPILING_EMULATOR} $<TARGET_FILE:panel-replay>)
     # Two processors: the guest's TCG thread, and fixel-sim rendering the reference while the guest boots.
-    set_tests_properties(board_vm PROPERTIES LABELS vm TIMEOUT 900 PROCESSORS 2)
+    set_tests_properties(board_vm PROPERTIES LABELS vm TIMEOUT 900 PROCESSORS 2 FIXTURES_REQUIRED fixel_deb)
   else()
     message(STATUS "qemu-system-aarch64 not found: no emulated-board test (apt-get install qemu-system-arm)")
   endif()

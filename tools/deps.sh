@@ -2,7 +2,8 @@
 # Installs the Debian 12 packages that the build and the whole test suite need: the host libraries, the armhf and
 # arm64 cross compilers with qemu-user (cross suites), arm-none-eabi (bare metal), qemu-system-arm (the emulated
 # board), clang-14 with libFuzzer and clang-tidy-14 (the sanitizer and fuzz build, tools/tidy.sh), glib for the
-# QEMU counting plugin (tools/qemu-plugin, tools/bench.sh). The cross builds'
+# QEMU counting plugin (tools/qemu-plugin, tools/bench.sh), file for CPack's Debian packages (cmake/packaging.cmake)
+# and lintian to check them. The cross builds'
 # own libraries are not installed but unpacked by tools/cross/sysroot.sh, which needs the two foreign architectures
 # known to dpkg and apt (added here). Used by tools/setup.sh and .ci/run.
 set -euo pipefail
@@ -18,4 +19,4 @@ $sudo apt-get install -y -qq --no-install-recommends \
   crossbuild-essential-armhf crossbuild-essential-arm64 qemu-user \
   gcc-arm-none-eabi libstdc++-arm-none-eabi-newlib binutils-arm-none-eabi \
   qemu-system-arm kmod cpio xz-utils \
-  clang-14 libclang-rt-14-dev clang-tidy-14 >/dev/null
+  clang-14 libclang-rt-14-dev clang-tidy-14 file lintian >/dev/null

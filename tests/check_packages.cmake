@@ -1,0 +1,153 @@
+# Builds the Debian packages of a build tree (cpack -G DEB, cmake/packaging.cmake) into a fresh OUT and checks them
+# with dpkg-deb: the files each holds, the control files, Architecture and Depends.
+#   cmake -DCPACK=... -DBUILD=DIR -DOUT=DIR -DSOURCE=DIR -DVERSION=V -DARCH=DEBIAN-ARCH -P check_packages.cmake
+foreach(var CPACK BUILD OUT SOURCE VERSION ARCH)
+  if(NOT ${var})
+    message(FATAL_ERROR "check_packages.cmake: -D${var}=... is missing")
+  endif()
+endforeach()
+
+file(REMOVE_RECURSE ${OUT})
+execute_process(COMMAND ${CPACK} -G DEB --config ${BUILD}/CPackConfig.cmake -B ${OUT} WORKING_DIRECTORY ${BUILD}
+                RESULT_VARIABLE status OUTPUT_VARIABLE output ERROR_VARIABLE output)
+if(NOT status EQUAL 0)
+  message(FATAL_ERROR "cpack -G DEB failed (${status}):\n${output}")
+endif()
+
+function(fail text)  # every failure is reported, at the end
+  set_property(GLOBAL APPEND_STRING PROPERTY check_failures "\n  ${text}")
+endfunction()
+
+# PACKAGE: sets `deb`, `files` (the paths it holds, without the leading ".") and `field_<NAME>` for each control field.
+function(read_package package)
+  set(deb ${OUT}/${package}_${VERSION}_${ARCH}.deb)
+  if(NOT EXISTS ${deb})
+    file(GLOB made ${OUT}/*.deb)
+    message(FATAL_ERROR "cpack made no ${deb}; it made: ${made}")
+  endif()
+  execute_process(COMMAND dpkg-deb --fsys-tarfile ${deb} COMMAND tar -t OUTPUT_VARIABLE listing
+                  RESULT_VARIABLE status)
+  if(NOT status EQUAL 0)
+    message(FATAL_ERROR "${deb}: dpkg-deb cannot read it")
+  endif()
+  string(REGEX REPLACE "(^|\n)\\./" "\\1/" listing "${listing}")
+  string(REPLACE "\n" ";" listing "${listing}")
+  set(deb ${deb} PARENT_SCOPE)
+  set(files "${listing}" PARENT_SCOPE)
+  foreach(field Package Version Architecture Depends Section Maintainer Description)
+    execute_process(COMMAND dpkg-deb --field ${deb} ${field} OUTPUT_VARIABLE value OUTPUT_STRIP_TRAILING_WHITESPACE)
+    set(field_${field} "${value}" PARENT_SCOPE)
+  endforeach()
+endfunction()
+
+function(require_files package)  # PACKAGE REGEX...: each regex matches a path in the package
+  foreach(regex ${ARGN})
+    set(found FALSE)
+    foreach(file ${files})
+      if(file MATCHES "^${regex}$")
+        set(found TRUE)
+        break()
+      endif()
+    endforeach()
+    if(NOT found)
+      fail("${package}: holds no ${regex}")
+    endif()
+  endforeach()
+endfunction()
+
+function(require_fields package)  # PACKAGE: the fields both packages must have, Architecture the build's
+  if(NOT field_Package STREQUAL package)
+    fail("${package}: Package is '${field_Package}'")
+  endif()
+  if(NOT field_Version STREQUAL VERSION)
+    fail("${package}: Version is '${field_Version}', not ${VERSION}")
+  endif()
+  if(NOT field_Architecture STREQUAL ARCH)
+    fail("${package}: Architecture is '${field_Architecture}', not ${ARCH}")
+  endif()
+  foreach(field Section Maintainer Description)
+    if(NOT field_${field})
+      fail("${package}: no ${field}")
+    endif()
+  endforeach()
+endfunction()
+
+function(executable path result)  # (if(IS_EXECUTABLE) needs CMake 3.29)
+  execute_process(COMMAND test -f ${path} -a -x ${path} RESULT_VARIABLE status)
+  if(status EQUAL 0)
+    set(${result} TRUE PARENT_SCOPE)
+  else()
+    set(${result} FALSE PARENT_SCOPE)
+  endif()
+endfunction()
+
+# --- fixel: the tools, the demo scene with every mesh of meshes/, the service.
+read_package(fixel)
+require_fields(fixel)
+file(GLOB meshes RELATIVE ${SOURCE}/meshes ${SOURCE}/meshes/*.fxm ${SOURCE}/meshes/*.obj)
+list(TRANSFORM meshes PREPEND /usr/share/fixel/meshes/)
+string(REPLACE "." "\\." meshes "${meshes}")
+require_files(fixel /usr/bin/fixel-run /usr/bin/fixel-sim /usr/bin/fixel-bench /usr/share/fixel/scenes/demo\\.toml
+              ${meshes} /usr/share/fixel/meshes/README\\.md /lib/systemd/system/fixel-run\\.service
+              /etc/fixel/fixel\\.toml)
+# The installed demo scene finds its mesh: its path is relative to the scene's folder.
+file(STRINGS ${SOURCE}/scenes/demo.toml mesh_line REGEX "^mesh *=")
+string(REGEX REPLACE "^mesh *= *\"([^\"]*)\".*" "\\1" mesh "${mesh_line}")
+cmake_path(ABSOLUTE_PATH mesh BASE_DIRECTORY /usr/share/fixel/scenes NORMALIZE)
+string(REPLACE "." "\\." mesh_regex "${mesh}")
+require_files(fixel "${mesh_regex}")
+
+# The service's command and its config's scene are files of the package.
+set(unpacked ${OUT}/fixel-unpacked)
+execute_process(COMMAND dpkg-deb -x ${deb} ${unpacked} RESULT_VARIABLE status)
+execute_process(COMMAND dpkg-deb -e ${deb} ${unpacked}/DEBIAN RESULT_VARIABLE control_status)
+if(NOT status EQUAL 0 OR NOT control_status EQUAL 0)
+  message(FATAL_ERROR "${deb}: dpkg-deb cannot unpack it")
+endif()
+file(STRINGS ${unpacked}/lib/systemd/system/fixel-run.service exec REGEX "^ExecStart=")
+set(exec_program "")  # (${CMAKE_MATCH_n} in the if() that sets them would be expanded before the match)
+if(exec MATCHES "^ExecStart=([^ ]+) --config ([^ ]+)$")
+  set(exec_program ${unpacked}${CMAKE_MATCH_1})
+  set(exec_config ${unpacked}${CMAKE_MATCH_2})
+endif()
+executable("${exec_program}" exec_ok)
+if(NOT exec_ok OR NOT EXISTS ${exec_config})
+  fail("fixel: the unit's ${exec} is not a program of the package with its --config file")
+endif()
+file(STRINGS ${unpacked}/etc/fixel/fixel.toml scene_line REGEX "^scene *=")
+string(REGEX REPLACE "^scene *= *\"([^\"]*)\".*" "\\1" scene "${scene_line}")
+if(NOT scene OR NOT EXISTS ${unpacked}${scene})
+  fail("fixel: /etc/fixel/fixel.toml's scene '${scene}' is not a file of the package")
+endif()
+file(STRINGS ${unpacked}/DEBIAN/conffiles conffiles)
+if(NOT conffiles STREQUAL "/etc/fixel/fixel.toml")
+  fail("fixel: conffiles is '${conffiles}', not /etc/fixel/fixel.toml")
+endif()
+executable(${unpacked}/DEBIAN/postinst postinst_ok)
+if(NOT postinst_ok)
+  fail("fixel: no executable postinst (it makes the user fixel)")
+endif()
+
+# Depends: the packages of the libraries the tools link (libc, libstdc++, libgcc_s, libpng, libgpiod, toml++,
+# OpenMesh), the same natively and in a cross build, and adduser for the postinst.
+foreach(package libc6 libstdc\\+\\+6 libgcc-s1 libpng16-16 libgpiod2 libtomlplusplus3 libopenmesh1 adduser)
+  if(NOT ", ${field_Depends}," MATCHES ", ${package}( \\([^)]*\\))?,")
+    fail("fixel: Depends lacks ${package}: ${field_Depends}")
+  endif()
+endforeach()
+if(field_Depends MATCHES ":|-cross")
+  fail("fixel: Depends names a package by architecture or a cross toolchain's: ${field_Depends}")
+endif()
+set(fixel_depends "${field_Depends}")
+
+# --- libfixel-core-dev: firmware_core's headers, library and package files (cmake/ and firmware_core's install rules).
+read_package(libfixel-core-dev)
+require_fields(libfixel-core-dev)
+require_files(libfixel-core-dev "/usr/include/fixel/.+\\.h" "/usr/lib/([^/]+/)?libfixel_core\\.a"
+              "/usr/lib/([^/]+/)?cmake/Fixel/FixelConfig\\.cmake" "/usr/lib/([^/]+/)?pkgconfig/fixel-core\\.pc")
+
+get_property(failures GLOBAL PROPERTY check_failures)
+if(failures)
+  message(FATAL_ERROR "the Debian packages in ${OUT}:${failures}")
+endif()
+message(STATUS "fixel (${ARCH}): Depends: ${fixel_depends}")
