@@ -5,6 +5,10 @@
 # header-only libraries go there too, so that no host header is ever on the cross compiler's include path.
 # OpenMesh is built from Debian's source package: bookworm has no armhf binary of it. Needs root once for
 # `dpkg --add-architecture` (done by .ci/run and tools/cross/test.sh's caller). Re-running with DIR complete is a no-op.
+# For the Debian packages' Depends (cmake/packaging.cmake) the shlibs and symbols files of the unpacked packages are
+# kept in DIR/DEBIAN, and the target's libc6, libstdc++6 and libgcc-s1 are unpacked into DIR/runtime with theirs in
+# DIR/runtime/DEBIAN: the cross toolchain's copies of those are what builds link and run with (the sysroot has none),
+# these only tell dpkg-shlibdeps which packages the binaries need on the target.
 set -eu
 arch=$1
 dir=$(realpath -m "$2")
@@ -14,15 +18,34 @@ case $arch in
   *) echo "sysroot.sh: unknown architecture '$arch' (armhf or arm64)" >&2; exit 2 ;;
 esac
 here=$(cd "$(dirname "$0")" && pwd)
-[ -f "$dir/.complete" ] && exit 0
+[ -f "$dir/.complete" ] && [ -f "$dir/runtime/DEBIAN/symbols" ] && exit 0  # (older sysroots lack DEBIAN)
 rm -rf "$dir" "$dir.work"
 mkdir -p "$dir.work/debs" "$dir.work/apt/lists" "$dir.work/apt/cache/archives/partial"
 
+unpack() {  # DEB ROOT: DEB's files into ROOT, its shlibs and symbols files appended to ROOT/DEBIAN's
+  rm -rf "$dir.work/control"
+  dpkg-deb -x "$1" "$2"
+  dpkg-deb -e "$1" "$dir.work/control"
+  mkdir -p "$2/DEBIAN"
+  for file in shlibs symbols; do
+    if [ -f "$dir.work/control/$file" ]; then cat "$dir.work/control/$file" >>"$2/DEBIAN/$file"; fi
+  done
+}
 cd "$dir.work/debs"
 apt-get download -q \
   libgpiod-dev:$arch libgpiod2:$arch libpng-dev:$arch libpng16-16:$arch zlib1g-dev:$arch zlib1g:$arch \
   libtomlplusplus-dev:$arch libtomlplusplus3:$arch catch2:$arch libglm-dev libcli11-dev nlohmann-json3-dev
-for deb in *.deb; do dpkg-deb -x "$deb" "$dir.work/root"; done
+for deb in *.deb; do unpack "$deb" "$dir.work/root"; done
+mkdir "$dir.work/runtime-debs"
+cd "$dir.work/runtime-debs"
+apt-get download -q libc6:$arch libstdc++6:$arch libgcc-s1:$arch
+for deb in *.deb; do unpack "$deb" "$dir.work/root/runtime"; done
+# OpenMesh's shlibs are Debian's libopenmesh1's, whose source is built below; taken from the build machine's
+# architecture's package, as armhf has none.
+cd "$dir.work/debs"
+apt-get download -q libopenmesh1
+dpkg-deb -e libopenmesh1_*.deb "$dir.work/openmesh-control"
+cat "$dir.work/openmesh-control/shlibs" >>"$dir.work/root/DEBIAN/shlibs"
 
 # OpenMesh's source, through a private sources list: the machine's own lists stay untouched.
 cd "$dir.work/apt"
@@ -40,10 +63,14 @@ cmake --build openmesh-build -j"$(nproc)"
 cmake --install openmesh-build >/dev/null
 
 mv "$dir.work/root" "$dir"
-# Debian's -dev symlinks are absolute (libz.so -> /lib/TRIPLE/libz.so.1): point them into the sysroot.
-find "$dir" -type l | while read -r link; do
-  target=$(readlink "$link")
-  case $target in /*) ln -sfn "$dir$target" "$link" ;; esac
-done
+# Debian's -dev symlinks are absolute (libz.so -> /lib/TRIPLE/libz.so.1): point them into the tree they are in.
+relink() {  # ROOT: the absolute links below ROOT, outside ROOT/runtime, point into ROOT
+  find "$1" -path "$1/runtime" -prune -o -type l -print | while read -r link; do
+    target=$(readlink "$link")
+    case $target in /*) ln -sfn "$1$target" "$link" ;; esac
+  done
+}
+relink "$dir"
+relink "$dir/runtime"
 rm -rf "$dir.work"
 touch "$dir/.complete"
