@@ -7,6 +7,17 @@
 # binaries' shared libraries (dpkg-shlibdeps); tests/packaging.cmake builds both packages and checks them.
 include(GNUInstallDirs)
 
+# The architecture of the binaries, by Debian's name for the build's multiarch triplet (x86_64-linux-gnu: amd64,
+# aarch64-linux-gnu: arm64, arm-linux-gnueabihf: armhf). dpkg-architecture warns that no such compiler is CC; the
+# answer is right regardless.
+execute_process(COMMAND dpkg-architecture -t${CMAKE_LIBRARY_ARCHITECTURE} -qDEB_HOST_ARCH
+                OUTPUT_VARIABLE fixel_deb_arch OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT fixel_deb_arch)
+  message(STATUS "no Debian architecture for '${CMAKE_LIBRARY_ARCHITECTURE}' (dpkg-architecture is in dpkg-dev): "
+                 "no Debian packages")
+  return()
+endif()
+
 # What only the packages hold, in components deb_fixel and deb_core_dev, which a plain `cmake --install` leaves out
 # (EXCLUDE_FROM_ALL): the service's unit and config, which name /usr/bin and /usr/share, the package's prefix
 # (bookworm's units from packages live in /lib/systemd/system), and each package's changelog.
@@ -34,17 +45,6 @@ install(FILES ${PROJECT_BINARY_DIR}/packaging/changelog.gz
 # cpack packages what is built and builds nothing: its preinstall step would otherwise build the whole tree, tests
 # included, and from inside the deb_packages test. (So `make install` does not build first either.)
 set(CMAKE_SKIP_INSTALL_ALL_DEPENDENCY ON)
-
-# The architecture of the binaries, by Debian's name for the build's multiarch triplet (x86_64-linux-gnu: amd64,
-# aarch64-linux-gnu: arm64, arm-linux-gnueabihf: armhf). dpkg-architecture warns that no such compiler is CC; the
-# answer is right regardless.
-execute_process(COMMAND dpkg-architecture -t${CMAKE_LIBRARY_ARCHITECTURE} -qDEB_HOST_ARCH
-                OUTPUT_VARIABLE fixel_deb_arch OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT fixel_deb_arch)
-  message(STATUS "no Debian architecture for '${CMAKE_LIBRARY_ARCHITECTURE}' (dpkg-architecture is in dpkg-dev): "
-                 "no Debian packages")
-  return()
-endif()
 
 set(CPACK_GENERATOR DEB)
 set(CPACK_PACKAGE_NAME fixel)
@@ -112,17 +112,14 @@ set(FIXEL_LINTIAN_EXPLAINED
     # The project states no licence yet, so there is no copyright file to write: once it has one, install it as
     # share/doc/PACKAGE/copyright in components deb_fixel and deb_core_dev.
     no-copyright-file
-    # Component core_dev is empty until firmware_core's install rules are in.
-    empty-binary-package package-contains-empty-directory
-    # libfixel_core.a as the build made it: a RelWithDebInfo build's keeps its debug information for those who
-    # link it (CPACK_STRIP_FILES strips programs, not archives).
-    unstripped-static-library
+    # The .comment sections (the compiler's name and version), which dh_strip would remove: CPack's strip
+    # (CPACK_STRIP_FILES) keeps them in programs and leaves archives alone, so that libfixel_core.a of a
+    # RelWithDebInfo build keeps its debug information for those who link it.
+    binary-has-unneeded-section static-library-has-unneeded-sections unstripped-static-library
     # The tools document themselves (--help); there are no manual pages yet.
     no-manual-page
     # The 5 MB of meshes in /usr/share/fixel: a separate -data package is not worth it at this size.
     arch-dep-package-has-big-usr-share
-    # CPack's strip (CPACK_STRIP_FILES) keeps the .comment section, which dh_strip would remove.
-    binary-has-unneeded-section
     # The project's own compile and link flags, not dpkg-buildflags' hardening set (_FORTIFY_SOURCE, -z now).
     hardening-no-bindnow hardening-no-fortify-functions
     # meshes/README.md describes the meshes beside it.

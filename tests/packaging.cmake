@@ -5,17 +5,18 @@ set(deb_arch_x86_64 amd64)
 set(deb_arch_aarch64 arm64)
 set(deb_arch_arm armhf)
 set(deb_arch ${deb_arch_${CMAKE_SYSTEM_PROCESSOR}})
+find_program(FIXEL_DPKG_ARCHITECTURE dpkg-architecture)  # without it there are no packages (cmake/packaging.cmake)
 set(fixel_packages_dir ${CMAKE_BINARY_DIR}/packages)
 set(fixel_deb ${fixel_packages_dir}/fixel_${PROJECT_VERSION}_${deb_arch}.deb)
-if(deb_arch)
+if(deb_arch AND FIXEL_DPKG_ARCHITECTURE)
   add_test(NAME deb_packages
            COMMAND ${CMAKE_COMMAND} -DCPACK=${CMAKE_CPACK_COMMAND} -DBUILD=${CMAKE_BINARY_DIR}
                    -DOUT=${fixel_packages_dir} -DSOURCE=${PROJECT_SOURCE_DIR} -DVERSION=${PROJECT_VERSION}
-                   -DARCH=${deb_arch}
-                   -P ${CMAKE_CURRENT_SOURCE_DIR}/check_packages.cmake)
+                   -DARCH=${deb_arch} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_packages.cmake)
   set_tests_properties(deb_packages PROPERTIES FIXTURES_SETUP fixel_deb LABELS packaging TIMEOUT 600)
 else()
-  message(STATUS "no Debian architecture known for ${CMAKE_SYSTEM_PROCESSOR}: no package tests")
+  message(STATUS "no dpkg-architecture (dpkg-dev), or no Debian architecture known for ${CMAKE_SYSTEM_PROCESSOR}: "
+                 "no package tests")
 endif()
 
 # fixel-run.service as systemd reads it (systemd-analyze verify: clean means no output at all), pointed at this
@@ -34,12 +35,12 @@ set_tests_properties(systemd_unit_check_catches_typo PROPERTIES WILL_FAIL TRUE)
 
 # lintian: nothing but the tags cmake/packaging.cmake explains (FIXEL_LINTIAN_EXPLAINED).
 find_program(FIXEL_LINTIAN lintian)
-if(deb_arch AND FIXEL_LINTIAN)
+if(deb_arch AND FIXEL_DPKG_ARCHITECTURE AND FIXEL_LINTIAN)
   add_test(NAME deb_lintian
            COMMAND ${FIXEL_LINTIAN} --fail-on error,warning,info --display-info --tag-display-limit 0
                    --suppress-tags-from-file ${CMAKE_BINARY_DIR}/packaging/lintian-explained
                    ${fixel_deb} ${fixel_packages_dir}/libfixel-core-dev_${PROJECT_VERSION}_${deb_arch}.deb)
   set_tests_properties(deb_lintian PROPERTIES FIXTURES_REQUIRED fixel_deb LABELS packaging)
-elseif(deb_arch)
+elseif(deb_arch AND FIXEL_DPKG_ARCHITECTURE)
   message(STATUS "lintian not found: the Debian packages are not checked with it (apt-get install lintian)")
 endif()
