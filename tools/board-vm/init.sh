@@ -1,11 +1,12 @@
 #!/bin/sh
 # /init of the emulated arm64 board that tools/board-vm/run.sh boots: loads the virtio-gpu driver (whose DRM fbdev
-# emulation gives /dev/fb0), then runs fixel-run twice and reports every step on the serial console in lines
-# starting "BOARD_VM ", which run.sh waits for.
+# emulation gives /dev/fb0), installs the `fixel` package (/fixel.deb), then runs its /usr/bin/fixel-run and reports
+# every step on the serial console in lines starting "BOARD_VM ", which run.sh waits for.
 #   1. fixel-run --frames N with the console held in graphics mode, so the last frame stays on the screen for the
 #      host's screendump; then it waits for the host to say it has taken it.
 #   2. fixel-run without a frame limit, stopped with SIGTERM after its first report; the console mode is read
-#      before, during and after (TEXT, GRAPHICS, TEXT when fixel-run switches and restores it).
+#      before, during and after (TEXT, GRAPHICS, TEXT when fixel-run switches and restores it). Then the same with
+#      the installed fixel-run.service's command, run as systemd would (there is no systemd here).
 # Then an SPI panel on the wires fixel_board_sim.ko simulates (board_sim.c), through the kernel's spidev and GPIO
 # character device:
 #   3. fixel-run --panel --frames N, with the wires recorded; the record goes to the raw disk /dev/vda for the host
@@ -66,7 +67,16 @@ done
 fb=/sys/class/graphics/fb0
 say fb "$(cat $fb/name) $(cat $fb/virtual_size) $(cat $fb/bits_per_pixel) bpp stride $(cat $fb/stride)"
 
-run="fixel-run /scene.toml --mesh /mesh.fxm --fb /dev/fb0"
+# The package, installed by busybox's dpkg into an empty database. That dpkg resolves no Depends (the libraries
+# come with the image: --force-depends), and busybox has no adduser for the postinst, so the package is unpacked
+# and not configured; the service's user is made below as the postinst makes it.
+mkdir -p /var/lib/dpkg/info
+: >/var/lib/dpkg/status
+dpkg --force-depends --unpack /fixel.deb >/tmp/dpkg.log 2>&1 || fail "dpkg --unpack /fixel.deb: $(cat /tmp/dpkg.log)"
+[ -x /usr/bin/fixel-run ] || fail "the fixel package installed no /usr/bin/fixel-run"
+rm /fixel.deb
+
+run="/usr/bin/fixel-run /scene.toml --mesh /mesh.fxm --fb /dev/fb0"
 
 # 1: the known frame.
 kdmode graphics || fail "cannot switch /dev/tty0 to graphics mode"
@@ -82,14 +92,33 @@ read -r -t "$ACK_TIMEOUT" reply || fail "no word from the host $ACK_TIMEOUT s af
 say host "$reply"
 kdmode text || fail "cannot switch /dev/tty0 back to text mode"
 
-# 2: SIGTERM in the middle of an endless run.
-say run2 mode_before "$(kdmode)"
-$run 2>/tmp/run2.log &
-pid=$!
-first_report $pid /tmp/run2.log
-say run2 mode_during "$(kdmode)"
-sigterm run2 $pid
-say run2 mode_after "$(kdmode)"
+# 2: SIGTERM in the middle of an endless run: "NAME mode_before|mode_during|mode_after MODE" and "NAME exit STATUS".
+# COMMAND must be fixel-run or exec it, so that $! is fixel-run's pid.
+sigterm_run() {  # NAME COMMAND...
+  name=$1
+  shift
+  say "$name" mode_before "$(kdmode)"
+  "$@" 2>"/tmp/$name.log" &
+  pid=$!
+  first_report $pid "/tmp/$name.log"
+  say "$name" mode_during "$(kdmode)"
+  sigterm "$name" $pid
+  say "$name" mode_after "$(kdmode)"
+}
+sigterm_run run2 $run
+
+# The installed unit's command, as systemd runs it: as user fixel in groups video, spi and gpio (made here as the
+# postinst makes them; /dev/fb0 given to video as udev does), with tty1, given to the user, as its controlling
+# terminal (TTYPath=/dev/tty1, StandardInput=tty), stopped by SIGTERM (KillSignal=).
+service_command=$(sed -n 's/^ExecStart=//p' /lib/systemd/system/fixel-run.service)
+[ -n "$service_command" ] || fail "the installed fixel-run.service has no ExecStart"
+say service command "$service_command"
+mkdir -p /etc
+echo 'fixel:x:999:999::/nonexistent:/bin/sh' >/etc/passwd
+printf 'fixel:x:999:\nvideo:x:44:fixel\nspi:x:990:fixel\ngpio:x:991:fixel\n' >/etc/group
+chgrp video /dev/fb0 && chmod 660 /dev/fb0 && chown fixel /dev/tty1 || fail "cannot give /dev/fb0 and /dev/tty1 away"
+as_service() { exec setsid -c su -s /bin/sh fixel -c "exec $service_command" </dev/tty1; }
+sigterm_run service as_service
 
 # The panel's wires: bind the simulated controller's device to spidev (as spidev.rst says, by driver_override).
 mount -t debugfs debugfs /sys/kernel/debug || fail "cannot mount debugfs"
@@ -116,7 +145,7 @@ PANEL_EXEC=
 panel() {
   p_spi=$1 p_hz=$2 p_mode=$3 p_chip=$4 p_dc=$5
   shift 5
-  $PANEL_EXEC fixel-run /scene.toml --mesh /mesh.fxm --panel "$PANEL" --rotate "$ROTATE" --spi "$p_spi" \
+  $PANEL_EXEC /usr/bin/fixel-run /scene.toml --mesh /mesh.fxm --panel "$PANEL" --rotate "$ROTATE" --spi "$p_spi" \
     --spi-hz "$p_hz" --spi-mode "$p_mode" --gpiochip "$p_chip" --dc "$p_dc" --reset 1 --backlight 2 "$@"
 }
 # The lines a running fixel-run holds, from the kernel's own account of GPIO consumers. (Once it has exited the
@@ -167,7 +196,6 @@ refuse no_chip "$spidev" "$SPI_HZ" 0 gpiochip9 0
 refuse no_line "$spidev" "$SPI_HZ" 0 "$chip" 7
 
 # 6: a user who is not root, as the README's set-up has it: refused until in groups spi and gpio, then it draws.
-mkdir -p /etc
 echo 'fixel:x:1000:1000::/tmp:/bin/sh' >/etc/passwd
 chgrp 990 "$spidev" && chmod 660 "$spidev" && chgrp 991 "/dev/$chip" && chmod 660 "/dev/$chip" ||
   fail "cannot give $spidev and /dev/$chip to groups spi and gpio"
@@ -176,7 +204,7 @@ as_user() {  # NAME GROUPS-OF-fixel: one fixel-run as user fixel, in those of gr
   case " $2 " in *" spi "*) spi_members=fixel ;; esac
   case " $2 " in *" gpio "*) gpio_members=fixel ;; esac
   printf 'fixel:x:1000:\nspi:x:990:%s\ngpio:x:991:%s\n' "$spi_members" "$gpio_members" >/etc/group
-  su -s /bin/sh fixel -c "exec fixel-run /scene.toml --mesh /mesh.fxm --panel $PANEL --rotate $ROTATE \
+  su -s /bin/sh fixel -c "exec /usr/bin/fixel-run /scene.toml --mesh /mesh.fxm --panel $PANEL --rotate $ROTATE \
     --spi $spidev --spi-hz $SPI_HZ --gpiochip $chip --dc 0 --reset 1 --backlight 2 --frames 1" 2>/tmp/user.log
   status=$?
   say user "$1" $status "$(wc -l </tmp/user.log)" "$(tr '\n' ' ' </tmp/user.log)"

@@ -1,16 +1,18 @@
 #!/usr/bin/env bash
 # The emulated arm64 board, end to end: a Debian arm64 kernel booted in qemu-system-aarch64 (virt, TCG) with a
-# virtio-gpu display, the cross-built fixel-run drawing a scene on /dev/fb0 through the kernel's DRM fbdev emulation,
-# a screendump through the QEMU monitor compared pixel for pixel with fixel-sim's render of the same frame, and a
-# second run stopped with SIGTERM after which the console must be back in text mode; then an SPI panel on simulated
+# virtio-gpu display, the cross-built `fixel` package installed with dpkg, its fixel-run drawing a scene on /dev/fb0
+# through the kernel's DRM fbdev emulation, a screendump through the QEMU monitor compared pixel for pixel with
+# fixel-sim's render of the same frame, and a second run stopped with SIGTERM after which the console must be back
+# in text mode, and so must it after the installed fixel-run.service's command; then an SPI panel on simulated
 # wires (board_sim.c, a kernel module built here against Debian's headers for that kernel) through the kernel's own
 # spidev and GPIO character device: the recorded bytes replayed into the panel emulator must show fixel-sim's frame,
 # busy lines and refused SPI settings must give fixel-run's messages (init.sh says what the guest does).
 #
-#   tools/board-vm/run.sh [--frames N] [--lib-path DIR:DIR...] [--timeout S] FIXEL_RUN SCENE MESH WORK_DIR \
+#   tools/board-vm/run.sh [--frames N] [--lib-path DIR:DIR...] [--timeout S] FIXEL_DEB SCENE MESH WORK_DIR \
 #       -- SIM... -- REPLAY...
 #
-# FIXEL_RUN  the arm64 fixel-run; its shared libraries and loader are copied into the guest from --lib-path
+# FIXEL_DEB  the arm64 `fixel` package (cpack, cmake/packaging.cmake), installed in the guest by busybox's dpkg;
+#            the shared libraries and loader of its fixel-run are copied into the guest from --lib-path
 #            (default /usr/aarch64-linux-gnu/lib; add the sysroot's lib folders for libtomlplusplus and the like)
 # SCENE MESH the scene file and its baked mesh (given apart: the guest holds them as /scene.toml and /mesh.fxm)
 # WORK_DIR   downloads and unpacked packages are kept here, so a second run downloads nothing; run/ is redone
@@ -31,7 +33,7 @@ die() {
   exit 1
 }
 usage() {
-  die "usage: run.sh [--frames N] [--lib-path DIRS] [--timeout S] FIXEL_RUN SCENE MESH WORK_DIR -- SIM... -- REPLAY..."
+  die "usage: run.sh [--frames N] [--lib-path DIRS] [--timeout S] FIXEL_DEB SCENE MESH WORK_DIR -- SIM... -- REPLAY..."
 }
 now() { echo "$EPOCHREALTIME"; }
 since() { awk -v a="$1" -v b="$(now)" 'BEGIN { printf "%.1f", b - a }'; }
@@ -50,7 +52,7 @@ while [ $# -gt 0 ]; do
   esac
 done
 [ $# -ge 6 ] && [ "$5" = "--" ] || usage
-fixel_run=$(realpath "$1") scene=$(realpath "$2") mesh=$(realpath "$3") work=$(realpath -m "$4")
+fixel_deb=$(realpath "$1") scene=$(realpath "$2") mesh=$(realpath "$3") work=$(realpath -m "$4")
 shift 5
 sim=() replay=()
 while [ $# -gt 0 ] && [ "$1" != -- ]; do sim+=("$1"); shift; done
@@ -58,7 +60,7 @@ while [ $# -gt 0 ] && [ "$1" != -- ]; do sim+=("$1"); shift; done
 shift
 replay=("$@")
 case $frames in '' | *[!0-9]* | 0) die "--frames must be a positive whole number, not '$frames'" ;; esac
-for f in "$fixel_run" "$scene" "$mesh"; do [ -f "$f" ] || die "$f: no such file"; done
+for f in "$fixel_deb" "$scene" "$mesh"; do [ -f "$f" ] || die "$f: no such file"; done
 cross=aarch64-linux-gnu-
 for tool in qemu-system-aarch64 ${cross}gcc ${cross}gcc-12 ${cross}readelf ${cross}strip apt-get apt-cache dpkg-deb \
   depmod modprobe cpio make timeout; do
@@ -128,7 +130,8 @@ if [ ! -f "$kbuild_root/.complete" ]; then
 fi
 downloaded=$(since "$started")
 
-# --- The initramfs: busybox, init.sh, kdmode, fixel-run with its libraries and loader, the scene, the modules.
+# --- The initramfs: busybox, init.sh, kdmode, the package with fixel-run's libraries and loader, the scene, the
+# modules. The package's fixel-run, unpacked here, says which libraries.
 run=$work/run
 rm -rf "$run"
 root=$run/root
@@ -140,7 +143,11 @@ chmod 755 "$root/init"
 printf 'FRAMES=%s\nACK_TIMEOUT=120\nPANEL=%s\nROTATE=%s\nSPI_HZ=%s\n' "$frames" $panel $rotate $spi_hz \
   >"$root/board-vm.conf"
 ${cross}gcc -static -O2 -Wall -Wextra -Werror -o "$root/bin/kdmode" "$here/kdmode.c" || die "cannot build kdmode.c"
-${cross}strip -o "$root/bin/fixel-run" "$fixel_run" || die "$fixel_run: not an arm64 executable"
+cp "$fixel_deb" "$root/fixel.deb"
+dpkg-deb -x "$fixel_deb" "$run/package" || die "$fixel_deb: not a Debian package"
+fixel_run=$run/package/usr/bin/fixel-run
+[ -f "$fixel_run" ] || die "$fixel_deb holds no /usr/bin/fixel-run"
+[[ $(${cross}readelf -h "$fixel_run") == *AArch64* ]] || die "$fixel_deb: its fixel-run is not an arm64 executable"
 cp "$scene" "$root/scene.toml"
 cp "$mesh" "$root/mesh.fxm"
 
@@ -274,15 +281,35 @@ done
 [ -s "$run/screen.png" ] || die "screendump wrote nothing: $(tail -c 300 "$run/monitor.log")"
 printf 'screendump taken\n' >&7
 
-# --- SIGTERM run (in the guest meanwhile): console modes before, during and after, exit status and summary.
-wait_for "run2 mode_before" 30
-before=$found
-wait_for "run2 mode_during" 90
-during=$found
-wait_for "run2 exit" 30
-status=$found
-wait_for "run2 mode_after" 30
-after=$found
+# --- Runs stopped by SIGTERM (in the guest meanwhile, init.sh's sigterm_run): fixel-run, then the installed unit's
+# command as its user. The console in text mode before, in graphics mode while drawing, back in text mode after;
+# exit status 0 and a summary. Sets `summary` and `report` (its last once-a-second line) from its log.
+check_sigterm_run() {  # NAME WHAT
+  local before during status after log
+  wait_for "$1 mode_before" 30
+  before=$found
+  wait_for "$1 mode_during" 90
+  during=$found
+  wait_for "$1 exit" 30
+  status=$found
+  wait_for "$1 mode_after" 30
+  after=$found
+  log=$(serial | sed -n "s/^BOARD_VM $1: //p")
+  summary=$(echo "$log" | grep ' frames in ' | tail -n 1) || true
+  report=$(echo "$log" | grep ' fps, ' | tail -n 1) || true
+  [ "$before" = TEXT ] || die "the console was in mode $before before $2, not TEXT"
+  [ "$during" = GRAPHICS ] || die "$2 left the console in mode $during while drawing, not GRAPHICS"
+  [ "$status" = 0 ] || die "$2 exited with status $status after SIGTERM: $log"
+  [ -n "$summary" ] || die "$2 printed no summary after SIGTERM: $log"
+  [ "$after" = TEXT ] || die "the console is in mode $after after $2's SIGTERM exit, not TEXT"
+  sigterm_modes="$before -> $during -> $after"
+}
+check_sigterm_run run2 "fixel-run"
+summary2=$summary report2=$report modes2=$sigterm_modes
+wait_for "service command" 30
+service_command=$found
+check_sigterm_run service "fixel-run.service's command ($service_command) as user fixel"
+summary_service=$summary modes_service=$sigterm_modes
 
 # --- The panel (in the guest meanwhile): the recorded run, the busy lines and SIGTERM, the refusals.
 wait_for panel 30
@@ -315,9 +342,6 @@ for name in no_groups spi_only spi_gpio; do
   user[$name]=$found
 done
 wait_for done 10
-run2_log=$(serial | sed -n 's/^BOARD_VM run2: //p')
-summary2=$(echo "$run2_log" | grep ' frames in ' | tail -n 1) || true
-report2=$(echo "$run2_log" | grep ' fps, ' | tail -n 1) || true
 deadline=$((SECONDS + 20))
 while kill -0 "$qemu_pid" 2>/dev/null; do  # poweroff -f: qemu exits (-no-reboot)
   [ $SECONDS -lt $deadline ] || die "qemu did not exit 20 s after the guest powered off"
@@ -393,13 +417,6 @@ check_refusal "a user in neither group spi nor gpio" "${user[no_groups]}" \
 check_refusal "a user in group spi only" "${user[spi_only]}" ": permission denied — add the user to group gpio"
 [[ ${user[spi_gpio]} == "0 "* ]] || die "fixel-run as a user in groups spi and gpio failed: ${user[spi_gpio]}"
 
-# --- The SIGTERM run.
-[ "$before" = TEXT ] || die "the console was in mode $before before the SIGTERM run, not TEXT"
-[ "$during" = GRAPHICS ] || die "fixel-run left the console in mode $during while drawing, not GRAPHICS"
-[ "$status" = 0 ] || die "fixel-run exited with status $status after SIGTERM: $run2_log"
-[ -n "$summary2" ] || die "fixel-run printed no summary after SIGTERM: $run2_log"
-[ "$after" = TEXT ] || die "the console is in mode $after after fixel-run's SIGTERM exit, not TEXT"
-
 # First frame done: run 1's exit, less the loop time fixel-run reports for its N frames, plus one frame of it.
 loop=$(echo "$run1_log" | sed -n 's/.* frames in \([0-9.]*\) s.*/\1/p' | tail -n 1)
 t_first=$(awk -v e="$t_exit1" -v l="${loop:-0}" -v n="$frames" 'BEGIN { printf "%.1f", e - l + l / n }')
@@ -408,7 +425,8 @@ say "kernel $kver ($kernel_pkg), initramfs $image_mb MB, fixel-run with $librari
 say "framebuffer: $fb; $report2"
 say "boot: /init at $t_init s after qemu started, fixel-run started at $t_run1 s, first frame done at ~$t_first s"
 say "$match"
-say "SIGTERM: console $before -> $during -> $after, exit status 0, \"$summary2\""
+say "SIGTERM: console $modes2, exit status 0, \"$summary2\""
+say "fixel-run.service's command as user fixel, SIGTERM: console $modes_service, \"$summary_service\""
 say "panel: $panel_wiring; $(head -n 1 "$run/replay.txt" | sed 's|^.*/panel.wire: ||')"
 say "$panel_match"
 say "panel lines: held 3 while drawing, backlight off after SIGTERM; busy lines, SPI mode 3, a 500 kHz clock," \
