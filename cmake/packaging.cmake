@@ -126,7 +126,8 @@ set(FIXEL_LINTIAN_EXPLAINED
     package-contains-documentation-outside-usr-share-doc
     # A systemd service only: the boards it is for boot with systemd.
     package-supports-alternative-init-but-no-init.d-script
-    # "ment": the compiler's split of the string constants "element" and "comment" in the PLY reader (mesh_ply.cpp).
+    # Words lintian reads in machine code: "ment", the tail of the PLY reader's "element" and "comment" stored as
+    # immediates (mesh_ply.cpp, x86-64), and "Teh", bytes of arm64 instructions.
     spelling-error-in-binary)
 list(JOIN FIXEL_LINTIAN_EXPLAINED "\n" explained)
 file(WRITE ${PROJECT_BINARY_DIR}/packaging/lintian-explained "${explained}\n")
