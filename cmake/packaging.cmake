@@ -43,7 +43,7 @@ install(FILES ${PROJECT_BINARY_DIR}/packaging/changelog.gz DESTINATION ${CMAKE_I
 install(FILES ${PROJECT_BINARY_DIR}/packaging/changelog.gz
         DESTINATION ${CMAKE_INSTALL_DATAROOTDIR}/doc/libfixel-core-dev COMPONENT deb_core_dev EXCLUDE_FROM_ALL)
 # cpack packages what is built and builds nothing: its preinstall step would otherwise build the whole tree, tests
-# included, and from inside the deb_packages test. (So `make install` does not build first either.)
+# included, and from inside the deb_fixel test. (So `make install` does not build first either.)
 set(CMAKE_SKIP_INSTALL_ALL_DEPENDENCY ON)
 
 set(CPACK_GENERATOR DEB)

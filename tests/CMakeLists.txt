@@ -127,7 +127,7 @@ endif()
 include(${CMAKE_CURRENT_SOURCE_DIR}/packaging.cmake)
 
 # The emulated arm64 board (tools/board-vm/run.sh, label vm): a Debian arm64 kernel in qemu-system-aarch64 with a
-# virtio-gpu display, the `fixel` package (deb_packages) installed; fixel-run's frame on the kernel's framebuffer must
+# virtio-gpu display, the `fixel` package (deb_fixel) installed; fixel-run's frame on the kernel's framebuffer must
 # equal fixel-sim's (this build's, through qemu-user), and a SIGTERM run and fixel-run.service's command must leave
 # the console in text mode; an SPI panel on simulated wires (board_sim.c) through the kernel's spidev and GPIO chip
 # must show the same frame, hold and release its lines, and refuse what the controller refuses. Arm64 cross builds

@@ -1,17 +1,20 @@
-# Builds the Debian packages of a build tree (cpack -G DEB, cmake/packaging.cmake) into a fresh OUT and checks them
-# with dpkg-deb: the files each holds, the control files, Architecture and Depends.
-#   cmake -DCPACK=... -DBUILD=DIR -DOUT=DIR -DSOURCE=DIR -DVERSION=V -DARCH=DEBIAN-ARCH -P check_packages.cmake
-foreach(var CPACK BUILD OUT SOURCE VERSION ARCH)
+# Checks one Debian package of a build tree (cmake/packaging.cmake) with dpkg-deb: the files it holds, the control
+# files, Architecture and Depends. For PACKAGE fixel, cpack -G DEB first makes both packages in a fresh OUT.
+#   cmake -DPACKAGE=fixel|libfixel-core-dev -DCPACK=... -DBUILD=DIR -DOUT=DIR -DSOURCE=DIR -DVERSION=V
+#         -DARCH=DEBIAN-ARCH -P check_packages.cmake
+foreach(var PACKAGE CPACK BUILD OUT SOURCE VERSION ARCH)
   if(NOT ${var})
     message(FATAL_ERROR "check_packages.cmake: -D${var}=... is missing")
   endif()
 endforeach()
 
-file(REMOVE_RECURSE ${OUT})
-execute_process(COMMAND ${CPACK} -G DEB --config ${BUILD}/CPackConfig.cmake -B ${OUT} WORKING_DIRECTORY ${BUILD}
-                RESULT_VARIABLE status OUTPUT_VARIABLE output ERROR_VARIABLE output)
-if(NOT status EQUAL 0)
-  message(FATAL_ERROR "cpack -G DEB failed (${status}):\n${output}")
+if(PACKAGE STREQUAL "fixel")
+  file(REMOVE_RECURSE ${OUT})
+  execute_process(COMMAND ${CPACK} -G DEB --config ${BUILD}/CPackConfig.cmake -B ${OUT} WORKING_DIRECTORY ${BUILD}
+                  RESULT_VARIABLE status OUTPUT_VARIABLE output ERROR_VARIABLE output)
+  if(NOT status EQUAL 0)
+    message(FATAL_ERROR "cpack -G DEB failed (${status}):\n${output}")
+  endif()
 endif()
 
 function(fail text)  # every failure is reported, at the end
@@ -81,9 +84,22 @@ function(executable path result)  # (if(IS_EXECUTABLE) needs CMake 3.29)
   endif()
 endfunction()
 
+read_package(${PACKAGE})
+require_fields(${PACKAGE})
+if(PACKAGE STREQUAL "libfixel-core-dev")
+  # firmware_core's headers, library and package files (firmware_core's install rules).
+  require_files(libfixel-core-dev "/usr/include/fixel/.+\\.h" "/usr/lib/([^/]+/)?libfixel_core\\.a"
+                "/usr/lib/([^/]+/)?cmake/Fixel/FixelConfig\\.cmake" "/usr/lib/([^/]+/)?pkgconfig/fixel-core\\.pc")
+  get_property(failures GLOBAL PROPERTY check_failures)
+  if(failures)
+    message(FATAL_ERROR "${deb}:${failures}")
+  endif()
+  return()
+elseif(NOT PACKAGE STREQUAL "fixel")
+  message(FATAL_ERROR "check_packages.cmake: no checks for a package ${PACKAGE}")
+endif()
+
 # --- fixel: the tools, the demo scene with every mesh of meshes/, the service.
-read_package(fixel)
-require_fields(fixel)
 file(GLOB meshes RELATIVE ${SOURCE}/meshes ${SOURCE}/meshes/*.fxm ${SOURCE}/meshes/*.obj)
 list(TRANSFORM meshes PREPEND /usr/share/fixel/meshes/)
 string(REPLACE "." "\\." meshes "${meshes}")
@@ -130,24 +146,18 @@ endif()
 
 # Depends: the packages of the libraries the tools link (libc, libstdc++, libgcc_s, libpng, libgpiod, toml++,
 # OpenMesh), the same natively and in a cross build, and adduser for the postinst.
-foreach(package libc6 libstdc\\+\\+6 libgcc-s1 libpng16-16 libgpiod2 libtomlplusplus3 libopenmesh1 adduser)
-  if(NOT ", ${field_Depends}," MATCHES ", ${package}( \\([^)]*\\))?,")
+foreach(package libc6 libstdc++6 libgcc-s1 libpng16-16 libgpiod2 libtomlplusplus3 libopenmesh1 adduser)
+  string(REPLACE "+" "\\+" name_regex ${package})
+  if(NOT ", ${field_Depends}," MATCHES ", ${name_regex}( \\([^)]*\\))?,")
     fail("fixel: Depends lacks ${package}: ${field_Depends}")
   endif()
 endforeach()
 if(field_Depends MATCHES ":|-cross")
   fail("fixel: Depends names a package by architecture or a cross toolchain's: ${field_Depends}")
 endif()
-set(fixel_depends "${field_Depends}")
-
-# --- libfixel-core-dev: firmware_core's headers, library and package files (cmake/ and firmware_core's install rules).
-read_package(libfixel-core-dev)
-require_fields(libfixel-core-dev)
-require_files(libfixel-core-dev "/usr/include/fixel/.+\\.h" "/usr/lib/([^/]+/)?libfixel_core\\.a"
-              "/usr/lib/([^/]+/)?cmake/Fixel/FixelConfig\\.cmake" "/usr/lib/([^/]+/)?pkgconfig/fixel-core\\.pc")
 
 get_property(failures GLOBAL PROPERTY check_failures)
 if(failures)
-  message(FATAL_ERROR "the Debian packages in ${OUT}:${failures}")
+  message(FATAL_ERROR "${deb}:${failures}")
 endif()
-message(STATUS "fixel (${ARCH}): Depends: ${fixel_depends}")
+message(STATUS "fixel (${ARCH}): Depends: ${field_Depends}")

@@ -1,5 +1,9 @@
 # The Debian packages (cmake/packaging.cmake), built by cpack into build/packages and read back with dpkg-deb
 # (check_packages.cmake), in the native and both cross builds; the emulated board installs the arm64 `fixel`.
+if(FIXEL_SANITIZE)
+  message(STATUS "FIXEL_SANITIZE: no package tests (a sanitizer build's programs are not what a package ships)")
+  return()
+endif()
 # The architecture they must carry, by Debian's name for the processor the build is for:
 set(deb_arch_x86_64 amd64)
 set(deb_arch_aarch64 arm64)
@@ -9,11 +13,17 @@ find_program(FIXEL_DPKG_ARCHITECTURE dpkg-architecture)  # without it there are 
 set(fixel_packages_dir ${CMAKE_BINARY_DIR}/packages)
 set(fixel_deb ${fixel_packages_dir}/fixel_${PROJECT_VERSION}_${deb_arch}.deb)
 if(deb_arch AND FIXEL_DPKG_ARCHITECTURE)
-  add_test(NAME deb_packages
-           COMMAND ${CMAKE_COMMAND} -DCPACK=${CMAKE_CPACK_COMMAND} -DBUILD=${CMAKE_BINARY_DIR}
-                   -DOUT=${fixel_packages_dir} -DSOURCE=${PROJECT_SOURCE_DIR} -DVERSION=${PROJECT_VERSION}
-                   -DARCH=${deb_arch} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_packages.cmake)
-  set_tests_properties(deb_packages PROPERTIES FIXTURES_SETUP fixel_deb LABELS packaging TIMEOUT 600)
+  # deb_fixel makes both packages and checks fixel, deb_libfixel_core_dev checks the other.
+  foreach(package fixel libfixel-core-dev)
+    string(REPLACE "-" "_" test deb_${package})
+    add_test(NAME ${test}
+             COMMAND ${CMAKE_COMMAND} -DPACKAGE=${package} -DCPACK=${CMAKE_CPACK_COMMAND} -DBUILD=${CMAKE_BINARY_DIR}
+                     -DOUT=${fixel_packages_dir} -DSOURCE=${PROJECT_SOURCE_DIR} -DVERSION=${PROJECT_VERSION}
+                     -DARCH=${deb_arch} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_packages.cmake)
+    set_tests_properties(${test} PROPERTIES LABELS packaging TIMEOUT 600)
+  endforeach()
+  set_tests_properties(deb_fixel PROPERTIES FIXTURES_SETUP fixel_deb)
+  set_tests_properties(deb_libfixel_core_dev PROPERTIES FIXTURES_REQUIRED fixel_deb)
 else()
   message(STATUS "no dpkg-architecture (dpkg-dev), or no Debian architecture known for ${CMAKE_SYSTEM_PROCESSOR}: "
                  "no package tests")
