@@ -1,6 +1,12 @@
 cmake_minimum_required(VERSION 3.25)
 include(firmware_core/cmake/version.cmake)  # FIXEL_VERSION, from firmware_core/include/fixel/version.h
 project(fixel VERSION ${FIXEL_VERSION} LANGUAGES CXX)
+# Libraries install into Debian's multiarch folder (lib/x86_64-linux-gnu) whatever the prefix, not only under /usr as
+# GNUInstallDirs does: the packages made from any build tree (cmake/packaging.cmake) then hold them where the
+# target's cross pkg-config and linker look, and /usr/local/lib/TRIPLE is on Debian's default search paths too.
+if(CMAKE_LIBRARY_ARCHITECTURE AND NOT DEFINED CMAKE_INSTALL_LIBDIR)
+  set(CMAKE_INSTALL_LIBDIR lib/${CMAKE_LIBRARY_ARCHITECTURE} CACHE PATH "Object code libraries (LIBDIR)")
+endif()
 
 # Fixel: a fixed-point, allocation-free 3D renderer for small devices.
 #   firmware_core/  the device pipeline (freestanding C++20, no dependencies)
@@ -58,3 +64,4 @@ endif()
 if(FIXEL_FUZZ)
   add_subdirectory(tests/fuzz)
 endif()
+include(cmake/packaging.cmake)

@@ -9,7 +9,8 @@
 #                         compilers with qemu-user (cross suites), arm-none-eabi (bare metal), qemu-system-arm with
 #                         kmod, cpio and xz (the emulated board), clang-14 with libFuzzer and clang-tidy-14 (the
 #                         sanitizer and fuzz build, tools/tidy.sh), valgrind and glib for the benchmarks and QEMU's
-#                         counting plugin (tools/bench.sh, tools/qemu-plugin). The cross builds' own libraries are
+#                         counting plugin (tools/bench.sh, tools/qemu-plugin), file and lintian for the Debian
+#                         packages (cmake/packaging.cmake). The cross builds' own libraries are
 #                         not installed but unpacked by tools/cross/sysroot.sh, which needs the two foreign
 #                         architectures known to dpkg and apt (added here, for dev only).
 # Used by tools/setup.sh and .ci/run (dev).
@@ -24,7 +25,7 @@ dev=(
   qemu-system-arm kmod cpio xz-utils
   clang-14 libclang-rt-14-dev clang-tidy-14
   valgrind libglib2.0-dev
-  # packaging checks (the Debian packages CPack makes) go here
+  file lintian  # CPack's Debian packages (cmake/packaging.cmake) and their check
 )
 case $set_name in
   board) packages=("${board[@]}") ;;

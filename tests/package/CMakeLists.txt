@@ -10,6 +10,7 @@ set(consumer ${CMAKE_CURRENT_SOURCE_DIR}/consumer)
 
 add_test(NAME package_install
          COMMAND ${CMAKE_COMMAND} -DBUILD=${PROJECT_BINARY_DIR} -DPREFIX=${prefix} -DCOMPONENT=core_dev
+                 "-DCLEAN=${package_dir}/package_find_package;${package_dir}/package_pkg_config"
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/install_fresh.cmake)
 set_tests_properties(package_install PROPERTIES FIXTURES_SETUP package)
 
@@ -31,7 +32,8 @@ consumer_test(package_find_package find_package
               RUN ${package_dir}/package_find_package/consumer)
 consumer_test(package_pkg_config pkg-config OPTIONS ${host_compiler} -DFIXEL_EXPECT_PREFIX=${prefix}
               RUN ${package_dir}/package_pkg_config/consumer)
-set_tests_properties(package_pkg_config PROPERTIES ENVIRONMENT PKG_CONFIG_PATH=${prefix}/lib/pkgconfig)
+set_tests_properties(package_pkg_config
+                     PROPERTIES ENVIRONMENT PKG_CONFIG_PATH=${prefix}/${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 set_tests_properties(package_find_package package_pkg_config PROPERTIES FIXTURES_REQUIRED package)
 consumer_test(package_add_subdirectory add_subdirectory OPTIONS ${host_compiler}
               RUN ${package_dir}/package_add_subdirectory/consumer)
@@ -43,11 +45,13 @@ if(FIXEL_ARM_CXX AND FIXEL_QEMU_ARM)
   set(m4_prefix ${package_dir}/prefix-cortex-m4)
   add_test(NAME package_cortex_m4_install
            COMMAND ${CMAKE_COMMAND} -DSOURCE=${PROJECT_SOURCE_DIR}/firmware_core -DBUILD=${package_dir}/core-cortex-m4
-                   -DPREFIX=${m4_prefix} "-DOPTIONS=${m4_toolchain}" -P ${CMAKE_CURRENT_SOURCE_DIR}/install_fresh.cmake)
+                   -DPREFIX=${m4_prefix} "-DOPTIONS=${m4_toolchain}" -DCLEAN=${package_dir}/package_cortex_m4
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/install_fresh.cmake)
   set_tests_properties(package_cortex_m4_install PROPERTIES FIXTURES_SETUP package_m4 LABELS "package;bare-metal")
   consumer_test(package_cortex_m4 find_package OPTIONS ${m4_toolchain} -DFixel_DIR=${m4_prefix}/lib/cmake/Fixel
                 -DFIXEL_EXPECT_PREFIX=${m4_prefix}
                 RUN ${FIXEL_QEMU_ARM} -machine mps2-an386 -cpu cortex-m4 -nographic -semihosting-config
                     enable=on,target=native -kernel ${package_dir}/package_cortex_m4/consumer.elf)
-  set_tests_properties(package_cortex_m4 PROPERTIES FIXTURES_REQUIRED package_m4 LABELS "package;bare-metal" TIMEOUT 300)
+  set_tests_properties(package_cortex_m4
+                       PROPERTIES FIXTURES_REQUIRED package_m4 LABELS "package;bare-metal" TIMEOUT 300)
 endif()

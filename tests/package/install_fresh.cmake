@@ -1,6 +1,7 @@
-# cmake -DPREFIX=DIR [-DBUILD=TREE -DCOMPONENT=C] [-DSOURCE=DIR -DOPTIONS=...] -P install_fresh.cmake
+# cmake -DPREFIX=DIR [-DBUILD=TREE -DCOMPONENT=C] [-DSOURCE=DIR -DOPTIONS=...] [-DCLEAN=DIRS] -P install_fresh.cmake
 # Installs into an emptied PREFIX: BUILD's component COMPONENT; or, given SOURCE, that project configured and built
 # in BUILD (emptied too, with OPTIONS) and then installed whole. A failed step fails the test with its output.
+# CLEAN: the build trees of the consumers of PREFIX, removed so that none keeps what it found in an earlier run.
 function(step)
   execute_process(COMMAND ${ARGN} RESULT_VARIABLE status OUTPUT_VARIABLE out ERROR_VARIABLE out)
   if(NOT status EQUAL 0)
@@ -8,7 +9,7 @@ function(step)
   endif()
 endfunction()
 
-file(REMOVE_RECURSE ${PREFIX})
+file(REMOVE_RECURSE ${PREFIX} ${CLEAN})
 if(SOURCE)
   file(REMOVE_RECURSE ${BUILD})
   separate_arguments(options UNIX_COMMAND "${OPTIONS}")
