@@ -19,7 +19,8 @@ if(deb_arch AND FIXEL_DPKG_ARCHITECTURE)
     add_test(NAME ${test}
              COMMAND ${CMAKE_COMMAND} -DPACKAGE=${package} -DCPACK=${CMAKE_CPACK_COMMAND} -DBUILD=${CMAKE_BINARY_DIR}
                      -DOUT=${fixel_packages_dir} -DSOURCE=${PROJECT_SOURCE_DIR} -DVERSION=${PROJECT_VERSION}
-                     -DARCH=${deb_arch} -DCROSS=${CMAKE_CROSSCOMPILING} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_packages.cmake)
+                     -DARCH=${deb_arch} -DCROSS=${CMAKE_CROSSCOMPILING}
+                     -P ${CMAKE_CURRENT_SOURCE_DIR}/check_packages.cmake)
     set_tests_properties(${test} PROPERTIES LABELS packaging TIMEOUT 600)
   endforeach()
   set_tests_properties(deb_fixel PROPERTIES FIXTURES_SETUP fixel_deb)

@@ -232,13 +232,19 @@ timeout "$timeout_s" qemu-system-aarch64 -machine virt -cpu cortex-a53 -smp 1 -m
   -serial pipe:"$run/serial" -monitor pipe:"$run/monitor" </dev/null 2>"$run/qemu.log" &
 qemu_pid=$!
 
-serial() { tr -d '\r' <"$run/serial.log"; }
+# The serial log's complete lines: the guest may be half way through writing the last one ("BOARD_VM mode TE").
+serial() {
+  local raw
+  raw=$(tr -d '\r' <"$run/serial.log"; printf x)
+  raw=${raw%x}
+  printf '%s' "${raw%"${raw##*$'\n'}"}"
+}
 # Waits for a serial line "BOARD_VM WHAT..." and sets `found` to the rest of that line; dies on FAIL, panic, qemu's
 # exit or the deadline. One fork a poll: the checks are the shell's own.
 wait_for() {  # WHAT SECONDS
   local deadline=$((SECONDS + $2)) log nl=$'\n'
   while :; do
-    log=$nl$(serial)$nl
+    log=$nl$(serial)$nl  # every line complete: $(...) drops the last newline, put back here
     if [[ $log == *"${nl}BOARD_VM $1 "* || $log == *"${nl}BOARD_VM $1${nl}"* ]]; then
       found=$(echo "$log" | sed -n "s/^BOARD_VM $1\( \|\$\)//p" | head -n 1)
       return 0
