@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 cmake_minimum_required(VERSION 3.25)
 include(firmware_core/cmake/version.cmake)  # FIXEL_VERSION, from firmware_core/include/fixel/version.h
 project(fixel VERSION ${FIXEL_VERSION} LANGUAGES CXX)

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Debian packages (cpack -G DEB in a build tree), one per component group:
 #   fixel              component tools (fixel-run, fixel-sim, fixel-bench, the demo scene and meshes) and
 #                      deb_fixel (fixel-run.service, /etc/fixel/fixel.toml, the postinst making the user it runs as)

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # The device pipeline: no heap, no exceptions, no RTTI, no floating point, no global mutable state.
 #
 # A project of its own, so a firmware can take the core alone: add_subdirectory(firmware_core), FetchContent with

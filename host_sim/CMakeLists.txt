@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Host tools: may use the heap, GLM, OpenMesh, libpng. Nothing depends on host_sim.
 find_package(PNG REQUIRED)
 find_package(OpenMesh REQUIRED)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Baking a HostMesh into the blob layout of fixel/mesh.h, reading blobs back, and writing them as files.
 #include "bake.h"
 

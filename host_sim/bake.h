@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Baking: HostMesh → the blob firmware_core draws from (fixel/mesh.h), and back, and the files a blob goes into.
 #pragma once
 #include <cstddef>

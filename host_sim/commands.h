@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // fixel-sim's subcommands: each module registers its own on the one CLI11 app.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // `fixel-sim compare`: the metrics of compare.h, the heat map, the report (text or JSON) and the pass/fail limits.
 #include "compare.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Image comparison behind `fixel-sim compare`: colour error, coverage and depth-order agreement of two renders.
 #pragma once
 #include <array>

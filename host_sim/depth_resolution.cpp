@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // fixel-sim depth-resolution: the depth figures docs/pipeline.md states, measured from the real depth code.
 #include "depth_resolution.h"
 

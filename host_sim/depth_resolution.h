@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Depth resolution, measured: the width of the depth-code step around an eye depth w, for Fixel's code and, for
 // comparison, the standard 16-bit z/w mapping.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // fixel-bench: frame time and throughput of firmware_core on the benchmark's scenes (firmware_core/boards/
 // bench_scene.h, shared with the Cortex-M4 bench firmware). The icosphere is the const array of
 // meshes/icosphere4_mesh.h, compiled in and drawn in place as firmware would; the 20,000-triangle torus is generated

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // firmware_core's frames as host images.
 #include "frame_image.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // firmware_core's frames as host images: levels widened to RGB8 for PNGs and comparisons, and the background
 // exactly as firmware_core clears a frame to it.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // A triangle mesh in double precision on the host: what mesh import produces, baking consumes and the reference
 // renderer draws.
 #pragma once

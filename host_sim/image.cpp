@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // PNG reading and writing with libpng's classic API (the simplified API gamma-converts 16-bit samples, which
 // would change depth codes). libpng reports errors by longjmp, so every libpng call that can fail runs in a small
 // setjmp-guarded function whose frame holds no C++ object with a destructor; the callers own the structures, the

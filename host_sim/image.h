@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // PNG files of the host tools: 8-bit RGB colour images and 16-bit grey depth-code images (libpng).
 #pragma once
 #include <cstdint>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // fixel-sim: the host simulator and tools. Every failure is one line on stderr and a non-zero exit: 2 for a usage
 // error, 1 for the rest.
 #include <CLI/CLI.hpp>

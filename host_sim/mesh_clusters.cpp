@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Clustering a mesh's triangles into connected patches of similar facing, grown greedily over shared edges.
 #include "mesh_clusters.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Clusters: a mesh's triangles grouped into small connected patches of similar facing, so that the renderer can
 // skip a whole patch that faces away from the camera (its normal cone) or lies outside the view (its bounding
 // sphere) before transforming any of its vertices.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // fixel-sim mesh: import a mesh, report on it, simplify it if asked, and write it baked (.fxm or a C++ header) or
 // as OBJ, with the error the baking's quantization costs.
 #include <CLI/CLI.hpp>

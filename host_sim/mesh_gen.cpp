@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The project's own procedural meshes and `fixel-sim generate`, which writes them as OBJ files.
 #include "mesh_gen.h"
 

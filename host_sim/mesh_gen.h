@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The project's own procedural meshes: test shapes with known counts and known geometry, made here so that no mesh
 // in the repository is copied from elsewhere. Y is up; every mesh is centred on the origin.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Mesh import: the file is read once, its first kilobytes are checked before the rest is read, and the bytes read
 // are the bytes parsed (one file per format: mesh_obj.cpp, mesh_off.cpp, mesh_ply.cpp, mesh_stl.cpp; OpenMesh in
 // mesh_openmesh.cpp). Also inspection and OBJ output.

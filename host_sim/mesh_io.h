@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Mesh files on the host: import of OBJ, PLY, OFF and STL (through OpenMesh, behind guards) and of baked .fxm
 // meshes, a report on a mesh's soundness, simplification, and OBJ output.
 #pragma once

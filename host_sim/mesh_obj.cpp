@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // OBJ: every record and face corner checked as OpenMesh's OBJ reader will read them.
 #include <algorithm>
 #include <sstream>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // OFF: the project's own reader of ASCII OFF, which checks each value as it goes and hands the mesh to OpenMesh's
 // importer (the same calls, and so the same mesh, as OpenMesh's OFF reader makes).
 #include "mesh_openmesh.h"  // first: it opens a diagnostic region before any standard header

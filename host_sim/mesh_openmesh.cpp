@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The OpenMesh side: reading a checked file held in memory through OpenMesh's readers (the OFF reader is the
 // project's own, mesh_off.cpp), turning OpenMesh's mesh into a HostMesh, and simplification.
 #include "mesh_openmesh.h"  // first: it opens a diagnostic region before any standard header

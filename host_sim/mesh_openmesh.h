@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The OpenMesh side of mesh import and simplification (mesh_openmesh.cpp, mesh_off.cpp); not part of the public
 // interface (mesh_io.h). Include it first: see the diagnostic region below.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // PLY: the header and body checked as OpenMesh's PLY reader will read them (ASCII and binary), so only a file it
 // handles sanely is handed on.
 #include <algorithm>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The text scanning shared by the mesh importers.
 #include "mesh_scan.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Shared by the mesh importers (mesh_io.cpp, mesh_obj.cpp, mesh_off.cpp, mesh_ply.cpp, mesh_stl.cpp,
 // mesh_openmesh.cpp); not part of the public interface (mesh_io.h). Text is scanned in memory the way OpenMesh's
 // readers tokenize it.

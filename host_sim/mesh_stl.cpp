@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // STL: OpenMesh reads a file as binary exactly when 84 + 50·n equals its size (n: the count after the 80-byte
 // header), and as ASCII otherwise; a broken binary file must not be read as text.
 #include <strings.h>  // strncasecmp

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Output sets: targets checked, temporaries created exclusively under random names, renamed together.
 #include "output_files.h"
 

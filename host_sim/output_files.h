@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Output files of the host tools, all or nothing. Every file a tool writes (PNGs, depth PNGs, .fxm, headers, OBJ,
 // the precision tables) is staged in an OutputSet and renamed into place only when the whole command has succeeded.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // `fixel-sim precision`: the precision regression suite of precision.h, its .tsv files and its tables.
 #include "precision.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The precision regression suite: every scene of a folder drawn by firmware_core and by the double-precision
 // reference, compared, and checked against recorded thresholds and golden checksums. `fixel-sim precision` and
 // tests/test_precision.cpp both run it through these functions.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The double-precision reference renderer (see reference.h): each step exactly as docs/pipeline.md's "exact rules"
 // state it, written for clarity, not speed.
 #include "reference.h"

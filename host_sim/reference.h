@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The double-precision reference renderer: docs/pipeline.md's "exact rules" computed plainly in double, the oracle that
 // firmware_core's fixed-point output is measured against. It shares no code with firmware_core on purpose.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // fixel-sim reference: the same scene drawn by the double-precision reference renderer.
 #include <CLI/CLI.hpp>
 

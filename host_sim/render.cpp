@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // fixel-sim render: a scene drawn by firmware_core exactly as a device draws it, written as PNG.
 #include <CLI/CLI.hpp>
 

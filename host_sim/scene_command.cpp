@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Shared parts of the scene commands.
 #include "scene_command.h"
 

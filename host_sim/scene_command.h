@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // What `render` and `reference` share: the scene argument, its overrides, the mesh it names, output naming.
 #pragma once
 #include <string>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The one error type of the host tools: its message is "FILE: problem" (or "DEVICE: problem"), printed as one line.
 #pragma once
 #include <stdexcept>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Vertex snap agreement: firmware_core's snapped screen positions against exact arithmetic from the same inputs.
 #include "vertex_snap.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Vertex snap agreement: how many of the screen coordinates firmware_core snapped its vertices to are the 1/256-pixel
 // step that exact arithmetic rounds to (docs/precision.md; issue: at least 98%).
 //

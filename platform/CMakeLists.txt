@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # The hosted Linux layer: scene files, displays, GPIO, the on-board program. Depends on firmware_core only.
 find_package(tomlplusplus REQUIRED)
 find_package(Threads REQUIRED)  # band_threads.cpp

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Baked mesh files: size-checked read, then firmware_core's own validator decides.
 #include "baked_mesh_file.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // A baked mesh file (.fxm) read into aligned memory and validated: what fixel-run draws from.
 #pragma once
 #include <fixel/mesh.h>

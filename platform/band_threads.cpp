@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Band threads: persistent workers woken per frame by a condition variable, claiming the bands in order.
 #include "band_threads.h"
 

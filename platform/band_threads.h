@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Band threads: the bands of one binned frame (Renderer::finish_geometry) drawn on several cores at once.
 //
 // The pool keeps N − 1 threads waiting on a condition variable; start() wakes them, finish() draws on the calling

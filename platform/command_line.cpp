@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The shared command-line conventions: exit statuses, one-line usage errors, flags without values, TOML configs.
 #include "command_line.h"
 

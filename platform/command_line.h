@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The command-line conventions of fixel-sim, fixel-run and fixel-bench (CLI11): a usage error is one line on stderr,
 // "PROGRAM: what is wrong", and exit status 2; --help and --version print and exit 0; every other failure (a bad
 // file, a device) is the program's own, exit status 1. Flags take no value (`--dither`, never `--dither=maybe`;

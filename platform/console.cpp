@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Console graphics mode: KDGETMODE, KDSETMODE KD_GRAPHICS, and the restore a signal handler can run.
 #include "console.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Console graphics mode: switches the Linux virtual console to KD_GRAPHICS while frames are on the framebuffer, so
 // the text console's cursor and messages do not draw over them, and switches it back on every way out.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Display: where fixel-run's frames go. A frame is a sequence of finished bands (Renderer::end_frame's sink) between
 // begin_frame() and end_frame(); a display that can take the renderer's output in place says so with
 // direct_target(), and the frame is then rendered straight into that memory in one band.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // fixel-run's display options and the display they open.
 #include "display_factory.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // fixel-run's display options, and the display they name: the Linux framebuffer or an SPI panel.
 #pragma once
 #include <memory>

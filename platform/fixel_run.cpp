@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // fixel-run: a scene on the board's display, the Linux framebuffer or an SPI panel, until stopped.
 //
 //   fixel-run SCENE --fb /dev/fb0

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Linux framebuffer display: mode checks, mapping, page flipping by panning, and the copy-changed-rows fallback.
 #include "framebuffer.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Linux framebuffer display (/dev/fbN): frames rendered straight into the mapped video memory and shown by panning
 // between two pages, or, where the driver cannot pan, rendered into RAM and copied in row by row (changed rows only).
 //

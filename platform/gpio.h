@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // GPIO output lines (a panel's D/C, reset and backlight), behind a small interface so the panel driver can be tested
 // with recording lines, and so that both libgpiod APIs are bound here (below) without touching its users.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // What both libgpiod bindings (gpio_v1.cpp for libgpiod 1.6, gpio_v2.cpp for 2.x) share: how a chip name becomes a
 // device path, and every failure's message, so the same failure reads the same whichever library the build found.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // GPIO output lines through libgpiod 1.6's C API (Debian 12). platform/CMakeLists.txt compiles this file or
 // gpio_v2.cpp, after the libgpiod version pkg-config reports; the messages are gpio_errors.cpp's.
 #include <gpiod.h>

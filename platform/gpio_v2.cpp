@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // GPIO output lines through libgpiod 2's C API (Debian 13, Raspberry Pi OS since bookworm's successor): chips opened
 // by path, one line request built from settings, a line config and a request config. platform/CMakeLists.txt
 // compiles this file or gpio_v1.cpp, after the libgpiod version pkg-config reports; the messages are

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // MIPI-DBI panel driver: reset and init, windowed writes, and per-frame partial updates (panel.h explains them).
 #include "panel.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // MIPI-DBI SPI panels (ILI9341, ST7789, ST7735R): the controller tables, and a Display that drives one over an
 // SpiBus with D/C, reset and backlight OutputLines, sending each frame's changed rectangles only.
 //

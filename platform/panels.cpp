@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The panel types: init tables, rotation → MADCTL maps and RAM offsets, colour order and inversion.
 //
 // Tables follow Linux's drivers (drm/tiny/ili9341.c, staging fbtft fb_st7789v.c, drm/tiny/st7735r.c) with the

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The render loop: begin_frame, the frame (straight into the display's memory when it offers it, else band by band),
 // end_frame, pacing, and the once-a-second report.
 #include "run_loop.h"

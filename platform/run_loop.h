@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The render loop of fixel-run: scene frames to a display until done or asked to stop, with a report a second.
 // The soak tests drive this same loop.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Scene files: what to draw and how, shared by fixel-run (on the board) and fixel-sim (on the host).
 //
 // A scene is one TOML file (read with toml++). Values here are the exact, real-valued scene; the conversion to

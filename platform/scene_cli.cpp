@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Command-line overrides of scene values: the CLI11 options, the X,Y,Z and light syntax, and applying them.
 #include "scene_cli.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Command-line overrides of scene values, shared by fixel-run and fixel-sim: every Scene field has an option (CLI11).
 //
 // Vectors and colours are written X,Y,Z (no spaces; `--eye=-1,2,3` or `--eye -1,2,3`). A light is

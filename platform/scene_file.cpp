@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Scene files: TOML to Scene (with toml++), and validate_scene, the rules shared with command-line overrides.
 #include "scene_file.h"
 

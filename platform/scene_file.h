@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Scene files: reading a Scene (scene.h) from TOML, and the one set of rules every Scene must satisfy.
 //
 // Format (scenes/demo.toml is a complete, commented example). Every key is optional except `mesh`; a missing key

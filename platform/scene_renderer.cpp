@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Scene renderer: buffers sized from the scene and the mesh, then begin_frame / draw / end_frame per frame.
 #include "scene_renderer.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Scene renderer: a scene, a mesh and the buffers firmware_core renders them with, frame after frame.
 //
 // fixel-run's loop, fixel-sim's render command and the tests all draw through this one class, so what the simulator

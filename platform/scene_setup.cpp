@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Scene setup: the one place where a scene's doubles become fixed-point values.
 #include "scene_setup.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Scene setup: a Scene's real values converted once to firmware_core's fixed-point setup.
 //
 // This is where floating point stops: the device's render loop takes only what this produces. Values are rounded to

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // spidev transport: open and configure /dev/spidevB.C, one SPI_IOC_MESSAGE per transfer of at most bufsiz.
 #include "spi.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // SPI transport for displays: a write-only byte bus, and its Linux spidev implementation.
 #pragma once
 #include <cstddef>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Real-valued 3-vectors of the hosted code (scene values, host meshes) and the few operations both need.
 #pragma once
 #include <array>

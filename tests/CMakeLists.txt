@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Each tests/test_*.cpp is its own Catch2 executable, registered with CTest test by test.
 find_package(Catch2 REQUIRED)
 find_package(glm REQUIRED)
@@ -176,3 +177,10 @@ endif()
 if(NOT CMAKE_CROSSCOMPILING AND NOT FIXEL_SANITIZE)
   add_subdirectory(package)
 endif()
+
+# Every source file names its licence (SPDX); the check run on the licence text itself, which names none, must fail.
+add_test(NAME sources_name_licence COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -P
+                                           ${CMAKE_CURRENT_SOURCE_DIR}/check_spdx.cmake)
+add_test(NAME sources_licence_check_catches_missing COMMAND ${CMAKE_COMMAND} -DFILES=${PROJECT_SOURCE_DIR}/LICENSE -P
+                                                            ${CMAKE_CURRENT_SOURCE_DIR}/check_spdx.cmake)
+set_tests_properties(sources_licence_check_catches_missing PROPERTIES WILL_FAIL TRUE)

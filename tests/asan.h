@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // FIXEL_TEST_ASAN: 1 in a build under AddressSanitizer (g++ defines __SANITIZE_ADDRESS__, clang answers
 // __has_feature), else 0. Tests that count or limit memory need it: ASan owns malloc and operator new.
 #pragma once

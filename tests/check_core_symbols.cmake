@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Fails when an archive references the heap or the exception runtime: firmware_core must do without both.
 # Usage: cmake -DNM=<nm> -DARCHIVE=<lib.a> -P check_core_symbols.cmake
 execute_process(COMMAND ${NM} -u -C --format=posix ${ARCHIVE} OUTPUT_VARIABLE undefined RESULT_VARIABLE rc)

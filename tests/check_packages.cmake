@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Checks one Debian package of a build tree (cmake/packaging.cmake) with dpkg-deb: the files it holds, the control
 # files, Architecture and Depends. For PACKAGE fixel, cpack -G DEB first makes both packages in a fresh OUT.
 #   cmake -DPACKAGE=fixel|libfixel-core-dev -DCPACK=... -DBUILD=DIR -DOUT=DIR -DSOURCE=DIR -DVERSION=V

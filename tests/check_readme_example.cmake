@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # The README's firmware code is the code CTest builds: every ```cpp block of README's section SECTION (a "## "
 # heading) must appear verbatim in EXAMPLE (tests/readme_example.cpp), so that the two cannot drift.
 #   cmake -DREADME=README.md -DEXAMPLE=tests/readme_example.cpp "-DSECTION=In your firmware" [-DDOCTOR=ON]

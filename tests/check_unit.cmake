@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # systemd-analyze verify of a unit whose ExecStart program is replaced by PROGRAM; any message fails the check, as
 # systemd only warns of unknown keys and bad values. TYPO misspells KillSignal, which must then fail.
 #   cmake -DANALYZE=... -DUNIT=FILE -DPROGRAM=FILE -DOUT=DIR [-DTYPO=1] -P check_unit.cmake

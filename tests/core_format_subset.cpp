@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // firmware_core built with only some pixel formats (FIXEL_PIXEL_FORMATS, target.h), as a firmware for one display
 // is: the formats compiled in render, the others are refused by Renderer::init. Built against firmware_core's
 // sources directly with FIXEL_PIXEL_FORMATS=0x2 (rgb565_be only); exit status 0 when all holds.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Fakes of the devices the displays drive, shared by the display tests: a framebuffer driver whose memory is a real
 // temporary file (mapped with the real mmap), and a recording virtual console.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Checks shared by the tests that render one frame two ways (band threads, streamed geometry).
 #pragma once
 #include <catch2/catch.hpp>

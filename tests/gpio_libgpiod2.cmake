@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # The libgpiod 2 binding (platform/gpio_v2.cpp), on a machine whose own libgpiod is 1.6: libgpiod 2 is built from
 # Debian's source package into GPIOD_DIR (tools/gpiod2/build.sh, once), the project configured against it through
 # PKG_CONFIG_PATH in a build tree of its own (TREE), fixel-run and gpio-probe built there. CMake must have chosen

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // gpio-probe CHIP [LINE...]: opens CHIP and requests each LINE as an output, low, through the GPIO binding this build
 // compiled (platform/gpio_v1.cpp or gpio_v2.cpp), then sets each high; prints "ok" or the binding's message, which is
 // how tests/gpio_libgpiod2.cmake sees that both bindings say the same for the same failure.

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # The Debian packages (cmake/packaging.cmake), built by cpack into build/packages and read back with dpkg-deb
 # (check_packages.cmake), in the native and both cross builds; the emulated board installs the arm64 `fixel`.
 if(FIXEL_SANITIZE)

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Panel emulator: a MIPI-DBI controller decoding the bytes a driver sends (each byte with the D/C level of its
 // transfer) into its RAM, and the image a viewer of the module sees.
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // panel-replay: what a panel would show after the bytes and line changes recorded on the emulated board's wires
 // (tools/board-vm/board_sim.c, whose header comment gives the record's layout), replayed into the panel emulator
 // on the recorded clock. Writes the glass as a PNG widened as fixel-sim widens an rgb565 frame, so that fixel-sim's

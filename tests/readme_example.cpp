@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The README's firmware example ("In your firmware"), built and run by CTest (readme_example) so that it stays
 // true; readme_example_matches checks that the README's code blocks there are this file's, verbatim. After the
 // README's code, a panel_write that checks what the band sink sends, and traps on a fault: no library calls, since

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Test scenes built in code: the standard scene and a mesh baked from a HostMesh, for the renderer's tests.
 #pragma once
 #include <string>

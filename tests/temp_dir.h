@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // A fresh directory under the system temp folder for one test, removed with everything in it: the one temp-dir
 // helper of the test suites.
 #pragma once

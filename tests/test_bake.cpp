@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Baking: HostMesh → blob → validate_mesh → dequantize round trips within the quantization bound, every
 // validator error reached by damaging a baked blob, refusals, and the .fxm and header writers.
 #include <catch2/catch.hpp>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The command lines of the built tools, run as a user runs them (build/bin): every usage error is one line on stderr
 // that names the option or file and what is wrong, and exit status 2; a bad file or device stays 1; --help exits 0
 // and states the defaults that apply.

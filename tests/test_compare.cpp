@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // compare_images metrics on hand-built image pairs, the pass/fail limits, and the `compare` command end to end.
 #include <catch2/catch.hpp>
 

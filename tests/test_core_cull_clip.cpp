@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Cull and clip: the bounding-sphere test never drops what could be seen, outcodes say the truth, and clipping keeps
 // exactly the part in front of the near plane and inside the guard band, with attributes still linear.
 #include <catch2/catch.hpp>

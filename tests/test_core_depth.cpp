@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Depth code: monotonic, in range, with the mantissa width and relative resolution depth.h documents.
 #include <catch2/catch.hpp>
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Fixed-point numbers and integer numerics against double precision, asserting the error bounds numeric.h states.
 #include <catch2/catch.hpp>
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Raster rules: coverage equals an exact edge-function evaluation with the top-left rule, meshes that tile a
 // rectangle cover each of its pixels exactly once, zero-area triangles draw nothing.
 #include <catch2/catch.hpp>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Shade: the lighting equation in fixed point against the same equation in double precision.
 #include <catch2/catch.hpp>
 

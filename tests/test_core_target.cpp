@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Targets: every pixel format's exact memory layout, load/store round trips, fills and ordered dithering.
 #include <catch2/catch.hpp>
 

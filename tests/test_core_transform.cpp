@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Transforms against GLM in double precision: model matrices, lookAt, perspective, normal matrix, projection.
 #include <catch2/catch.hpp>
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The framebuffer display against a fake device whose memory is a real temporary file (mapped with the real mmap):
 // every supported layout pixel for pixel, page flipping, the copy fallback, bad devices; the console mode switch;
 // and fixel-run's pairing of the two, which leaves the console alone when the framebuffer cannot be used.

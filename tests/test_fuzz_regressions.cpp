@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The fuzz targets' bodies (tests/fuzz/fuzz_*.h) over every input of their seed corpora (tests/fuzz/corpus/NAME)
 // and of their regression inputs (tests/fuzz/regressions/NAME: each crash a fuzzer once found), in every build and
 // without libFuzzer: a bug found once stays fixed. A violated check aborts, which fails the test.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // PNG reading and writing: exact round trips, every PNG colour type, and clean ToolErrors for bad files.
 #include <catch2/catch.hpp>
 #include <png.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Triangle clusters: every triangle once, clusters edge-connected and within the normal cone, seeds and growth
 // as documented, cluster sizes on the generated meshes, determinism, and meshes with awkward topology. The checks
 // here recompute adjacency and normals on their own (glm, std::map) rather than trusting mesh_clusters.cpp's.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Tests of the procedural meshes: counts, orientation, watertightness, normals, terrain determinism, and the
 // `generate` subcommand's OBJ output.
 #include <catch2/catch.hpp>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Mesh import (each format, with and without normals; the file read once, its first kilobytes checked), the guards
 // in front of OpenMesh, the mesh report, simplification (never growing a mesh), mesh --faces and OBJ output.
 #include <catch2/catch.hpp>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Output files never destroy what is not theirs: fixel-sim itself (the built binary, in a forked child) refuses
 // targets that are not regular files, follows a symbolic link to a regular file, writes through no planted
 // temporary, keeps a replaced file's mode, and leaves no new or half-written file when a command fails part-way:

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // SPI panels end to end: scenes rendered in rgb565_be go through PanelDisplay over a recording bus and recording
 // lines into the panel emulator, whose viewer image must equal the render pixel for pixel, for every panel type and
 // rotation, for the first (whole) frame and for partial updates of an animation; the init sequence and its delays;

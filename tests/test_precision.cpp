@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The precision regression suite (tests/precision): every scene against its recorded thresholds and golden checksum,
 // the standard scenes against the absolute targets, and the suite's own checks, slack and files.
 #include <catch2/catch.hpp>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Tests of the double-precision reference renderer against values derived by hand or analytically from
 // docs/pipeline.md's "exact rules": coverage and the top-left rule, culling, depth order, lighting, near-plane
 // clipping, depth code.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Allocation-free rendering: global operator new and malloc fail the test if called while a frame renders.
 #include <catch2/catch.hpp>
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The renderer's API: errors are values, frame statistics add up, renderers are independent of each other.
 #include <catch2/catch.hpp>
 

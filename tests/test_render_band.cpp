@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Band rendering is bit-identical to full-frame rendering, for every shading mode, several formats and band heights.
 #include <catch2/catch.hpp>
 

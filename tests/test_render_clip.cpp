@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Clipping: triangles that reach behind the camera or far off screen render only their visible part, only inside
 // the target, and as the double-precision reference says.
 #include <catch2/catch.hpp>

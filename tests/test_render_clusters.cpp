@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Clusters (fixel/mesh.h, cull.h) drop only what the per-triangle tests would drop: every scene renders bit for bit
 // as the same mesh without its cluster table does, while the clusters skip vertices where they can.
 #include <catch2/catch.hpp>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Depth: intersecting and nearly coplanar surfaces resolve as double precision says, wherever their distances differ
 // by more than the measured depth resolution.
 #include <catch2/catch.hpp>

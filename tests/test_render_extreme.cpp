@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Extreme geometry: a camera inside a mesh, meshes through the near plane, triangles of 10^6 pixels, coordinates at
 // the formats' limits, near = far·10^-4, and targets of 0 and 1 pixel width or height. Every case renders through the
 // real Renderer (the sanitizer build runs this file too, so undefined behaviour fails it) and, where the

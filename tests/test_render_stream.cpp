@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Streamed geometry (RendererConfig::geometry, renderer.h): every frame renders bit for bit as the stored frame does,
 // with the same triangle counts, at any band height and through any cache size, from 32 KB down to the smallest the
 // renderer takes, where most vertices evict each other.

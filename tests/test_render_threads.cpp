@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Band threads: several threads drawing one frame's bands give the one thread's frame bit for bit; the pool's
 // errors are statuses (or the sink's exception), and its buffers stop growing once the frames do.
 #include <catch2/catch.hpp>

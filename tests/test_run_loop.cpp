@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // fixel-run's loop under real signals. Each signal case runs in a forked child, so a real SIGINT, SIGTERM, SIGHUP or
 // SIGQUIT hits a real process and the process-wide, sticky stop flag is set in that child only; the child reports
 // through a pipe and its exit status. The frame in progress is finished; then the displays' destructors restore the

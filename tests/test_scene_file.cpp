@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Scene files and command-line overrides: parsing, defaults, every validation rule, and overrides through CLI11.
 #include <catch2/catch.hpp>
 

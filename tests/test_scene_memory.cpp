@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Memory in proportion to the work: SceneRenderer's clipping room grows only when a frame needs it, running out of
 // memory names the bytes, and the baker refuses what the loaders refuse.
 #include <catch2/catch.hpp>

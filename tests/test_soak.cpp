@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Soak: fixel-run's loop (run_scene) for many frames of a spinning torus, on the framebuffer display over the tests'
 // file-backed device (page flipping, and copying rows where a driver cannot pan) and on the SPI panel driver into the
 // panel emulator (partial updates, band by band). The memory in use after the last frame must equal that after the

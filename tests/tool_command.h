@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The command line that runs one of the project's built programs from a test: the program itself, or in a cross
 // build the emulator the build runs its tests with (qemu-user) and then the program, since the kernel cannot exec a
 // foreign binary unless binfmt_misc is set up for it, which the cross suites do not require.

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # Where a case's frame goes, per unit of work, on x86-64: instructions per transformed vertex, per lit vertex, per
 # submitted triangle (cull, light calls, record), per rasterizer set-up, per row and per pixel, and what is left
 # (frame set-up, binning, band clears), from callgrind's per-line counts of fixel-bench's render_frame() (inlined

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # The performance tables of docs/performance.md: instructions per frame of every fixel-bench case on each target.
 #   tools/bench.sh [--target x86-64|aarch64|armhf|cortex-m4|all] [build-dir]      (default: x86-64, build)
 # x86-64: build-dir/bin/fixel-bench (built beforehand) timed, and callgrind's count of render_frame() per frame.

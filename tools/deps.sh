@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # Installs the Debian packages the project needs, in three nested sets:
 #   tools/deps.sh board   building and running fixel-run, fixel-sim and fixel-bench (configured -DFIXEL_TESTS=OFF):
 #                         what an arm64 or armhf board needs (tools/setup.sh on one). Only -dev names, which

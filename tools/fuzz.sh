@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # Runs one fuzz target (tests/fuzz/README.md) for long, then prints what it did.
 #   tools/fuzz.sh TARGET [LIMIT]
 #     TARGET  mesh_import | baked_mesh | scene_file | raster | panel

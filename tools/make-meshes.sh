@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # Regenerates meshes/: every standard procedural mesh (fixel-sim generate --list) as an OBJ file and baked .fxm, the
 # icosphere-4 header the benchmark compiles in, and the table in meshes/README.md.
 # Usage: tools/make-meshes.sh   (uses build/bin/fixel-sim; set FIXEL_SIM to use another build)

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # Fresh Debian machine → dependencies installed, everything built, the demo scene rendered to build/demo.png:
 #   tools/setup.sh [--board|--dev]
 # --board (the default on arm64 and armhf, i.e. on the board itself): tools/deps.sh board, and the programs only

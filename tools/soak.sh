@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # The soak at full length, on demand: tests/test_soak.cpp's cases with FRAMES frames each (default 100,000), fixel-run's
 # loop on the framebuffer display (page flipping, and copying rows) and on an SPI panel into the panel emulator. One
 # line of figures per backend; the exit status is the test's (memory grown after the first 100 frames, or a last frame

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # Builds and runs every test, in four builds, and clang-tidy:
 #   native    build/           the whole suite (g++)
 #   sanitize  build-sanitize/  the whole suite under AddressSanitizer + UBSan (clang++-14), and each libFuzzer

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # clang-tidy 14 with the checked-in .clang-tidy over every translation unit of the project (the native build's
 # compile_commands.json); any finding fails (WarningsAsErrors: '*').   tools/tidy.sh [BUILD_DIR]   (default build/)
 set -euo pipefail

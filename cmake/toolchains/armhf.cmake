@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # 32-bit Raspberry Pi class boards (Raspberry Pi OS / Debian armhf: ARMv7, hard float). Compiler from
 # crossbuild-essential-armhf; see linux-cross.cmake.
 set(CMAKE_SYSTEM_PROCESSOR arm)

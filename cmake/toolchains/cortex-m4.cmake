@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Bare-metal Cortex-M4F (hard float): arm-none-eabi-gcc from Debian's gcc-arm-none-eabi, with newlib-nano and
 # libstdc++-arm-none-eabi-newlib. There is no operating system and no heap: see firmware_core/boards/cortex_m4/.
 set(CMAKE_SYSTEM_NAME Generic)

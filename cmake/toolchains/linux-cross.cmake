@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Shared part of the Linux cross toolchains (armhf.cmake, arm64.cmake set FIXEL_CROSS_TRIPLE and the processor first).
 #
 # The target's libraries come from a private sysroot of unpacked Debian packages (tools/cross/sysroot.sh), not from

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The benchmark's scenes (docs/performance.md), shared by fixel-bench (host_sim/fixel_bench.cpp) and the Cortex-M4
 // bench firmware (cortex_m4/bench_main.cpp), so that every target draws exactly the same frames.
 //

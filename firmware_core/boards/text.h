@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Text without stdio, for the board programs and the lines they share with the host (bench_scene.h): each appends a
 // string, a decimal or an 8-digit hexadecimal number at `out` and returns the new end, NUL-terminated.
 #pragma once

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # `cmake --install` of firmware_core, component core_dev (the libfixel-core-dev package): the headers, the static
 # library, the CMake package in lib/cmake/Fixel and lib/pkgconfig/fixel-core.pc. Both package files find the rest
 # relative to themselves, so an installed tree can be moved (a firmware's vendored prefix, a sysroot).

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # FIXEL_VERSION ("0.2.0") from include/fixel/version.h, the version's one place, for project(... VERSION ...).
 file(STRINGS ${CMAKE_CURRENT_LIST_DIR}/../include/fixel/version.h fixel_version_lines
      REGEX "^#define FIXEL_VERSION_(MAJOR|MINOR|PATCH) [0-9]+$")

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Clip: Sutherland–Hodgman against the near plane and the four guard-band planes.
 #include "fixel/clip.h"
 

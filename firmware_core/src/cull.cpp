@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Cull: guard band, outcodes, the bounding-sphere test and the clusters' cone test.
 #include "fixel/cull.h"
 

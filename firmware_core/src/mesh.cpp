@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Baked mesh validation: every field checked, nothing trusted.
 #include "fixel/mesh.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Raster: triangle setup, the exact edge walk, and one span loop per set of interpolated attributes.
 //
 // Why no clamp in the pack: the colour at a pixel centre inside the triangle is a convex combination of the vertex

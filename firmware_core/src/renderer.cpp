@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Renderer: the pipeline's driver. Data flows one way:
 //   mesh → vertex stage (transform.h, shade.h) → triangle stage (cull.h, clip.h) → bins → bands (raster.h,
 //   depth.h, target.h) → the caller's sink.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Shade: lights to eye space once per draw, then the lighting equation wherever a shading mode samples it.
 #include "fixel/shade.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Target: loading and filling pixels in any of the supported formats.
 #include "fixel/target.h"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Transform: camera, frustum, normal matrix, quantized model-view, perspective divide and viewport.
 #include "fixel/transform.h"
 

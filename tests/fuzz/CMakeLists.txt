@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # libFuzzer targets (tests/fuzz/README.md): fuzz_NAME for each body fuzz_NAME.h, run by CTest for
 # FIXEL_FUZZ_SECONDS on its corpus (label fuzz); tools/fuzz.sh runs one for long. The bodies are also replayed over
 # the corpora and regression inputs by tests/test_fuzz_regressions.cpp in every build.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // libFuzzer entry of fuzz target (b), the baked-mesh validator and renderer; the body, shared with tests/test_fuzz_regressions.cpp, is
 // fuzz_baked_mesh.h.
 #include "fuzz_baked_mesh.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Fuzz target (b): a baked mesh (.fxm) through the validator, and whatever it accepts dequantized, baked again and
 // rendered under watch (render_check.h).
 //

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // What every fuzz target shares: reading parameters from the fuzzer's bytes, checks that abort (so libFuzzer records
 // the input), and a per-process temporary folder for the APIs that only read files.
 //

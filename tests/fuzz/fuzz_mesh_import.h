@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Fuzz target (a): mesh import (host_sim/mesh_io.h) of OBJ, PLY (ASCII and binary), OFF, STL (ASCII and binary)
 // through the project's guards and OpenMesh, and of baked .fxm; whatever is accepted must be a sound HostMesh, which
 // is then inspected, baked (when its values fit the format) and, if asked, simplified.

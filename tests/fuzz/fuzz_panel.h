@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Fuzz target (e): PanelDisplay (platform/panel.h) driving the MIPI-DBI panel emulator (tests/panel_emulator.h)
 // over its recording SPI bus and lines: any panel type, rotation, options, wiring and bus transfer limit, then
 // frames whose content changes in fuzzer-chosen rectangles (solid, every other pixel, stripes, noise), delivered in

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // libFuzzer entry of fuzz target (d), the rasterizer; the body, shared with tests/test_fuzz_regressions.cpp, is
 // fuzz_raster.h.
 #include "fuzz_raster.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Fuzz target (d): the rasterizer, from the fuzzer's bytes, two ways (the first byte's low bit picks).
 //
 // Direct (even): raster.h's TriangleRasterizer itself, within its documented preconditions and no further: screen

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Fuzz target (c): scene files (platform/scene_file.h) parsed from any text; a scene the parser accepts must pass
 // validate_scene again, and, when its values fit the fixed-point formats (scene_setup.h), render: made at most
 // 64 × 48 pixels, its first and last frames are drawn from a built-in icosphere under watch (render_check.h) and

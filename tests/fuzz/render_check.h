@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Rendering under watch, for the fuzz targets that draw: firmware_core's Renderer over colour, depth and scratch
 // memory fenced by guard bytes, every band checked as it arrives, the frame statistics checked against what
 // renderer.h promises, and the frame rendered again in one band, which must give the same bits (renderer.h: "the

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # One fuzz target for SECONDS seconds, as a CTest test: the inputs it finds go to WORK/corpus in the build tree; the
 # checked-in CORPUS and REGRESSIONS folders are only read, and DICTIONARY is used if the target has one. Fails when
 # the fuzzer finds a crash, a leak, a timeout or a violated check, leaving the input in WORK/crashes.

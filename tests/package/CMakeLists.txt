@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # firmware_core as a package, taken the ways a firmware's build takes it: `cmake --install` of this build into a
 # fresh prefix (package_install), then tests/package/consumer configured (dev warnings are errors: a standalone
 # firmware_core must configure cleanly), built and run through find_package, pkg-config and add_subdirectory; and

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # cmake -DPREFIX=DIR [-DBUILD=TREE -DCOMPONENT=C] [-DSOURCE=DIR -DOPTIONS=...] [-DCLEAN=DIRS] -P install_fresh.cmake
 # Installs into an emptied PREFIX: BUILD's component COMPONENT; or, given SOURCE, that project configured and built
 # in BUILD (emptied too, with OPTIONS) and then installed whole. A failed step fails the test with its output.

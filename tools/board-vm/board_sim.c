@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // SPDX-License-Identifier: GPL-2.0
 /*
  * fixel_board_sim: the wires of an SPI panel inside the emulated board, for tools/board-vm/run.sh.

@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: MIT
 # /init of the emulated arm64 board that tools/board-vm/run.sh boots: loads the virtio-gpu driver (whose DRM fbdev
 # emulation gives /dev/fb0), installs the `fixel` package (/fixel.deb), then runs its /usr/bin/fixel-run and reports
 # every step on the serial console in lines starting "BOARD_VM ", which run.sh waits for.

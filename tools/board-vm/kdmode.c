@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 /* kdmode: the virtual console's mode, for the emulated board's init script (tools/board-vm/run.sh).
  *
  *   kdmode             prints TEXT or GRAPHICS (KDGETMODE on /dev/tty0)

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # The emulated arm64 board, end to end: a Debian arm64 kernel booted in qemu-system-aarch64 (virt, TCG) with a
 # virtio-gpu display, the cross-built `fixel` package installed with dpkg, its fixel-run drawing a scene on /dev/fb0
 # through the kernel's DRM fbdev emulation, a screendump through the QEMU monitor compared pixel for pixel with

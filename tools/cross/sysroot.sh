@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: MIT
 # Builds the private sysroot a cross build links against (see cmake/toolchains/linux-cross.cmake for why private):
 #   tools/cross/sysroot.sh armhf|arm64 DIR
 # Debian's packages of the target architecture are downloaded and unpacked into DIR, never installed; the

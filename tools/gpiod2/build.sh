@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # Builds libgpiod 2's C library, static, into a prefix of its own, for testing platform/gpio_v2.cpp on a Debian 12
 # machine (which has libgpiod 1.6):
 #   tools/gpiod2/build.sh OUTDIR [HOST]      → OUTDIR/HOST/{include/gpiod.h,lib/libgpiod.a,lib/pkgconfig/libgpiod.pc}

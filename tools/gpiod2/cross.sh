@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # Cross-builds an arm64 fixel-run against libgpiod 2 (platform/gpio_v2.cpp, libgpiod linked statically) for the
 # emulated board, whose tools/board-vm/run.sh takes it in place of the arm64 build's own (it needs no libgpiod.so):
 #   tools/gpiod2/cross.sh SYSROOT OUTDIR     → prints OUTDIR/build/bin/fixel-run

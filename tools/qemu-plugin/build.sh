@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
 # Builds the instruction-counting QEMU plugin (count.c) into OUTDIR/libcount.so:
 #   tools/qemu-plugin/build.sh OUTDIR
 # Debian ships no QEMU plugin headers, so qemu-plugin.h comes from Debian's own qemu source package (bookworm, the

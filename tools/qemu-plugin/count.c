@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 /* Instruction counting for qemu-user and qemu-system (plugin API version 1, QEMU 7.2): the guest instructions
  * executed, and, for each `range=START-END` argument ([START, END), addresses as `nm` prints them, hexadecimal with
  * or without 0x), the instructions executed inside it and how often its first instruction ran (a function's

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Fixel on a bare-metal Cortex-M4F: firmware_core cross-built for the Arm MPS2 AN386 board (QEMU's
 # -machine mps2-an386), and a firmware that renders a compiled-in baked mesh in 16-row bands and prints each
 # frame's CRC-32 through semihosting (frame.h). A project of its own, configured with the cortex-m4 toolchain:

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // A deliberate heap user, linked like the firmware but with newlib's system call stubs so that the link succeeds:
 // the CTest bare_metal_link_check_catches_new expects check_link.cmake to reject alloc_probe.elf.
 #include "startup.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The Cortex-M4 bench firmware (bench.elf): draws one case of the benchmark's scenes (../bench_scene.h, the frames
 // fixel-bench draws) for N frames, as tools/bench.sh counts them. The semihosting command line names the case and
 // N (QEMU: -semihosting-config enable=on,target=native,arg=standard,arg=31). It prints fixel-bench's per-frame

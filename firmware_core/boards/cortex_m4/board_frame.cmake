@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # fixel_board_frame(TARGET HEADER SYMBOL): adds the board's frame (frame.cpp) to TARGET, rendering the baked mesh
 # SYMBOL from HEADER (written by `fixel-sim mesh --header --symbol`). The board project and the host build that
 # checks it (tests/CMakeLists.txt) both call this, so both render exactly the same frame.

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Fails when a linked ELF contains the heap or the exception runtime: a name from the list below in its link map
 # (an archive member pulled in, a section or symbol placed) or in its symbol table, defined or undefined.
 # Usage: cmake -DNM=<arm-none-eabi-nm> -DELF=<file.elf> -DMAP=<file.map> -P check_link.cmake

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # Runs the firmware under QEMU (mps2-an386; semihosting output goes to QEMU's stderr) and the host build of the
 # same frames, and fails unless both print the same checksum lines, with no error: firmware_core is then bit-exact
 # on the Cortex-M4. It fails too when the firmware's RAM (bands, scratch, Renderer and the stack's reservation, as

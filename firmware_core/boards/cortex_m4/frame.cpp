@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The firmware's frame (frame.h): scene, static memory, CRC-32 sink. Built for the board and for the host alike.
 // The mesh is chosen at build time: FIXEL_MESH_HEADER is the header `fixel-sim mesh --header` wrote and
 // FIXEL_MESH_SYMBOL its array (board_frame.cmake sets both).

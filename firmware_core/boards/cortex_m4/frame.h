@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The frame the Cortex-M4 firmware renders: one scene, one compiled-in baked mesh, 320×240 RGB565 in 16-row bands,
 // folded into a CRC-32 instead of sent to a display. The host build renders the same frame from the same source
 // (tests/CMakeLists.txt, bare_metal_host), so equal checksums mean firmware_core is bit-exact on the Cortex-M4.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The Cortex-M4 firmware's frames rendered on the host (frame.h): prints the same checksum lines as the firmware,
 // for the CTest that compares the two (tests/CMakeLists.txt, bare_metal_qemu_matches_host).
 #include <cstdio>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The Cortex-M4 firmware: renders the frame (frame.h) once in each shading mode and prints, through semihosting,
 // each frame's checksum line (the CTest compares them with the host's) and the RAM the frames took.
 #include <initializer_list>

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: MIT */
 /* Linker script for the Arm MPS2 AN386 board (Cortex-M4F), as QEMU's -machine mps2-an386 models it: code in the
    4 MB ZBT SSRAM1 at 0 (standing in for flash: only code and constants go there), data in the 4 MB SSRAM2/3.
    No heap section: nothing may allocate. */

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Semihosting calls (semihosting.h). On M-profile cores the trap is `bkpt 0xAB`, the operation in r0 and its
 // argument in r1 (for SYS_EXIT on a 32-bit core, the reason code itself rather than a pointer to a block).
 #include "semihosting.h"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Arm semihosting, the calls the firmwares need: the debugger (here QEMU's -semihosting) prints, passes a command
 // line and stops.
 // Written directly (a `bkpt 0xAB` trap) rather than through newlib's librdimon, which brings stdio and a heap.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Startup for the Cortex-M4F board: the vector table, the reset handler (FPU on, .data copied, .bss zeroed, stack
 // painted, static constructors run, board::run() called) and fault handlers that report through semihosting
 // instead of hanging.

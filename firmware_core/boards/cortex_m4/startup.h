@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Between the startup code (startup.cpp) and the firmware (main.cpp): the entry point, and how much of the stack
 // the program has used so far.
 #pragma once

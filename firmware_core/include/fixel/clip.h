@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Clip: cut triangles at the near plane, so the visible part of one that reaches behind the camera is drawn, and at
 // the guard band (cull.h), so that no screen coordinate leaves the range raster.cpp's arithmetic is proven for.
 // The other planes need no geometric clipping: x and y inside the guard band are clipped by the rasterizer's

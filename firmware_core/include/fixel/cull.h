@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Cull: reject what cannot be seen before it costs anything.
 //   - a whole mesh, by its bounding sphere against the six frustum planes (eye space);
 //   - a cluster of a baked mesh (mesh.h), by its sphere, and by its normal cone when all of it faces away;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Depth: the 16-bit z-buffer's code, the test (LESS) and the clear value.
 //
 // Why this mapping. What is interpolated across a triangle must be linear in screen space, which z/w and

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Divide: exact integer quotients by a divisor that is used more than once, without a 64-bit divide instruction.
 //
 // Why. 32-bit cores have no 64-bit divide: armv7-a (Debian armhf) and Cortex-M call libgcc's __aeabi_uldivmod,

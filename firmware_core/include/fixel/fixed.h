@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Fixed-point numbers: the format is part of the type.
 //
 // Fixed<F> holds a signed 32-bit integer `raw` standing for raw / 2^F. The formats the pipeline uses:

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Small vectors and matrices, GLM-style: value types and free functions.
 //
 // vec3 / vec4 / mat4 are in Q15.16 (q16); unit3 is a unit vector in Q1.30 (q30), for normals and light directions.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Baked meshes: the compact, read-only form firmware_core draws from.
 //
 // A baked mesh is one contiguous little-endian blob, used in place (a const array compiled into firmware, or an

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Integer numerics: reciprocal, square root, reciprocal square root, sine and integer power.
 //
 // All are pure integer code; the tables are computed at compile time with integer arithmetic (no floating point

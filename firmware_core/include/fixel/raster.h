@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Raster: triangle setup and scanline span filling.
 //
 // Subpixel grid: screen positions are integers in 1/256 pixel (subpixel_bits = 8). Pixel (i, j) is sampled at its

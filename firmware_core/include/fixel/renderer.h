@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Renderer: a frame from begin_frame() to end_frame(), drawn in horizontal bands.
 //
 //   begin_frame(setup)      camera, lights, background for this frame

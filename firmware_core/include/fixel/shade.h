@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Shade: ambient + diffuse + specular (Phong) lighting, one function for all three shading modes.
 //
 //   I = Σ_lights [ Ma·La + Md·Ld·max(N·L, 0) + Ms·Ls·max(R·V, 0)^n ]   (specular only where N·L > 0)

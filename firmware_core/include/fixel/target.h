@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Targets: caller-owned pixel memory, described by size, stride and pixel format.
 #pragma once
 #include <bit>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Transform: model space → world space (model matrix) → eye space (camera) → clip space (frustum) → screen.
 //
 // Conventions are OpenGL's (glm::lookAt, glm::perspective): eye space is right-handed and the camera looks down −Z;

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // Fixel's version, in one place: the CMake projects read it from here (firmware_core/cmake/version.cmake), so a
 // firmware built without CMake (the sources copied into an IDE's project) has the same version as the package.
 // Semantic versioning; while the major version is 0, a new minor version may change the API and the baked mesh

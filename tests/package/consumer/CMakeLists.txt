@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: MIT
 # A firmware's own build taking Fixel, one of three ways (FIXEL_TAKE), as tests/CMakeLists.txt's package tests run it:
 #   find_package      the installed CMake package (CMAKE_PREFIX_PATH or Fixel_DIR): fixel::core
 #   pkg-config        the installed fixel-core.pc (PKG_CONFIG_PATH)

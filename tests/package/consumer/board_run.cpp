@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: MIT
 // The README's example (tests/readme_example.cpp, its main renamed example_main) as the board's program.
 #include "startup.h"
 
