@@ -44,18 +44,17 @@ mkdir "$dir.work/runtime-debs"
 cd "$dir.work/runtime-debs"
 apt-get download -q libc6:$arch libstdc++6:$arch libgcc-s1:$arch
 for deb in *.deb; do unpack "$deb" "$dir.work/root/runtime"; done
-# OpenMesh's source, through a private sources list: the machine's own lists stay untouched.
+# OpenMesh's source, through a private sources list (tools/private-apt.sh).
 cd "$dir.work/apt"
-mirror=$(sed -n 's/^URIs: *\(http[^ ]*debian\)$/\1/p' /etc/apt/sources.list.d/debian.sources 2>/dev/null | head -n 1)
-echo "deb-src ${mirror:-http://deb.debian.org/debian} bookworm main" > sources.list
-apt_private="-o Dir::Etc::SourceList=$PWD/sources.list -o Dir::Etc::SourceParts=/nonexistent
-  -o Dir::State::Lists=$PWD/lists -o Dir::Cache=$PWD/cache -o APT::Sandbox::User=root"
-apt-get $apt_private update -q
+# shellcheck source=tools/private-apt.sh
+. "$here/../private-apt.sh"
+private_apt "$PWD" bookworm
 apt-get $apt_private source --download-only -q openmesh
 tar xzf openmesh_*.orig.tar.gz
 cmake -S OpenMesh-* -B openmesh-build -DCMAKE_TOOLCHAIN_FILE="$here/../../cmake/toolchains/$arch.cmake" \
   -DFIXEL_SYSROOT="$dir.work/root" -DCMAKE_BUILD_TYPE=Release -DBUILD_APPS=OFF -DOPENMESH_DOCS=OFF \
-  -DOPENMESH_BUILD_SHARED=OFF -DCMAKE_POSITION_INDEPENDENT_CODE=ON -DCMAKE_INSTALL_PREFIX="$dir.work/root/usr" -DLIB_SUFFIX=/$triple >/dev/null
+  -DOPENMESH_BUILD_SHARED=OFF -DCMAKE_POSITION_INDEPENDENT_CODE=ON -DCMAKE_INSTALL_PREFIX="$dir.work/root/usr" \
+  -DLIB_SUFFIX=/$triple >/dev/null
 cmake --build openmesh-build -j"$(nproc)"
 cmake --install openmesh-build >/dev/null
 

@@ -23,18 +23,15 @@ tarball=$(find "$out" -maxdepth 1 -name 'libgpiod_2.*.orig.tar.xz' | head -n 1)
 if [ -z "$tarball" ]; then
   work="$out/apt"
   rm -rf "$work"
-  mkdir -p "$work/lists/partial" "$work/cache/archives/partial"
-  mirror=$(sed -n 's/^URIs: *\(http[^ ]*debian\)$/\1/p' /etc/apt/sources.list.d/debian.sources 2>/dev/null | head -n 1)
-  echo "deb-src ${mirror:-http://deb.debian.org/debian} trixie main" > "$work/sources.list"
-  apt_private=(-o Dir::Etc::SourceList="$work/sources.list" -o Dir::Etc::SourceParts=/nonexistent
-    -o Dir::State::Lists="$work/lists" -o Dir::Cache="$work/cache" -o APT::Sandbox::User=root)
-  apt-get "${apt_private[@]}" update -q >/dev/null ||
+  # shellcheck source=tools/private-apt.sh disable=SC2086  # $apt_private: options, word-split
+  . "$(cd "$(dirname "$0")" && pwd)/../private-apt.sh"
+  private_apt "$work" trixie ||
     { echo "build.sh: apt-get update of the private deb-src list failed" >&2; exit 1; }
   # One line per file of the source package: 'URI' NAME SIZE SHA256:HASH. Only the upstream tarball is needed.
-  read -r uri name _ hash < <(cd "$work" && apt-get "${apt_private[@]}" source --print-uris -q libgpiod 2>/dev/null |
+  read -r uri name _ hash < <(cd "$work" && apt-get $apt_private source --print-uris -q libgpiod 2>/dev/null |
     grep "libgpiod_2\.[^ ]*\.orig\.tar\.xz") ||
     { echo "build.sh: no libgpiod 2 source package in trixie's Sources index" >&2; exit 1; }
-  /usr/lib/apt/apt-helper "${apt_private[@]}" download-file "${uri//\'/}" "$work/$name" "$hash" >/dev/null ||
+  /usr/lib/apt/apt-helper $apt_private download-file "${uri//\'/}" "$work/$name" "$hash" >/dev/null ||
     { echo "build.sh: could not download ${uri//\'/}" >&2; exit 1; }
   mv "$work/$name" "$out/$name"
   rm -rf "$work"

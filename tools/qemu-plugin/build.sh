@@ -13,14 +13,11 @@ mkdir -p "$out"
 if [ ! -f "$out/qemu-plugin.h" ]; then
   work="$out/qemu-source"
   rm -rf "$work"
-  mkdir -p "$work/lists/partial" "$work/cache/archives/partial"
-  mirror=$(sed -n 's/^URIs: *\(http[^ ]*debian\)$/\1/p' /etc/apt/sources.list.d/debian.sources 2>/dev/null | head -n 1)
-  echo "deb-src ${mirror:-http://deb.debian.org/debian} bookworm main" > "$work/sources.list"
-  apt_private=(-o Dir::Etc::SourceList="$work/sources.list" -o Dir::Etc::SourceParts=/nonexistent
-    -o Dir::State::Lists="$work/lists" -o Dir::Cache="$work/cache" -o APT::Sandbox::User=root)
-  apt-get "${apt_private[@]}" update -q >/dev/null ||
-    { echo "build.sh: apt-get update of the private deb-src list failed" >&2; exit 1; }
-  (cd "$work" && apt-get "${apt_private[@]}" source --download-only -q qemu >/dev/null) ||
+  # shellcheck source=tools/private-apt.sh
+  . "$here/../private-apt.sh"
+  private_apt "$work" bookworm || { echo "build.sh: apt-get update of the private deb-src list failed" >&2; exit 1; }
+  # shellcheck disable=SC2086  # the options, word-split
+  (cd "$work" && apt-get $apt_private source --download-only -q qemu >/dev/null) ||
     { echo "build.sh: could not download Debian's qemu source package" >&2; exit 1; }
   tar --no-same-owner -xJf "$work"/qemu_*.orig.tar.xz -C "$work" --wildcards '*/include/qemu/qemu-plugin.h'
   mv "$work"/qemu-*/include/qemu/qemu-plugin.h "$out/qemu-plugin.h"
