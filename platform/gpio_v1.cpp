@@ -1,22 +1,12 @@
 // SPDX-License-Identifier: MIT
 // GPIO output lines through libgpiod 1.6's C API (Debian 12). platform/CMakeLists.txt compiles this file or
 // gpio_v2.cpp, after the libgpiod version pkg-config reports; the messages are gpio_errors.cpp's.
-#include <gpiod.h>
-
 #include <cerrno>
 
-#include "gpio.h"
+#include "gpio_chip.h"
 #include "gpio_errors.h"
 
 namespace fixel::platform {
-
-struct GpioChip::Handle {
-  gpiod_chip* chip = nullptr;
-  std::string name;
-  ~Handle() {
-    if (chip) gpiod_chip_close(chip);
-  }
-};
 
 namespace {
 
@@ -39,16 +29,6 @@ class GpiodLine : public OutputLine {
 };
 
 }  // namespace
-
-GpioChip::GpioChip(const std::string& name, std::string consumer) : consumer_(std::move(consumer)) {
-  auto handle = std::make_shared<Handle>();
-  handle->name = name;
-  handle->chip = gpiod_chip_open(gpio_errors::chip_path(name).c_str());
-  if (!handle->chip) gpio_errors::chip_open_failed(name, errno);
-  chip_ = std::move(handle);
-}
-
-GpioChip::~GpioChip() = default;
 
 std::unique_ptr<OutputLine> GpioChip::request_output(unsigned line, bool initial) {
   gpiod_line* l = gpiod_chip_get_line(chip_->chip, line);

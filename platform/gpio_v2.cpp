@@ -3,23 +3,13 @@
 // by path, one line request built from settings, a line config and a request config. platform/CMakeLists.txt
 // compiles this file or gpio_v1.cpp, after the libgpiod version pkg-config reports; the messages are
 // gpio_errors.cpp's, so a failure reads as it does through libgpiod 1.6.
-#include <gpiod.h>
-
 #include <cerrno>
 #include <cstddef>
 
-#include "gpio.h"
+#include "gpio_chip.h"
 #include "gpio_errors.h"
 
 namespace fixel::platform {
-
-struct GpioChip::Handle {
-  gpiod_chip* chip = nullptr;
-  std::string name;
-  ~Handle() {
-    if (chip) gpiod_chip_close(chip);
-  }
-};
 
 namespace {
 
@@ -56,16 +46,6 @@ class GpiodLine : public OutputLine {
 };
 
 }  // namespace
-
-GpioChip::GpioChip(const std::string& name, std::string consumer) : consumer_(std::move(consumer)) {
-  auto handle = std::make_shared<Handle>();
-  handle->name = name;
-  handle->chip = gpiod_chip_open(gpio_errors::chip_path(name).c_str());
-  if (!handle->chip) gpio_errors::chip_open_failed(name, errno);
-  chip_ = std::move(handle);
-}
-
-GpioChip::~GpioChip() = default;
 
 std::unique_ptr<OutputLine> GpioChip::request_output(unsigned line, bool initial) {
   // libgpiod 2 leaves an offset past the chip's last line to the kernel (EINVAL); counted here to say so.
