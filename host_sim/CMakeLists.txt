@@ -10,6 +10,12 @@ add_library(fixel_host STATIC ${FIXEL_HOST_SOURCES})
 target_include_directories(fixel_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fixel_host PUBLIC fixel_platform fixel_core PNG::PNG OpenMeshCore OpenMeshTools glm::glm)
 target_compile_options(fixel_host PRIVATE ${FIXEL_WARNINGS})
+# A static OpenMesh (the cross builds', tools/cross/sysroot.sh) registers its file readers and writers only where
+# OM_STATIC_BUILD has MeshIO.hh include IOInstances.hh; without it every import fails ("OpenMesh rejected the file").
+get_target_property(openmesh_type OpenMeshCore TYPE)
+if(openmesh_type STREQUAL "STATIC_LIBRARY")
+  target_compile_definitions(fixel_host PUBLIC OM_STATIC_BUILD)
+endif()
 
 add_executable(fixel-sim main.cpp)
 target_link_libraries(fixel-sim PRIVATE fixel_host)

@@ -61,7 +61,7 @@ cmake --install openmesh-build >/dev/null
 # ones: the shared ones go, and its CMake package is pointed at the static archives.
 rm -f "$dir.work/root/usr/lib/$triple"/libOpenMesh*.so*
 sed -i -e 's/SHARED IMPORTED/STATIC IMPORTED/' -e '/IMPORTED_SONAME/d' \
-  -e 's/\(libOpenMesh[A-Za-z]*\)\.so\.[0-9.]*"/\1.a"/g' "$dir.work/root"/usr/share/OpenMesh/cmake/OpenMeshConfig-*.cmake
+  -e 's/\(libOpenMesh[A-Za-z]*\)\.so\.[0-9.]*"/\1.a"/g' "$dir.work/root"/usr/share/OpenMesh/cmake/OpenMeshConfig*.cmake
 
 mv "$dir.work/root" "$dir"
 # Debian's -dev symlinks are absolute (libz.so -> /lib/TRIPLE/libz.so.1): point them into the tree they are in.
