@@ -18,8 +18,14 @@ if(PACKAGE STREQUAL "fixel")
   endif()
 endif()
 
-function(fail text)  # every failure is reported, at the end
+function(fail text)  # every failure is reported, at the end (report_failures)
   set_property(GLOBAL APPEND_STRING PROPERTY check_failures "\n  ${text}")
+endfunction()
+function(report_failures)
+  get_property(failures GLOBAL PROPERTY check_failures)
+  if(failures)
+    message(FATAL_ERROR "${deb}:${failures}")
+  endif()
 endfunction()
 
 # PACKAGE: sets `deb`, `files` (the paths it holds, without the leading ".") and `field_<NAME>` for each control field.
@@ -91,10 +97,7 @@ if(PACKAGE STREQUAL "libfixel-core-dev")
   # firmware_core's headers, library and package files (firmware_core's install rules).
   require_files(libfixel-core-dev "/usr/include/fixel/.+\\.h" "/usr/lib/([^/]+/)?libfixel_core\\.a"
                 "/usr/lib/([^/]+/)?cmake/Fixel/FixelConfig\\.cmake" "/usr/lib/([^/]+/)?pkgconfig/fixel-core\\.pc")
-  get_property(failures GLOBAL PROPERTY check_failures)
-  if(failures)
-    message(FATAL_ERROR "${deb}:${failures}")
-  endif()
+  report_failures()
   return()
 elseif(NOT PACKAGE STREQUAL "fixel")
   message(FATAL_ERROR "check_packages.cmake: no checks for a package ${PACKAGE}")
@@ -164,8 +167,5 @@ if(field_Depends MATCHES ":|-cross")
   fail("fixel: Depends names a package by architecture or a cross toolchain's: ${field_Depends}")
 endif()
 
-get_property(failures GLOBAL PROPERTY check_failures)
-if(failures)
-  message(FATAL_ERROR "${deb}:${failures}")
-endif()
+report_failures()
 message(STATUS "fixel (${ARCH}): Depends: ${field_Depends}")

@@ -12,14 +12,7 @@ foreach(var SOURCE_DIR TREE GPIOD_DIR GENERATOR CXX NM PROBE_V1 WERROR)
   endif()
 endforeach()
 
-function(run)  # COMMAND...: runs it, stops the test with its output if it fails; its stdout in run_out
-  execute_process(COMMAND ${ARGN} OUTPUT_VARIABLE out ERROR_VARIABLE err RESULT_VARIABLE rc)
-  if(NOT rc EQUAL 0)
-    string(REPLACE ";" " " cmd "${ARGN}")
-    message(FATAL_ERROR "${cmd} failed (${rc}):\n${out}${err}")
-  endif()
-  set(run_out "${out}" PARENT_SCOPE)
-endfunction()
+include(${CMAKE_CURRENT_LIST_DIR}/run_command.cmake)
 
 run(${SOURCE_DIR}/tools/gpiod2/build.sh ${GPIOD_DIR})
 string(STRIP "${run_out}" prefix)
