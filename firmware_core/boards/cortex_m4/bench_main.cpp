@@ -93,7 +93,7 @@ void report(const bench::Case& c, const FrameStats& t, uint32_t frames, uint32_t
 
 bool run() {
   const bench::Case* c = nullptr;
-  uint32_t frames;
+  uint32_t frames = 0;  // set by parse_command_line when it succeeds
   if (!parse_command_line(&c, &frames)) return false;
   MeshView mesh;
   if (const MeshError e = validate_mesh(icosphere4_mesh, icosphere4_mesh_size, &mesh); e != MeshError::ok)
