@@ -265,6 +265,7 @@ class Renderer {
   FrameStats stats_{};
   int32_t bands_ = 0;  // band_count() of the configuration
   Divisor band_divisor_{};  // by band_height: a row's band
+  Triangle* records_end_ = nullptr;  // stored geometry's triangle records end here: record i is records_end_[−1 − i]
   Draw draws_[max_draws_per_frame];
   int draw_count_ = 0;
   uint32_t vertex_count_ = 0;
