@@ -228,20 +228,21 @@ bool is_standard_scene(const std::string& path) {
 
 PrecisionResult evaluate_precision_scene(const std::string& path, PrecisionImages* images) {
   const platform::Scene scene = platform::load_scene(path);
-  const SceneMesh mesh = load_scene_mesh(scene.mesh);
-  platform::SceneRenderer renderer(scene, mesh.baked.view(), path);
+  const std::vector<SceneMesh> meshes = load_scene_meshes(scene);
+  const std::vector<MeshView> views = baked_views(meshes);
+  platform::SceneRenderer renderer(scene, views, path);
   platform::FrameImage frame;
   const Status status = renderer.render(0, frame);
   if (status != Status::ok) fail(path, std::string("frame 0: ") + status_text(status));
-  const ReferenceFrame reference = render_reference(scene, mesh.exact, 0);
+  const ReferenceFrame reference = render_reference(scene, exact_meshes(meshes), 0);
 
   PrecisionResult r;
   r.scene = fs::path(path).filename().string();
   r.standard = is_standard_scene(path);
-  r.shading = scene.shading;
+  r.shading = scene.objects[0].shading;  // a standard scene's targets (standard_targets) are its first object's
   r.background = firmware_background(renderer.setup(), path);
   r.checksum = frame_checksum(frame);
-  r.snaps = count_exact_snaps(scene, mesh.baked.view(), renderer, 0);
+  r.snaps = count_exact_snaps(scene, views, renderer, 0);
 
   const Image firmware = to_image(frame);
   const Image reference_image{reference.width, reference.height, reference.rgb};

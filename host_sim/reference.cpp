@@ -103,9 +103,9 @@ struct Lighting {
   }
 };
 
-Lighting eye_lighting(const platform::Scene& scene, const dmat4& view) {
+Lighting eye_lighting(const platform::Scene& scene, const platform::Material& material, const dmat4& view) {
   Lighting lighting;
-  lighting.material = scene.material;
+  lighting.material = material;
   for (const platform::Light& light : scene.lights) {
     EyeLight eye;
     eye.directional = light.kind == platform::LightKind::directional;
@@ -183,7 +183,7 @@ std::vector<Vertex> clip_near(const std::array<Vertex, 3>& triangle, double near
   return polygon;
 }
 
-void check_inputs(const platform::Scene& scene, const HostMesh& mesh) {
+void check_scene(const platform::Scene& scene, size_t meshes) {
   // A limit on the frame size keeps a bad scene from allocating absurdly; 16384 is far beyond any display Fixel drives.
   if (scene.width < 1 || scene.height < 1 || scene.width > 16384 || scene.height > 16384)
     fail("scene", "frame size " + std::to_string(scene.width) + "x" + std::to_string(scene.height) + " out of range");
@@ -195,7 +195,12 @@ void check_inputs(const platform::Scene& scene, const HostMesh& mesh) {
         camera.fovy_degrees <= platform::scene_max_fovy_degrees))
     fail("scene", "camera fovy must be in [" + std::to_string(platform::min_fovy_degrees(scene.width, scene.height)) +
                       ", 179] degrees");
-  const std::string name = scene.mesh.empty() ? "mesh" : scene.mesh;
+  if (meshes != scene.objects.size())
+    fail("scene", std::to_string(meshes) + " meshes for " + std::to_string(scene.objects.size()) + " objects");
+}
+
+void check_mesh(const platform::SceneObject& object, const HostMesh& mesh) {
+  const std::string name = object.mesh.empty() ? "mesh" : object.mesh;
   const size_t count = mesh.positions.size();
   if (mesh.normals.size() != count) fail(name, "normal count differs from position count");
   if (!mesh.colors.empty() && mesh.colors.size() != count) fail(name, "colour count differs from position count");
@@ -272,22 +277,32 @@ std::vector<CoveredPixel> reference_covered_pixels(const std::array<std::array<d
   return covered;
 }
 
-ReferenceFrame render_reference(const platform::Scene& scene, const HostMesh& mesh, int frame_index) {
-  check_inputs(scene, mesh);
-  const int width = scene.width, height = scene.height;
-  const platform::Camera& camera = scene.camera;
-  const std::array<int, 3> max_level = channel_max(scene.pixel_format);
-  // Dithering applies to the 565 formats only.
-  const Quantizer quantizer{max_level, scene.dither && max_level[1] == 63};
+namespace {
 
+// What the objects draw into: each pixel's colour in [0, 1] (quantized at the end), depth w and coverage.
+struct Canvas {
+  int width, height;
+  std::vector<dvec3> colour;
+  ReferenceFrame& frame;
+};
+
+// The camera's matrices, shared by every object.
+struct CameraMatrices {
+  dmat4 view, projection;
+};
+
+// One object's triangles into the canvas, after those of the objects before it.
+void draw_object(const platform::Scene& scene, const platform::SceneObject& object, const HostMesh& mesh,
+                 int frame_index, const CameraMatrices& camera_matrices, Canvas& canvas) {
+  const int width = canvas.width, height = canvas.height;
+  const platform::Camera& camera = scene.camera;
+  ReferenceFrame& frame = canvas.frame;
   // ---- transforms (docs/pipeline.md "Model matrix", "Camera", "Normals")
-  const dmat4 view = glm::lookAt(to_dvec3(camera.eye), to_dvec3(camera.target),
-                                     to_dvec3(platform::scaled_direction(camera.up)));  // any length, as in firmware
-  const dmat4 projection =
-      glm::perspective(glm::radians(camera.fovy_degrees), double(width) / double(height), camera.near, camera.far);
-  const dmat4 view_model = view * reference_model_matrix(scene.model, frame_index * scene.spin_y_degrees);
+  const dmat4 view_model =
+      camera_matrices.view * reference_model_matrix(object.model, frame_index * object.spin_y_degrees);
   const dmat3 normal_matrix = glm::transpose(glm::inverse(dmat3(view_model)));
-  const Lighting lighting = eye_lighting(scene, view);
+  const Lighting lighting = eye_lighting(scene, object.material, camera_matrices.view);
+  const dmat4& projection = camera_matrices.projection;
 
   std::vector<Vertex> vertices(mesh.positions.size());
   for (size_t i = 0; i < vertices.size(); ++i) {
@@ -296,17 +311,8 @@ ReferenceFrame render_reference(const platform::Scene& scene, const HostMesh& me
     v.clip = projection * dvec4(v.eye, 1);
     v.normal = normalize_or_zero(normal_matrix * to_dvec3(mesh.normals[i]));
     if (!mesh.colors.empty()) v.tint = dvec3(mesh.colors[i][0], mesh.colors[i][1], mesh.colors[i][2]) / 255.0;
-    if (scene.shading == platform::Shading::gouraud) v.gouraud = lighting.shade(v.eye, v.normal, v.tint);
+    if (object.shading == platform::Shading::gouraud) v.gouraud = lighting.shade(v.eye, v.normal, v.tint);
   }
-
-  // ---- per pixel state: colour in [0, 1] (quantized at the end), depth w, coverage
-  const size_t pixel_count = static_cast<size_t>(width) * static_cast<size_t>(height);
-  std::vector<dvec3> colour(pixel_count, to_dvec3(scene.background));
-  ReferenceFrame frame;
-  frame.width = width;
-  frame.height = height;
-  frame.w.assign(pixel_count, std::numeric_limits<double>::infinity());
-  frame.covered.assign(pixel_count, 0);
 
   // docs/pipeline.md "Screen": snapped to the 1/256-pixel grid, the nearest step (ties toward +x and +y).
   auto snapped = [](double v) { return std::floor(v * 256 + 0.5) / 256; };
@@ -320,7 +326,7 @@ ReferenceFrame render_reference(const platform::Scene& scene, const HostMesh& me
     // Flat: lit once, at the centroid of the unclipped eye-space triangle, with its face normal. The vertex colour
     // there is the mean of the three (docs/pipeline.md is silent; it is the colour at the centroid).
     dvec3 flat_colour(0);
-    if (scene.shading == platform::Shading::flat) {
+    if (object.shading == platform::Shading::flat) {
       const dvec3 face = glm::cross(triangle[1].eye - triangle[0].eye, triangle[2].eye - triangle[0].eye);
       if (glm::length(face) == 0) continue;  // zero area in eye space is zero area on screen: covers nothing
       flat_colour = lighting.shade((triangle[0].eye + triangle[1].eye + triangle[2].eye) / 3.0, glm::normalize(face),
@@ -343,7 +349,7 @@ ReferenceFrame render_reference(const platform::Scene& scene, const HostMesh& me
     }
     if (!(area != 0)) continue;  // zero area (or NaN from degenerate input) covers nothing
     const bool front = area < 0;
-    if ((scene.culling == platform::Culling::back && !front) || (scene.culling == platform::Culling::front && front))
+    if ((object.culling == platform::Culling::back && !front) || (object.culling == platform::Culling::front && front))
       continue;
 
     // The convex clipped polygon as a fan of triangles around its first vertex.
@@ -359,10 +365,10 @@ ReferenceFrame render_reference(const platform::Scene& scene, const HostMesh& me
         if (!(w < frame.w[index])) continue;  // depth test LESS: on a tie the triangle drawn first stays
 
         dvec3 shaded = flat_colour;
-        if (scene.shading == platform::Shading::gouraud) {
+        if (object.shading == platform::Shading::gouraud) {
           shaded = dvec3(0);
           for (size_t i = 0; i < 3; ++i) shaded += pixel.barycentric[i] * fan[i]->gouraud;
-        } else if (scene.shading == platform::Shading::phong) {
+        } else if (object.shading == platform::Shading::phong) {
           dvec3 eye(0), normal(0), tint(0);
           for (size_t i = 0; i < 3; ++i) {
             const double weight = pixel.barycentric[i] / fan[i]->clip.w / inverse_w;
@@ -372,12 +378,45 @@ ReferenceFrame render_reference(const platform::Scene& scene, const HostMesh& me
           }
           shaded = lighting.shade(eye, normalize_or_zero(normal), tint);
         }
-        colour[index] = shaded;
+        canvas.colour[index] = shaded;
         frame.w[index] = w;
         frame.covered[index] = 1;
       }
     }
   }
+}
+
+}  // namespace
+
+ReferenceFrame render_reference(const platform::Scene& scene, const HostMesh& mesh, int frame_index) {
+  return render_reference(scene, std::vector<const HostMesh*>{&mesh}, frame_index);
+}
+
+ReferenceFrame render_reference(const platform::Scene& scene, const std::vector<const HostMesh*>& meshes,
+                                int frame_index) {
+  check_scene(scene, meshes.size());
+  for (size_t i = 0; i < meshes.size(); ++i) check_mesh(scene.objects[i], *meshes[i]);
+  const int width = scene.width, height = scene.height;
+  const platform::Camera& camera = scene.camera;
+  const std::array<int, 3> max_level = channel_max(scene.pixel_format);
+  // Dithering applies to the 565 formats only.
+  const Quantizer quantizer{max_level, scene.dither && max_level[1] == 63};
+  const CameraMatrices matrices{glm::lookAt(to_dvec3(camera.eye), to_dvec3(camera.target),
+                                             to_dvec3(platform::scaled_direction(camera.up))),  // any length
+                                 glm::perspective(glm::radians(camera.fovy_degrees), double(width) / double(height),
+                                                  camera.near, camera.far)};
+
+  const size_t pixel_count = static_cast<size_t>(width) * static_cast<size_t>(height);
+  ReferenceFrame frame;
+  frame.width = width;
+  frame.height = height;
+  frame.w.assign(pixel_count, std::numeric_limits<double>::infinity());
+  frame.covered.assign(pixel_count, 0);
+  Canvas canvas{width, height, std::vector<dvec3>(pixel_count, to_dvec3(scene.background)), frame};
+  // In order, with one depth rule across objects: on a tie the one drawn first stays.
+  for (size_t i = 0; i < meshes.size(); ++i)
+    draw_object(scene, scene.objects[i], *meshes[i], frame_index, matrices, canvas);
+  const std::vector<dvec3>& colour = canvas.colour;
 
   // ---- quantization (the background rounded, never dithered)
   frame.levels.resize(pixel_count);

@@ -22,8 +22,12 @@ struct ReferenceFrame {
   std::vector<uint8_t> covered;            // 1 where a triangle covered the pixel
 };
 
-// Renders frame `frame_index` of the scene: the model's y rotation grows by frame_index * scene.spin_y_degrees.
-// Throws ToolError on a mesh or scene it cannot draw (bad indices, counts, sizes, unknown pixel format).
+// Renders frame `frame_index` of the scene, each object (meshes[i] for scene.objects[i]) in order with one depth rule:
+// on a tie the object drawn first stays. An object's y rotation grows by frame_index * its spin_y_degrees. Throws
+// ToolError on a mesh or scene it cannot draw (bad indices, counts, sizes, unknown pixel format).
+ReferenceFrame render_reference(const platform::Scene& scene, const std::vector<const HostMesh*>& meshes,
+                                int frame_index);
+// A scene of one object.
 ReferenceFrame render_reference(const platform::Scene& scene, const HostMesh& mesh, int frame_index);
 
 // docs/pipeline.md "Model matrix": M = T(translate) · Rz · Ry · Rx · S(scale), with extra_y_degrees added to the y

@@ -15,10 +15,10 @@ void add_reference_command(CLI::App& app) {
   add_scene_command_options(*cmd, *options);
   cmd->callback([options] {
     const platform::Scene scene = resolve_scene(*options);
-    const SceneMesh mesh = load_scene_mesh(scene.mesh);
+    const std::vector<SceneMesh> meshes = load_scene_meshes(scene);
     OutputSet outputs;  // as render: all frames or none
     for (int f = 0; f < scene.frames; ++f) {
-      const ReferenceFrame frame = render_reference(scene, mesh.exact, f);
+      const ReferenceFrame frame = render_reference(scene, exact_meshes(meshes), f);
       stage_frame(outputs, *options, f, scene.frames, Image{frame.width, frame.height, frame.rgb}, frame.depth_code);
       report_progress(f + 1, scene.frames);
     }

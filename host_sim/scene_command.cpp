@@ -25,7 +25,9 @@ void add_scene_command_options(CLI::App& command, SceneCommandOptions& options) 
 platform::Scene resolve_scene(const SceneCommandOptions& options) {
   platform::Scene scene = options.scene_path.empty() ? platform::default_scene() : platform::load_scene(options.scene_path);
   scene = platform::apply_overrides(scene, options.overrides);
-  if (scene.mesh.empty()) fail(options.scene_path.empty() ? "command line" : options.scene_path, "no mesh given (--mesh)");
+  const std::string name = options.scene_path.empty() ? "command line" : options.scene_path;
+  for (const platform::SceneObject& o : scene.objects)
+    if (o.mesh.empty()) fail(name, "no mesh given (--mesh)");
   return scene;
 }
 
@@ -40,6 +42,24 @@ SceneMesh load_scene_mesh(const std::string& path) {
   platform::BakedMeshFile file(blob.data(), blob.size(), path);
   HostMesh exact = dequantize(file.view());
   return {std::move(file), std::move(exact)};
+}
+
+std::vector<SceneMesh> load_scene_meshes(const platform::Scene& scene) {
+  std::vector<SceneMesh> meshes;
+  for (const platform::SceneObject& o : scene.objects) meshes.push_back(load_scene_mesh(o.mesh));
+  return meshes;
+}
+
+std::vector<MeshView> baked_views(const std::vector<SceneMesh>& meshes) {
+  std::vector<MeshView> views;
+  for (const SceneMesh& m : meshes) views.push_back(m.baked.view());
+  return views;
+}
+
+std::vector<const HostMesh*> exact_meshes(const std::vector<SceneMesh>& meshes) {
+  std::vector<const HostMesh*> exact;
+  for (const SceneMesh& m : meshes) exact.push_back(&m.exact);
+  return exact;
 }
 
 std::string frame_path(const std::string& path, int frame, int frames) {

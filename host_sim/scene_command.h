@@ -2,6 +2,7 @@
 // What `render` and `reference` share: the scene argument, its overrides, the mesh it names, output naming.
 #pragma once
 #include <string>
+#include <vector>
 
 #include "baked_mesh_file.h"
 #include "host_mesh.h"
@@ -37,6 +38,10 @@ struct SceneMesh {
   HostMesh exact;
 };
 SceneMesh load_scene_mesh(const std::string& path);
+// Each object's mesh, in the scene's order, and the two forms' lists for SceneRenderer and render_reference.
+std::vector<SceneMesh> load_scene_meshes(const platform::Scene& scene);
+std::vector<MeshView> baked_views(const std::vector<SceneMesh>& meshes);
+std::vector<const HostMesh*> exact_meshes(const std::vector<SceneMesh>& meshes);
 
 // out.png for a single frame; out-0000.png, out-0001.png, ... for an animation.
 std::string frame_path(const std::string& path, int frame, int frames);

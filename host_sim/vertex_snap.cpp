@@ -23,24 +23,24 @@ double as_angle_degrees(double degrees) { return double(platform::to_angle(degre
 
 // View · model, exactly from the held inputs: R · (M · p − eye), the eye subtracted before turning, as
 // firmware_core does (glm::lookAt's R · p − R · eye would cancel).
-dmat4 exact_view_model(const platform::Scene& scene, int frame) {
+dmat4 exact_view_model(const platform::Scene& scene, const platform::SceneObject& object, int frame) {
   const platform::Camera& c = scene.camera;
   const dvec3 eye = as_q16(c.eye), target = as_q16(c.target), up = as_q16(platform::scaled_direction(c.up));
   const dmat4 turn(glm::dmat3(glm::lookAt(eye, target, up)));
-  platform::ModelTransform held = scene.model;
+  platform::ModelTransform held = object.model;
   for (size_t k = 0; k < 3; ++k) {
     held.translate[k] = as_q16(held.translate[k]);
     held.scale[k] = as_q16(held.scale[k]);
-    held.rotate_degrees[k] = as_angle_degrees(held.rotate_degrees[k] + (k == 1 ? scene.spin_y_degrees * frame : 0));
+    held.rotate_degrees[k] = as_angle_degrees(held.rotate_degrees[k] + (k == 1 ? object.spin_y_degrees * frame : 0));
   }
   return turn * glm::translate(dmat4(1), -eye) * reference_model_matrix(held, 0);
 }
 
 }  // namespace
 
-SnapCount count_exact_snaps(const platform::Scene& scene, const MeshView& mesh, const platform::SceneRenderer& rendered,
-                            int frame) {
-  const dmat4 view_model = exact_view_model(scene, frame);
+SnapCount count_exact_snaps(const platform::Scene& scene, size_t object, const MeshView& mesh,
+                            const platform::SceneRenderer& rendered, int frame) {
+  const dmat4 view_model = exact_view_model(scene, scene.objects.at(object), frame);
   const double cot = 1 / std::tan(glm::radians(as_angle_degrees(scene.camera.fovy_degrees)) / 2);
   const double width = scene.width, height = scene.height;
   auto step = [](double pixels) { return std::floor(pixels * 256 + 0.5); };
@@ -48,7 +48,7 @@ SnapCount count_exact_snaps(const platform::Scene& scene, const MeshView& mesh, 
   SnapCount count;
   for (uint32_t i = 0; i < mesh.vertex_count(); ++i) {
     ScreenPos snapped;
-    if (!rendered.renderer().projected_vertex(0, i, snapped)) continue;
+    if (!rendered.renderer().projected_vertex(int(object), i, snapped)) continue;
     const auto& p = exact.positions[i];
     const dvec4 e = view_model * dvec4(p[0], p[1], p[2], 1);
     const double w = -e.z;
@@ -56,6 +56,13 @@ SnapCount count_exact_snaps(const platform::Scene& scene, const MeshView& mesh, 
     count.coordinates += 2;
     count.exact += (snapped.x == step(x)) + (snapped.y == step(y));
   }
+  return count;
+}
+
+SnapCount count_exact_snaps(const platform::Scene& scene, const std::vector<MeshView>& meshes,
+                            const platform::SceneRenderer& rendered, int frame) {
+  SnapCount count;
+  for (size_t i = 0; i < meshes.size(); ++i) count += count_exact_snaps(scene, i, meshes[i], rendered, frame);
   return count;
 }
 

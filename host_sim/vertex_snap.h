@@ -10,7 +10,9 @@
 #pragma once
 #include <fixel/mesh.h>
 
+#include <cstddef>
 #include <cstdint>
+#include <vector>
 
 #include "scene.h"
 #include "scene_renderer.h"
@@ -30,8 +32,13 @@ struct SnapCount {
 
 inline constexpr double kMinExactSnapShare = 0.98;
 
-// The vertices of `mesh` that `rendered` projected in frame `frame` of `scene` (its last render()), counted.
-SnapCount count_exact_snaps(const platform::Scene& scene, const MeshView& mesh, const platform::SceneRenderer& rendered,
-                            int frame);
+// The vertices of `mesh`, object `object`'s, that `rendered` projected in frame `frame` of `scene` (its last
+// render()), counted. Object i is the renderer's draw i: none of the objects before it may be outside the frustum
+// (rejected whole, it would take no draw).
+SnapCount count_exact_snaps(const platform::Scene& scene, size_t object, const MeshView& mesh,
+                            const platform::SceneRenderer& rendered, int frame);
+// Every object's.
+SnapCount count_exact_snaps(const platform::Scene& scene, const std::vector<MeshView>& meshes,
+                            const platform::SceneRenderer& rendered, int frame);
 
 }  // namespace fixel::host

@@ -45,4 +45,10 @@ void BakedMeshFile::validate(const std::string& name) {
   if (e != MeshError::ok) throw MeshFileError(name + ": " + mesh_error_text(e));
 }
 
+std::vector<MeshView> views(const std::vector<BakedMeshFile>& meshes) {
+  std::vector<MeshView> out;
+  for (const BakedMeshFile& m : meshes) out.push_back(m.view());
+  return out;
+}
+
 }  // namespace fixel::platform

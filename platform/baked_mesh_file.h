@@ -39,4 +39,7 @@ class BakedMeshFile {
   MeshView view_;
 };
 
+// The meshes' views, in order (a scene's objects draw them).
+std::vector<MeshView> views(const std::vector<BakedMeshFile>& meshes);
+
 }  // namespace fixel::platform

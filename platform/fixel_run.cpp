@@ -13,6 +13,7 @@
 #include <charconv>
 #include <cstdio>
 #include <memory>
+#include <vector>
 
 #include "baked_mesh_file.h"
 #include "command_line.h"
@@ -40,8 +41,22 @@ Scene scene_from_argument(const std::string& path) {
     if (path.ends_with(original)) require_baked(path);
   if (!path.ends_with(".fxm")) return load_scene(path);
   Scene scene = default_scene();
-  scene.mesh = path;
+  scene.objects.at(0).mesh = path;
   return scene;
+}
+
+// Each object's mesh: its .fxm file, or the built-in icosphere where it names none (the default scene).
+std::vector<BakedMeshFile> load_meshes(const Scene& scene) {
+  std::vector<BakedMeshFile> meshes;
+  for (const SceneObject& o : scene.objects) {
+    if (o.mesh.empty()) {
+      meshes.emplace_back(icosphere4_mesh, icosphere4_mesh_size, "built-in icosphere");
+    } else {
+      require_baked(o.mesh);
+      meshes.emplace_back(o.mesh);
+    }
+  }
+  return meshes;
 }
 
 // `text` is a T, whole.
@@ -100,16 +115,13 @@ int main(int argc, char** argv) {
     if (const std::optional<int> status = parse_command_line(app, argc, argv, "fixel-run")) return *status;
     Scene scene = apply_overrides(scene_from_argument(scene_path), overrides);
     const std::string name = scene_path.empty() ? "default scene" : scene_path;
-    if (!scene.mesh.empty()) require_baked(scene.mesh);
-    std::unique_ptr<BakedMeshFile> mesh =
-        scene.mesh.empty() ? std::make_unique<BakedMeshFile>(icosphere4_mesh, icosphere4_mesh_size, "built-in icosphere")
-                           : std::make_unique<BakedMeshFile>(scene.mesh);
+    const std::vector<BakedMeshFile> meshes = load_meshes(scene);
     install_stop_handlers();
     std::unique_ptr<Display> display = open_display(display_options);
     // Said even with --quiet, which silences the reports a second: a scene drawn otherwise than it reads is news.
     const std::string fitted = fit_scene_to_display(scene, *display, name);
     if (!fitted.empty()) std::fprintf(stderr, "fixel-run: %s\n", fitted.c_str());
-    SceneRenderer renderer(scene, mesh->view(), name, true, threads);
+    SceneRenderer renderer(scene, views(meshes), name, true, threads);
     if (!quiet) run.report = stderr;
     const RunResult r = run_scene(renderer, *display, run);
     if (!quiet)

@@ -50,23 +50,28 @@ struct ModelTransform {
   Vec3d translate{0, 0, 0};
 };
 
+// One drawn mesh: what a one-mesh scene file holds at its top level, or one [[object]] table.
+struct SceneObject {
+  std::string mesh;  // path, resolved against the scene file's folder; empty: the built-in mesh (default scene)
+  ModelTransform model;
+  Material material;
+  Shading shading = Shading::gouraud;
+  Culling culling = Culling::back;
+  double spin_y_degrees = 0;  // added to model.rotate_degrees[1] each frame
+};
+
 struct Scene {
-  std::string mesh;  // path, resolved against the scene file's folder
   int width = 320;
   int height = 240;
   Rgb background{0, 0, 0};
   Camera camera;
-  ModelTransform model;
+  std::vector<SceneObject> objects{1};  // drawn in this order: at a tie in depth the one drawn first stays
   std::vector<Light> lights;  // at most fixel::max_lights
-  Material material;
-  Shading shading = Shading::gouraud;
-  Culling culling = Culling::back;
   std::string pixel_format = "rgb565";  // rgb565 rgb565_be bgr565 rgb888 bgr888 xrgb8888 xbgr8888
   bool dither = false;                  // ordered dithering when reducing to 565
   int band_height = 0;                  // 0: render the whole frame at once
   int scratch = 0;  // bytes: the geometry streamed through this much (Geometry::streamed); 0: stored, as it needs
   int frames = 1;                       // animation length
-  double spin_y_degrees = 0;            // added to model.rotate_degrees[1] each frame
 };
 
 // "FILE: problem" for any scene that cannot be used.

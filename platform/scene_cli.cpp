@@ -131,10 +131,14 @@ void add_triple(CLI::App& group, const std::string& flag, std::optional<Vec3d>& 
 }  // namespace
 
 void add_scene_options(CLI::App& cmd, SceneOverrides& o) {
-  const Scene d, b = default_scene();  // scene.h's defaults and the built-in scene, quoted so the help cannot go stale
+  // scene.h's defaults and the built-in scene, quoted so the help cannot go stale.
+  const Scene d, b = default_scene();
+  const SceneObject &od = d.objects[0], &ob = b.objects[0];
   auto& g = *cmd.add_option_group("Scene overrides",
                                   "Each replaces a value of the scene; [key] is the scene-file key it sets, and the "
-                                  "default is what applies when neither sets it. Colours are linear, channels 0..1.");
+                                  "default is what applies when neither sets it. An object's key (mesh, shading, "
+                                  "culling, spin_y, model, material) is set in every object of the scene. Colours "
+                                  "are linear, channels 0..1.");
   add_parsed<std::string>(
       g, "--mesh", o.mesh, [](std::string_view t) { return t.empty() ? std::nullopt : std::optional<std::string>(t); },
       "PATH", "Mesh file (.fxm) to draw, relative to the working directory [mesh]", "a path");
@@ -143,11 +147,11 @@ void add_scene_options(CLI::App& cmd, SceneOverrides& o) {
   add_triple(g, "--background", o.background, rgb, "Background colour", "background",
              shown(d.background, b.background));
   add_parsed<Shading>(g, "--shading", o.shading, enum_parser<Shading>(shading_names), "NAME",
-                      help("Shading: " + name_list(shading_names), "shading", shown(d.shading, b.shading)),
+                      help("Shading: " + name_list(shading_names), "shading", shown(od.shading, ob.shading)),
                       "one of " + name_list(shading_names));
   add_parsed<Culling>(g, "--culling", o.culling, enum_parser<Culling>(culling_names), "NAME",
                       help("Faces dropped: " + name_list(culling_names) + " (counter-clockwise faces are front)",
-                           "culling", shown(d.culling, b.culling)),
+                           "culling", shown(od.culling, ob.culling)),
                       "one of " + name_list(culling_names));
   add_parsed<std::string>(
       g, "--pixel-format", o.pixel_format,
@@ -172,7 +176,7 @@ void add_scene_options(CLI::App& cmd, SceneOverrides& o) {
   g.add_option("--frames", o.frames, help("Animation length, frames, 1..100000", "frames", shown(d.frames, b.frames)));
   g.add_option("--spin-y", o.spin_y_degrees,
                help("Rotation about y added per frame, degrees", "spin_y",
-                    shown(d.spin_y_degrees, b.spin_y_degrees)));
+                    shown(od.spin_y_degrees, ob.spin_y_degrees)));
   add_triple(g, "--eye", o.eye, xyz, "Camera position, world units", "camera.eye", shown(d.camera.eye, b.camera.eye));
   add_triple(g, "--target", o.target, xyz, "Point the camera looks at, world units; != eye", "camera.target",
              shown(d.camera.target, b.camera.target));
@@ -188,22 +192,22 @@ void add_scene_options(CLI::App& cmd, SceneOverrides& o) {
                     shown(d.camera.far, b.camera.far)));
   add_parsed<Vec3d>(g, "--scale", o.scale, parse_scale, "S|X,Y,Z",
                     help("Model scale: one factor or one per axis, none 0", "model.scale",
-                         shown(d.model.scale, b.model.scale)),
+                         shown(od.model.scale, ob.model.scale)),
                     "a number or three numbers X,Y,Z");
   add_triple(g, "--rotate", o.rotate_degrees, xyz, "Model rotation about x, y, z, degrees (applied x first)",
-             "model.rotate", shown(d.model.rotate_degrees, b.model.rotate_degrees));
+             "model.rotate", shown(od.model.rotate_degrees, ob.model.rotate_degrees));
   add_triple(g, "--translate", o.translate, xyz, "Model translation, world units", "model.translate",
-             shown(d.model.translate, b.model.translate));
+             shown(od.model.translate, ob.model.translate));
   add_triple(g, "--ambient", o.ambient, rgb, "Material ambient colour", "material.ambient",
-             shown(d.material.ambient, b.material.ambient));
+             shown(od.material.ambient, ob.material.ambient));
   add_triple(g, "--diffuse", o.diffuse, rgb, "Material diffuse colour", "material.diffuse",
-             shown(d.material.diffuse, b.material.diffuse));
+             shown(od.material.diffuse, ob.material.diffuse));
   add_triple(g, "--specular", o.specular, rgb, "Material specular colour", "material.specular",
-             shown(d.material.specular, b.material.specular));
+             shown(od.material.specular, ob.material.specular));
   g.add_option(
       "--shininess", o.shininess,
       help("Material Phong exponent, integer 0..1024", "material.shininess",
-           shown(d.material.shininess, b.material.shininess)));
+           shown(od.material.shininess, ob.material.shininess)));
   const std::string light_syntax = "directional:DX,DY,DZ[:AR,AG,AB:DR,DG,DB:SR,SG,SB] or point:PX,PY,PZ[:...]";
   const Light l, dl = default_light();
   const std::string light_help = "A light, repeatable, up to " + std::to_string(scene_max_lights) +
@@ -232,31 +236,33 @@ Scene apply_overrides(Scene s, const SceneOverrides& o) {
   const auto set = [](auto& field, const auto& value) {
     if (value) field = *value;
   };
-  set(s.mesh, o.mesh);
   set(s.width, o.width);
   set(s.height, o.height);
   set(s.background, o.background);
-  set(s.shading, o.shading);
-  set(s.culling, o.culling);
   set(s.pixel_format, o.pixel_format);
   set(s.dither, o.dither);
   set(s.band_height, o.band_height);
   set(s.scratch, o.scratch);
   set(s.frames, o.frames);
-  set(s.spin_y_degrees, o.spin_y_degrees);
   set(s.camera.eye, o.eye);
   set(s.camera.target, o.target);
   set(s.camera.up, o.up);
   set(s.camera.fovy_degrees, o.fovy_degrees);
   set(s.camera.near, o.near);
   set(s.camera.far, o.far);
-  set(s.model.scale, o.scale);
-  set(s.model.rotate_degrees, o.rotate_degrees);
-  set(s.model.translate, o.translate);
-  set(s.material.ambient, o.ambient);
-  set(s.material.diffuse, o.diffuse);
-  set(s.material.specular, o.specular);
-  set(s.material.shininess, o.shininess);
+  for (SceneObject& object : s.objects) {  // an object's options set it in every object
+    set(object.mesh, o.mesh);
+    set(object.shading, o.shading);
+    set(object.culling, o.culling);
+    set(object.spin_y_degrees, o.spin_y_degrees);
+    set(object.model.scale, o.scale);
+    set(object.model.rotate_degrees, o.rotate_degrees);
+    set(object.model.translate, o.translate);
+    set(object.material.ambient, o.ambient);
+    set(object.material.diffuse, o.diffuse);
+    set(object.material.specular, o.specular);
+    set(object.material.shininess, o.shininess);
+  }
   if (!o.lights.empty()) s.lights = o.lights;
   validate_scene(s, "command line");
   return s;

@@ -52,7 +52,8 @@ struct SceneOverrides {
 // parse). Malformed values (not X,Y,Z, unknown names) are CLI11 parse errors; range rules wait for apply_overrides.
 void add_scene_options(CLI::App& cmd, SceneOverrides& o);
 
-// `scene` with every set override applied, validated with validate_scene under the name "command line".
+// `scene` with every set override applied (an object's value in every object), validated with validate_scene under
+// the name "command line".
 Scene apply_overrides(Scene scene, const SceneOverrides& o);
 
 }  // namespace fixel::platform

@@ -126,23 +126,27 @@ struct Validator {
       fail(name, key + " must be within +-1e7 degrees, where fixed-point and float rotations agree (got " +
                      format_number(degrees) + ")");
   }
-  void model(const ModelTransform& m) const {
-    finite("model.scale", m.scale);
-    finite("model.rotate", m.rotate_degrees);
-    coordinates("model.translate", m.translate);
+  void model(const std::string& at, const ModelTransform& m) const {
+    finite(at + "model.scale", m.scale);
+    finite(at + "model.rotate", m.rotate_degrees);
+    coordinates(at + "model.translate", m.translate);
     for (double s : m.scale)
       if (!(std::abs(s) >= scene_min_step && std::abs(s) <= scene_max_coordinate))
-        fail(name, "model.scale components must be in [2^-16, 32767] in magnitude, the fixed-point range (got " +
+        fail(name, at + "model.scale components must be in [2^-16, 32767] in magnitude, the fixed-point range (got " +
                        format_vec3(m.scale) + ")");
-    angle("model.rotate", m.rotate_degrees[0]);
-    angle("model.rotate", m.rotate_degrees[1]);
-    angle("model.rotate", m.rotate_degrees[2]);
+    for (double degrees : m.rotate_degrees) angle(at + "model.rotate", degrees);
   }
-  void material(const Material& m) const {
-    colour("material.ambient", m.ambient);
-    colour("material.diffuse", m.diffuse);
-    colour("material.specular", m.specular);
-    int_range("material.shininess", m.shininess, 0, 1024);
+  void material(const std::string& at, const Material& m) const {
+    colour(at + "material.ambient", m.ambient);
+    colour(at + "material.diffuse", m.diffuse);
+    colour(at + "material.specular", m.specular);
+    int_range(at + "material.shininess", m.shininess, 0, 1024);
+  }
+  void object(const std::string& at, const SceneObject& o, int frames) const {
+    model(at, o.model);
+    material(at, o.material);
+    finite(at + "spin_y", o.spin_y_degrees);
+    angle(at + "spin_y * (frames - 1)", o.spin_y_degrees * (frames - 1));
   }
   void light(const Light& l, std::size_t index) const {
     const std::string key = "light[" + std::to_string(index) + "].";
@@ -268,25 +272,55 @@ void read_camera(TableReader& top, Camera& c, const std::string& name) {
   r.finish();
 }
 
-void read_model(TableReader& top, ModelTransform& m, const std::string& name) {
-  const auto* t = top.table("model");
+void read_model(TableReader& object, const std::string& at, ModelTransform& m, const std::string& name) {
+  const auto* t = object.table("model");
   if (!t) return;
-  TableReader r(*t, "model.", name);
+  TableReader r(*t, at + "model.", name);
   r.vec3("scale", m.scale, true);
   r.vec3("rotate", m.rotate_degrees);
   r.vec3("translate", m.translate);
   r.finish();
 }
 
-void read_material(TableReader& top, Material& m, const std::string& name) {
-  const auto* t = top.table("material");
+void read_material(TableReader& object, const std::string& at, Material& m, const std::string& name) {
+  const auto* t = object.table("material");
   if (!t) return;
-  TableReader r(*t, "material.", name);
+  TableReader r(*t, at + "material.", name);
   r.vec3("ambient", m.ambient);
   r.vec3("diffuse", m.diffuse);
   r.vec3("specular", m.specular);
   r.integer("shininess", m.shininess);
   r.finish();
+}
+
+// An object's keys, from the top-level table of a one-mesh file (at = "") or from an [[object]] table.
+SceneObject read_object(TableReader& r, const std::string& at, const std::string& name) {
+  SceneObject o;
+  r.text("mesh", o.mesh);
+  if (o.mesh.empty()) r.fail_key("mesh", "must not be empty");
+  r.choice("shading", shading_names, o.shading);
+  r.choice("culling", culling_names, o.culling);
+  r.number("spin_y", o.spin_y_degrees);
+  read_model(r, at, o.model, name);
+  read_material(r, at, o.material, name);
+  return o;
+}
+
+// [[object]] tables, each with its own mesh.
+std::vector<SceneObject> read_objects(TableReader& top, const toml::node& node, const std::string& name) {
+  const auto* a = node.as_array();
+  if (!a || a->empty()) top.fail_key("object", "must be an array of tables (write each object as [[object]])");
+  std::vector<SceneObject> objects;
+  for (std::size_t i = 0; i < a->size(); ++i) {
+    const auto* t = a->get(i)->as_table();
+    if (!t) top.fail_key("object", "must be an array of tables (write each object as [[object]])");
+    const std::string at = "object[" + std::to_string(i) + "].";
+    if (!t->contains("mesh")) fail(name, at + "mesh is missing (the path of the mesh this object draws)");
+    TableReader r(*t, at, name);
+    objects.push_back(read_object(r, at, name));
+    r.finish();
+  }
+  return objects;
 }
 
 void read_lights(TableReader& top, std::vector<Light>& lights, const std::string& name) {
@@ -328,11 +362,12 @@ Light default_light() {
 
 Scene default_scene() {
   Scene s;
-  s.model.translate = {0, 0, -3};
+  SceneObject& o = s.objects.at(0);
+  o.model.translate = {0, 0, -3};
+  o.material.ambient = {1, 0.75, 0.45};
+  o.material.diffuse = {1, 0.75, 0.45};
+  o.spin_y_degrees = 2;
   s.lights = {default_light()};
-  s.material.ambient = {1, 0.75, 0.45};
-  s.material.diffuse = {1, 0.75, 0.45};
-  s.spin_y_degrees = 2;
   return s;
 }
 
@@ -342,8 +377,12 @@ void validate_scene(const Scene& s, const std::string& name) {
   v.int_range("height", s.height, 1, 4096);
   v.colour("background", s.background);
   v.camera(s.camera, s.width, s.height);
-  v.model(s.model);
-  v.material(s.material);
+  v.int_range("frames", s.frames, 1, 100000);
+  if (s.objects.empty()) fail(name, "object: a scene draws at least one object");
+  if (s.objects.size() > scene_max_objects)
+    fail(name, "object: " + std::to_string(s.objects.size()) + " objects given, at most " +
+                   std::to_string(scene_max_objects));
+  for (std::size_t i = 0; i < s.objects.size(); ++i) v.object(object_key(s, i), s.objects[i], s.frames);
   if (s.lights.size() > scene_max_lights)
     fail(name,
          "light: " + std::to_string(s.lights.size()) + " lights given, at most " + std::to_string(scene_max_lights));
@@ -353,9 +392,10 @@ void validate_scene(const Scene& s, const std::string& name) {
                    "\")");
   v.int_range("band_height", s.band_height, 0, s.height);
   if (s.scratch != 0) v.int_range("scratch", s.scratch, int(min_streamed_scratch_bytes), 1 << 30);
-  v.int_range("frames", s.frames, 1, 100000);
-  v.finite("spin_y", s.spin_y_degrees);
-  v.angle("spin_y * (frames - 1)", s.spin_y_degrees * (s.frames - 1));
+}
+
+std::string object_key(const Scene& scene, std::size_t i) {
+  return scene.objects.size() == 1 ? std::string() : "object[" + std::to_string(i) + "].";
 }
 
 double min_fovy_degrees(int width, int height) {
@@ -376,30 +416,34 @@ Scene parse_scene(std::string_view text, const std::string& name, const std::str
 
   Scene s;
   TableReader top(root, "", name);
-  if (!root.contains("mesh")) fail(name, "mesh is missing (the path of the .fxm mesh to draw)");
-  top.text("mesh", s.mesh);
-  if (s.mesh.empty()) fail(name, "mesh must not be empty");
+  const toml::node* objects = top.get("object");
+  if (objects && root.contains("mesh"))
+    fail(name, "mesh and [[object]] are both given: write the first object as an [[object]] too");
+  if (!objects && !root.contains("mesh"))
+    fail(name, "mesh is missing (the path of the .fxm mesh to draw, or [[object]] tables, each with its mesh)");
+  s.objects = objects ? read_objects(top, *objects, name) : std::vector<SceneObject>{read_object(top, "", name)};
   top.integer("width", s.width);
   top.integer("height", s.height);
   top.vec3("background", s.background);
-  top.choice("shading", shading_names, s.shading);
-  top.choice("culling", culling_names, s.culling);
   top.text("pixel_format", s.pixel_format);
   top.boolean("dither", s.dither);
   top.integer("band_height", s.band_height);
   top.integer("scratch", s.scratch);
   top.integer("frames", s.frames);
-  top.number("spin_y", s.spin_y_degrees);
   read_camera(top, s.camera, name);
-  read_model(top, s.model, name);
-  read_material(top, s.material, name);
   read_lights(top, s.lights, name);
   top.finish();
   if (s.lights.empty()) s.lights = {default_light()};
 
-  const std::filesystem::path mesh(s.mesh);
-  if (!base_dir.empty() && mesh.is_relative())
-    s.mesh = (std::filesystem::path(base_dir) / mesh).lexically_normal().string();
+  // An [[object]] file's rules name its keys as written, object[i].model.scale, even when it lists one object.
+  if (objects)
+    for (std::size_t i = 0; i < s.objects.size(); ++i)
+      Validator{name}.object("object[" + std::to_string(i) + "].", s.objects[i], s.frames);
+  for (SceneObject& o : s.objects) {
+    const std::filesystem::path mesh(o.mesh);
+    if (!base_dir.empty() && mesh.is_relative())
+      o.mesh = (std::filesystem::path(base_dir) / mesh).lexically_normal().string();
+  }
   validate_scene(s, name);
   return s;
 }

@@ -2,7 +2,10 @@
 // Scene files: reading a Scene (scene.h) from TOML, and the one set of rules every Scene must satisfy.
 //
 // Format (scenes/demo.toml is a complete, commented example). Every key is optional except `mesh`; a missing key
-// keeps the default written in scene.h. Integers are accepted wherever a number is expected, never the reverse.
+// keeps the default written in scene.h. A scene draws one object, whose keys (mesh, shading, culling, spin_y,
+// [model], [material]) sit at the top level as below, or several: then each is an [[object]] table holding those
+// keys (with [object.model] and [object.material]), drawn in file order, and none of them is at the top level.
+// Integers are accepted wherever a number is expected, never the reverse.
 // Vectors and colours are arrays of 3 numbers; colours are linear, each channel in [0, 1].
 //
 //   mesh = "../meshes/icosphere-3.fxm"  # required; relative to the scene file's folder (the parser never opens it)
@@ -34,6 +37,9 @@
 //   diffuse = [1, 1, 1]
 //   specular = [0, 0, 0]
 //   shininess = 16                      # integer Phong exponent, 0..1024
+//   [[object]]                          # instead of the top-level object keys: up to scene_max_objects of these
+//   mesh = "../meshes/cube.fxm"         # required in each; then shading, culling, spin_y, [object.model] and
+//                                       # [object.material] as above
 //   [[light]]                           # up to scene_max_lights of these
 //   type = "directional"                # directional | point
 //   direction = [0, 0, 1]               # directional only: world direction toward the light, not zero, any length
@@ -55,6 +61,7 @@
 #include <string>
 #include <string_view>
 
+#include <fixel/renderer.h>
 #include <fixel/shade.h>
 #include <fixel/target.h>
 
@@ -63,6 +70,7 @@
 namespace fixel::platform {
 
 inline constexpr int scene_max_lights = fixel::max_lights;
+inline constexpr std::size_t scene_max_objects = fixel::max_draws_per_frame;  // one Renderer::draw() each
 inline constexpr std::size_t scene_max_file_bytes = std::size_t{1} << 20;
 inline constexpr double scene_max_coordinate = 32767.0;  // Q15.16
 inline constexpr double scene_min_step = 1.0 / 65536;    // the Q15.16 step: smaller distances round to nothing
@@ -112,6 +120,9 @@ Scene default_scene();
 // Throws SceneError("NAME: problem") naming the offending key (as written in a scene file) if `scene` breaks any of
 // the rules listed above. An empty mesh path is allowed here (it means "built-in mesh").
 void validate_scene(const Scene& scene, const std::string& name);
+
+// How messages name object i's keys: "object[i]." in a scene of several objects, nothing in a one-object scene.
+std::string object_key(const Scene& scene, std::size_t i);
 
 // Parses scene text; `name_for_messages` starts every error message, `base_dir` is what a relative mesh path is
 // resolved against (empty: leave it relative). The result is validated.

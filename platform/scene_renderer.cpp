@@ -4,7 +4,9 @@
 
 #include <algorithm>
 #include <cstring>
+#include <cstdint>
 #include <new>
+#include <utility>
 
 namespace fixel::platform {
 
@@ -12,8 +14,14 @@ namespace {
 
 // Clipping room to start with: in ordinary scenes only a sliver of the mesh crosses the near plane or the guard band.
 // A frame that needs more grows it (draw_frame); room for every triangle, the most any frame can need, is the cap.
-uint32_t initial_clip_budget(const MeshView& mesh) {
-  return std::min(mesh.triangle_count(), mesh.triangle_count() / 32 + 64);
+uint32_t initial_clip_budget(uint32_t triangles) { return std::min(triangles, triangles / 32 + 64); }
+
+// Vertices or triangles of every mesh, which draw() puts in one frame: within 2^32 as the scratch's counts are.
+uint32_t total(const std::vector<MeshView>& meshes, uint32_t (MeshView::*count)() const, const std::string& name) {
+  uint64_t sum = 0;
+  for (const MeshView& m : meshes) sum += (m.*count)();
+  if (sum > UINT32_MAX) throw SceneError(name + ": the objects' meshes hold more than 2^32 vertices or triangles");
+  return uint32_t(sum);
 }
 
 // The band's colour rows into their place in `to`, a whole frame.
@@ -36,10 +44,14 @@ void copy_band(void* user, const Band& band) {
 
 }  // namespace
 
-SceneRenderer::SceneRenderer(const Scene& scene, const MeshView& mesh, const std::string& name, bool direct,
+SceneRenderer::SceneRenderer(const Scene& scene, std::vector<MeshView> meshes, const std::string& name, bool direct,
                              int threads)
-    : scene_(scene), name_(name), setup_(make_scene_setup(scene, name)), mesh_(mesh),
-      clip_budget_(initial_clip_budget(mesh)) {
+    : scene_(scene), name_(name), setup_(make_scene_setup(scene, name)), meshes_(std::move(meshes)),
+      vertices_(total(meshes_, &MeshView::vertex_count, name)),
+      triangles_(total(meshes_, &MeshView::triangle_count, name)), clip_budget_(initial_clip_budget(triangles_)) {
+  if (meshes_.size() != scene.objects.size())
+    throw SceneError(name + ": " + std::to_string(meshes_.size()) + " meshes for " +
+                     std::to_string(scene.objects.size()) + " objects");
   if (threads < 1 || threads > max_band_threads)
     throw SceneError(name + ": " + std::to_string(threads) + " threads, expected 1.." +
                      std::to_string(max_band_threads));
@@ -79,14 +91,13 @@ size_t SceneRenderer::memory_bytes() const {
 
 size_t SceneRenderer::scratch_size(uint32_t clip_budget) const {
   if (scene_.scratch > 0) return size_t(scene_.scratch) / sizeof(uint64_t) * sizeof(uint64_t);  // streamed
-  return scratch_bytes(mesh_.vertex_count(), mesh_.triangle_count(), clip_budget,
-                       band_count(scene_.height, setup_.band_height));
+  return scratch_bytes(vertices_, triangles_, clip_budget, band_count(scene_.height, setup_.band_height));
 }
 
 SceneError SceneRenderer::out_of_memory(size_t bytes) const {
   return SceneError(name_ + ": needs " + std::to_string(bytes) + " bytes to render (" + std::to_string(scene_.width) +
-                    "x" + std::to_string(scene_.height) + ", " + std::to_string(mesh_.vertex_count()) + " vertices, " +
-                    std::to_string(mesh_.triangle_count()) + " triangles, clipping room for " +
+                    "x" + std::to_string(scene_.height) + ", " + std::to_string(vertices_) + " vertices, " +
+                    std::to_string(triangles_) + " triangles, clipping room for " +
                     std::to_string(clip_budget_) + "); not enough memory");
 }
 
@@ -126,11 +137,13 @@ Status SceneRenderer::draw_frame(int frame, RendererConfig cfg, BandSink sink, v
     cfg.scratch_bytes = scratch_.size() * sizeof(uint64_t);
     Status s = renderer_.init(cfg);  // cheap: checks
     if (s == Status::ok) s = renderer_.begin_frame(setup_.frame);
-    if (s == Status::ok)
-      s = renderer_.draw(mesh_, model_matrix(scene_, frame), setup_.material, setup_.shading, setup_.culling);
+    for (size_t i = 0; s == Status::ok && i < meshes_.size(); ++i) {
+      const ObjectSetup& o = setup_.objects[i];
+      s = renderer_.draw(meshes_[i], model_matrix(scene_.objects[i], frame), o.material, o.shading, o.culling);
+    }
     if (s == Status::ok) return finish_frame(cfg, sink, user);
-    if (s != Status::scratch_full || clip_budget_ == mesh_.triangle_count()) return s;
-    clip_budget_ = uint32_t(std::min(uint64_t{mesh_.triangle_count()}, uint64_t{clip_budget_} * 2));
+    if (s != Status::scratch_full || clip_budget_ == triangles_) return s;
+    clip_budget_ = uint32_t(std::min(uint64_t{triangles_}, uint64_t{clip_budget_} * 2));
     allocate_scratch();
   }
 }

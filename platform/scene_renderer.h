@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// Scene renderer: a scene, a mesh and the buffers firmware_core renders them with, frame after frame.
+// Scene renderer: a scene, its objects' meshes and the buffers firmware_core renders them with, frame after frame.
 //
 // fixel-run's loop, fixel-sim's render command and the tests all draw through this one class, so what the simulator
 // shows is what the board does. Buffers are allocated at construction. The scratch memory starts with clipping room
@@ -35,11 +35,16 @@ struct FrameImage {
 
 class SceneRenderer {
  public:
-  // `mesh` must outlive the renderer. Throws SceneError when the scene cannot be set up or its buffers not allocated
-  // (the message states the bytes needed). With `direct`, the depth buffer covers the whole frame so that frames can
-  // also be rendered straight into a display's memory. `threads`: 1..max_band_threads, the calling one included.
-  SceneRenderer(const Scene& scene, const MeshView& mesh, const std::string& name, bool direct = false,
+  // `meshes`: one per scene object, in order; they must outlive the renderer. Throws SceneError when the scene
+  // cannot be set up or its buffers not allocated (the message states the bytes needed). With `direct`, the depth
+  // buffer covers the whole frame so that frames can also be rendered straight into a display's memory. `threads`:
+  // 1..max_band_threads, the calling one included.
+  SceneRenderer(const Scene& scene, std::vector<MeshView> meshes, const std::string& name, bool direct = false,
                 int threads = 1);
+  // A scene of one object.
+  SceneRenderer(const Scene& scene, const MeshView& mesh, const std::string& name, bool direct = false,
+                int threads = 1)
+      : SceneRenderer(scene, std::vector<MeshView>{mesh}, name, direct, threads) {}
   SceneRenderer(const SceneRenderer&) = delete;
   SceneRenderer& operator=(const SceneRenderer&) = delete;
 
@@ -70,7 +75,8 @@ class SceneRenderer {
   Scene scene_;
   std::string name_;
   SceneSetup setup_;
-  MeshView mesh_;
+  std::vector<MeshView> meshes_;
+  uint32_t vertices_ = 0, triangles_ = 0;  // of all the meshes
   uint32_t clip_budget_ = 0;  // triangles the scratch has clipping room for
   std::vector<uint8_t> color_;
   std::vector<uint16_t> depth_;

@@ -54,8 +54,15 @@ SceneSetup make_scene_setup(const Scene& scene, const std::string& name) {
   const auto format = enum_from_name<PixelFormat>(pixel_format_names, scene.pixel_format);
   if (!format) throw SceneError(name + ": pixel_format must be one of " + name_list(pixel_format_names));
   s.format = *format;
-  s.shading = static_cast<fixel::Shading>(scene.shading);
-  s.culling = static_cast<fixel::Culling>(scene.culling);
+  for (const SceneObject& o : scene.objects) {
+    ObjectSetup& d = s.objects.emplace_back();
+    d.shading = static_cast<fixel::Shading>(o.shading);
+    d.culling = static_cast<fixel::Culling>(o.culling);
+    d.material.ambient = to_rgb(o.material.ambient);
+    d.material.diffuse = to_rgb(o.material.diffuse);
+    d.material.specular = to_rgb(o.material.specular);
+    d.material.shininess = static_cast<uint16_t>(o.material.shininess);
+  }
   const platform::Camera& c = scene.camera;
   s.frame.camera = fixel::Camera{checked_vec3(c.eye, name, "camera.eye"), checked_vec3(c.target, name, "camera.target"),
                     checked_vec3(scaled_direction(c.up), name, "camera.up"), to_angle(c.fovy_degrees),
@@ -75,20 +82,16 @@ SceneSetup make_scene_setup(const Scene& scene, const std::string& name) {
   s.frame.lights = s.lights;
   s.frame.background = to_rgb_rounding_up(scene.background);
   s.frame.dither = scene.dither;
-  s.material.ambient = to_rgb(scene.material.ambient);
-  s.material.diffuse = to_rgb(scene.material.diffuse);
-  s.material.specular = to_rgb(scene.material.specular);
-  s.material.shininess = static_cast<uint16_t>(scene.material.shininess);
   s.band_height = scene.band_height > 0 ? scene.band_height : scene.height;
   return s;
 }
 
-Affine model_matrix(const Scene& scene, int frame) {
-  const platform::ModelTransform& m = scene.model;
+Affine model_matrix(const SceneObject& object, int frame) {
+  const platform::ModelTransform& m = object.model;
   const std::string name = "scene model";
   return translate(checked_vec3(m.translate, name, "model.translate")) *
          rotate_z(to_angle(m.rotate_degrees[2])) *
-         rotate_y(to_angle(m.rotate_degrees[1] + scene.spin_y_degrees * frame)) *
+         rotate_y(to_angle(m.rotate_degrees[1] + object.spin_y_degrees * frame)) *
          rotate_x(to_angle(m.rotate_degrees[0])) * scale(checked_vec3(m.scale, name, "model.scale"));
 }
 

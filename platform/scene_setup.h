@@ -7,25 +7,32 @@
 #pragma once
 #include <fixel/renderer.h>
 
+#include <vector>
+
 #include "scene.h"
 
 namespace fixel::platform {
 
-struct SceneSetup {
-  fixel::PixelFormat format = fixel::PixelFormat::rgb565;
+// What one object's draw() takes besides its mesh and model matrix.
+struct ObjectSetup {
   fixel::Shading shading = fixel::Shading::gouraud;
   fixel::Culling culling = fixel::Culling::back;
+  fixel::Material material;
+};
+
+struct SceneSetup {
+  fixel::PixelFormat format = fixel::PixelFormat::rgb565;
+  std::vector<ObjectSetup> objects;  // one per scene object, in order
   fixel::FrameSetup frame;  // frame.lights points into `lights` below (make_scene_setup sets it; a copy must too)
   fixel::Light lights[fixel::max_lights];
-  fixel::Material material;
   int band_height = 0;         // effective: the frame's height when the scene says 0
 };
 
 // `name` is used in messages ("scene.toml: camera.eye is beyond the fixed-point range").
 SceneSetup make_scene_setup(const Scene& scene, const std::string& name);
 
-// The model matrix for frame `frame` of the scene's animation (spin about +Y added per frame).
-Affine model_matrix(const Scene& scene, int frame);
+// The model matrix of `object` for frame `frame` of the scene's animation (its spin about +Y added per frame).
+Affine model_matrix(const SceneObject& object, int frame);
 
 // `v` scaled by a power of two, exactly, so that its largest component is in [1, 2) (zero stays zero): a direction
 // of any length, as precise as Q15.16 holds one. Up and light directions are converted through it (scene.h: their

@@ -16,12 +16,12 @@ namespace fixel::test {
 // The standard scene of the benchmark (docs/performance.md), without a mesh path.
 inline platform::Scene standard_scene() {
   platform::Scene s = platform::default_scene();
-  s.mesh = "icosphere-4";
-  s.model.translate = {0, 0, -3};
+  s.objects[0].mesh = "icosphere-4";
+  s.objects[0].model.translate = {0, 0, -3};
   s.frames = 1;
-  s.spin_y_degrees = 2;
-  s.material.ambient = s.material.diffuse = {1, 0.75, 0.45};
-  s.material.specular = {0, 0, 0};
+  s.objects[0].spin_y_degrees = 2;
+  s.objects[0].material.ambient = s.objects[0].material.diffuse = {1, 0.75, 0.45};
+  s.objects[0].material.specular = {0, 0, 0};
   platform::Light l;
   l.vector = {1, 1, 1};
   l.ambient = {0.15, 0.15, 0.15};
@@ -50,12 +50,12 @@ inline constexpr BandVariant band_variants[] = {
 };
 inline platform::Scene close_scene(const BandVariant& v) {
   platform::Scene scene = standard_scene();
-  scene.shading = v.shading;
+  scene.objects[0].shading = v.shading;
   scene.pixel_format = v.format;
   scene.dither = v.dither;
-  scene.model.translate = {0.3, -0.2, -2.2};
-  scene.model.rotate_degrees = {20, 30, 0};
-  scene.material.specular = {0.5, 0.5, 0.5};
+  scene.objects[0].model.translate = {0.3, -0.2, -2.2};
+  scene.objects[0].model.rotate_degrees = {20, 30, 0};
+  scene.objects[0].material.specular = {0.5, 0.5, 0.5};
   return scene;
 }
 // The two meshes the variants draw.

@@ -17,6 +17,11 @@
 
 #include <fixel/version.h>
 
+#include "frame_image.h"
+#include "image.h"
+#include "scene_command.h"
+#include "scene_file.h"
+#include "scene_renderer.h"
 #include "temp_dir.h"
 #include "tool_command.h"
 
@@ -217,4 +222,31 @@ TEST_CASE("the threads option is 1..64 in fixel-run, fixel-sim render and fixel-
   const std::string a_bytes(std::istreambuf_iterator<char>(a), {}), b_bytes(std::istreambuf_iterator<char>(b), {});
   CHECK(a_bytes.size() > 100);
   CHECK(a_bytes == b_bytes);
+}
+
+TEST_CASE("a scene of several objects: fixel-sim renders and references it, fixel-run loads every object's mesh") {
+  TempDir dir;
+  const std::string scene = std::string(FIXEL_SOURCE_DIR) + "/tests/precision/objects-occluding.toml";
+  REQUIRE(run(dir.path, "fixel-sim", {"render", scene, "-o", "firmware.png"}).status == 0);
+  REQUIRE(run(dir.path, "fixel-sim", {"reference", scene, "-o", "reference.png"}).status == 0);
+  // What SceneRenderer draws from the same scene and meshes, pixel for pixel.
+  const fixel::platform::Scene s = fixel::platform::load_scene(scene);
+  const std::vector<fixel::host::SceneMesh> meshes = fixel::host::load_scene_meshes(s);
+  fixel::platform::SceneRenderer renderer(s, fixel::host::baked_views(meshes), scene);
+  fixel::platform::FrameImage frame;
+  REQUIRE(renderer.render(0, frame) == fixel::Status::ok);
+  CHECK(fixel::host::read_png(dir.file("firmware.png")).rgb == fixel::host::to_image(frame).rgb);
+  CHECK(fixel::host::read_png(dir.file("reference.png")).width == s.width);
+
+  // fixel-run opens each object's mesh before the display: a missing or unbaked one is named.
+  const std::string cube = std::string(FIXEL_SOURCE_DIR) + "/meshes/cube.fxm";
+  dir.write("missing.toml", "[[object]]\nmesh = \"" + cube + "\"\n[[object]]\nmesh = \"gone.fxm\"\n");
+  dir.write("unbaked.toml", "[[object]]\nmesh = \"" + cube + "\"\n[[object]]\nmesh = \"teapot.obj\"\n");
+  dir.write("both.toml", "[[object]]\nmesh = \"" + cube + "\"\n[[object]]\nmesh = \"" + mesh() + "\"\n");
+  const ToolRun missing = run(dir.path, "fixel-run", {"missing.toml"});
+  CHECK(missing.status == 1);
+  CHECK(missing.one_line_naming("gone.fxm"));
+  CHECK(run(dir.path, "fixel-run", {"unbaked.toml"}).one_line_naming("teapot.obj: fixel-run draws baked meshes"));
+  const ToolRun both = run(dir.path, "fixel-run", {"both.toml"});
+  CHECK(both.one_line_naming("fixel-run: no display"));  // both meshes loaded: only the display is missing
 }

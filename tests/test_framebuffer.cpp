@@ -48,9 +48,9 @@ struct TestScene {
     scene.width = int(frame_w);
     scene.height = int(frame_h);
     scene.background = {0.2, 0.45, 0.7};
-    scene.model.translate = {0.2, 0, -3.5};
-    scene.model.rotate_degrees = {60, 0, 0};
-    scene.spin_y_degrees = 25;
+    scene.objects[0].model.translate = {0.2, 0, -3.5};
+    scene.objects[0].model.rotate_degrees = {60, 0, 0};
+    scene.objects[0].spin_y_degrees = 25;
   }
   FrameImage render(PixelFormat format, int frame) {
     scene.pixel_format = std::string(platform::pixel_format_names[size_t(format)]);

@@ -52,9 +52,9 @@ platform::Scene panel_scene(int32_t width, int32_t height, int band_height) {
 // A spinning, tilted torus on the static background: its silhouette and shading change from frame to frame.
 platform::Scene animation_scene(int32_t width, int32_t height, int band_height) {
   platform::Scene s = panel_scene(width, height, band_height);
-  s.model.translate = {0, 0, -3.5};
-  s.model.rotate_degrees = {60, 0, 0};
-  s.spin_y_degrees = 6;
+  s.objects[0].model.translate = {0, 0, -3.5};
+  s.objects[0].model.rotate_degrees = {60, 0, 0};
+  s.objects[0].spin_y_degrees = 6;
   s.frames = 20;
   return s;
 }

@@ -457,7 +457,7 @@ TEST_CASE("the standard scene's 30 frames snap at least 98% of vertex coordinate
   SnapCount total;
   for (int f = 0; f < 30; ++f) {
     REQUIRE(renderer.render(f, frame) == fixel::Status::ok);
-    const SnapCount count = count_exact_snaps(scene, mesh.view(), renderer, f);
+    const SnapCount count = count_exact_snaps(scene, 0, mesh.view(), renderer, f);
     REQUIRE(count.coordinates > 2000);
     total += count;
   }
@@ -473,9 +473,9 @@ TEST_CASE("the vertex snap measure sees an error of a fraction of a step") {
   fixel::platform::SceneRenderer renderer(scene, mesh.view(), "standard");
   fixel::platform::FrameImage frame;
   REQUIRE(renderer.render(0, frame) == fixel::Status::ok);
-  REQUIRE(count_exact_snaps(scene, mesh.view(), renderer, 0).share() >= kMinExactSnapShare);
-  scene.model.translate[0] += 1.0 / 65536;
-  const SnapCount off = count_exact_snaps(scene, mesh.view(), renderer, 0);
+  REQUIRE(count_exact_snaps(scene, 0, mesh.view(), renderer, 0).share() >= kMinExactSnapShare);
+  scene.objects[0].model.translate[0] += 1.0 / 65536;
+  const SnapCount off = count_exact_snaps(scene, 0, mesh.view(), renderer, 0);
   WARN("moved by 2^-16 units: " << off.exact << " of " << off.coordinates);
   REQUIRE(off.share() < 0.95);  // measured 0.83
 }

@@ -74,7 +74,7 @@ Scene unlit_scene(int width, int height) {
   scene.camera.near = 0.5;
   scene.camera.far = 10;
   scene.pixel_format = "rgb888";
-  scene.shading = Shading::flat;
+  scene.objects[0].shading = Shading::flat;
   Light light;
   light.ambient = {1, 1, 1};
   light.diffuse = {0, 0, 0};
@@ -273,7 +273,7 @@ TEST_CASE("culling drops back faces, front faces or none") {
   // edge, so covered are the centres right of x = 1.2, above y = 7 and below the line y = x - 0.2: 1 <= i <= j <= 6.
   // The model sits around its origin and is moved to depth 2 by the model transform, so it can spin in place.
   Scene scene = unlit_scene(8, 8);
-  scene.model.translate = {0, 0, -2};
+  scene.objects[0].model.translate = {0, 0, -2};
   std::vector<Vec3> positions;
   for (const auto& [xs, ys] : {std::pair{1.2, 1.0}, std::pair{1.2, 7.0}, std::pair{7.2, 7.0}}) {
     const Vec3 d = ray(scene, xs, ys);
@@ -285,29 +285,29 @@ TEST_CASE("culling drops back faces, front faces or none") {
   const HostMesh front = make_mesh(positions, {{0, 1, 2}});
   const HostMesh back = make_mesh(positions, {{0, 2, 1}});
 
-  scene.culling = Culling::back;
+  scene.objects[0].culling = Culling::back;
   const ReferenceFrame drawn = render_reference(scene, front, 0);
   CHECK(covered_set(drawn) == expected);
   CHECK(covered_set(render_reference(scene, back, 0)).empty());
   for (const Pixel& p : expected) CHECK(drawn.w[at(drawn, p.first, p.second)] == Approx(2));
 
-  scene.culling = Culling::none;
+  scene.objects[0].culling = Culling::none;
   CHECK(covered_set(render_reference(scene, back, 0)) == expected);
   CHECK(covered_set(render_reference(scene, front, 0)) == expected);
 
-  scene.culling = Culling::front;
+  scene.objects[0].culling = Culling::front;
   CHECK(covered_set(render_reference(scene, front, 0)).empty());
   CHECK(covered_set(render_reference(scene, back, 0)) == expected);
 
   SECTION("spin: frame_index turns the model about y") {
-    scene.culling = Culling::back;
-    scene.spin_y_degrees = 180;  // a half turn shows the back face, mirrored left to right
+    scene.objects[0].culling = Culling::back;
+    scene.objects[0].spin_y_degrees = 180;  // a half turn shows the back face, mirrored left to right
     CHECK(covered_set(render_reference(scene, front, 1)).empty());
-    scene.culling = Culling::none;
+    scene.objects[0].culling = Culling::none;
     const auto mirrored = pixels_where(8, 8, [&](int i, int j) { return expected.count({7 - i, j}) == 1; });
     CHECK(covered_set(render_reference(scene, front, 1)) == mirrored);
-    scene.culling = Culling::back;
-    scene.spin_y_degrees = 90;  // two quarter turns do too, four bring the front back
+    scene.objects[0].culling = Culling::back;
+    scene.objects[0].spin_y_degrees = 90;  // two quarter turns do too, four bring the front back
     CHECK(covered_set(render_reference(scene, front, 2)).empty());
     CHECK(covered_set(render_reference(scene, front, 4)) == expected);
   }
@@ -387,9 +387,9 @@ TEST_CASE("lighting follows the analytic formula") {
   HostMesh quad;
   add_quad(quad, -5, 5, -5, 5, -2, {255, 255, 255, 255});
   Light light;
-  scene.material.ambient = {0.2, 0.4, 0.6};
-  scene.material.diffuse = {0.5, 0.3, 0.1};
-  scene.material.specular = {0, 0, 0};
+  scene.objects[0].material.ambient = {0.2, 0.4, 0.6};
+  scene.objects[0].material.diffuse = {0.5, 0.3, 0.1};
+  scene.objects[0].material.specular = {0, 0, 0};
   light.ambient = {0.4, 0.4, 0.4};
   light.diffuse = {0.8, 0.9, 1.0};
   light.specular = {0, 0, 0};
@@ -400,7 +400,7 @@ TEST_CASE("lighting follows the analytic formula") {
     // N.L = 1: I = Ma La + Md Ld.
     const std::array<double, 3> expected{0.2 * 0.4 + 0.5 * 0.8, 0.4 * 0.4 + 0.3 * 0.9, 0.6 * 0.4 + 0.1 * 1.0};
     for (Shading shading : {Shading::flat, Shading::gouraud, Shading::phong}) {
-      scene.shading = shading;
+      scene.objects[0].shading = shading;
       scene.pixel_format = "rgb888";
       ReferenceFrame frame = render_reference(scene, quad, 0);
       for (const size_t i : {at(frame, 16, 16), at(frame, 3, 29)})
@@ -415,14 +415,14 @@ TEST_CASE("lighting follows the analytic formula") {
   }
 
   SECTION("grazing or back light: ambient only, even with shininess 0") {
-    scene.material.specular = {1, 1, 1};
-    scene.material.shininess = 0;  // s would be 1 everywhere if the N.L > 0 condition were missing
+    scene.objects[0].material.specular = {1, 1, 1};
+    scene.objects[0].material.shininess = 0;  // s would be 1 everywhere if the N.L > 0 condition were missing
     light.specular = {1, 1, 1};
     for (const Vec3& direction : {Vec3{1, 0, 0}, Vec3{0, 0, -1}, Vec3{0.5, 0, -1}}) {
       light.vector = direction;
       scene.lights = {light};
       for (Shading shading : {Shading::flat, Shading::gouraud, Shading::phong}) {
-        scene.shading = shading;
+        scene.objects[0].shading = shading;
         const ReferenceFrame frame = render_reference(scene, quad, 0);
         CHECK(frame.levels[at(frame, 16, 16)] ==
               std::array<int, 3>{level(0.2 * 0.4, 255), level(0.4 * 0.4, 255), level(0.6 * 0.4, 255)});
@@ -432,8 +432,8 @@ TEST_CASE("lighting follows the analytic formula") {
 
   SECTION("specular peaks at the mirror direction") {
     scene = unlit_scene(64, 64);
-    scene.shading = Shading::phong;
-    scene.material = {{0, 0, 0}, {0, 0, 0}, {1, 1, 1}, 50};
+    scene.objects[0].shading = Shading::phong;
+    scene.objects[0].material = {{0, 0, 0}, {0, 0, 0}, {1, 1, 1}, 50};
     const double lx = 0.3 / std::hypot(0.3, 1.0), lz = 1 / std::hypot(0.3, 1.0);
     light = Light{LightKind::directional, {0.3, 0, 1}, {0, 0, 0}, {0, 0, 0}, {1, 1, 1}};
     scene.lights = {light};
@@ -460,8 +460,8 @@ TEST_CASE("lighting follows the analytic formula") {
     // A plane tilted in depth, w = 2 + x / 2 (x in [-2, 2]), lit diffusely by a point light close to it: the lit value
     // at a pixel needs the true surface point under that pixel.
     scene = unlit_scene(32, 32);
-    scene.shading = Shading::phong;
-    scene.material = {{0, 0, 0}, {1, 1, 1}, {0, 0, 0}, 1};
+    scene.objects[0].shading = Shading::phong;
+    scene.objects[0].material = {{0, 0, 0}, {1, 1, 1}, {0, 0, 0}, 1};
     const double nx = 0.5 / std::hypot(0.5, 1.0), nz = 1 / std::hypot(0.5, 1.0);  // z = -2 - x / 2, toward the eye
     const Vec3 light_position{-0.5, 0.3, -1.2};
     scene.lights = {Light{LightKind::point, light_position, {0, 0, 0}, {1, 1, 1}, {0, 0, 0}}};
@@ -488,8 +488,8 @@ TEST_CASE("normals follow the inverse-transpose of the model transform") {
   // turned 30 degrees about z and moved 4 away. Lit by one directional light, diffuse only: N.L everywhere, the same
   // for flat (face normal from the transformed positions) and for Gouraud and Phong (transformed vertex normals).
   Scene scene = unlit_scene(32, 32);
-  scene.material = {{0, 0, 0}, {1, 1, 1}, {0, 0, 0}, 1};
-  scene.model = {{1, 1, 2}, {0, 0, 30}, {0, 0, -4}};
+  scene.objects[0].material = {{0, 0, 0}, {1, 1, 1}, {0, 0, 0}, 1};
+  scene.objects[0].model = {{1, 1, 2}, {0, 0, 30}, {0, 0, -4}};
   const Vec3 direction{0.3, 0.4, 1};
   scene.lights = {Light{LightKind::directional, direction, {0, 0, 0}, {1, 1, 1}, {0, 0, 0}}};
   const HostMesh quad =
@@ -497,7 +497,7 @@ TEST_CASE("normals follow the inverse-transpose of the model transform") {
   const double c = std::cos(pi / 6), s = std::sin(pi / 6);
   const double nl = dot(normalized({2 * c, 2 * s, 1}), normalized(direction));
   for (Shading shading : {Shading::flat, Shading::gouraud, Shading::phong}) {
-    scene.shading = shading;
+    scene.objects[0].shading = shading;
     const ReferenceFrame frame = render_reference(scene, quad, 0);
     for (const size_t i : {at(frame, 16, 16), at(frame, 13, 18)}) {
       REQUIRE(frame.covered[i] == 1);
@@ -508,7 +508,7 @@ TEST_CASE("normals follow the inverse-transpose of the model transform") {
 
 TEST_CASE("flat shading lights the whole triangle once, at its centroid") {
   Scene scene = unlit_scene(32, 32);
-  scene.material = {{0, 0, 0}, {1, 1, 1}, {0.5, 0.5, 0.5}, 4};
+  scene.objects[0].material = {{0, 0, 0}, {1, 1, 1}, {0.5, 0.5, 0.5}, 4};
   const Vec3 light_position{1, 3, 0};
   scene.lights = {Light{LightKind::point, light_position, {0, 0, 0}, {1, 1, 1}, {1, 1, 1}}};
   const Vec3 a{-2, -2, -3}, b{2, -2, -3}, c{0, 2, -5};
@@ -524,7 +524,7 @@ TEST_CASE("flat shading lights the whole triangle once, at its centroid") {
   REQUIRE(nl > 0);
   const int expected = level(std::min(nl + 0.5 * specular, 1.0), 255);
 
-  scene.shading = Shading::flat;
+  scene.objects[0].shading = Shading::flat;
   const ReferenceFrame frame = render_reference(scene, triangle, 0);
   int covered = 0;
   for (size_t i = 0; i < frame.covered.size(); ++i) {
@@ -539,8 +539,8 @@ TEST_CASE("lights are given in world space: moving camera, model and lights toge
   // A tilted plane lit by a point light and a directional light, seen from the default camera and again after
   // turning everything by 90 degrees about y and moving it by (3, 1, -2): the frames must match.
   Scene scene = unlit_scene(32, 32);
-  scene.shading = Shading::phong;
-  scene.material = {{0.1, 0.1, 0.1}, {0.6, 0.5, 0.4}, {0.5, 0.5, 0.5}, 8};
+  scene.objects[0].shading = Shading::phong;
+  scene.objects[0].material = {{0.1, 0.1, 0.1}, {0.6, 0.5, 0.4}, {0.5, 0.5, 0.5}, 8};
   const HostMesh plane = make_mesh({{-2, -3, -1}, {2, -3, -3}, {2, 3, -3}, {-2, 3, -1}}, {{0, 1, 2}, {0, 2, 3}},
                                    {0.5 / std::hypot(0.5, 1.0), 0, 1 / std::hypot(0.5, 1.0)});
   const Vec3 light_position{-0.5, 0.3, -1.2}, light_direction{0.2, 0.5, 1};
@@ -554,8 +554,8 @@ TEST_CASE("lights are given in world space: moving camera, model and lights toge
     const Vec3 q = turn(p);
     return Vec3{q[0] + 3, q[1] + 1, q[2] - 2};
   };
-  scene.model.rotate_degrees = {0, 90, 0};
-  scene.model.translate = {3, 1, -2};
+  scene.objects[0].model.rotate_degrees = {0, 90, 0};
+  scene.objects[0].model.translate = {3, 1, -2};
   scene.camera.eye = turn_and_move({0, 0, 0});
   scene.camera.target = turn_and_move({0, 0, -1});
   scene.lights[0].vector = turn_and_move(light_position);
@@ -576,7 +576,7 @@ TEST_CASE("lights are given in world space: moving camera, model and lights toge
 TEST_CASE("clipping: a triangle through the near plane shows its visible part, and nothing beyond far is drawn") {
   Scene scene = unlit_scene(64, 64);
   scene.camera.near = 1;
-  scene.shading = Shading::gouraud;
+  scene.objects[0].shading = Shading::gouraud;
   // A at the front, C behind the camera (w = -1). The triangle lies in the plane z = 2y - 1.
   const Vec3 a{-1, -1, -3}, b{1, -1, -3}, c{0, 1, 1};
   const HostMesh mesh = make_mesh({a, b, c}, {{0, 1, 2}}, {0, -0.8944271909999159, 0.4472135954999579},
@@ -692,7 +692,7 @@ TEST_CASE("colour quantization, with and without dither, and the background is n
   scene.background = {10.25 / 31, 0, 0};
   frame = render_reference(scene, empty, 0);
   for (const auto& levels : frame.levels) CHECK(levels[0] == 10);
-  scene.material.ambient = scene.material.diffuse = {10.25 / 31, 0, 0};
+  scene.objects[0].material.ambient = scene.objects[0].material.diffuse = {10.25 / 31, 0, 0};
   HostMesh wall;
   add_quad(wall, -4, 4, -4, 4, -2, {255, 255, 255, 255});
   frame = render_reference(scene, wall, 0);

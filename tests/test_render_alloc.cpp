@@ -59,9 +59,9 @@ TEST_CASE("rendering frames allocates nothing, in every mode, on one thread or t
     for (int band : {0, 16})
       for (int threads : {1, 3}) {
         platform::Scene scene = test::standard_scene();
-        scene.shading = shading;
+        scene.objects[0].shading = shading;
         scene.band_height = band;
-        scene.model.translate = {0, 0, -1.2};  // crosses the near plane: clipping runs too
+        scene.objects[0].model.translate = {0, 0, -1.2};  // crosses the near plane: clipping runs too
         platform::SceneRenderer renderer(scene, mesh.view(), "alloc", false, threads);
         platform::FrameImage frame;
         for (int f = 0; f < (threads == 1 ? 1 : 4); ++f)  // sizes the output image (allocates, before the trap)

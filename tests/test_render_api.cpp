@@ -51,7 +51,8 @@ TEST_CASE("bad configurations and out-of-order calls are refused with a status")
   platform::SceneSetup setup = platform::make_scene_setup(scene, "api");
   setup.frame.lights = setup.lights;
   const platform::BakedMeshFile mesh = test::baked(host::make_icosphere(2, 1.0));
-  REQUIRE(r.draw(mesh.view(), translate({}), setup.material, setup.shading, setup.culling) == Status::not_in_frame);
+  REQUIRE(r.draw(mesh.view(), translate({}), setup.objects[0].material,
+                 setup.objects[0].shading, setup.objects[0].culling) == Status::not_in_frame);
   REQUIRE(r.end_frame(nullptr, nullptr) == Status::not_in_frame);
 
   FrameSetup bad_camera = setup.frame;
@@ -66,10 +67,12 @@ TEST_CASE("bad configurations and out-of-order calls are refused with a status")
 
   REQUIRE(r.begin_frame(setup.frame) == Status::ok);
   REQUIRE(r.begin_frame(setup.frame) == Status::not_in_frame);  // twice
-  const Affine model = platform::model_matrix(scene, 0);
+  const Affine model = platform::model_matrix(scene.objects[0], 0);
   for (int i = 0; i < max_draws_per_frame; ++i)
-    REQUIRE(r.draw(mesh.view(), model, setup.material, setup.shading, setup.culling) == Status::ok);
-  REQUIRE(r.draw(mesh.view(), model, setup.material, setup.shading, setup.culling) == Status::too_many_draws);
+    REQUIRE(r.draw(mesh.view(), model, setup.objects[0].material,
+                   setup.objects[0].shading, setup.objects[0].culling) == Status::ok);
+  REQUIRE(r.draw(mesh.view(), model, setup.objects[0].material,
+                 setup.objects[0].shading, setup.objects[0].culling) == Status::too_many_draws);
   REQUIRE(r.end_frame(nullptr, nullptr) == Status::ok);
 }
 
@@ -92,7 +95,8 @@ TEST_CASE("too little scratch memory is reported, never overrun") {
     Renderer r;
     REQUIRE(r.init(c) == Status::ok);
     REQUIRE(r.begin_frame(setup.frame) == Status::ok);
-    const Status s = r.draw(mesh.view(), platform::model_matrix(scene, 0), setup.material, setup.shading, setup.culling);
+    const Status s = r.draw(mesh.view(), platform::model_matrix(scene.objects[0], 0), setup.objects[0].material,
+                            setup.objects[0].shading, setup.objects[0].culling);
     REQUIRE(s == Status::scratch_full);
     REQUIRE(r.end_frame(nullptr, nullptr) == Status::ok);
     const auto* raw = reinterpret_cast<const uint8_t*>(b.scratch.data());
@@ -116,7 +120,8 @@ TEST_CASE("exactly scratch_bytes() for the frame's bands is enough, for every ba
     REQUIRE(r.init(c) == Status::ok);
     REQUIRE(r.begin_frame(setup.frame) == Status::ok);
     // No culling: every triangle of the sphere in view keeps its record, so the estimate has no slack.
-    REQUIRE(r.draw(mesh.view(), platform::model_matrix(scene, 0), setup.material, setup.shading, Culling::none) ==
+    REQUIRE(r.draw(mesh.view(), platform::model_matrix(scene.objects[0], 0), setup.objects[0].material,
+                   setup.objects[0].shading, Culling::none) ==
             Status::ok);
     REQUIRE(r.end_frame(nullptr, nullptr) == Status::ok);
     REQUIRE(r.stats().rasterized == mesh.view().triangle_count());
@@ -132,8 +137,8 @@ TEST_CASE("frame statistics add up") {
   const platform::BakedMeshFile mesh = test::baked(host::make_torus(1.0, 0.4, 48, 24));
   for (auto culling : {platform::Culling::back, platform::Culling::front, platform::Culling::none}) {
     platform::Scene scene = test::standard_scene();
-    scene.culling = culling;
-    scene.model.translate = {0.8, 0, -1.6};  // partly off screen and through the near plane
+    scene.objects[0].culling = culling;
+    scene.objects[0].model.translate = {0.8, 0, -1.6};  // partly off screen and through the near plane
     platform::SceneRenderer r(scene, mesh.view(), "stats");
     platform::FrameImage f;
     REQUIRE(r.render(0, f) == Status::ok);
@@ -151,7 +156,7 @@ TEST_CASE("frame statistics add up") {
   }
   // A mesh wholly behind the camera: one bounding-sphere test rejects all of it.
   platform::Scene scene = test::standard_scene();
-  scene.model.translate = {0, 0, 5};
+  scene.objects[0].model.translate = {0, 0, 5};
   platform::SceneRenderer r(scene, mesh.view(), "stats");
   platform::FrameImage f;
   REQUIRE(r.render(0, f) == Status::ok);
@@ -163,7 +168,7 @@ TEST_CASE("two renderers render independently, interleaved, as each would alone"
   const platform::BakedMeshFile sphere = test::baked(host::make_icosphere(3, 1.0));
   const platform::BakedMeshFile torus = test::baked(host::make_torus(1.0, 0.4, 40, 20));
   platform::Scene a = test::standard_scene(), b = test::standard_scene();
-  b.shading = platform::Shading::phong;
+  b.objects[0].shading = platform::Shading::phong;
   b.pixel_format = "xrgb8888";
   b.band_height = 16;
   platform::FrameImage alone_a, alone_b;

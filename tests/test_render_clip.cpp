@@ -44,7 +44,8 @@ Result render_fenced(const platform::Scene& scene, const MeshView& mesh, int ban
   Renderer r;
   REQUIRE(r.init(cfg) == Status::ok);
   REQUIRE(r.begin_frame(setup.frame) == Status::ok);
-  REQUIRE(r.draw(mesh, platform::model_matrix(scene, 0), setup.material, setup.shading, setup.culling) == Status::ok);
+  REQUIRE(r.draw(mesh, platform::model_matrix(scene.objects[0], 0), setup.objects[0].material,
+                 setup.objects[0].shading, setup.objects[0].culling) == Status::ok);
   Result result;
   result.covered.assign(size_t(w) * size_t(h), 0);
   struct Sink {
@@ -102,10 +103,10 @@ platform::Scene clip_scene() {
   s.width = 160;
   s.height = 120;
   s.pixel_format = "rgb888";
-  s.culling = platform::Culling::none;
+  s.objects[0].culling = platform::Culling::none;
   s.camera.near = 0.5;
   s.camera.far = 40;
-  s.model.translate = {0, 0, 0};
+  s.objects[0].model.translate = {0, 0, 0};
   return s;
 }
 
@@ -114,7 +115,7 @@ platform::Scene clip_scene() {
 TEST_CASE("a floor reaching behind the camera renders its visible part") {
   host::HostMesh floor = host::make_grid_quad(40, 2);  // 40×40 units in the xz plane, facing +Y, 8 triangles
   platform::Scene scene = clip_scene();
-  scene.model.translate = {0, -1, 0};  // one unit below the eye, reaching 20 units behind it
+  scene.objects[0].model.translate = {0, -1, 0};  // one unit below the eye, reaching 20 units behind it
   const platform::BakedMeshFile mesh = test::baked(floor);
   for (int band : {120, 16, 1}) {
     const Result r = render_fenced(scene, mesh.view(), band);
@@ -147,7 +148,7 @@ TEST_CASE("a camera inside a mesh sees its inside, clipped at the near plane all
   platform::Scene scene = clip_scene();
   scene.camera.fovy_degrees = 120;  // wide, with near at 0.6: the near plane cuts the sphere inside the view
   scene.camera.near = 0.6;
-  scene.model.translate = {0.3, 0.1, -0.2};
+  scene.objects[0].model.translate = {0.3, 0.1, -0.2};
   const Result r = render_fenced(scene, mesh.view(), 120);
   REQUIRE(r.guards_intact);
   REQUIRE(r.stats.clipped > 0);

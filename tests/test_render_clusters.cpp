@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "scene_command.h"
 #include "scene_fixture.h"
 #include "scene_renderer.h"
 
@@ -34,16 +35,21 @@ struct Comparison {
   uint32_t vertices_clustered = 0, vertices_plain = 0;
 };
 
-// Frames 0..frames-1 of the scene with the mesh and with it unclustered: pixels, depth and pixel counts equal.
-Comparison compare(const platform::Scene& scene, const MeshView& mesh, int frames, const std::string& name) {
-  REQUIRE(mesh.clusters != nullptr);
-  const std::vector<uint8_t> plain_blob = without_clusters(mesh);
-  const platform::BakedMeshFile plain(plain_blob.data(), plain_blob.size(), name + " without clusters");
-  REQUIRE(plain.view().clusters == nullptr);
+// Frames 0..frames-1 of the scene with its objects' meshes and with them unclustered: pixels, depth and pixel counts
+// equal.
+Comparison compare(const platform::Scene& scene, const std::vector<MeshView>& meshes, int frames,
+                   const std::string& name) {
+  std::vector<platform::BakedMeshFile> plain;
+  for (const MeshView& mesh : meshes) {
+    REQUIRE(mesh.clusters != nullptr);
+    const std::vector<uint8_t> plain_blob = without_clusters(mesh);
+    plain.emplace_back(plain_blob.data(), plain_blob.size(), name + " without clusters");
+    REQUIRE(plain.back().view().clusters == nullptr);
+  }
   Comparison c;
   for (int f = 0; f < frames; ++f) {
-    platform::SceneRenderer clustered_renderer(scene, mesh, name);
-    platform::SceneRenderer plain_renderer(scene, plain.view(), name);
+    platform::SceneRenderer clustered_renderer(scene, meshes, name);
+    platform::SceneRenderer plain_renderer(scene, platform::views(plain), name);
     platform::FrameImage clustered, expected;
     REQUIRE(clustered_renderer.render(f, clustered) == Status::ok);
     REQUIRE(plain_renderer.render(f, expected) == Status::ok);
@@ -69,8 +75,8 @@ TEST_CASE("every precision scene renders as its mesh without clusters does") {
   for (const auto& entry : std::filesystem::directory_iterator(FIXEL_SOURCE_DIR "/tests/precision")) {
     if (entry.path().extension() != ".toml") continue;
     const platform::Scene scene = platform::load_scene(entry.path().string());
-    const platform::BakedMeshFile mesh(scene.mesh);
-    const Comparison c = compare(scene, mesh.view(), 1, entry.path().filename().string());
+    const std::vector<host::SceneMesh> meshes = host::load_scene_meshes(scene);
+    const Comparison c = compare(scene, host::baked_views(meshes), 1, entry.path().filename().string());
     ++scenes;
     if (c.vertices_clustered < c.vertices_plain) ++skipped_scenes;
   }
@@ -83,20 +89,21 @@ TEST_CASE("every precision scene renders as its mesh without clusters does") {
 
 TEST_CASE("the standard scene's 30 frames, and the band tests' close-ups, render as without clusters") {
   const platform::BakedMeshFile sphere = test::baked(host::make_icosphere(4, 1.0));
-  const Comparison standard = compare(test::standard_scene(), sphere.view(), 30, "standard");
+  const Comparison standard = compare(test::standard_scene(), {sphere.view()}, 30, "standard");
   WARN("standard: " << standard.vertices_clustered / 30 << " of " << standard.vertices_plain / 30
                     << " vertices a frame");
   // Measured: 1,382 of 2,562 vertices a frame.
   CHECK(standard.vertices_clustered < standard.vertices_plain * 6 / 10);
   const test::BandMeshes meshes;
-  for (const test::BandVariant& v : test::band_variants) compare(test::close_scene(v), meshes.of(v).view(), 4, "close");
+  for (const test::BandVariant& v : test::band_variants)
+    compare(test::close_scene(v), {meshes.of(v).view()}, 4, "close");
 }
 
 TEST_CASE("mirrored, front-culled, unculled and non-uniformly scaled models render as without clusters") {
   const platform::BakedMeshFile torus = test::baked(host::make_torus(1.0, 0.35, 40, 20));
   platform::Scene scene = test::standard_scene();
-  scene.mesh = "torus";
-  scene.model.rotate_degrees = {30, 20, 0};
+  scene.objects[0].mesh = "torus";
+  scene.objects[0].model.rotate_degrees = {30, 20, 0};
   struct Variant {
     platform::Vec3d scale;
     platform::Culling culling;
@@ -108,9 +115,9 @@ TEST_CASE("mirrored, front-culled, unculled and non-uniformly scaled models rend
       {{2, 1, 1}, platform::Culling::back, false},   {{0.5, 0.5, 0.5}, platform::Culling::back, true},
   };
   for (const Variant& v : variants) {
-    scene.model.scale = v.scale;
-    scene.culling = v.culling;
-    const Comparison c = compare(scene, torus.view(), 8, "torus");
+    scene.objects[0].model.scale = v.scale;
+    scene.objects[0].culling = v.culling;
+    const Comparison c = compare(scene, {torus.view()}, 8, "torus");
     INFO("scale " << v.scale[0] << " culling " << int(v.culling));
     // Where the cone test is off, only the clusters' spheres could skip vertices: here every cluster is in view.
     CHECK((c.vertices_clustered < c.vertices_plain) == v.cones_skip);

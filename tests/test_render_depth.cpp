@@ -31,13 +31,13 @@ platform::Scene unlit(double near, double far) {
   s.width = 160;
   s.height = 120;
   s.pixel_format = "rgb888";
-  s.culling = platform::Culling::none;
-  s.shading = platform::Shading::flat;
+  s.objects[0].culling = platform::Culling::none;
+  s.objects[0].shading = platform::Shading::flat;
   s.camera.near = near;
   s.camera.far = far;
-  s.model.translate = {0, 0, 0};
-  s.material.ambient = {1, 1, 1};
-  s.material.diffuse = {0, 0, 0};
+  s.objects[0].model.translate = {0, 0, 0};
+  s.objects[0].material.ambient = {1, 1, 1};
+  s.objects[0].material.diffuse = {0, 0, 0};
   platform::Light l;
   l.ambient = {1, 1, 1};
   l.diffuse = {0, 0, 0};

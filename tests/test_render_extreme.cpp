@@ -30,9 +30,9 @@ platform::Scene scene_of(int width, int height) {
   s.width = width;
   s.height = height;
   s.pixel_format = "rgb888";
-  s.model.translate = {0, 0, 0};
-  s.material.specular = {0.6, 0.6, 0.6};
-  s.material.shininess = 24;
+  s.objects[0].model.translate = {0, 0, 0};
+  s.objects[0].material.specular = {0.6, 0.6, 0.6};
+  s.objects[0].material.shininess = 24;
   s.lights[0].vector = {-1, 0.6, 0.8};
   s.lights[0].ambient = {0.2, 0.2, 0.2};
   s.lights[0].specular = {0.5, 0.5, 0.5};
@@ -124,7 +124,8 @@ std::vector<ScreenPos> firmware_screen(const platform::Scene& scene, const MeshV
   const Camera& c = setup.frame.camera;
   const Projection p = make_projection(c.fovy, scene.width, scene.height, c.near, c.far);
   const MeshTransform t =
-      mesh_transform(model_view(make_view(c.eye, c.target, c.up), platform::model_matrix(scene, 0)), *mesh.header);
+      mesh_transform(model_view(make_view(c.eye, c.target, c.up), platform::model_matrix(scene.objects[0], 0)),
+                     *mesh.header);
   std::vector<ScreenPos> out;
   for (uint32_t i = 0; i < mesh.vertex_count(); ++i)
     out.push_back(to_screen(p, transform_quantized(t, mesh.positions + 3 * size_t{i})));
@@ -163,8 +164,8 @@ platform::Scene guard_band_scene(platform::Shading shading, int width = 1280, in
   platform::Scene scene = scene_of(width, height);
   scene.camera.near = 0.5;
   scene.camera.far = 1000;
-  scene.culling = platform::Culling::none;
-  scene.shading = shading;
+  scene.objects[0].culling = platform::Culling::none;
+  scene.objects[0].shading = shading;
   return scene;
 }
 
@@ -186,7 +187,7 @@ platform::Scene thin_scene(int width, int height, platform::Shading shading) {
   scene.band_height = 1;
   scene.camera.near = 0.1;
   scene.camera.far = 100;
-  scene.shading = shading;
+  scene.objects[0].shading = shading;
   return scene;
 }
 
@@ -209,7 +210,7 @@ platform::Scene wall_scene(double c, double fovy_degrees) {
   scene.camera.fovy_degrees = fovy_degrees;
   scene.camera.near = 1;
   scene.camera.far = 32767;
-  scene.culling = platform::Culling::none;
+  scene.objects[0].culling = platform::Culling::none;
   return scene;
 }
 
@@ -218,8 +219,9 @@ platform::Scene far_camera_scene(const Vec3d& eye, const Vec3d& direction) {
   platform::Scene scene = scene_of(160, 120);
   scene.camera.eye = eye;
   scene.camera.target = {eye[0] + direction[0], eye[1] + direction[1], eye[2] + direction[2]};
-  scene.model.translate = {eye[0] + 4 * direction[0] + 0.3, eye[1] + 4 * direction[1] - 0.2, eye[2] + 4 * direction[2]};
-  scene.shading = platform::Shading::phong;
+  scene.objects[0].model.translate = {eye[0] + 4 * direction[0] + 0.3, eye[1] + 4 * direction[1] - 0.2,
+                                      eye[2] + 4 * direction[2]};
+  scene.objects[0].shading = platform::Shading::phong;
   return scene;
 }
 
@@ -230,8 +232,8 @@ TEST_CASE("a camera inside a closed mesh sees its inner faces fill the frame, or
   // every face seen from inside winds clockwise (a back face).
   const platform::BakedMeshFile sphere = test::baked(host::make_icosphere(3, 2.0));
   platform::Scene scene = scene_of(160, 120);
-  scene.model.translate = {0.5, -0.3, 0.4};
-  scene.model.rotate_degrees = {10, 20, 0};
+  scene.objects[0].model.translate = {0.5, -0.3, 0.4};
+  scene.objects[0].model.rotate_degrees = {10, 20, 0};
   scene.camera.target = {0.4, 0.2, -1};
   scene.camera.near = 0.1;
   const std::pair<platform::Shading, Measured> modes[] = {
@@ -240,9 +242,9 @@ TEST_CASE("a camera inside a closed mesh sees its inner faces fill the frame, or
       {platform::Shading::phong, {89.71, 1, 0, 0, 0, 0}},      // measured: 89.71 dB, max 1
   };
   for (const auto& [shading, measured] : modes) {
-    scene.shading = shading;
+    scene.objects[0].shading = shading;
     for (const auto culling : {platform::Culling::none, platform::Culling::front, platform::Culling::back}) {
-      scene.culling = culling;
+      scene.objects[0].culling = culling;
       INFO("shading " << int(shading) << " culling " << int(culling));
       const Rendered r = render_both(scene, sphere);
       if (culling == platform::Culling::back) {
@@ -283,13 +285,13 @@ TEST_CASE("a mesh straddling the near plane renders its part beyond it, at every
   const platform::BakedMeshFile sphere = test::baked(host::make_icosphere(3, 1.0));
   for (const Case& c : cases) {
     platform::Scene scene = scene_of(160, 120);
-    scene.shading = platform::Shading::phong;
-    scene.culling = platform::Culling::none;
+    scene.objects[0].shading = platform::Shading::phong;
+    scene.objects[0].culling = platform::Culling::none;
     scene.camera.near = c.near;
     scene.camera.far = c.near * 100;
     const double radius = 0.5 * c.near;
-    scene.model.scale = {radius, radius, radius};
-    scene.model.translate = {0.3 * radius, -0.2 * radius, -(c.near + c.offset * radius)};
+    scene.objects[0].model.scale = {radius, radius, radius};
+    scene.objects[0].model.translate = {0.3 * radius, -0.2 * radius, -(c.near + c.offset * radius)};
     INFO("near " << c.near << " offset " << c.offset);
     const Rendered r = render_both(scene, sphere);
     REQUIRE(r.stats.clipped > 0);
@@ -310,7 +312,7 @@ TEST_CASE("a triangle of 10^6 pixels covers exactly what the edge rule says, in 
   platform::Scene scene = scene_of(1280, 1024);
   scene.camera.fovy_degrees = 90;
   scene.camera.near = 0.5;
-  scene.culling = platform::Culling::none;
+  scene.objects[0].culling = platform::Culling::none;
   platform::Light point;  // close to the surface: a highlight for Phong
   point.kind = platform::LightKind::point;
   point.vector = {0.2, 0.1, -0.9};
@@ -324,7 +326,7 @@ TEST_CASE("a triangle of 10^6 pixels covers exactly what the edge rule says, in 
       {platform::Shading::phong, {81.31, 1, 0, 0, 2, 0}},    // measured: 81.31 dB, max 1
   };
   for (const auto& [shading, measured] : modes) {
-    scene.shading = shading;
+    scene.objects[0].shading = shading;
     INFO("shading " << int(shading));
     const Rendered r = render_both(scene, mesh);
     REQUIRE(r.stats.clipped == 0);
@@ -401,7 +403,7 @@ TEST_CASE("meshes whose coordinates reach the baked format's limits render as th
         {platform::Shading::phong, {62.43, 1, 0, 0, 0, 8}},      // measured: 62.43 dB, max 1
     };
     for (const auto& [shading, measured] : modes) {
-      scene.shading = shading;
+      scene.objects[0].shading = shading;
       INFO("shading " << int(shading));
       const Rendered r = render_both(scene, mesh);
       REQUIRE(r.stats.clipped == 0);
@@ -420,7 +422,7 @@ TEST_CASE("meshes whose coordinates reach the baked format's limits render as th
     scene.camera.near = 0.05;
     scene.camera.far = 32767;
     for (const auto shading : {platform::Shading::flat, platform::Shading::phong}) {
-      scene.shading = shading;
+      scene.objects[0].shading = shading;
       INFO("shading " << int(shading));
       const Rendered r = render_both(scene, mesh);
       REQUIRE(r.stats.clipped == 2);
@@ -434,8 +436,8 @@ TEST_CASE("meshes whose coordinates reach the baked format's limits render as th
     scene.camera.target = {0.3, 0.4, -1};
     scene.camera.near = 1;
     scene.camera.far = 32767;
-    scene.culling = platform::Culling::front;
-    scene.shading = platform::Shading::phong;
+    scene.objects[0].culling = platform::Culling::front;
+    scene.objects[0].shading = platform::Shading::phong;
     const Rendered r = render_both(scene, sphere);
     REQUIRE(r.reference_covered == 160 * 120);
     require_within(r.compare, {85.32, 1, 0, 0, 0, 0});  // measured: 85.32 dB, max 1
@@ -459,7 +461,7 @@ TEST_CASE("off-screen vertices whose clip coordinates leave Q15.16 are placed wh
       {platform::Shading::phong, {65.31, 1, 0, 0, 0, 0}},
   };
   for (const auto& [shading, measured] : modes) {
-    scene.shading = shading;
+    scene.objects[0].shading = shading;
     INFO("shading " << int(shading));
     const Rendered r = render_both(scene, mesh);
     REQUIRE(r.reference_covered == 256 * 256);
@@ -475,12 +477,12 @@ TEST_CASE("a unit mesh scaled by 32,000 and turned, around the camera, renders a
           "overflow") {
   const platform::BakedMeshFile sphere = test::baked(host::make_icosphere(3, 1.0));
   platform::Scene scene = scene_of(160, 120);
-  scene.model.scale = {32000, 32000, 32000};
-  scene.model.rotate_degrees = {10, 20, 30};
+  scene.objects[0].model.scale = {32000, 32000, 32000};
+  scene.objects[0].model.rotate_degrees = {10, 20, 30};
   scene.camera.near = 1;
   scene.camera.far = 32767;
-  scene.culling = platform::Culling::none;
-  scene.shading = platform::Shading::phong;
+  scene.objects[0].culling = platform::Culling::none;
+  scene.objects[0].shading = platform::Shading::phong;
   const Rendered r = render_both(scene, sphere);
   REQUIRE(r.reference_covered == 160 * 120);
   require_within(r.compare, {88.75, 1, 0, 0, 0, 1});
@@ -490,9 +492,9 @@ TEST_CASE("a sphere of radius 32,767 scaled by 2^-15 renders as the reference do
   // Not turned: at this scale a rotation's matrix entries would keep two significant bits of Q15.16.
   const platform::BakedMeshFile sphere = test::baked(host::make_icosphere(3, 32767));
   platform::Scene scene = scene_of(160, 120);
-  scene.model.scale = {std::ldexp(1.0, -15), std::ldexp(1.0, -15), std::ldexp(1.0, -15)};
-  scene.model.translate = {0.1, -0.2, -3};
-  scene.shading = platform::Shading::phong;
+  scene.objects[0].model.scale = {std::ldexp(1.0, -15), std::ldexp(1.0, -15), std::ldexp(1.0, -15)};
+  scene.objects[0].model.translate = {0.1, -0.2, -3};
+  scene.objects[0].shading = platform::Shading::phong;
   const Rendered r = render_both(scene, sphere);
   REQUIRE(r.reference_covered > 2000);
   require_within(r.compare, {73.85, 1, 0, 0, 0, 0});  // measured: 73.85 dB, max 1
@@ -530,7 +532,7 @@ TEST_CASE("beyond the eye-space range coordinates saturate without undefined beh
     scene.camera.target = {0, 0, 0};
     scene.camera.near = 1;
     scene.camera.far = 32767;
-    scene.model.translate = {32600, 0, 0};
+    scene.objects[0].model.translate = {32600, 0, 0};
     const Rendered r = render_both(scene, sphere);
     REQUIRE(r.reference_covered == 0);
     REQUIRE(r.firmware_covered == 0);
@@ -543,16 +545,16 @@ TEST_CASE("beyond the eye-space range coordinates saturate without undefined beh
     const platform::BakedMeshFile beyond =
         test::baked(triangles_of({{-2, 1, -2.5}, {2, 1, -2.5}, {0, -10000, -20000}}, normals));
     platform::Scene scene = scene_of(160, 120);
-    scene.model.scale = {2, 2, 2};
+    scene.objects[0].model.scale = {2, 2, 2};
     scene.camera.fovy_degrees = 90;
     scene.camera.far = 100;
-    scene.culling = platform::Culling::none;
+    scene.objects[0].culling = platform::Culling::none;
     platform::SceneRenderer renderer(scene, beyond.view(), "beyond");
     platform::FrameImage frame;
     REQUIRE(renderer.render(0, frame) == Status::ok);
     // The reference draws the baked (dequantized) triangle scaled by 2, its far corner put at far_z.
     platform::Scene unscaled = scene;
-    unscaled.model.scale = {1, 1, 1};
+    unscaled.objects[0].model.scale = {1, 1, 1};
     host::HostMesh eye_space = host::dequantize(beyond.view());
     for (auto& p : eye_space.positions)
       for (double& x : p) x *= 2;
@@ -585,10 +587,10 @@ TEST_CASE("with near = far·10^-4 close surfaces are ordered as the reference or
   platform::Scene scene = scene_of(160, 120);
   scene.camera.near = near;
   scene.camera.far = far;
-  scene.shading = platform::Shading::flat;
-  scene.culling = platform::Culling::none;
-  scene.material.ambient = {1, 1, 1};  // unlit: each plane shows its vertex colour
-  scene.material.diffuse = scene.material.specular = {0, 0, 0};
+  scene.objects[0].shading = platform::Shading::flat;
+  scene.objects[0].culling = platform::Culling::none;
+  scene.objects[0].material.ambient = {1, 1, 1};  // unlit: each plane shows its vertex colour
+  scene.objects[0].material.diffuse = scene.objects[0].material.specular = {0, 0, 0};
   scene.lights[0].ambient = {1, 1, 1};
   for (const double w : {0.012, 0.05, 0.5, 5.0, 50.0, 97.0}) {
     const double gap = 3 * std::ldexp(w, -m) + 2 * grid;
@@ -697,7 +699,7 @@ TEST_CASE("a 1×1 target covers its pixel by the edge rule at its centre") {
     const platform::BakedMeshFile mesh =
         test::baked(triangles_of(c.corners, std::vector<Vec3d>(c.corners.size(), {0, 0, 1})));
     platform::Scene scene = thin_scene(1, 1, platform::Shading::flat);
-    scene.culling = platform::Culling::none;
+    scene.objects[0].culling = platform::Culling::none;
     const Rendered r = render_both(scene, mesh);
     REQUIRE(r.reference_covered == (c.covered ? 1 : 0));
     REQUIRE(r.firmware_covered == r.reference_covered);
@@ -733,7 +735,7 @@ TEST_CASE("1×1, 1×N and N×1 targets drawn a row a band render as the referenc
   for (const Case& c : cases) {
     INFO(c.width << "x" << c.height << " shading " << int(c.shading) << (c.mesh == &strip ? " strip" : " sphere"));
     platform::Scene scene = thin_scene(c.width, c.height, c.shading);
-    if (c.mesh == &sphere) scene.model.translate = {0.2, 0.1, -3};
+    if (c.mesh == &sphere) scene.objects[0].model.translate = {0.2, 0.1, -3};
     const Rendered r = render_both(scene, *c.mesh);
     REQUIRE(r.stats.bands == uint32_t(c.height));
     REQUIRE(r.reference_covered > 0);

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "frame_checks.h"
+#include "scene_command.h"
 #include "scene_fixture.h"
 #include "scene_renderer.h"
 
@@ -29,17 +30,17 @@ constexpr Streaming streamings[] = {
 };
 
 // Frame `frame` stored in one band, then streamed each way: pixels, depth and the triangle and pixel counts equal.
-void compare(platform::Scene scene, const MeshView& mesh, int frame, const std::string& name) {
+void compare(platform::Scene scene, const std::vector<MeshView>& meshes, int frame, const std::string& name) {
   scene.band_height = 0;
   scene.scratch = 0;
-  platform::SceneRenderer stored(scene, mesh, name);
+  platform::SceneRenderer stored(scene, meshes, name);
   platform::FrameImage expected;
   REQUIRE(stored.render(frame, expected) == Status::ok);
   const FrameStats a = stored.stats();
   for (const Streaming& s : streamings) {
     scene.band_height = s.band_height;
     scene.scratch = s.scratch;
-    platform::SceneRenderer streamed(scene, mesh, name, false, s.threads);
+    platform::SceneRenderer streamed(scene, meshes, name, false, s.threads);
     platform::FrameImage got;
     REQUIRE(streamed.render(frame, got) == Status::ok);
     INFO(name << " frame " << frame << ": band height " << s.band_height << ", scratch " << s.scratch << ", "
@@ -68,10 +69,11 @@ TEST_CASE("every precision scene renders streamed as stored, bit for bit") {
   for (const auto& entry : std::filesystem::directory_iterator(FIXEL_SOURCE_DIR "/tests/precision")) {
     if (entry.path().extension() != ".toml") continue;
     const platform::Scene scene = platform::load_scene(entry.path().string());
-    const platform::BakedMeshFile mesh(scene.mesh);
-    compare(scene, mesh.view(), 0, entry.path().filename().string());
+    const std::vector<host::SceneMesh> meshes = host::load_scene_meshes(scene);
+    const std::vector<MeshView> views = host::baked_views(meshes);
+    compare(scene, views, 0, entry.path().filename().string());
     ++scenes;
-    platform::SceneRenderer probe(scene, mesh.view(), "probe");
+    platform::SceneRenderer probe(scene, views, "probe");
     platform::FrameImage image;
     REQUIRE(probe.render(0, image) == Status::ok);
     if (probe.stats().clipped > 0) ++clipped;
@@ -82,9 +84,10 @@ TEST_CASE("every precision scene renders streamed as stored, bit for bit") {
 
 TEST_CASE("the standard scene's frames and the band tests' close-ups render streamed as stored") {
   const platform::BakedMeshFile sphere = test::baked(host::make_icosphere(4, 1.0));
-  for (int f = 0; f < 30; f += 7) compare(test::standard_scene(), sphere.view(), f, "standard");
+  for (int f = 0; f < 30; f += 7) compare(test::standard_scene(), {sphere.view()}, f, "standard");
   const test::BandMeshes meshes;
-  for (const test::BandVariant& v : test::band_variants) compare(test::close_scene(v), meshes.of(v).view(), 3, "close");
+  for (const test::BandVariant& v : test::band_variants)
+    compare(test::close_scene(v), {meshes.of(v).view()}, 3, "close");
 }
 
 TEST_CASE("a streamed renderer needs a cache of min_cache_entries, and takes the largest its scratch holds") {

@@ -84,7 +84,8 @@ struct RawFrame {
     platform::SceneSetup setup = platform::make_scene_setup(scene, "raw");
     setup.frame.lights = setup.lights;
     REQUIRE(renderer.begin_frame(setup.frame) == Status::ok);
-    REQUIRE(renderer.draw(m, platform::model_matrix(scene, 0), setup.material, setup.shading, setup.culling) ==
+    REQUIRE(renderer.draw(m, platform::model_matrix(scene.objects[0], 0), setup.objects[0].material,
+                          setup.objects[0].shading, setup.objects[0].culling) ==
             Status::ok);
   }
 };

@@ -160,9 +160,9 @@ Scene turning_torus(int32_t width, int32_t height, const char* pixel_format) {
   s.height = height;
   s.pixel_format = pixel_format;
   s.background = {0.2, 0.45, 0.7};
-  s.model.translate = {0.2, 0, -3.5};
-  s.model.rotate_degrees = {60, 0, 0};
-  s.spin_y_degrees = 25;
+  s.objects[0].model.translate = {0.2, 0, -3.5};
+  s.objects[0].model.rotate_degrees = {60, 0, 0};
+  s.objects[0].spin_y_degrees = 25;
   return s;
 }
 

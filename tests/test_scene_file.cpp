@@ -40,29 +40,35 @@ std::string describe(const Scene& s) {
   const auto vec = [&num](const std::string& key, const Vec3d& v) {
     for (std::size_t i = 0; i < 3; ++i) num((key + "[" + std::to_string(i) + "]").c_str(), v[i]);
   };
-  out += "mesh=" + s.mesh + "\npixel_format=" + s.pixel_format + "\n";
+  out += "pixel_format=" + s.pixel_format + "\n";
   num("width", s.width);
   num("height", s.height);
   vec("background", s.background);
-  num("shading", static_cast<double>(s.shading));
-  num("culling", static_cast<double>(s.culling));
   num("dither", s.dither);
   num("band_height", s.band_height);
   num("frames", s.frames);
-  num("spin_y", s.spin_y_degrees);
   vec("eye", s.camera.eye);
   vec("target", s.camera.target);
   vec("up", s.camera.up);
   num("fovy", s.camera.fovy_degrees);
   num("near", s.camera.near);
   num("far", s.camera.far);
-  vec("scale", s.model.scale);
-  vec("rotate", s.model.rotate_degrees);
-  vec("translate", s.model.translate);
-  vec("material.ambient", s.material.ambient);
-  vec("material.diffuse", s.material.diffuse);
-  vec("material.specular", s.material.specular);
-  num("shininess", s.material.shininess);
+  num("objects", static_cast<double>(s.objects.size()));
+  for (std::size_t i = 0; i < s.objects.size(); ++i) {
+    const SceneObject& o = s.objects[i];
+    const std::string at = "object" + std::to_string(i) + ".";
+    out += at + "mesh=" + o.mesh + "\n";
+    num((at + "shading").c_str(), static_cast<double>(o.shading));
+    num((at + "culling").c_str(), static_cast<double>(o.culling));
+    num((at + "spin_y").c_str(), o.spin_y_degrees);
+    vec(at + "scale", o.model.scale);
+    vec(at + "rotate", o.model.rotate_degrees);
+    vec(at + "translate", o.model.translate);
+    vec(at + "material.ambient", o.material.ambient);
+    vec(at + "material.diffuse", o.material.diffuse);
+    vec(at + "material.specular", o.material.specular);
+    num((at + "shininess").c_str(), o.material.shininess);
+  }
   num("lights", static_cast<double>(s.lights.size()));
   for (std::size_t i = 0; i < s.lights.size(); ++i) {
     const std::string l = "light" + std::to_string(i) + ".";
@@ -151,30 +157,30 @@ direction = [0, -1, 0]
 
 TEST_CASE("a scene with every key is read exactly") {
   const Scene s = parse_scene(full_scene, file_name, "scenes");
-  CHECK(s.mesh == "meshes/cube.fxm");  // resolved against base_dir and normalized
+  CHECK(s.objects[0].mesh == "meshes/cube.fxm");  // resolved against base_dir and normalized
   CHECK(s.width == 200);
   CHECK(s.height == 100);
   CHECK(s.background == Rgb{0.25, 0.5, 0.75});
-  CHECK(s.shading == Shading::flat);
-  CHECK(s.culling == Culling::none);
+  CHECK(s.objects[0].shading == Shading::flat);
+  CHECK(s.objects[0].culling == Culling::none);
   CHECK(s.pixel_format == "xbgr8888");
   CHECK(s.dither);
   CHECK(s.band_height == 16);
   CHECK(s.frames == 12);
-  CHECK(s.spin_y_degrees == 7.5);
+  CHECK(s.objects[0].spin_y_degrees == 7.5);
   CHECK(s.camera.eye == Vec3d{1, 2, 3});
   CHECK(s.camera.target == Vec3d{0.5, -0.5, 0});
   CHECK(s.camera.up == Vec3d{0, 0, 1});
   CHECK(s.camera.fovy_degrees == 45);
   CHECK(s.camera.near == 0.5);
   CHECK(s.camera.far == 50);
-  CHECK(s.model.scale == Vec3d{2, 3, 4});
-  CHECK(s.model.rotate_degrees == Vec3d{10, 20, 30});
-  CHECK(s.model.translate == Vec3d{-1, -2, -3});
-  CHECK(s.material.ambient == Rgb{0.1, 0.2, 0.3});
-  CHECK(s.material.diffuse == Rgb{0.4, 0.5, 0.6});
-  CHECK(s.material.specular == Rgb{0.7, 0.8, 0.9});
-  CHECK(s.material.shininess == 100);
+  CHECK(s.objects[0].model.scale == Vec3d{2, 3, 4});
+  CHECK(s.objects[0].model.rotate_degrees == Vec3d{10, 20, 30});
+  CHECK(s.objects[0].model.translate == Vec3d{-1, -2, -3});
+  CHECK(s.objects[0].material.ambient == Rgb{0.1, 0.2, 0.3});
+  CHECK(s.objects[0].material.diffuse == Rgb{0.4, 0.5, 0.6});
+  CHECK(s.objects[0].material.specular == Rgb{0.7, 0.8, 0.9});
+  CHECK(s.objects[0].material.shininess == 100);
   REQUIRE(s.lights.size() == 2);
   CHECK(s.lights[0].kind == LightKind::point);
   CHECK(s.lights[0].vector == Vec3d{5, 6, 7});
@@ -193,7 +199,7 @@ TEST_CASE("a scene with every key is read exactly") {
 TEST_CASE("missing keys keep the defaults of scene.h, and a scene without lights gets the default light") {
   const Scene s = parse("mesh = \"m.fxm\"");
   Scene expected;
-  expected.mesh = "m.fxm";
+  expected.objects[0].mesh = "m.fxm";
   expected.lights = {default_light()};
   CHECK(describe(s) == describe(expected));
 
@@ -207,8 +213,8 @@ TEST_CASE("missing keys keep the defaults of scene.h, and a scene without lights
 
 TEST_CASE("a single number scales all three axes, and integers are accepted as numbers") {
   const Scene s = parse("mesh = \"m.fxm\"\nspin_y = 3\n[model]\nscale = 2\n[camera]\nfovy = 90\nfar = 20\n");
-  CHECK(s.model.scale == Vec3d{2, 2, 2});
-  CHECK(s.spin_y_degrees == 3);
+  CHECK(s.objects[0].model.scale == Vec3d{2, 2, 2});
+  CHECK(s.objects[0].spin_y_degrees == 3);
   CHECK(s.camera.fovy_degrees == 90);
   CHECK(s.camera.far == 20);
 }
@@ -217,15 +223,16 @@ TEST_CASE("mesh paths: relative ones are resolved against the scene's folder, ab
   TempDir dir;
   // The mesh does not exist: the parser only resolves the path, it never opens the mesh.
   const auto relative = dir.write("scenes/a.toml", "mesh = \"../meshes/x.fxm\"");
-  CHECK(fs::path(load_scene(relative).mesh) == fs::path(dir.file("meshes/x.fxm")));
+  CHECK(fs::path(load_scene(relative).objects[0].mesh) == fs::path(dir.file("meshes/x.fxm")));
   const auto absolute = dir.write("b.toml", "mesh = \"/abs/m.fxm\"");
-  CHECK(load_scene(absolute).mesh == "/abs/m.fxm");
-  CHECK(parse("mesh = \"sub/m.fxm\"").mesh == "sub/m.fxm");  // no base_dir: left as written
+  CHECK(load_scene(absolute).objects[0].mesh == "/abs/m.fxm");
+  CHECK(parse("mesh = \"sub/m.fxm\"").objects[0].mesh == "sub/m.fxm");  // no base_dir: left as written
 }
 
 TEST_CASE("the shipped demo scene is valid and uses the icosphere") {
   const Scene s = load_scene(FIXEL_SOURCE_DIR "/scenes/demo.toml");
-  CHECK(fs::path(s.mesh).lexically_normal() == fs::path(FIXEL_SOURCE_DIR "/meshes/icosphere-3.fxm").lexically_normal());
+  CHECK(fs::path(s.objects[0].mesh).lexically_normal() ==
+        fs::path(FIXEL_SOURCE_DIR "/meshes/icosphere-3.fxm").lexically_normal());
   CHECK(s.lights.size() == 2);
 }
 
@@ -302,6 +309,106 @@ TEST_CASE("each broken rule is a SceneError naming the file and the key") {
     INFO(c.text);
     CHECK_THAT(error_of(c.text), StartsWith(file_name + ": ") && Contains(c.key));
   }
+}
+
+// full_scene's object written as an [[object]] table, and a second object after it.
+const char* const two_objects = R"(
+width = 200
+height = 100
+
+[[object]]
+mesh = "../meshes/cube.fxm"
+shading = "flat"
+culling = "none"
+spin_y = 7.5
+[object.model]
+scale = [2, 3, 4]
+rotate = [10, 20, 30]
+translate = [-1, -2, -3]
+[object.material]
+ambient = [0.1, 0.2, 0.3]
+diffuse = [0.4, 0.5, 0.6]
+specular = [0.7, 0.8, 0.9]
+shininess = 100
+
+[[object]]
+mesh = "/abs/torus.fxm"
+[object.model]
+translate = [0, 0, -5]
+)";
+
+TEST_CASE("object tables hold each object's keys in file order, and a one-mesh file is one object") {
+  const Scene s = parse_scene(two_objects, file_name, "scenes");
+  REQUIRE(s.objects.size() == 2);
+  const Scene one = parse_scene(full_scene, file_name, "scenes");
+  REQUIRE(one.objects.size() == 1);
+  const SceneObject &a = s.objects[0], &b = s.objects[1];
+  // The first object is exactly full_scene's top-level one.
+  Scene first = s;
+  first.objects.resize(1);
+  Scene top = one;
+  top.width = first.width, top.height = first.height;
+  top.camera = first.camera, top.lights = first.lights, top.background = first.background;
+  top.pixel_format = first.pixel_format, top.dither = first.dither, top.band_height = first.band_height;
+  top.frames = first.frames;
+  CHECK(describe(first) == describe(top));
+  CHECK(a.mesh == fs::path("scenes/../meshes/cube.fxm").lexically_normal().string());
+  // The second keeps scene.h's defaults but for what it sets, and an absolute path.
+  const SceneObject defaults;
+  CHECK(b.mesh == "/abs/torus.fxm");
+  CHECK(b.shading == defaults.shading);
+  CHECK(b.model.translate == Vec3d{0, 0, -5});
+  CHECK(b.model.scale == defaults.model.scale);
+  CHECK(b.material.diffuse == defaults.material.diffuse);
+}
+
+TEST_CASE("object errors name the object and the key") {
+  const std::string object = "[[object]]\nmesh = \"a.fxm\"\n";
+  struct Case {
+    std::string text;
+    const char* key;  // must appear in the message
+  };
+  const Case cases[] = {
+      {"mesh = \"a.fxm\"\n" + object, "[[object]]"},  // both forms
+      {"width = 10\n[[object]]\nshading = \"flat\"", "object[0].mesh"},
+      {object + "[[object]]\nmesh = \"\"", "object[1].mesh"},
+      {object + "[[object]]\nmesh = 3", "object[1].mesh"},
+      {object + "colour = [0, 0, 0]", "object[0].colour"},
+      {"shading = \"flat\"\n" + object, "shading"},  // an object's key at the top level of an [[object]] file
+      {object + "[object.model]\nscale = 0", "object[0].model.scale"},
+      {object + object + "[object.model]\nrotation = [0, 0, 0]", "object[1].model.rotation"},
+      {object + object + "[object.material]\nshininess = 2000", "object[1].material.shininess"},
+      {object + object + "[object.material]\ndiffuse = [0, 2, 0]", "object[1].material.diffuse"},
+      {object + "spin_y = inf", "object[0].spin_y"},
+      {object + "shading = \"gourad\"", "object[0].shading"},
+      {"object = 5", "object"},
+      {"[object]\nmesh = \"a.fxm\"", "object"},
+      {"object = []", "object"},
+  };
+  for (const auto& c : cases) {
+    INFO(c.text);
+    CHECK_THAT(scene_error([&] { parse(c.text); }), StartsWith(file_name + ": ") && Contains(c.key));
+  }
+  std::string many;
+  for (std::size_t i = 0; i <= scene_max_objects; ++i) many += object;
+  CHECK_THAT(scene_error([&] { parse(many); }),
+             Contains(std::to_string(scene_max_objects + 1) + " objects given, at most " +
+                      std::to_string(scene_max_objects)));
+  std::string most;
+  for (std::size_t i = 0; i < scene_max_objects; ++i) most += object;
+  CHECK(parse(most).objects.size() == scene_max_objects);
+}
+
+TEST_CASE("an object's override sets it in every object") {
+  const Scene base = parse_scene(two_objects, file_name, "");
+  const Scene s = override_scene(base, {"--shading", "phong", "--translate", "1,2,3", "--shininess", "7"});
+  for (const SceneObject& o : s.objects) {
+    CHECK(o.shading == Shading::phong);
+    CHECK(o.model.translate == Vec3d{1, 2, 3});
+    CHECK(o.material.shininess == 7);
+  }
+  CHECK(s.objects[0].model.scale == base.objects[0].model.scale);  // what was not given stays each object's own
+  CHECK(s.objects[1].model.scale == base.objects[1].model.scale);
 }
 
 TEST_CASE("invalid names list the valid ones") {
@@ -381,11 +488,11 @@ TEST_CASE("empty, oversized, missing and directory scene files") {
 TEST_CASE("default_scene is valid and is the documented scene") {
   const Scene s = default_scene();
   REQUIRE_NOTHROW(validate_scene(s, "default"));
-  CHECK(s.mesh.empty());
+  CHECK(s.objects[0].mesh.empty());
   CHECK(s.camera.eye == Vec3d{0, 0, 0});
   CHECK(s.camera.target == Vec3d{0, 0, -1});
-  CHECK(s.model.translate == Vec3d{0, 0, -3});
-  CHECK(s.shading == Shading::gouraud);
+  CHECK(s.objects[0].model.translate == Vec3d{0, 0, -3});
+  CHECK(s.objects[0].shading == Shading::gouraud);
   CHECK(s.pixel_format == "rgb565");
   CHECK(s.width == 320);
   CHECK(s.height == 240);
@@ -399,9 +506,9 @@ TEST_CASE("default_scene is valid and is the documented scene") {
   CHECK(s.camera.near == 1);
   CHECK(s.camera.far == 10);
   CHECK(s.camera.fovy_degrees == 60);
-  CHECK(s.material.ambient == Rgb{1, 0.75, 0.45});
-  CHECK(s.material.diffuse == Rgb{1, 0.75, 0.45});
-  CHECK(s.spin_y_degrees == 2);
+  CHECK(s.objects[0].material.ambient == Rgb{1, 0.75, 0.45});
+  CHECK(s.objects[0].material.diffuse == Rgb{1, 0.75, 0.45});
+  CHECK(s.objects[0].spin_y_degrees == 2);
 }
 
 TEST_CASE("overrides change exactly the fields given") {
@@ -409,13 +516,13 @@ TEST_CASE("overrides change exactly the fields given") {
   {
     Scene expected = base;
     expected.camera.eye = {1, 2, 4};
-    expected.shading = Shading::phong;
+    expected.objects[0].shading = Shading::phong;
     CHECK(describe(override_scene(base, {"--eye", "1,2,4", "--shading", "phong"})) == describe(expected));
   }
   {
     Scene expected = base;
     expected.camera.eye = {-1, -2, 3};
-    expected.model.translate = {-0.5, 0, 0};
+    expected.objects[0].model.translate = {-0.5, 0, 0};
     CHECK(describe(override_scene(base, {"--eye", "-1,-2,3", "--translate=-0.5,0,0"})) == describe(expected));
   }
   CHECK(describe(override_scene(base, {})) == describe(base));
@@ -434,20 +541,20 @@ TEST_CASE("every scene value can be set on the command line") {
                                   "--shininess", "64", "--light", "point:1,2,3", "--light",
                                   "directional:0,1,0:0.1,0.2,0.3:0.4,0.5,0.6:0.7,0.8,0.9"});
   Scene expected;
-  expected.mesh = "a/b.fxm";
+  expected.objects[0].mesh = "a/b.fxm";
   expected.width = 64;
   expected.height = 48;
   expected.background = {0.1, 0.2, 0.3};
-  expected.shading = Shading::flat;
-  expected.culling = Culling::front;
+  expected.objects[0].shading = Shading::flat;
+  expected.objects[0].culling = Culling::front;
   expected.pixel_format = "bgr888";
   expected.dither = true;
   expected.band_height = 8;
   expected.frames = 5;
-  expected.spin_y_degrees = -3.5;
+  expected.objects[0].spin_y_degrees = -3.5;
   expected.camera = {{0, 1, 2}, {0, 0, -5}, {1, 0, 0}, 30, 0.25, 100};
-  expected.model = {{3, 3, 3}, {1, 2, 3}, {4, 5, 6}};
-  expected.material = {{0.1, 0.1, 0.2}, {0.3, 0.3, 0.4}, {0.5, 0.5, 0.6}, 64};
+  expected.objects[0].model = {{3, 3, 3}, {1, 2, 3}, {4, 5, 6}};
+  expected.objects[0].material = {{0.1, 0.1, 0.2}, {0.3, 0.3, 0.4}, {0.5, 0.5, 0.6}, 64};
   Light point;
   point.kind = LightKind::point;
   point.vector = {1, 2, 3};
@@ -544,11 +651,11 @@ TEST_CASE("vector and colour overrides: their syntax and default in the help, th
       {"--eye", "X,Y,Z", "camera.eye", d.camera.eye, b.camera.eye},
       {"--target", "X,Y,Z", "camera.target", d.camera.target, b.camera.target},
       {"--up", "X,Y,Z", "camera.up", d.camera.up, b.camera.up},
-      {"--rotate", "X,Y,Z", "model.rotate", d.model.rotate_degrees, b.model.rotate_degrees},
-      {"--translate", "X,Y,Z", "model.translate", d.model.translate, b.model.translate},
-      {"--ambient", "R,G,B", "material.ambient", d.material.ambient, b.material.ambient},
-      {"--diffuse", "R,G,B", "material.diffuse", d.material.diffuse, b.material.diffuse},
-      {"--specular", "R,G,B", "material.specular", d.material.specular, b.material.specular},
+      {"--rotate", "X,Y,Z", "model.rotate", d.objects[0].model.rotate_degrees, b.objects[0].model.rotate_degrees},
+      {"--translate", "X,Y,Z", "model.translate", d.objects[0].model.translate, b.objects[0].model.translate},
+      {"--ambient", "R,G,B", "material.ambient", d.objects[0].material.ambient, b.objects[0].material.ambient},
+      {"--diffuse", "R,G,B", "material.diffuse", d.objects[0].material.diffuse, b.objects[0].material.diffuse},
+      {"--specular", "R,G,B", "material.specular", d.objects[0].material.specular, b.objects[0].material.specular},
   };
   for (const Case& c : cases) {
     INFO(c.flag);

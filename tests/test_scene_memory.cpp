@@ -58,7 +58,8 @@ std::vector<uint8_t> full_room_frame(const platform::Scene& scene, const MeshVie
   FrameSetup fs = setup.frame;
   fs.lights = setup.lights;
   REQUIRE(r.begin_frame(fs) == Status::ok);
-  REQUIRE(r.draw(mesh, platform::model_matrix(scene, frame), setup.material, setup.shading, setup.culling) ==
+  REQUIRE(r.draw(mesh, platform::model_matrix(scene.objects[0], frame), setup.objects[0].material,
+                 setup.objects[0].shading, setup.objects[0].culling) ==
           Status::ok);
   REQUIRE(r.end_frame(nullptr, nullptr) == Status::ok);
   return color;
@@ -87,7 +88,7 @@ host::HostMesh floor_strips(int columns) {
 TEST_CASE("clipping room grows when a frame needs it: the frame is the same and each band is sent once") {
   const platform::BakedMeshFile mesh = test::baked(floor_strips(1000));
   platform::Scene scene = test::standard_scene();
-  scene.model.translate = {0, 0, 0};
+  scene.objects[0].model.translate = {0, 0, 0};
   scene.band_height = 16;
   platform::SceneRenderer renderer(scene, mesh.view(), "grow");
   const size_t before = renderer.memory_bytes();

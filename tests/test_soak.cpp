@@ -152,9 +152,9 @@ class Sampled final : public Display {
 Scene soak_scene() {
   Scene s = test::standard_scene();
   s.background = {0.2, 0.45, 0.7};
-  s.model.translate = {0.2, 0, -3.5};
-  s.model.rotate_degrees = {60, 0, 0};
-  s.spin_y_degrees = 7;
+  s.objects[0].model.translate = {0.2, 0, -3.5};
+  s.objects[0].model.rotate_degrees = {60, 0, 0};
+  s.objects[0].spin_y_degrees = 7;
   s.dither = true;
   s.band_height = 32;
   return s;

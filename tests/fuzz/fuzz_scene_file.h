@@ -34,20 +34,23 @@ inline const MeshView& scene_mesh() {
 // Frame `frame` of the scene, through the watched renderer and through SceneRenderer.
 inline void check_scene_frame(const platform::Scene& scene, const platform::SceneSetup& setup, int frame) {
   const std::string name = "fuzz.toml";
-  DrawCall d;
-  d.model = platform::model_matrix(scene, frame);  // never throws for a scene the parser accepted: ranges are checked
-  d.mesh = scene_mesh();
-  d.material = setup.material;
-  d.shading = setup.shading;
-  d.culling = setup.culling;
   FrameCase c;
+  for (size_t i = 0; i < scene.objects.size(); ++i) {  // every object draws the one mesh
+    DrawCall d;
+    // Never throws for a scene the parser accepted: ranges are checked.
+    d.model = platform::model_matrix(scene.objects[i], frame);
+    d.mesh = scene_mesh();
+    d.material = setup.objects[i].material;
+    d.shading = setup.objects[i].shading;
+    d.culling = setup.objects[i].culling;
+    c.draws.push_back(d);
+  }
   c.width = scene.width;
   c.height = scene.height;
   c.band_height = setup.band_height;
   c.format = setup.format;
   c.setup = setup.frame;
   std::copy(std::begin(setup.lights), std::end(setup.lights), c.lights.begin());
-  c.draws.push_back(d);
   const FrameOutcome watched = check_frame(c);
   // A camera valid in real numbers can still break renderer.h's Camera contract once rounded to fixed point (a field
   // of view below the angle step, eye and target within 2^-16 of each other): begin_frame must then say so, and only
@@ -58,10 +61,13 @@ inline void check_scene_frame(const platform::Scene& scene, const platform::Scen
   FIXEL_FUZZ_CHECK(watched.begin == (degenerate ? Status::bad_camera : Status::ok));
   if (degenerate) return;
 
-  platform::SceneRenderer renderer(scene, scene_mesh(), name);
+  platform::SceneRenderer renderer(scene, std::vector<MeshView>(scene.objects.size(), scene_mesh()), name);
   platform::FrameImage image;
   const Status status = renderer.render(frame, image);
-  FIXEL_FUZZ_CHECK(status == (watched.draws[0] != Status::ok ? watched.draws[0] : watched.end));
+  Status expected = watched.end;  // or the first draw's that failed
+  for (auto it = watched.draws.rbegin(); it != watched.draws.rend(); ++it)
+    if (*it != Status::ok) expected = *it;
+  FIXEL_FUZZ_CHECK(status == expected);
   FIXEL_FUZZ_CHECK(image.pixels == watched.color && image.depth == watched.depth);
 }
 
@@ -79,7 +85,8 @@ inline int scene_file(const uint8_t* data, size_t size) {
     return 0;
   }
   platform::validate_scene(scene, name);  // what the parser returns is valid
-  FIXEL_FUZZ_CHECK(!scene.mesh.empty() && !scene.lights.empty());
+  FIXEL_FUZZ_CHECK(!scene.objects.empty() && !scene.lights.empty());
+  for (const platform::SceneObject& o : scene.objects) FIXEL_FUZZ_CHECK(!o.mesh.empty());
 
   // Small enough to render often; the camera, model, lights and material as the file says.
   scene.width = std::min(scene.width, 64);
