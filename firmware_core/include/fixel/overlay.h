@@ -16,9 +16,10 @@ inline constexpr int32_t max_overlay_scale = 16;           // text: each font pi
 inline constexpr int32_t max_overlay_text_width = 1 << 24;  // text pixels across: far wider than any frame, and
                                                             // small enough that all offsets stay within int32
 
-// One queued item: text or a filled rectangle.
+// One queued item: text or a filled rectangle. The text is NOT copied: the caller's characters must live until the
+// frame is finished (its last band drawn).
 struct OverlayItem {
-  const char* text;       // nullptr: a filled rectangle. NOT copied: the characters must live until drawn
+  const char* text;       // nullptr: a filled rectangle
   uint32_t length;        // characters of text
   int32_t x, y;           // top-left corner, frame pixels (may be negative or off the frame: clipped)
   int32_t width, height;  // rectangle size in pixels (text: length * glyph_width * scale by glyph_height * scale)
