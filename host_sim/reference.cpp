@@ -3,6 +3,8 @@
 // state it, written for clarity, not speed.
 #include "reference.h"
 
+#include <fixel/font.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -386,6 +388,27 @@ void draw_object(const platform::Scene& scene, const platform::SceneObject& obje
   }
 }
 
+// The scene's texts over the quantized frame, in order: each glyph pixel set in the font takes the text's colour,
+// rounded (never dithered), over what is there; depth and coverage stay the 3D frame's. The glyphs are firmware_core's
+// font table (font.h): the font's definition, not arithmetic to check.
+void draw_texts(const platform::Scene& scene, const Quantizer& quantizer, ReferenceFrame& frame) {
+  for (const platform::SceneText& t : scene.texts) {
+    const std::array<int, 3> levels = quantizer.levels(to_dvec3(t.color), 0, 0, false);
+    for (size_t k = 0; k < t.text.size(); ++k) {
+      const uint8_t* rows = fixel::glyph(t.text[k]);
+      for (int gy = 0; gy < fixel::glyph_height * t.scale; ++gy) {
+        for (int gx = 0; gx < fixel::glyph_width * t.scale; ++gx) {
+          if (((rows[gy / t.scale] >> (7 - gx / t.scale)) & 1) == 0) continue;
+          const int64_t x = int64_t{t.position[0]} + int64_t(k) * fixel::glyph_width * t.scale + gx;
+          const int64_t y = int64_t{t.position[1]} + gy;
+          if (x < 0 || y < 0 || x >= frame.width || y >= frame.height) continue;
+          frame.levels[size_t(y) * size_t(frame.width) + size_t(x)] = levels;
+        }
+      }
+    }
+  }
+}
+
 }  // namespace
 
 ReferenceFrame render_reference(const platform::Scene& scene, const HostMesh& mesh, int frame_index) {
@@ -426,12 +449,14 @@ ReferenceFrame render_reference(const platform::Scene& scene, const std::vector<
     for (int x = 0; x < width; ++x) {
       const size_t index = static_cast<size_t>(y) * static_cast<size_t>(width) + static_cast<size_t>(x);
       frame.levels[index] = quantizer.levels(colour[index], x, y, frame.covered[index] != 0);
-      for (size_t c = 0; c < 3; ++c)
-        frame.rgb[index * 3 + c] = static_cast<uint8_t>(std::lround(frame.levels[index][c] * 255.0 / max_level[c]));
       frame.depth_code[index] =
           frame.covered[index] ? reference_depth_code(frame.w[index], camera.near, camera.far) : uint16_t{65535};
     }
   }
+  draw_texts(scene, quantizer, frame);
+  for (size_t index = 0; index < pixel_count; ++index)
+    for (size_t c = 0; c < 3; ++c)
+      frame.rgb[index * 3 + c] = static_cast<uint8_t>(std::lround(frame.levels[index][c] * 255.0 / max_level[c]));
   return frame;
 }
 

@@ -108,6 +108,7 @@ int main(int argc, char** argv) {
         ->check(frame_rate_cap);
     add_threads_option(app, threads);
     app.add_flag("--quiet", quiet, "No once-a-second report of fps, frame time and bytes per frame");
+    app.add_flag("--hud", run.hud, "Show fps and frame time over the frame's top left, renewed once a second");
     add_scene_options(app, overrides);
     // The scene's frame count is fixel-sim's animation length; here --frames is the frame limit above.
     CLI::App* scene_group = app.get_option_group("Scene overrides");

@@ -102,6 +102,14 @@ std::string fit_scene_to_display(Scene& scene, const Display& display, const std
   return line;
 }
 
+std::string hud_line(long frames, double seconds, double busy_seconds) {
+  if (frames <= 0 || seconds <= 0) return "-- fps";
+  char line[64];
+  std::snprintf(line, sizeof line, "%.1f fps %.1f ms", double(frames) / seconds,
+                1000.0 * busy_seconds / double(frames));
+  return line;
+}
+
 RunResult run_scene(SceneRenderer& renderer, Display& display, const RunOptions& options) {
   const auto start = clock::now();
   auto report_start = start;
@@ -111,6 +119,7 @@ RunResult run_scene(SceneRenderer& renderer, Display& display, const RunOptions&
   if (!valid_frame_rate_cap(options.max_fps)) throw std::invalid_argument("run_scene: max_fps out of range");
   const auto frame_budget = std::chrono::duration_cast<clock::duration>(
       std::chrono::duration<double>(options.max_fps > 0 ? 1.0 / options.max_fps : 0.0));
+  if (options.hud) renderer.set_hud(hud_line(0, 0, 0));
   while (!stop_requested() && (options.frames == 0 || result.frames < options.frames)) {
     const auto t0 = clock::now();
     display.begin_frame();
@@ -125,11 +134,14 @@ RunResult run_scene(SceneRenderer& renderer, Display& display, const RunOptions&
     report_busy += std::chrono::duration<double>(t1 - t0).count();
     if (frame_budget.count() > 0) sleep_unless_stopped(t0 + frame_budget);
     const double since = std::chrono::duration<double>(clock::now() - report_start).count();
-    if (options.report && since >= 1.0) {
-      const std::string extra = display.report();
-      std::fprintf(options.report, "%.1f fps, %.2f ms/frame%s%s\n", double(report_frames) / since,
-                   1000.0 * report_busy / double(report_frames), extra.empty() ? "" : ", ", extra.c_str());
-      std::fflush(options.report);
+    if ((options.report || options.hud) && since >= 1.0) {
+      if (options.hud) renderer.set_hud(hud_line(report_frames, since, report_busy));
+      if (options.report) {
+        const std::string extra = display.report();
+        std::fprintf(options.report, "%.1f fps, %.2f ms/frame%s%s\n", double(report_frames) / since,
+                     1000.0 * report_busy / double(report_frames), extra.empty() ? "" : ", ", extra.c_str());
+        std::fflush(options.report);
+      }
       report_start = clock::now();
       report_frames = 0;
       report_busy = 0;

@@ -21,7 +21,11 @@ struct RunOptions {
   long frames = 0;        // 0: until stopped
   double max_fps = 0;     // 0: as fast as it goes; else valid_frame_rate_cap
   std::FILE* report = nullptr;  // once a second: fps, frame time, the display's figures; nullptr for none
+  bool hud = false;  // fps and frame time drawn over the frame's top left (hud_line), renewed once a second
 };
+
+// The HUD's line: "23.5 fps 41.2 ms" (frame time, drawing only); before the first second's figures, "-- fps".
+std::string hud_line(long frames, double seconds, double busy_seconds);
 
 struct RunResult {
   long frames = 0;

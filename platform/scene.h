@@ -60,6 +60,14 @@ struct SceneObject {
   double spin_y_degrees = 0;  // added to model.rotate_degrees[1] each frame
 };
 
+// A line of text drawn over the frame (firmware_core's overlay.h and font.h: 8x8 pixel cells, scaled).
+struct SceneText {
+  std::string text;              // drawn as written, characters outside ASCII 32..126 as the font's box
+  std::array<int, 2> position{0, 0};  // top-left corner in pixels from the frame's top left; may be off the frame
+  Rgb color{1, 1, 1};
+  int scale = 1;                 // each font pixel becomes scale x scale pixels, 1..16
+};
+
 struct Scene {
   int width = 320;
   int height = 240;
@@ -67,6 +75,7 @@ struct Scene {
   Camera camera;
   std::vector<SceneObject> objects{1};  // drawn in this order: at a tie in depth the one drawn first stays
   std::vector<Light> lights;  // at most fixel::max_lights
+  std::vector<SceneText> texts;  // over the 3D frame, in order (later over earlier)
   std::string pixel_format = "rgb565";  // rgb565 rgb565_be bgr565 rgb888 bgr888 xrgb8888 xbgr8888
   bool dither = false;                  // ordered dithering when reducing to 565
   int band_height = 0;                  // 0: render the whole frame at once

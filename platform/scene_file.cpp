@@ -148,6 +148,17 @@ struct Validator {
     finite(at + "spin_y", o.spin_y_degrees);
     angle(at + "spin_y * (frames - 1)", o.spin_y_degrees * (frames - 1));
   }
+  void text(const SceneText& t, std::size_t index) const {
+    const std::string key = "text[" + std::to_string(index) + "].";
+    if (t.text.size() > scene_max_text_length)
+      fail(name, key + "text must be at most " + std::to_string(scene_max_text_length) + " characters (got " +
+                     std::to_string(t.text.size()) + ")");
+    for (const int p : t.position)
+      if (p < -scene_max_text_offset || p > scene_max_text_offset)
+        fail(name, key + "position must be within +-" + std::to_string(scene_max_text_offset) + " pixels");
+    colour(key + "color", t.color);
+    int_range(key + "scale", t.scale, 1, fixel::max_overlay_scale);
+  }
   void light(const Light& l, std::size_t index) const {
     const std::string key = "light[" + std::to_string(index) + "].";
     if (l.kind == LightKind::directional) {
@@ -214,6 +225,21 @@ class TableReader {
     const auto* a = n->as_array();
     if (!a || a->size() != 3) fail_key(key, std::string("must be ") + expected);
     for (std::size_t i = 0; i < 3; ++i) out[i] = to_number(*a->get(i), key, expected);
+  }
+  // [x, y] in whole pixels.
+  void pixel_position(std::string_view key, std::array<int, 2>& out) {
+    const auto* n = get(key);
+    if (!n) return;
+    const auto* a = n->as_array();
+    if (!a || a->size() != 2) fail_key(key, "must be an array of 2 integers (pixels)");
+    for (std::size_t i = 0; i < 2; ++i) {
+      const auto* v = a->get(i)->as_integer();
+      if (!v) fail_key(key, "must be an array of 2 integers (pixels)");
+      if (v->get() < -scene_max_text_offset || v->get() > scene_max_text_offset)
+        fail_key(key, "must be within +-" + std::to_string(scene_max_text_offset) + " pixels (got " +
+                          std::to_string(v->get()) + ")");
+      out[i] = static_cast<int>(v->get());
+    }
   }
   template <class Enum, std::size_t N>
   void choice(std::string_view key, const std::array<std::string_view, N>& names, Enum& out) {
@@ -323,6 +349,27 @@ std::vector<SceneObject> read_objects(TableReader& top, const toml::node& node, 
   return objects;
 }
 
+// [[text]] entries: a line of text over the frame each.
+void read_texts(TableReader& top, std::vector<SceneText>& texts, const std::string& name) {
+  const auto* n = top.get("text");
+  if (!n) return;
+  const auto* a = n->as_array();
+  if (!a) top.fail_key("text", "must be an array of tables (write each text as [[text]])");
+  for (std::size_t i = 0; i < a->size(); ++i) {
+    const auto* t = a->get(i)->as_table();
+    if (!t) top.fail_key("text", "must be an array of tables (write each text as [[text]])");
+    TableReader r(*t, "text[" + std::to_string(i) + "].", name);
+    SceneText text;
+    if (!t->contains("text")) r.fail_key("text", "is missing (the characters to draw)");
+    r.text("text", text.text);
+    r.pixel_position("position", text.position);
+    r.vec3("color", text.color);
+    r.integer("scale", text.scale);
+    r.finish();
+    texts.push_back(text);
+  }
+}
+
 void read_lights(TableReader& top, std::vector<Light>& lights, const std::string& name) {
   const auto* n = top.get("light");
   if (!n) return;
@@ -387,6 +434,9 @@ void validate_scene(const Scene& s, const std::string& name) {
     fail(name,
          "light: " + std::to_string(s.lights.size()) + " lights given, at most " + std::to_string(scene_max_lights));
   for (std::size_t i = 0; i < s.lights.size(); ++i) v.light(s.lights[i], i);
+  if (s.texts.size() > scene_max_texts)
+    fail(name, "text: " + std::to_string(s.texts.size()) + " texts given, at most " + std::to_string(scene_max_texts));
+  for (std::size_t i = 0; i < s.texts.size(); ++i) v.text(s.texts[i], i);
   if (!enum_from_name<int>(pixel_format_names, s.pixel_format))
     fail(name, "pixel_format must be one of " + name_list(pixel_format_names) + " (got \"" + printable(s.pixel_format) +
                    "\")");
@@ -432,6 +482,7 @@ Scene parse_scene(std::string_view text, const std::string& name, const std::str
   top.integer("frames", s.frames);
   read_camera(top, s.camera, name);
   read_lights(top, s.lights, name);
+  read_texts(top, s.texts, name);
   top.finish();
   if (s.lights.empty()) s.lights = {default_light()};
 

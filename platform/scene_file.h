@@ -40,6 +40,12 @@
 //   [[object]]                          # instead of the top-level object keys: up to scene_max_objects of these
 //   mesh = "../meshes/cube.fxm"         # required in each; then shading, culling, spin_y, [object.model] and
 //                                       # [object.material] as above
+//   [[text]]                            # up to scene_max_texts lines of text over the frame, in order
+//   text = "fps"                        # required; at most scene_max_text_length characters (8x8 font, ASCII)
+//   position = [4, 4]                   # integer pixels from the frame's top left to the text's, each within
+//                                       # +-scene_max_text_offset (off the frame: clipped)
+//   color = [1, 1, 1]                   # colour
+//   scale = 1                           # 1..16: each font pixel as scale x scale pixels
 //   [[light]]                           # up to scene_max_lights of these
 //   type = "directional"                # directional | point
 //   direction = [0, 0, 1]               # directional only: world direction toward the light, not zero, any length
@@ -61,6 +67,7 @@
 #include <string>
 #include <string_view>
 
+#include <fixel/overlay.h>
 #include <fixel/renderer.h>
 #include <fixel/shade.h>
 #include <fixel/target.h>
@@ -71,6 +78,10 @@ namespace fixel::platform {
 
 inline constexpr int scene_max_lights = fixel::max_lights;
 inline constexpr std::size_t scene_max_objects = fixel::max_draws_per_frame;  // one Renderer::draw() each
+inline constexpr std::size_t scene_max_texts = 64;          // [[text]] entries: a screenful of lines at scale 1
+inline constexpr std::size_t scene_max_text_length = 1024;  // characters in one: 8,192 pixels at scale 1
+inline constexpr int scene_max_text_offset = 1 << 20;       // position: far off any frame, and the overlay's text
+                                                            // width limit (2^24) leaves room beside it
 inline constexpr std::size_t scene_max_file_bytes = std::size_t{1} << 20;
 inline constexpr double scene_max_coordinate = 32767.0;  // Q15.16
 inline constexpr double scene_min_step = 1.0 / 65536;    // the Q15.16 step: smaller distances round to nothing

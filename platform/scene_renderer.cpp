@@ -2,6 +2,8 @@
 // Scene renderer: buffers sized from the scene and the mesh, then begin_frame / draw / end_frame per frame.
 #include "scene_renderer.h"
 
+#include <fixel/font.h>
+
 #include <algorithm>
 #include <cstring>
 #include <cstdint>
@@ -11,6 +13,8 @@
 namespace fixel::platform {
 
 namespace {
+
+constexpr size_t hud_items = 2;  // set_hud(): a rectangle and a line
 
 // Clipping room to start with: in ordinary scenes only a sliver of the mesh crosses the near plane or the guard band.
 // A frame that needs more grows it (draw_frame); room for every triangle, the most any frame can need, is the cap.
@@ -82,6 +86,26 @@ SceneRenderer::SceneRenderer(const Scene& scene, std::vector<MeshView> meshes, c
   if (s != Status::ok) throw SceneError(name + ": " + status_text(s));
   banded_ = cfg;
   if (threads > 1) pool_ = std::make_unique<BandThreads>(threads);
+  overlay_items_.resize(scene.texts.size() + hud_items);
+  overlay_ = Overlay(overlay_items_.data(), uint32_t(overlay_items_.size()));
+  setup_.frame.overlay = &overlay_;
+}
+
+void SceneRenderer::set_hud(const std::string& line) { hud_ = line; }
+
+// The frame's overlay: every scene text, then the HUD. Nothing to allocate: the queue holds what its items can be.
+void SceneRenderer::queue_overlay() {
+  overlay_.clear();
+  for (size_t i = 0; i < scene_.texts.size(); ++i) {
+    const SceneText& t = scene_.texts[i];
+    overlay_.text(t.position[0], t.position[1], t.text.data(), uint32_t(t.text.size()), setup_.text_colors[i],
+                  t.scale);
+  }
+  if (hud_.empty()) return;
+  const int32_t margin = 2;  // black around the text, so it reads over any scene
+  overlay_.rect(0, 0, int32_t(hud_.size()) * glyph_width + 2 * margin, glyph_height + 2 * margin, fixel::Rgb{});
+  const q30 one = q30::from_raw(int32_t{1} << 30);
+  overlay_.text(margin, margin, hud_.data(), uint32_t(hud_.size()), fixel::Rgb{one, one, one});
 }
 
 size_t SceneRenderer::memory_bytes() const {
@@ -132,6 +156,7 @@ Status SceneRenderer::render(int frame, const Target& into) {
 // draw() only fills the scratch memory; bands are rendered and handed on by end_frame(). So a frame whose clipping
 // overflows the scratch is drawn again with more room before anything reaches the sink or the target.
 Status SceneRenderer::draw_frame(int frame, RendererConfig cfg, BandSink sink, void* user) {
+  queue_overlay();
   for (;;) {
     cfg.scratch = scratch_.data();
     cfg.scratch_bytes = scratch_.size() * sizeof(uint64_t);

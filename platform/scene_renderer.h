@@ -57,6 +57,10 @@ class SceneRenderer {
   // framebuffer's back page. Needs `direct` at construction.
   Status render(int frame, const Target& into);
 
+  // A line drawn over the top left of every frame from the next one on, white on black (fixel-run --hud); empty:
+  // none. Drawn after the scene's texts.
+  void set_hud(const std::string& line);
+
   const FrameStats& stats() const { return renderer_.stats(); }
   const Renderer& renderer() const { return renderer_; }  // the last frame's state (Renderer::projected_vertex)
   const SceneSetup& setup() const { return setup_; }
@@ -66,6 +70,7 @@ class SceneRenderer {
 
  private:
   Status draw_frame(int frame, RendererConfig config, BandSink sink, void* user);
+  void queue_overlay();
   Status finish_frame(const RendererConfig& config, BandSink sink, void* user);
   bool threaded() const { return pool_ && banded_.band_height < banded_.height; }
   size_t scratch_size(uint32_t clip_budget) const;
@@ -82,6 +87,9 @@ class SceneRenderer {
   std::vector<uint16_t> depth_;
   std::vector<uint64_t> scratch_;
   RendererConfig banded_;  // the configuration over the renderer's own band buffers
+  std::vector<OverlayItem> overlay_items_;  // the scene's texts, then the HUD's rectangle and line
+  Overlay overlay_;
+  std::string hud_;
   Renderer renderer_;
   std::unique_ptr<BandThreads> pool_;  // more than one thread only
 };

@@ -24,9 +24,9 @@ vec3 checked_vec3(const Vec3d& v, const std::string& name, const char* what) {
 
 fixel::Rgb to_rgb(const platform::Rgb& c) { return {to_q30(c[0]), to_q30(c[1]), to_q30(c[2])}; }
 
-// The background is quantized once, straight to a level (level = round(v · max)): round its Q1.30 value up, so a
-// colour exactly half-way between two levels (0.1 · 255 = 25.5) lands on the upper one as the rule says, instead of
-// on the lower one through the representation error of 0.1.
+// The background and text colours are quantized once, straight to a level (level = round(v · max)): round their
+// Q1.30 values up, so a colour exactly half-way between two levels (0.1 · 255 = 25.5) lands on the upper one as the
+// rule says, instead of on the lower one through the representation error of 0.1.
 fixel::Rgb to_rgb_rounding_up(const platform::Rgb& c) {
   auto up = [](double v) { return q30::from_raw(static_cast<int32_t>(std::ceil(v * 1073741824.0))); };
   return {up(c[0]), up(c[1]), up(c[2])};
@@ -81,6 +81,7 @@ SceneSetup make_scene_setup(const Scene& scene, const std::string& name) {
   }
   s.frame.lights = s.lights;
   s.frame.background = to_rgb_rounding_up(scene.background);
+  for (const SceneText& t : scene.texts) s.text_colors.push_back(to_rgb_rounding_up(t.color));
   s.frame.dither = scene.dither;
   s.band_height = scene.band_height > 0 ? scene.band_height : scene.height;
   return s;

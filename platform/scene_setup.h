@@ -25,6 +25,7 @@ struct SceneSetup {
   std::vector<ObjectSetup> objects;  // one per scene object, in order
   fixel::FrameSetup frame;  // frame.lights points into `lights` below (make_scene_setup sets it; a copy must too)
   fixel::Light lights[fixel::max_lights];
+  std::vector<fixel::Rgb> text_colors;  // one per scene text, rounded to levels as the background is
   int band_height = 0;         // effective: the frame's height when the scene says 0
 };
 

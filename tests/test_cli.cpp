@@ -249,4 +249,5 @@ TEST_CASE("a scene of several objects: fixel-sim renders and references it, fixe
   CHECK(run(dir.path, "fixel-run", {"unbaked.toml"}).one_line_naming("teapot.obj: fixel-run draws baked meshes"));
   const ToolRun both = run(dir.path, "fixel-run", {"both.toml"});
   CHECK(both.one_line_naming("fixel-run: no display"));  // both meshes loaded: only the display is missing
+  CHECK(run(dir.path, "fixel-run", {"both.toml", "--hud"}).one_line_naming("fixel-run: no display"));
 }

@@ -834,6 +834,7 @@ bool takes_band(const BandWorker& w, int32_t b, int32_t& next) {
 }  // namespace
 
 void Renderer::finish_band(BandWorker& w, const BandBuffers& band) const {
+  if (setup_.overlay) setup_.overlay->draw(band.color, band.y_begin);
   if (w.sink) w.sink(w.user, Band{&band.color, band.depth, band.y_begin, band.y_end});
 }
 

@@ -6,7 +6,7 @@
 //                           stage (cull, clip, bin) for one mesh, into the caller's scratch memory: each shared
 //                           vertex of a triangle that is not culled with its cluster is transformed and lit once
 //   end_frame(sink)         for each band of band_height rows: clear, rasterize the triangles that touch it (in
-//                           submission order), hand the band to the sink
+//                           submission order), draw the frame's overlay over it, hand the band to the sink
 //
 // With band_height equal to the frame's height the band buffer is the whole frame (render straight into a
 // framebuffer); smaller bands let a board with little RAM, or an SPI panel with no framebuffer, be fed band by band.
@@ -20,6 +20,7 @@
 #include "fixel/depth.h"
 #include "fixel/linalg.h"
 #include "fixel/mesh.h"
+#include "fixel/overlay.h"
 #include "fixel/raster.h"
 #include "fixel/shade.h"
 #include "fixel/target.h"
@@ -73,6 +74,9 @@ struct FrameSetup {
   int light_count = 0;
   Rgb background{};
   bool dither = false;  // ordered dithering when the format is 565
+  // Text and rectangles drawn over each band once its triangles are in (overlay.h), before the sink gets it; the
+  // queue is read, not changed, until the frame's last band.
+  const Overlay* overlay = nullptr;
 };
 
 // Streamed geometry counts each triangle once (in the first band its cluster reaches), but vertices each time one
