@@ -252,7 +252,9 @@ PrecisionResult evaluate_precision_scene(const std::string& path, PrecisionImage
   for (size_t i = 0; i < pixels; ++i) {
     firmware_covered[i] = frame.depth[i] != depth_clear;
     reference_covered[i] = reference.covered[i] != 0;
-    if (!reference_covered[i] && rgb_at(reference_image, i) != r.background) r.background_agrees = false;
+    // Text is drawn over the background too: its pixels are neither.
+    const bool background = !reference_covered[i] && reference.overlaid[i] == 0;
+    if (background && rgb_at(reference_image, i) != r.background) r.background_agrees = false;
   }
   require_background_unused(path, firmware, firmware_covered, r.background, "firmware_core");
   require_background_unused(path, reference_image, reference_covered, r.background, "the reference");

@@ -403,6 +403,7 @@ void draw_texts(const platform::Scene& scene, const Quantizer& quantizer, Refere
           const int64_t y = int64_t{t.position[1]} + gy;
           if (x < 0 || y < 0 || x >= frame.width || y >= frame.height) continue;
           frame.levels[size_t(y) * size_t(frame.width) + size_t(x)] = levels;
+          frame.overlaid[size_t(y) * size_t(frame.width) + size_t(x)] = 1;
         }
       }
     }
@@ -435,6 +436,7 @@ ReferenceFrame render_reference(const platform::Scene& scene, const std::vector<
   frame.height = height;
   frame.w.assign(pixel_count, std::numeric_limits<double>::infinity());
   frame.covered.assign(pixel_count, 0);
+  frame.overlaid.assign(pixel_count, 0);
   Canvas canvas{width, height, std::vector<dvec3>(pixel_count, to_dvec3(scene.background)), frame};
   // In order, with one depth rule across objects: on a tie the one drawn first stays.
   for (size_t i = 0; i < meshes.size(); ++i)

@@ -20,6 +20,7 @@ struct ReferenceFrame {
   std::vector<double> w;                   // per pixel eye depth w of the visible surface, +inf where background
   std::vector<uint16_t> depth_code;        // docs/pipeline.md depth code of w (65535 where background)
   std::vector<uint8_t> covered;            // 1 where a triangle covered the pixel
+  std::vector<uint8_t> overlaid;           // 1 where a scene text drew the pixel (over a triangle or not)
 };
 
 // Renders frame `frame_index` of the scene, each object (meshes[i] for scene.objects[i]) in order with one depth rule:
