@@ -12,6 +12,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <iterator>
 #include <memory>
 #include <string>
 #include <vector>
@@ -38,14 +39,26 @@ struct Options {
 struct Bench {
   Renderer renderer;
   RendererConfig config;
-  MeshView mesh;
+  bench::CaseMeshes drawn = bench::CaseMeshes::icosphere;
+  std::vector<MeshView> meshes;  // the case's mesh, or one per bench::scene_objects entry
   Shading shading;
+  OverlayItem text_item{};
+  Overlay overlay{&text_item, 1};  // the scene case's text line; empty otherwise
 };
 
 // The frame's geometry, on one thread whatever the pool: vertices, lighting, triangle set-up and culling.
 void draw_geometry(Bench& b, int frame) {
-  b.renderer.begin_frame(bench::setup);
-  b.renderer.draw(b.mesh, bench::model(frame), bench::material, b.shading, Culling::back);
+  FrameSetup setup = bench::setup;
+  setup.overlay = &b.overlay;
+  b.renderer.begin_frame(setup);
+  if (b.drawn != bench::CaseMeshes::objects) {
+    b.renderer.draw(b.meshes[0], bench::model(frame), bench::material, b.shading, Culling::back);
+    return;
+  }
+  for (size_t i = 0; i < b.meshes.size(); ++i) {
+    const bench::SceneObject& o = bench::scene_objects[i];
+    b.renderer.draw(b.meshes[i], bench::object_model(o, frame), o.material, b.shading, Culling::back);
+  }
 }
 
 // One frame, start to finish: what the instruction count per frame measures. With a pool, its threads draw the
@@ -108,13 +121,38 @@ void print_stats(const FrameStats& total, unsigned frames) {
   std::printf("  %s\n", line);
 }
 
-MeshView case_mesh(const bench::Case& c, std::vector<uint8_t>& torus) {
-  if (c.big_mesh) torus = host::bake_mesh(host::generate_mesh("torus-20k"), c.name);
+MeshView view_of(const uint8_t* blob, size_t size) {
   MeshView mesh;
-  const MeshError e = c.big_mesh ? validate_mesh(torus.data(), torus.size(), &mesh)
-                                 : validate_mesh(icosphere4_mesh, icosphere4_mesh_size, &mesh);
+  const MeshError e = validate_mesh(blob, size, &mesh);
   if (e != MeshError::ok) throw std::runtime_error(std::string("mesh: ") + mesh_error_text(e));
   return mesh;
+}
+
+// A generated mesh, baked into `blobs` (which keep it) and viewed.
+MeshView baked(const std::string& name, std::vector<std::vector<uint8_t>>& blobs) {
+  blobs.push_back(host::bake_mesh(host::generate_mesh(name), name));
+  return view_of(blobs.back().data(), blobs.back().size());
+}
+
+// The meshes case `c` draws: the icosphere compiled in (as a firmware holds it), or meshes baked here.
+std::vector<MeshView> case_meshes(const bench::Case& c, std::vector<std::vector<uint8_t>>& blobs) {
+  const MeshView icosphere = view_of(icosphere4_mesh, icosphere4_mesh_size);
+  switch (c.meshes) {
+    case bench::CaseMeshes::icosphere: return {icosphere};
+    case bench::CaseMeshes::torus20k: return {baked("torus-20k", blobs)};
+    case bench::CaseMeshes::objects: break;
+  }
+  blobs.reserve(std::size(bench::scene_objects));  // the views point into the blobs: no reallocation
+  std::vector<MeshView> meshes;
+  for (const bench::SceneObject& o : bench::scene_objects) {
+    switch (o.mesh) {
+      case bench::SceneMesh::quad: meshes.push_back(baked("quad", blobs)); break;
+      case bench::SceneMesh::icosphere: meshes.push_back(icosphere); break;
+      case bench::SceneMesh::cube: meshes.push_back(baked("cube", blobs)); break;
+      case bench::SceneMesh::torus: meshes.push_back(baked("torus", blobs)); break;
+    }
+  }
+  return meshes;
 }
 
 // A case's rows per band at the benchmark's size: a full-frame case stays full frame; --band-height replaces both.
@@ -134,10 +172,13 @@ void init_bench(Bench& b, Buffers& buf, const bench::Case& c, const Options& o) 
   const int32_t w = o.width, h = o.height, band = case_band_height(c, o);
   buf.color.resize(size_t(w) * size_t(band) * size_t(bytes_per_pixel(c.format)));
   buf.depth.resize(size_t(w) * size_t(band));
-  buf.scratch.resize((c.streamed_scratch ? c.streamed_scratch
-                                         : scratch_bytes(b.mesh.vertex_count(), b.mesh.triangle_count(), 64,
-                                                         band_count(h, band))) /
-                     8);
+  uint32_t vertices = 0, triangles = 0;
+  for (const MeshView& m : b.meshes) {
+    vertices += m.vertex_count();
+    triangles += m.triangle_count();
+  }
+  buf.scratch.resize(
+      (c.streamed_scratch ? c.streamed_scratch : scratch_bytes(vertices, triangles, 64, band_count(h, band))) / 8);
   RendererConfig& cfg = b.config;
   cfg.width = w;
   cfg.height = h;
@@ -151,6 +192,10 @@ void init_bench(Bench& b, Buffers& buf, const bench::Case& c, const Options& o) 
   cfg.geometry = c.streamed_scratch ? Geometry::streamed : Geometry::stored;
   if (b.renderer.init(cfg) != Status::ok) throw std::runtime_error("renderer init failed");
   b.shading = c.shading;
+  b.drawn = c.meshes;
+  b.overlay.clear();
+  const q30 one = q30::from_raw(int32_t{1} << 30);
+  if (c.meshes == bench::CaseMeshes::objects) b.overlay.text(4, 4, bench::scene_text, Rgb{one, one, one});
 }
 
 // A pipelined frame: the pool draws frame f's bands from one renderer while this thread draws frame f + 1's
@@ -186,9 +231,9 @@ void print_threads(const char* how, const Bench& b, const Series& one, const Ser
 // With more than one thread, every frame is timed drawn by one thread, by the pool (the same band height) and as
 // geometry alone, so that other load on the machine falls on all alike; the pool must count the same pixels.
 void run(const bench::Case& c, const Options& o) {
-  std::vector<uint8_t> torus;
+  std::vector<std::vector<uint8_t>> blobs;
   Bench b;
-  b.mesh = case_mesh(c, torus);
+  b.meshes = case_meshes(c, blobs);
   Buffers buffers;
   init_bench(b, buffers, c, o);
   std::unique_ptr<platform::BandThreads> pool;
@@ -196,7 +241,7 @@ void run(const bench::Case& c, const Options& o) {
   Bench pair[2];  // the pipeline's two renderers
   Buffers pair_buffers[2];
   for (int k = 0; k < 2 && pool; ++k) {
-    pair[k].mesh = b.mesh;
+    pair[k].meshes = b.meshes;
     init_bench(pair[k], pair_buffers[k], c, o);
   }
   if (pool) {

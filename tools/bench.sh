@@ -149,8 +149,12 @@ count_target() {
   local plugin
   plugin=$PWD/build-qemu-plugin/libcount.so$(awk '{ printf ",range=%s-%s", $3, $4 }' "$work/ranges.$target")
   for c in "${cases[@]}"; do
-    # The torus is generated and baked by host code: the firmware has the icosphere only.
-    [ "$target" = cortex-m4 ] && [[ $c == mesh20k* ]] && { echo "- - - - -" > "$work/$target.$c"; continue; }
+    # The torus and the scene's meshes are generated and baked by host code: the firmware has the icosphere only
+    # (bench_scene.h's CaseMeshes).
+    [ "$target" = cortex-m4 ] && [[ $c == mesh20k* || $c == scene ]] && {
+      echo "- - - - -" > "$work/$target.$c"
+      continue
+    }
     count_case "$target" "$c" "$work/ranges.$target" "$plugin"
   done
 }

@@ -18,28 +18,41 @@ namespace fixel::bench {
 inline constexpr int32_t frame_width = 320;
 inline constexpr int32_t frame_height = 240;
 
+// What a case draws. The meshes other than the icosphere are generated and baked at start-up (host only: the
+// Cortex-M4 bench firmware has the icosphere alone, and skips those cases).
+enum class CaseMeshes : uint8_t {
+  icosphere,  // the standard icosphere
+  torus20k,   // the 20,000-triangle torus instead
+  objects,    // a small scene: scene_objects below, and scene_text over them
+};
+
 struct Case {
   const char* name;
   const char* description;
   Shading shading;
   PixelFormat format;
   int32_t band_height;
-  bool big_mesh;  // the 20,000-triangle torus, generated and baked at start-up (host only) instead of the icosphere
+  CaseMeshes meshes;
   uint32_t streamed_scratch = 0;  // bytes of scratch for Geometry::streamed; 0: stored, scratch for the frame
 };
 
 inline constexpr Case cases[] = {
-    {"standard", "icosphere-4, Gouraud, RGB565, full frame", Shading::gouraud, PixelFormat::rgb565, 240, false},
-    {"phong", "standard in Phong shading", Shading::phong, PixelFormat::rgb565, 240, false},
-    {"flat", "standard in flat shading", Shading::flat, PixelFormat::rgb565, 240, false},
-    {"xrgb8888", "standard into XRGB8888", Shading::gouraud, PixelFormat::xrgb8888, 240, false},
-    {"bands16", "standard in 16-line bands", Shading::gouraud, PixelFormat::rgb565, 16, false},
-    {"mesh20k", "torus of 20,000 triangles, Gouraud, RGB565", Shading::gouraud, PixelFormat::rgb565, 240, true},
-    {"streamed", "standard, geometry streamed through 32 KB", Shading::gouraud, PixelFormat::rgb565, 240, false, 32768},
-    {"bands16-32k", "bands16, geometry streamed through 32 KB", Shading::gouraud, PixelFormat::rgb565, 16, false,
-     32768},
-    {"mesh20k-32k", "mesh20k in 16-line bands, streamed through 32 KB", Shading::gouraud, PixelFormat::rgb565, 16, true,
-     32768},
+    {"standard", "icosphere-4, Gouraud, RGB565, full frame", Shading::gouraud, PixelFormat::rgb565, 240,
+     CaseMeshes::icosphere},
+    {"phong", "standard in Phong shading", Shading::phong, PixelFormat::rgb565, 240, CaseMeshes::icosphere},
+    {"flat", "standard in flat shading", Shading::flat, PixelFormat::rgb565, 240, CaseMeshes::icosphere},
+    {"xrgb8888", "standard into XRGB8888", Shading::gouraud, PixelFormat::xrgb8888, 240, CaseMeshes::icosphere},
+    {"bands16", "standard in 16-line bands", Shading::gouraud, PixelFormat::rgb565, 16, CaseMeshes::icosphere},
+    {"mesh20k", "torus of 20,000 triangles, Gouraud, RGB565", Shading::gouraud, PixelFormat::rgb565, 240,
+     CaseMeshes::torus20k},
+    {"streamed", "standard, geometry streamed through 32 KB", Shading::gouraud, PixelFormat::rgb565, 240,
+     CaseMeshes::icosphere, 32768},
+    {"bands16-32k", "bands16, geometry streamed through 32 KB", Shading::gouraud, PixelFormat::rgb565, 16,
+     CaseMeshes::icosphere, 32768},
+    {"mesh20k-32k", "mesh20k in 16-line bands, streamed through 32 KB", Shading::gouraud, PixelFormat::rgb565, 16,
+     CaseMeshes::torus20k, 32768},
+    {"scene", "a floor, the icosphere, a cube and a torus, and a text line", Shading::gouraud, PixelFormat::rgb565,
+     240, CaseMeshes::objects},
 };
 
 // d ≥ 0 degrees, rounded to the nearest Angle step, in 32-bit arithmetic (2^32 = 360 · 11930464 + 256) so that the
@@ -68,6 +81,32 @@ inline constexpr FrameSetup setup = [] {
 
 // Frame `frame`'s model matrix: computed in the frame, as an animation would.
 constexpr Affine model(int32_t frame) { return translate({units(0), units(0), units(-3)}) * rotate_y(degrees(2 * frame)); }
+
+// The `scene` case's objects, drawn in this order: which mesh, where, and its colour. Scale and position are
+// constants (hundredths converted when compiled), so that a frame divides nothing.
+enum class SceneMesh : uint8_t { quad, icosphere, cube, torus };  // quad: 20 x 20; cube: half-size 1; torus 1 / 0.35
+struct SceneObject {
+  SceneMesh mesh;
+  q16 scale;
+  vec3 position;
+  int32_t turns_per_frame;  // degrees about +Y added per frame
+  Material material;
+};
+constexpr q16 hundredths(int32_t n) { return q16::ratio(n, 100); }
+constexpr Material colour(int32_t r, int32_t g, int32_t b) {
+  return {{percent(r), percent(g), percent(b)}, {percent(r), percent(g), percent(b)}};
+}
+inline constexpr SceneObject scene_objects[] = {
+    {SceneMesh::quad, hundredths(25), {units(0), units(-1), hundredths(-450)}, 0, colour(60, 60, 60)},
+    {SceneMesh::icosphere, hundredths(60), {hundredths(-90), hundredths(-40), units(-4)}, 2, material},
+    {SceneMesh::cube, hundredths(40), {hundredths(95), hundredths(-60), hundredths(-370)}, 3, colour(45, 60, 100)},
+    {SceneMesh::torus, hundredths(55), {hundredths(10), hundredths(55), hundredths(-480)}, 4, colour(40, 90, 50)},
+};
+inline constexpr char scene_text[] = "Fixel bench: 4 objects, 1 light";
+
+constexpr Affine object_model(const SceneObject& o, int32_t frame) {
+  return translate(o.position) * rotate_y(degrees(o.turns_per_frame * frame)) * scale({o.scale, o.scale, o.scale});
+}
 
 // The statistics per frame of `frames` frames, as fixel-bench and the bench firmware print them (tools/bench.sh
 // checks them equal on every target): "tri N/frame: backface N ... ; rows N", at `out` (at most 254 bytes with the

@@ -18,11 +18,12 @@ namespace {
 
 constexpr uint32_t clip_reserve = 64;  // as fixel-bench
 
-// Buffers for the largest of the board's cases (the torus is baked on the host: not here).
+// Buffers for the largest of the board's cases (those of the icosphere alone: the others' meshes are baked on the
+// host, not here).
 constexpr size_t max_over_cases(size_t (*size)(const bench::Case&)) {
   size_t m = 0;
   for (const bench::Case& c : bench::cases)
-    if (!c.big_mesh && size(c) > m) m = size(c);
+    if (c.meshes == bench::CaseMeshes::icosphere && size(c) > m) m = size(c);
   return m;
 }
 constexpr size_t color_size(const bench::Case& c) {
@@ -55,7 +56,7 @@ bool parse_command_line(const bench::Case** found, uint32_t* frames) {
   *space = '\0';
   *found = nullptr;
   for (const bench::Case& c : bench::cases)
-    if (!c.big_mesh && std::strcmp(c.name, text) == 0) *found = &c;
+    if (c.meshes == bench::CaseMeshes::icosphere && std::strcmp(c.name, text) == 0) *found = &c;
   if (*found == nullptr) return fail("no such case on the board");
   *frames = 0;
   for (const char* p = space + 1; *p != '\0' && *frames <= 100000; ++p) {
