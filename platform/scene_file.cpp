@@ -250,6 +250,21 @@ class TableReader {
     if (!e) fail_key(key, "must be one of " + name_list(names) + (s ? " (got \"" + printable(s->get()) + "\")" : ""));
     out = *e;
   }
+  // The tables of the array of tables at `key` ([[key]] in the file): none when absent.
+  std::vector<const toml::table*> array_of_tables(std::string_view key) {
+    std::vector<const toml::table*> tables;
+    const auto* n = get(key);
+    if (!n) return tables;
+    const std::string hint = "must be an array of tables (write each " + std::string(key) + " as [[" +
+                             std::string(key) + "]])";
+    const auto* a = n->as_array();
+    if (!a) fail_key(key, hint);
+    for (const toml::node& element : *a) {
+      tables.push_back(element.as_table());
+      if (!tables.back()) fail_key(key, hint);
+    }
+    return tables;
+  }
   // The sub-table at `key`, or null if absent.
   const toml::table* table(std::string_view key) {
     const auto* n = get(key);
@@ -333,16 +348,14 @@ SceneObject read_object(TableReader& r, const std::string& at, const std::string
 }
 
 // [[object]] tables, each with its own mesh.
-std::vector<SceneObject> read_objects(TableReader& top, const toml::node& node, const std::string& name) {
-  const auto* a = node.as_array();
-  if (!a || a->empty()) top.fail_key("object", "must be an array of tables (write each object as [[object]])");
+std::vector<SceneObject> read_objects(TableReader& top, const std::string& name) {
+  const std::vector<const toml::table*> tables = top.array_of_tables("object");
+  if (tables.empty()) top.fail_key("object", "must hold at least one table (write each object as [[object]])");
   std::vector<SceneObject> objects;
-  for (std::size_t i = 0; i < a->size(); ++i) {
-    const auto* t = a->get(i)->as_table();
-    if (!t) top.fail_key("object", "must be an array of tables (write each object as [[object]])");
+  for (std::size_t i = 0; i < tables.size(); ++i) {
     const std::string at = "object[" + std::to_string(i) + "].";
-    if (!t->contains("mesh")) fail(name, at + "mesh is missing (the path of the mesh this object draws)");
-    TableReader r(*t, at, name);
+    if (!tables[i]->contains("mesh")) fail(name, at + "mesh is missing (the path of the mesh this object draws)");
+    TableReader r(*tables[i], at, name);
     objects.push_back(read_object(r, at, name));
     r.finish();
   }
@@ -351,16 +364,11 @@ std::vector<SceneObject> read_objects(TableReader& top, const toml::node& node, 
 
 // [[text]] entries: a line of text over the frame each.
 void read_texts(TableReader& top, std::vector<SceneText>& texts, const std::string& name) {
-  const auto* n = top.get("text");
-  if (!n) return;
-  const auto* a = n->as_array();
-  if (!a) top.fail_key("text", "must be an array of tables (write each text as [[text]])");
-  for (std::size_t i = 0; i < a->size(); ++i) {
-    const auto* t = a->get(i)->as_table();
-    if (!t) top.fail_key("text", "must be an array of tables (write each text as [[text]])");
-    TableReader r(*t, "text[" + std::to_string(i) + "].", name);
+  const std::vector<const toml::table*> tables = top.array_of_tables("text");
+  for (std::size_t i = 0; i < tables.size(); ++i) {
+    TableReader r(*tables[i], "text[" + std::to_string(i) + "].", name);
     SceneText text;
-    if (!t->contains("text")) r.fail_key("text", "is missing (the characters to draw)");
+    if (!tables[i]->contains("text")) r.fail_key("text", "is missing (the characters to draw)");
     r.text("text", text.text);
     r.pixel_position("position", text.position);
     r.vec3("color", text.color);
@@ -371,14 +379,9 @@ void read_texts(TableReader& top, std::vector<SceneText>& texts, const std::stri
 }
 
 void read_lights(TableReader& top, std::vector<Light>& lights, const std::string& name) {
-  const auto* n = top.get("light");
-  if (!n) return;
-  const auto* a = n->as_array();
-  if (!a) top.fail_key("light", "must be an array of tables (write each light as [[light]])");
-  for (std::size_t i = 0; i < a->size(); ++i) {
-    const auto* t = a->get(i)->as_table();
-    if (!t) top.fail_key("light", "must be an array of tables (write each light as [[light]])");
-    TableReader r(*t, "light[" + std::to_string(i) + "].", name);
+  const std::vector<const toml::table*> tables = top.array_of_tables("light");
+  for (std::size_t i = 0; i < tables.size(); ++i) {
+    TableReader r(*tables[i], "light[" + std::to_string(i) + "].", name);
     Light l;
     r.choice("type", light_kind_names, l.kind);
     r.vec3(l.kind == LightKind::directional ? "direction" : "position", l.vector);
@@ -466,12 +469,12 @@ Scene parse_scene(std::string_view text, const std::string& name, const std::str
 
   Scene s;
   TableReader top(root, "", name);
-  const toml::node* objects = top.get("object");
+  const bool objects = root.contains("object");
   if (objects && root.contains("mesh"))
     fail(name, "mesh and [[object]] are both given: write the first object as an [[object]] too");
   if (!objects && !root.contains("mesh"))
     fail(name, "mesh is missing (the path of the .fxm mesh to draw, or [[object]] tables, each with its mesh)");
-  s.objects = objects ? read_objects(top, *objects, name) : std::vector<SceneObject>{read_object(top, "", name)};
+  s.objects = objects ? read_objects(top, name) : std::vector<SceneObject>{read_object(top, "", name)};
   top.integer("width", s.width);
   top.integer("height", s.height);
   top.vec3("background", s.background);
