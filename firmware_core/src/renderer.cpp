@@ -3,8 +3,8 @@
 //   mesh → vertex stage (transform.h, shade.h) → triangle stage (cull.h, clip.h) → bins → bands (raster.h,
 //   depth.h, target.h) → the caller's sink.
 //
-// Scratch memory layout for a frame: frame vertices grow up from the start, triangle records grow down from the
-// end; end_frame() bins triangles in what is left between them.
+// Scratch memory layout for a frame (stored geometry): frame vertices grow up from the start, the bins' counts sit at
+// the end and triangle records grow down from below them; end_frame() bins triangles in what is left between.
 #include "fixel/renderer.h"
 
 namespace fixel {
@@ -102,10 +102,12 @@ Status Renderer::init(const RendererConfig& c) {
   config_ = c;
   bands_ = bands;
   band_divisor_ = Divisor::of(static_cast<uint32_t>(c.band_height));
-  // The records at whole multiples of their size from the start (as scratch_bytes() counts them), found from here
-  // on without a division per record (x86-64: −20 k instructions a frame standard, −46 k bands16).
-  records_end_ = reinterpret_cast<Triangle*>(static_cast<uint8_t*>(c.scratch) +
-                                             c.scratch_bytes / sizeof(Triangle) * sizeof(Triangle));
+  // The bins' counts at the top of the scratch memory, the records below them: both stay put while draws add
+  // vertices, so recording a triangle counts it into its first band's bin. The end is kept, not derived per record
+  // (a division: x86-64 −20 k instructions a frame standard, −46 k bands16).
+  bin_counts_ = reinterpret_cast<uint32_t*>(static_cast<uint8_t*>(c.scratch) + (c.scratch_bytes & ~size_t{3})) -
+                (size_t(bands) + 1);
+  records_end_ = reinterpret_cast<Triangle*>(bin_counts_);
   ready_ = true;
   in_frame_ = false;
   binned_ = false;
@@ -126,11 +128,10 @@ FrameVertex* Renderer::vertices() const { return static_cast<FrameVertex*>(confi
 Renderer::Triangle* Renderer::triangle(uint32_t i) const { return records_end_ - 1 - i; }
 
 size_t Renderer::free_bytes() const {
-  // What is held back for end_frame()'s binning counts as used: 3 words a triangle, one a band and one more.
-  const size_t bin_words = size_t(bands_) + 1;
+  // What is held back for end_frame()'s binning counts as used: 3 words a triangle (the bins' counts, a word a band
+  // and one more, sit above the records).
   const size_t used = size_t{vertex_count_} * sizeof(FrameVertex) +
-                      size_t{triangle_count_} * (sizeof(Triangle) + binning_bytes_per_triangle) +
-                      bin_words * sizeof(uint32_t);
+                      size_t{triangle_count_} * (sizeof(Triangle) + binning_bytes_per_triangle);
   const size_t usable = size_t(reinterpret_cast<uint8_t*>(records_end_) - static_cast<uint8_t*>(config_.scratch));
   return used > usable ? 0 : usable - used;
 }
@@ -155,6 +156,8 @@ Status Renderer::begin_frame(const FrameSetup& s) {
   draw_count_ = 0;
   vertex_count_ = 0;
   triangle_count_ = 0;
+  if (config_.geometry == Geometry::stored)
+    for (int32_t b = 0; b < bands_; ++b) bin_counts_[b] = 0;
   in_frame_ = true;
   binned_ = false;
   return Status::ok;
@@ -218,7 +221,7 @@ bool Renderer::add_triangle(uint32_t i0, uint32_t i1, uint32_t i2, const int32_t
 }
 
 // The bands a triangle's rows reach, or none (empty()) when it reaches no row of the frame.
-void Renderer::bin_range(Triangle& t) const {
+void Renderer::bin_range(Triangle& t) {
   const FrameVertex* fv = vertices();
   int32_t ymin = fv[t.v[0]].screen.y, ymax = ymin;
   for (const uint32_t i : t.v) {
@@ -236,6 +239,7 @@ void Renderer::bin_range(Triangle& t) const {
   }
   t.first_band = static_cast<uint16_t>(band_divisor_.floor(uint32_t(lo)));
   t.last_band = static_cast<uint16_t>(band_divisor_.floor(uint32_t(hi)));
+  ++bin_counts_[t.first_band];
 }
 
 // How many more triangles fit beside the frame's vertices: taken once a draw has reserved its vertices, and again
@@ -838,12 +842,13 @@ void Renderer::finish_band(BandWorker& w, const BandBuffers& band) const {
   if (w.sink) w.sink(w.user, Band{&band.color, band.depth, band.y_begin, band.y_end});
 }
 
-// The bins, after the frame's vertices: one word per band, then the triangles sorted by first band, then the list
-// memory end_frame()'s worker uses.
-uint32_t* Renderer::bin_ends() const { return reinterpret_cast<uint32_t*>(vertices() + vertex_count_); }
+// The triangles sorted by first band, after the frame's vertices, then the list memory end_frame()'s worker uses;
+// the bins' ends are bin_counts_, once finish_geometry() has made the counts into them.
+uint32_t* Renderer::sorted_triangles() const { return reinterpret_cast<uint32_t*>(vertices() + vertex_count_); }
 
 // Bins, in the space every draw reserved for it (free_bytes() keeps it back): a stable counting sort of the
-// triangles by first band. A full frame needs none: it draws every triangle in submission order.
+// triangles by first band, counted as they were recorded. A full frame needs none: it draws every triangle in
+// submission order.
 Status Renderer::finish_geometry() {
   if (!in_frame_) return Status::not_in_frame;
   in_frame_ = false;
@@ -853,16 +858,12 @@ Status Renderer::finish_geometry() {
     return Status::ok;
   }
   if (bands_ == 1) return Status::ok;
-  const uint32_t bands = uint32_t(bands_);
-  uint32_t* bin_end = bin_ends();
-  uint32_t* sorted = bin_end + bands;
-  for (uint32_t b = 0; b < bands; ++b) bin_end[b] = 0;
-  for (uint32_t t = 0; t < triangle_count_; ++t)
-    if (!triangle(t)->empty()) ++bin_end[triangle(t)->first_band];
-  for (uint32_t b = 0, sum = 0; b < bands; ++b) {  // bin_end[b] = first slot of bin b
+  uint32_t* bin_end = bin_counts_;
+  uint32_t* sorted = sorted_triangles();
+  for (int32_t b = 0, sum = 0; b < bands_; ++b) {  // bin_end[b] = first slot of bin b
     const uint32_t count = bin_end[b];
-    bin_end[b] = sum;
-    sum += count;
+    bin_end[b] = uint32_t(sum);
+    sum += int32_t(count);
   }
   for (uint32_t t = 0; t < triangle_count_; ++t)  // afterwards bin_end[b] is one past bin b's last slot
     if (!triangle(t)->empty()) sorted[bin_end[triangle(t)->first_band]++] = t;
@@ -896,6 +897,27 @@ uint32_t Renderer::draw_band(const uint32_t* active, uint32_t count, const BandB
   }
 }
 
+// The triangles of `list` whose rows reach band b or below, in place and in order: how many.
+uint32_t Renderer::keep_reaching(uint32_t* list, uint32_t count, int32_t b) const {
+  uint32_t kept = 0;
+  for (uint32_t k = 0; k < count; ++k) {
+    const uint32_t t = list[k];
+    list[kept] = t;
+    kept += triangle(t)->last_band >= b ? 1u : 0u;  // no branch: which triangles end where is no pattern
+  }
+  return kept;
+}
+
+// Two lists of triangle indices, each increasing, merged into `out`: how many.
+uint32_t Renderer::merge_lists(const uint32_t* a, uint32_t a_count, const uint32_t* b, uint32_t b_count,
+                               uint32_t* out) {
+  uint32_t i = 0, j = 0, n = 0;
+  while (i < a_count && j < b_count) out[n++] = a[i] < b[j] ? a[i++] : b[j++];
+  while (i < a_count) out[n++] = a[i++];
+  while (j < b_count) out[n++] = b[j++];
+  return n;
+}
+
 // A sweep over every band keeps the triangles touching it sorted by index (the bins merged in as their band comes,
 // those past their last band dropped), so that each band draws in submission order, as a full frame does, and ties
 // in depth resolve the same way at any band height. Each worker sweeps every band (a few instructions a triangle)
@@ -913,8 +935,8 @@ Status Renderer::render_stored(BandWorker& w) const {
     }
     return Status::ok;
   }
-  const uint32_t* bin_end = bin_ends();
-  const uint32_t* sorted = bin_end + bands_;
+  const uint32_t* bin_end = bin_counts_;
+  const uint32_t* sorted = sorted_triangles();
   uint32_t* active = w.lists;
   uint32_t* merged = w.lists + triangle_count_;
   uint32_t active_count = 0;
@@ -923,20 +945,15 @@ Status Renderer::render_stored(BandWorker& w) const {
   WalkState* saving = w.walks + w.walk_count / 2;
   uint32_t saved_count = 0;
   for (int32_t b = 0, next = w.first; b < bands_; ++b) {
-    uint32_t i = 0, j = b == 0 ? 0 : bin_end[b - 1], n = 0;
-    const uint32_t j_end = bin_end[b];
-    while (i < active_count || j < j_end) {
-      if (j == j_end || (i < active_count && active[i] < sorted[j])) {
-        const uint32_t t = active[i++];
-        if (triangle(t)->last_band >= b) merged[n++] = t;
-      } else {
-        merged[n++] = sorted[j++];
-      }
+    active_count = keep_reaching(active, active_count, b);
+    const uint32_t* bin = sorted + (b == 0 ? 0 : bin_end[b - 1]);
+    const uint32_t bin_count = bin_end[b] - (b == 0 ? 0 : bin_end[b - 1]);
+    if (bin_count > 0) {
+      active_count = merge_lists(active, active_count, bin, bin_count, merged);
+      uint32_t* swap = active;
+      active = merged;
+      merged = swap;
     }
-    uint32_t* swap = active;
-    active = merged;
-    merged = swap;
-    active_count = n;
     if (!takes_band(w, b, next)) {
       saved_count = 0;  // a band not drawn here saved no walks
       continue;
@@ -1042,7 +1059,7 @@ Status Renderer::end_frame(BandSink sink, void* user) {
   if (const Status s = finish_geometry(); s != Status::ok) return s;
   const bool streamed = config_.geometry == Geometry::streamed;
   // Stored: in the space free_bytes() kept back; streamed: the vertex cache is the scratch memory.
-  uint32_t* lists = streamed ? static_cast<uint32_t*>(config_.scratch) : bin_ends() + bands_ + triangle_count_;
+  uint32_t* lists = streamed ? static_cast<uint32_t*>(config_.scratch) : sorted_triangles() + triangle_count_;
   BandWorker w{config_.color, config_.color_stride, config_.depth, lists, 0, 1, sink, user, {}};
   if (walks_kept && !streamed) {  // the walks in what is left between the lists and the triangle records
     const auto walks_at = (reinterpret_cast<uintptr_t>(lists + 2 * size_t{triangle_count_}) + 7) & ~uintptr_t{7};

@@ -116,9 +116,8 @@ constexpr int32_t band_count(int32_t height, int32_t band_height) { return (heig
 
 // Scratch bytes a frame needs for `vertices` and `triangles` in all its draws, of which up to `clipped_triangles`
 // cross the near plane or the guard band (each may add up to 10 vertices and 6 triangles), in `bands` bands
-// (band_count(); the default is the most any frame has). Rounded up to whole triangle records, which are placed
-// downwards from the end of the scratch memory at multiples of their size, and to whole 8-byte words: a multiple
-// of 56.
+// (band_count(); the default is the most any frame has). Rounded up to a multiple of 56: whole triangle records
+// and whole 8-byte words.
 constexpr size_t scratch_bytes(uint32_t vertices, uint32_t triangles, uint32_t clipped_triangles,
                                int32_t bands = max_target_size) {
   const size_t v = size_t{vertices} + size_t{clipped_triangles} * 10;
@@ -240,7 +239,7 @@ class Renderer {
   bool emit_fan(const Draw& d, const FrameVertex* polygon, int n, FrameStats& stats, Emit emit) const;
   void project_phong(FrameVertex& v) const;
   bool add_triangle(uint32_t i0, uint32_t i1, uint32_t i2, const int32_t flat[3]);
-  void bin_range(Triangle& t) const;
+  void bin_range(Triangle& t);
   void count_triangle_room();
   BandBuffers band_buffers(const BandWorker& worker, int32_t band) const;
   void clear_band(const BandBuffers& band) const;
@@ -248,7 +247,10 @@ class Renderer {
   bool rasterize(uint32_t triangle_index, const Draw& d, const BandBuffers& band, RasterCounters& counters,
                  const WalkState* from, WalkState* to) const;
   void finish_band(BandWorker& worker, const BandBuffers& band) const;
-  uint32_t* bin_ends() const;
+  uint32_t* sorted_triangles() const;
+  uint32_t keep_reaching(uint32_t* list, uint32_t count, int32_t band) const;
+  static uint32_t merge_lists(const uint32_t* a, uint32_t a_count, const uint32_t* b, uint32_t b_count,
+                              uint32_t* out);
   Status render_stored(BandWorker& worker) const;
   uint32_t draw_band(const uint32_t* active, uint32_t count, const BandBuffers& band, BandWorker& worker,
                      const WalkState* saved, uint32_t saved_count, WalkState* saving) const;
@@ -269,7 +271,8 @@ class Renderer {
   FrameStats stats_{};
   int32_t bands_ = 0;  // band_count() of the configuration
   Divisor band_divisor_{};  // by band_height: a row's band
-  Triangle* records_end_ = nullptr;  // stored geometry's triangle records end here: record i is records_end_[−1 − i]
+  uint32_t* bin_counts_ = nullptr;  // stored geometry's bins: a word a band and one more, at the scratch's top
+  Triangle* records_end_ = nullptr;  // the triangle records end there: record i is records_end_[−1 − i]
   Draw draws_[max_draws_per_frame];
   int draw_count_ = 0;
   uint32_t vertex_count_ = 0;
