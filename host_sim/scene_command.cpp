@@ -46,18 +46,21 @@ SceneMesh load_scene_mesh(const std::string& path) {
 
 std::vector<SceneMesh> load_scene_meshes(const platform::Scene& scene) {
   std::vector<SceneMesh> meshes;
+  meshes.reserve(scene.objects.size());
   for (const platform::SceneObject& o : scene.objects) meshes.push_back(load_scene_mesh(o.mesh));
   return meshes;
 }
 
 std::vector<MeshView> baked_views(const std::vector<SceneMesh>& meshes) {
   std::vector<MeshView> views;
+  views.reserve(meshes.size());
   for (const SceneMesh& m : meshes) views.push_back(m.baked.view());
   return views;
 }
 
 std::vector<const HostMesh*> exact_meshes(const std::vector<SceneMesh>& meshes) {
   std::vector<const HostMesh*> exact;
+  exact.reserve(meshes.size());
   for (const SceneMesh& m : meshes) exact.push_back(&m.exact);
   return exact;
 }

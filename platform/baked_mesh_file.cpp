@@ -47,6 +47,7 @@ void BakedMeshFile::validate(const std::string& name) {
 
 std::vector<MeshView> views(const std::vector<BakedMeshFile>& meshes) {
   std::vector<MeshView> out;
+  out.reserve(meshes.size());
   for (const BakedMeshFile& m : meshes) out.push_back(m.view());
   return out;
 }

@@ -48,6 +48,7 @@ Scene scene_from_argument(const std::string& path) {
 // Each object's mesh: its .fxm file, or the built-in icosphere where it names none (the default scene).
 std::vector<BakedMeshFile> load_meshes(const Scene& scene) {
   std::vector<BakedMeshFile> meshes;
+  meshes.reserve(scene.objects.size());
   for (const SceneObject& o : scene.objects) {
     if (o.mesh.empty()) {
       meshes.emplace_back(icosphere4_mesh, icosphere4_mesh_size, "built-in icosphere");

@@ -214,11 +214,11 @@ TEST_CASE("overlay: band by band (1, 3, 7, 16 rows and the whole frame) gives th
         for (int32_t y = 0; y < rows; ++y)
           __builtin_memcpy(t.pixels + ptrdiff_t{y} * t.stride,
                            banded.target.pixels + ptrdiff_t{y_begin + y} * banded.target.stride,
-                           size_t(width * bytes_per_pixel(format)));
+                           size_t(width) * size_t(bytes_per_pixel(format)));
         o.draw(t, y_begin);
         for (int32_t y = 0; y < rows; ++y)
           __builtin_memcpy(banded.target.pixels + ptrdiff_t{y_begin + y} * banded.target.stride,
-                           t.pixels + ptrdiff_t{y} * t.stride, size_t(width * bytes_per_pixel(format)));
+                           t.pixels + ptrdiff_t{y} * t.stride, size_t(width) * size_t(bytes_per_pixel(format)));
       }
       REQUIRE(band.guards_intact());
       REQUIRE(pixels_of(banded.target) == want);
