@@ -106,6 +106,16 @@ text = "b"
     }
     CHECK_THAT(message, StartsWith("t.toml: ") && Contains(c.key));
   }
+  std::string most = mesh;
+  for (size_t i = 0; i < platform::scene_max_texts; ++i) most += "[[text]]\ntext = \"a\"\n";
+  CHECK(platform::parse_scene(most, "t.toml", "").texts.size() == platform::scene_max_texts);
+  try {
+    platform::parse_scene(most + "[[text]]\ntext = \"a\"\n", "t.toml", "");
+    FAIL("more than scene_max_texts texts were accepted");
+  } catch (const platform::SceneError& e) {
+    CHECK_THAT(e.what(), Contains(std::to_string(platform::scene_max_texts + 1) + " texts given, at most " +
+                                  std::to_string(platform::scene_max_texts)));
+  }
 }
 
 TEST_CASE("texts are drawn over the frame, the same in every band height, streamed and with threads") {
