@@ -102,11 +102,13 @@ Status Renderer::init(const RendererConfig& c) {
   config_ = c;
   bands_ = bands;
   band_divisor_ = Divisor::of(static_cast<uint32_t>(c.band_height));
-  // The bins' counts at the top of the scratch memory, the records below them: both stay put while draws add
-  // vertices, so recording a triangle counts it into its first band's bin. The end is kept, not derived per record
-  // (a division: x86-64 −20 k instructions a frame standard, −46 k bands16).
-  bin_counts_ = reinterpret_cast<uint32_t*>(static_cast<uint8_t*>(c.scratch) + (c.scratch_bytes & ~size_t{3})) -
-                (size_t(bands) + 1);
+  // Stored: the bins' counts at the top of the scratch memory, the records below them; both stay put while draws
+  // add vertices, so recording a triangle counts it into its first band's bin. The end is kept, not derived per
+  // record (a division: x86-64 −20 k instructions a frame standard, −46 k bands16). Streamed geometry has neither
+  // (its scratch, which may be smaller than the counts, is the vertex cache).
+  uint8_t* const scratch_end = static_cast<uint8_t*>(c.scratch) + (c.scratch_bytes & ~size_t{3});
+  bin_counts_ = c.geometry == Geometry::stored ? reinterpret_cast<uint32_t*>(scratch_end) - (size_t(bands) + 1)
+                                               : nullptr;
   records_end_ = reinterpret_cast<Triangle*>(bin_counts_);
   ready_ = true;
   in_frame_ = false;
@@ -156,7 +158,7 @@ Status Renderer::begin_frame(const FrameSetup& s) {
   draw_count_ = 0;
   vertex_count_ = 0;
   triangle_count_ = 0;
-  if (config_.geometry == Geometry::stored)
+  if (bin_counts_ != nullptr)
     for (int32_t b = 0; b < bands_; ++b) bin_counts_[b] = 0;
   in_frame_ = true;
   binned_ = false;
@@ -860,10 +862,11 @@ Status Renderer::finish_geometry() {
   if (bands_ == 1) return Status::ok;
   uint32_t* bin_end = bin_counts_;
   uint32_t* sorted = sorted_triangles();
-  for (int32_t b = 0, sum = 0; b < bands_; ++b) {  // bin_end[b] = first slot of bin b
+  uint32_t sum = 0;
+  for (int32_t b = 0; b < bands_; ++b) {  // bin_end[b] = first slot of bin b
     const uint32_t count = bin_end[b];
-    bin_end[b] = uint32_t(sum);
-    sum += int32_t(count);
+    bin_end[b] = sum;
+    sum += count;
   }
   for (uint32_t t = 0; t < triangle_count_; ++t)  // afterwards bin_end[b] is one past bin b's last slot
     if (!triangle(t)->empty()) sorted[bin_end[triangle(t)->first_band]++] = t;
@@ -946,10 +949,9 @@ Status Renderer::render_stored(BandWorker& w) const {
   uint32_t saved_count = 0;
   for (int32_t b = 0, next = w.first; b < bands_; ++b) {
     active_count = keep_reaching(active, active_count, b);
-    const uint32_t* bin = sorted + (b == 0 ? 0 : bin_end[b - 1]);
-    const uint32_t bin_count = bin_end[b] - (b == 0 ? 0 : bin_end[b - 1]);
-    if (bin_count > 0) {
-      active_count = merge_lists(active, active_count, bin, bin_count, merged);
+    const uint32_t bin_begin = b == 0 ? 0 : bin_end[b - 1];
+    if (bin_end[b] > bin_begin) {
+      active_count = merge_lists(active, active_count, sorted + bin_begin, bin_end[b] - bin_begin, merged);
       uint32_t* swap = active;
       active = merged;
       merged = swap;
