@@ -194,8 +194,7 @@ void init_bench(Bench& b, Buffers& buf, const bench::Case& c, const Options& o) 
   b.shading = c.shading;
   b.drawn = c.meshes;
   b.overlay.clear();
-  const q30 one = q30::from_raw(int32_t{1} << 30);
-  if (c.meshes == bench::CaseMeshes::objects) b.overlay.text(4, 4, bench::scene_text, Rgb{one, one, one});
+  if (c.meshes == bench::CaseMeshes::objects) b.overlay.text(4, 4, bench::scene_text, bench::grey(100));
 }
 
 // A pipelined frame: the pool draws frame f's bands from one renderer while this thread draws frame f + 1's

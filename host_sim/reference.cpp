@@ -283,7 +283,6 @@ namespace {
 
 // What the objects draw into: each pixel's colour in [0, 1] (quantized at the end), depth w and coverage.
 struct Canvas {
-  int width, height;
   std::vector<dvec3> colour;
   ReferenceFrame& frame;
 };
@@ -296,9 +295,9 @@ struct CameraMatrices {
 // One object's triangles into the canvas, after those of the objects before it.
 void draw_object(const platform::Scene& scene, const platform::SceneObject& object, const HostMesh& mesh,
                  int frame_index, const CameraMatrices& camera_matrices, Canvas& canvas) {
-  const int width = canvas.width, height = canvas.height;
-  const platform::Camera& camera = scene.camera;
   ReferenceFrame& frame = canvas.frame;
+  const int width = frame.width, height = frame.height;
+  const platform::Camera& camera = scene.camera;
   // ---- transforms (docs/pipeline.md "Model matrix", "Camera", "Normals")
   const dmat4 view_model =
       camera_matrices.view * reference_model_matrix(object.model, frame_index * object.spin_y_degrees);
@@ -437,7 +436,7 @@ ReferenceFrame render_reference(const platform::Scene& scene, const std::vector<
   frame.w.assign(pixel_count, std::numeric_limits<double>::infinity());
   frame.covered.assign(pixel_count, 0);
   frame.overlaid.assign(pixel_count, 0);
-  Canvas canvas{width, height, std::vector<dvec3>(pixel_count, to_dvec3(scene.background)), frame};
+  Canvas canvas{std::vector<dvec3>(pixel_count, to_dvec3(scene.background)), frame};
   // In order, with one depth rule across objects: on a tie the one drawn first stays.
   for (size_t i = 0; i < meshes.size(); ++i)
     draw_object(scene, scene.objects[i], *meshes[i], frame_index, matrices, canvas);

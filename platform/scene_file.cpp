@@ -27,6 +27,9 @@ namespace {
 
 [[noreturn]] void fail(const std::string& name, const std::string& what) { throw SceneError(name + ": " + what); }
 
+// How an [[object]] file names object i's keys.
+std::string object_prefix(std::size_t i) { return "object[" + std::to_string(i) + "]."; }
+
 // Control characters as \xNN, so that text quoted from a file keeps a message on one line.
 std::string escaped(std::string_view text) {
   std::string out;
@@ -193,10 +196,7 @@ class TableReader {
     if (!n) return;
     const auto* i = n->as_integer();
     if (!i) fail_key(key, "must be an integer");
-    const int64_t v = i->get();
-    if (v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max())
-      fail_key(key, "is out of range (got " + std::to_string(v) + ")");
-    out = static_cast<int>(v);
+    out = to_int(*i, key);
   }
   void boolean(std::string_view key, bool& out) {
     const auto* n = get(key);
@@ -226,7 +226,7 @@ class TableReader {
     if (!a || a->size() != 3) fail_key(key, std::string("must be ") + expected);
     for (std::size_t i = 0; i < 3; ++i) out[i] = to_number(*a->get(i), key, expected);
   }
-  // [x, y] in whole pixels.
+  // [x, y] in whole pixels (validate_scene holds them to their range).
   void pixel_position(std::string_view key, std::array<int, 2>& out) {
     const auto* n = get(key);
     if (!n) return;
@@ -235,10 +235,7 @@ class TableReader {
     for (std::size_t i = 0; i < 2; ++i) {
       const auto* v = a->get(i)->as_integer();
       if (!v) fail_key(key, "must be an array of 2 integers (pixels)");
-      if (v->get() < -scene_max_text_offset || v->get() > scene_max_text_offset)
-        fail_key(key, "must be within +-" + std::to_string(scene_max_text_offset) + " pixels (got " +
-                          std::to_string(v->get()) + ")");
-      out[i] = static_cast<int>(v->get());
+      out[i] = to_int(*v, key);
     }
   }
   template <class Enum, std::size_t N>
@@ -288,6 +285,12 @@ class TableReader {
   }
 
  private:
+  int to_int(const toml::value<int64_t>& i, std::string_view key) const {
+    const int64_t v = i.get();
+    if (v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max())
+      fail_key(key, "is out of range (got " + std::to_string(v) + ")");
+    return static_cast<int>(v);
+  }
   double to_number(const toml::node& n, std::string_view key, const char* expected) const {
     if (const auto* i = n.as_integer()) return static_cast<double>(i->get());
     if (const auto* f = n.as_floating_point()) return f->get();
@@ -353,7 +356,7 @@ std::vector<SceneObject> read_objects(TableReader& top, const std::string& name)
   if (tables.empty()) top.fail_key("object", "must hold at least one table (write each object as [[object]])");
   std::vector<SceneObject> objects;
   for (std::size_t i = 0; i < tables.size(); ++i) {
-    const std::string at = "object[" + std::to_string(i) + "].";
+    const std::string at = object_prefix(i);
     if (!tables[i]->contains("mesh")) fail(name, at + "mesh is missing (the path of the mesh this object draws)");
     TableReader r(*tables[i], at, name);
     objects.push_back(read_object(r, at, name));
@@ -448,7 +451,7 @@ void validate_scene(const Scene& s, const std::string& name) {
 }
 
 std::string object_key(const Scene& scene, std::size_t i) {
-  return scene.objects.size() == 1 ? std::string() : "object[" + std::to_string(i) + "].";
+  return scene.objects.size() == 1 ? std::string() : object_prefix(i);
 }
 
 double min_fovy_degrees(int width, int height) {
@@ -492,7 +495,7 @@ Scene parse_scene(std::string_view text, const std::string& name, const std::str
   // An [[object]] file's rules name its keys as written, object[i].model.scale, even when it lists one object.
   if (objects)
     for (std::size_t i = 0; i < s.objects.size(); ++i)
-      Validator{name}.object("object[" + std::to_string(i) + "].", s.objects[i], s.frames);
+      Validator{name}.object(object_prefix(i), s.objects[i], s.frames);
   for (SceneObject& o : s.objects) {
     const std::filesystem::path mesh(o.mesh);
     if (!base_dir.empty() && mesh.is_relative())
