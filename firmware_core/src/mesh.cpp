@@ -13,17 +13,19 @@ namespace {
 constexpr size_t align4(size_t n) { return (n + 3u) & ~size_t{3}; }
 
 struct Layout {
-  size_t positions, normals, colors, indices, clusters, total;
+  size_t positions, normals, colors, indices, clusters, uvs, total;
 };
 
-Layout layout_for(uint32_t vertices, uint32_t triangles, bool has_colors, bool wide_indices, uint32_t clusters) {
+Layout layout_for(uint32_t vertices, uint32_t triangles, bool has_colors, bool wide_indices, uint32_t clusters,
+                  bool has_uvs) {
   Layout l{};
   l.positions = sizeof(MeshHeader);
   l.normals = l.positions + align4(size_t{vertices} * 6u);
   l.colors = has_colors ? l.normals + align4(size_t{vertices} * 6u) : 0;
   l.indices = (has_colors ? l.colors + size_t{vertices} * 4u : l.normals + align4(size_t{vertices} * 6u));
   l.clusters = l.indices + align4(size_t{triangles} * 3u * (wide_indices ? 4u : 2u));
-  l.total = l.clusters + size_t{clusters} * sizeof(MeshCluster);
+  l.uvs = l.clusters + size_t{clusters} * sizeof(MeshCluster);
+  l.total = l.uvs + (has_uvs ? size_t{vertices} * 8u : 0);
   return l;
 }
 
@@ -106,6 +108,13 @@ bool clusters_hold(const MeshView& v, const Index* indices) {
   return next == h.triangle_count;
 }
 
+// The bit length of the largest |s| or |t|.
+int uv_bits(const int32_t* uvs, uint32_t vertices) {
+  uint32_t any = 0;
+  for (size_t i = 0; i < 2 * size_t{vertices}; ++i) any |= uvs[i] < 0 ? 0u - uint32_t(uvs[i]) : uint32_t(uvs[i]);
+  return 32 - std::countl_zero(any);
+}
+
 }  // namespace
 
 const char* mesh_error_text(MeshError error) {
@@ -128,10 +137,10 @@ const char* mesh_error_text(MeshError error) {
 }
 
 size_t baked_mesh_size(uint32_t vertex_count, uint32_t triangle_count, bool has_colors, bool wide_indices,
-                       uint32_t cluster_count) {
+                       uint32_t cluster_count, bool has_uvs) {
   if (vertex_count > mesh_max_vertices || triangle_count > mesh_max_triangles || cluster_count > triangle_count)
     return 0;
-  return layout_for(vertex_count, triangle_count, has_colors, wide_indices, cluster_count).total;
+  return layout_for(vertex_count, triangle_count, has_colors, wide_indices, cluster_count, has_uvs).total;
 }
 
 MeshError validate_mesh(const void* data, size_t size, MeshView* out) {
@@ -140,8 +149,10 @@ MeshError validate_mesh(const void* data, size_t size, MeshView* out) {
   const auto* bytes = static_cast<const uint8_t*>(data);
   const auto* h = static_cast<const MeshHeader*>(data);
   if (h->magic != mesh_magic) return MeshError::bad_magic;
-  if (h->version != 1 && h->version != mesh_version) return MeshError::bad_version;
-  if ((h->flags & ~uint16_t{mesh_has_colors | mesh_wide_indices}) != 0) return MeshError::bad_flags;
+  if (h->version < 1 || h->version > mesh_version) return MeshError::bad_version;
+  const uint16_t known = h->version >= 3 ? mesh_has_colors | mesh_wide_indices | mesh_has_uvs
+                                         : mesh_has_colors | mesh_wide_indices;
+  if ((h->flags & ~known) != 0) return MeshError::bad_flags;
   if (h->vertex_count == 0 || h->triangle_count == 0 || h->vertex_count > mesh_max_vertices ||
       h->triangle_count > mesh_max_triangles)
     return MeshError::bad_counts;
@@ -150,7 +161,8 @@ MeshError validate_mesh(const void* data, size_t size, MeshView* out) {
   if (h->cluster_count > (h->version == 1 ? 0 : h->triangle_count)) return MeshError::bad_clusters;
   const bool has_colors = (h->flags & mesh_has_colors) != 0;
   const bool wide = (h->flags & mesh_wide_indices) != 0;
-  const Layout l = layout_for(h->vertex_count, h->triangle_count, has_colors, wide, h->cluster_count);
+  const bool has_uvs = (h->flags & mesh_has_uvs) != 0;
+  const Layout l = layout_for(h->vertex_count, h->triangle_count, has_colors, wide, h->cluster_count, has_uvs);
   if (h->positions_offset != l.positions || h->normals_offset != l.normals || h->colors_offset != l.colors ||
       h->indices_offset != l.indices || h->total_bytes != l.total)
     return MeshError::bad_layout;
@@ -176,6 +188,10 @@ MeshError validate_mesh(const void* data, size_t size, MeshView* out) {
     view.clusters = reinterpret_cast<const MeshCluster*>(bytes + l.clusters);
     if (!(wide ? clusters_hold(view, view.indices32) : clusters_hold(view, view.indices16)))
       return MeshError::bad_clusters;
+  }
+  if (has_uvs) {
+    view.uvs = reinterpret_cast<const int32_t*>(bytes + l.uvs);
+    view.uv_bits = uv_bits(view.uvs, h->vertex_count);
   }
   *out = view;
   return MeshError::ok;

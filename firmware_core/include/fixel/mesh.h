@@ -13,10 +13,15 @@
 //                                     diffuse colours; A is ignored
 //   indices    uint16 or uint32 [triangle_count][3] (flag wide_indices), counter-clockwise = front
 //   clusters   MeshCluster[cluster_count]  version 2, optional (cluster_count 0: none)
+//   uvs        int32[vertex_count][2]  version 3, optional (flag has_uvs): texture coordinates (s, t) in Q16.16,
+//                                     s across from the image's left edge, t down from its top (texture.h)
 //
 // Why int16 with a power-of-two step: positions cost 6 bytes a vertex and dequantizing is a shift, not a multiply,
 // so no precision is lost folding it into the model-view transform. The step is chosen by the baker so the largest
 // |q| is in 16384..32767: the quantization error is at most half a step, under 2^-15 of the mesh's extent.
+//
+// Why Q16.16 texture coordinates, not int16 with a step as positions: a floor tiled 64 times needs 6 bits of range
+// and a 2048-texel texture 11 more of resolution before bilinear's 8 bits of fraction; 32 bits hold both.
 //
 // Why clusters. A mesh seen from outside faces away from the camera over about half its surface (two thirds for
 // the standard sphere at 3 radii), and each of those triangles costs its vertex transforms and a cull. The baker
@@ -30,7 +35,7 @@
 namespace fixel {
 
 inline constexpr uint32_t mesh_magic = 0x314D5846;  // "FXM1" read as little-endian bytes
-inline constexpr uint16_t mesh_version = 2;  // 1: the same without clusters (still read)
+inline constexpr uint16_t mesh_version = 3;  // 2: the same without texture coordinates, 1: nor clusters (still read)
 // A bound_radius of this value stands for no bound: the mesh reaches further than Q16.16 can say (validation checks
 // every other radius holds every vertex; the renderer never takes an unbounded mesh as wholly in or out of view).
 inline constexpr int32_t mesh_unbounded = 2147483647;
@@ -40,6 +45,7 @@ inline constexpr uint32_t mesh_max_triangles = 1u << 24;
 enum MeshFlags : uint16_t {
   mesh_has_colors = 1u << 0,
   mesh_wide_indices = 1u << 1,  // uint32 indices; otherwise uint16
+  mesh_has_uvs = 1u << 2,       // version 3: texture coordinates after the clusters
 };
 
 struct MeshHeader {
@@ -100,6 +106,8 @@ struct MeshView {
   const uint16_t* indices16 = nullptr;
   const uint32_t* indices32 = nullptr;
   const MeshCluster* clusters = nullptr;  // nullptr when the mesh has none
+  const int32_t* uvs = nullptr;           // nullptr when the mesh has none
+  int uv_bits = 0;  // bit length of the largest |s| or |t| (raw Q16.16): how far the renderer may scale them
 
   uint32_t vertex_count() const { return header->vertex_count; }
   uint32_t cluster_count() const { return header->cluster_count; }
@@ -131,6 +139,6 @@ MeshError validate_mesh(const void* data, size_t size, MeshView* out);
 
 // Bytes a baked mesh with these counts occupies (the layout above); 0 when the counts exceed the maxima.
 size_t baked_mesh_size(uint32_t vertex_count, uint32_t triangle_count, bool has_colors, bool wide_indices,
-                       uint32_t cluster_count = 0);
+                       uint32_t cluster_count = 0, bool has_uvs = false);
 
 }  // namespace fixel

@@ -12,6 +12,7 @@
 
 #include "fixel/fixed.h"
 #include "fixel/linalg.h"
+#include "fixel/texture.h"
 #include "fixel/transform.h"
 
 namespace fixel {
@@ -31,9 +32,13 @@ struct Light {
   Rgb ambient{}, diffuse{}, specular{};
 };
 
+// A texture modulates the lit colour: flat and Gouraud multiply it by the texel, Phong takes the texel in place of
+// the vertex colour (it multiplies ambient and diffuse; a textured Phong draw ignores vertex colours). The mesh must
+// have texture coordinates (mesh.h), or draw() refuses it.
 struct Material {
   Rgb ambient{}, diffuse{}, specular{};
   uint16_t shininess = 16;  // the Phong exponent n, 0..1024
+  Texturing texture{};
 };
 
 // A light moved to eye space, its colours premultiplied by the material's.
