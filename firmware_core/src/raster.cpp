@@ -203,6 +203,8 @@ struct SpanConstants {
   const DepthParams* depth;
   const int32_t* flat;
   const ShadeContext* shade;
+  const TextureSampler* texture;
+  const int32_t* row_gradient;  // textured spans: each value's change per row, in whole units (walk_rows)
 };
 
 // The span loops. Each interpolates exactly what its mode needs (TinyGL's one-loop-per-attribute-set), with the
@@ -215,6 +217,8 @@ struct SpanConstants {
 template <PixelFormat F, bool Dither, bool Interpolated>
 struct ColorSpan {
   static constexpr int attribute_count = Interpolated ? 3 : 0;
+  static constexpr bool phong_layout = false;
+  static constexpr bool row_gradients = false;
   static constexpr uint32_t start_bias(int i) { return i == 0 ? 0 : Rounding<Dither>::at_start; }
   FIXEL_INLINE static void fill(uint8_t* crow, uint16_t* zrow, int32_t x0, int32_t x1, int32_t row,
                                 const uint32_t* start, const uint32_t* step, const SpanConstants& k,
@@ -252,18 +256,36 @@ struct ColorSpan {
   }
 };
 
+// Phong's colour at a pixel from its interpolated N·s (a[0..2]) and p/w (a[3..4]), with a tint (vertex colour or
+// texel) multiplying ambient and diffuse, or none.
+FIXEL_INLINE Rgb phong_lit(const ShadeContext& context, const uint32_t* a, uint32_t s, const Rgb* tint) {
+  const unit3 n = normalize_raw(int32_t(a[0]), int32_t(a[1]), int32_t(a[2]));
+  const SurfacePoint point{{int32_t(a[3]), int32_t(a[4]), -(int64_t{1} << phong_position_bits)}, s};
+  return shade(context, n, point, tint);
+}
+
+template <PixelFormat F, bool Dither>
+FIXEL_INLINE void store_lit(uint8_t* crow, int32_t x, int32_t row, const Rgb& lit) {
+  constexpr ChannelMax max = channel_max(F);
+  const uint32_t o = Rounding<Dither>::at_start + Rounding<Dither>::at_pixel(x, row);
+  auto level = [&](q30 v, int32_t m) {
+    return (uint32_t(round_shift(int64_t{v.raw} * m, 30 - color_fraction_bits)) + o) >> color_fraction_bits;
+  };
+  store_pixel<F>(crow, x, level(lit.r, max.r), level(lit.g, max.g), level(lit.b, max.b));
+}
+
 template <PixelFormat F, bool Dither, bool Colors>
 struct PhongSpan {
   // N·s (3), p/w in x and y (2; kept in the vertex's clip x and y), and with vertex colours their levels (3; kept at
   // attributes 3..5).
   static constexpr int attribute_count = Colors ? 8 : 5;
+  static constexpr bool phong_layout = true;
+  static constexpr bool row_gradients = false;
   static constexpr uint32_t start_bias(int) { return 0; }
   FIXEL_INLINE static void fill(uint8_t* crow, uint16_t* zrow, int32_t x0, int32_t x1, int32_t row,
                                 const uint32_t* start, const uint32_t* step, const SpanConstants& k,
                                 TriangleCounts& counts) {
-    constexpr ChannelMax max = channel_max(F);
     const DepthParams& depth = *k.depth;
-    const ShadeContext& shade_context = *k.shade;
     uint32_t s = start[0];
     const uint32_t ds = step[0];
     uint32_t a[attribute_count], da[attribute_count];
@@ -278,20 +300,12 @@ struct PhongSpan {
         const uint32_t code = depth_code(depth, s);
         if (code < zrow[x]) {
           zrow[x] = static_cast<uint16_t>(code);
-          const unit3 n = normalize_raw(int32_t(a[0]), int32_t(a[1]), int32_t(a[2]));
-          const SurfacePoint point{{int32_t(a[3]), int32_t(a[4]), -(int64_t{1} << phong_position_bits)}, s};
-          Rgb lit;
           if constexpr (Colors) {
             const Rgb tint{q30::from_raw(int32_t(a[5])), q30::from_raw(int32_t(a[6])), q30::from_raw(int32_t(a[7]))};
-            lit = shade(shade_context, n, point, &tint);
+            store_lit<F, Dither>(crow, x, row, phong_lit(*k.shade, a, s, &tint));
           } else {
-            lit = shade(shade_context, n, point, nullptr);
+            store_lit<F, Dither>(crow, x, row, phong_lit(*k.shade, a, s, nullptr));
           }
-          const uint32_t o = Rounding<Dither>::at_start + Rounding<Dither>::at_pixel(x, row);
-          auto level = [&](q30 v, int32_t m) {
-            return (uint32_t(round_shift(int64_t{v.raw} * m, 30 - color_fraction_bits)) + o) >> color_fraction_bits;
-          };
-          store_pixel<F>(crow, x, level(lit.r, max.r), level(lit.g, max.g), level(lit.b, max.b));
         } else {
           ++counts.rejected;
         }
@@ -304,12 +318,237 @@ struct PhongSpan {
   }
 };
 
+// Texturing (texture.h's rules; docs/pipeline.md, "Textures"). A textured span interpolates u·near/w and
+// v·near/w, linear in screen space, and divides them by near/w (the span's s) only at sample points: its first
+// pixel, every 16 pixels after it and its last pixel (Quake's segments). Between two points the texel coordinates
+// are stepped linearly, so the divide is a reciprocal per segment, not per pixel; the error this leaves is measured
+// in docs/precision.md.
+constexpr int segment_pixels = 16;
+
+// x · 2^31 / s = (x · value) >> shift for s >= 1: value = 2^(30 + b) / s in (2^30, 2^31) with b the bit length of s,
+// shift = b − 1. A reciprocal from a divide instruction on the 64-bit cores, Newton's on the 32-bit ones (divide.h:
+// within 2^-28, so a texture coordinate keeps 28 bits).
+struct SpanReciprocal {
+  int32_t value;
+  int shift;
+};
+FIXEL_INLINE SpanReciprocal reciprocal_of_s(uint32_t s) {
+#if UINTPTR_MAX > 0xFFFFFFFFu
+  const int b = 32 - std::countl_zero(s);
+  const uint64_t r = (uint64_t{1} << 62) / (uint64_t{s} << (32 - b));  // in (2^30, 2^31]
+  return {r > uint64_t{int32_max} ? int32_max : int32_t(r), b - 1};
+#else
+  const ReciprocalDivisor d = ReciprocalDivisor::of(s);  // 2^63 / (s · 2^(32 − b)), at most 2^32 − 1
+  return {int32_t(d.reciprocal >> 1), d.bits - 1};
+#endif
+}
+
+FIXEL_INLINE int32_t divide_by_s(int32_t x, const SpanReciprocal& r) {
+  return saturate32((int64_t{x} * r.value) >> r.shift);
+}
+
+// A sample point: its texture coordinates scaled by 2^uv_shift (Q16.16 units, within ±2^30 inside a triangle), the
+// same in Q16.16 texels of level 0, and its reciprocal (for the level's derivatives).
+struct SamplePoint {
+  int32_t scaled_u, scaled_v;
+  int32_t u, v;
+  SpanReciprocal r;
+};
+
+// Scaled units to Q16.16 texels of a side of 2^bits: times 2^(bits − uv_shift). Repeat keeps the result modulo
+// 2^32 (2^16 texels, which every side divides, so the texel it names is exact); clamp saturates it at ±2^30 texel
+// units, beyond any texture's edge.
+FIXEL_INLINE int32_t to_texels(int32_t scaled, int side_bits, const TextureSampler& t) {
+  const int up = side_bits - t.uv_shift;
+  const int64_t v = up >= 0 ? int64_t{scaled} * (int64_t{1} << up) : int64_t{scaled} >> -up;
+  if (t.clamp) {
+    constexpr int64_t edge = int64_t{1} << 30;
+    return int32_t(v > edge ? edge : v < -edge ? -edge : v);
+  }
+  return int32_t(uint32_t(uint64_t(v)));
+}
+
+FIXEL_INLINE SamplePoint sample_point(const TextureSampler& t, uint32_t s, uint32_t a, uint32_t b) {
+  const SpanReciprocal r = reciprocal_of_s(s);
+  const int32_t su = divide_by_s(int32_t(a), r), sv = divide_by_s(int32_t(b), r);
+  return {su, sv, to_texels(su, t.view->width_bits(0), t), to_texels(sv, t.view->height_bits(0), t), r};
+}
+
+// Where a level's texels are and how its indices wrap: repeat masks to the side (then the bounds hold already),
+// clamp keeps every bit and bounds the index to the edge texels.
+struct LevelAddress {
+  const uint8_t* texels;
+  int level, width_bits;
+  int32_t u_mask, v_mask, u_max, v_max;
+};
+FIXEL_INLINE LevelAddress level_address(const TextureSampler& t, int level) {
+  const int wb = t.view->width_bits(level), hb = t.view->height_bits(level);
+  const int32_t u_max = (int32_t{1} << wb) - 1, v_max = (int32_t{1} << hb) - 1;
+  return {t.view->levels[level], level, wb, t.clamp ? -1 : u_max, t.clamp ? -1 : v_max, u_max, v_max};
+}
+FIXEL_INLINE int32_t address(int32_t i, int32_t mask, int32_t max) {
+  i &= mask;
+  return i < 0 ? 0 : i > max ? max : i;
+}
+
+// The level for a segment: ρ, the largest step in level-0 texels per pixel, across the screen from the segment's
+// chord (du, dv) and down from the exact derivative at its first point, ∂u/∂y = (∂A/∂y − u·∂s/∂y) / s (A = u·s,
+// scaled), is the max-of-components bound OpenGL allows for its ρ; the level is log2 ρ rounded to nearest:
+// floor(log2(ρ·√2)).
+FIXEL_INLINE int segment_level(const TextureSampler& t, const SamplePoint& p, int32_t du, int32_t dv,
+                               const int32_t* row_gradient) {
+  const int32_t ds_over_s = divide_by_s(row_gradient[0], p.r);  // (∂s/∂y) / s in Q.31, saturated
+  auto down = [&](int32_t dA, int32_t scaled, int side_bits) {
+    const int64_t d = int64_t{divide_by_s(dA, p.r)} - ((int64_t{scaled} * ds_over_s) >> 31);  // below 2^32
+    const int up = side_bits - t.uv_shift;
+    const int64_t texels = up >= 0 ? d * (int64_t{1} << up) : d >> -up;  // below 2^43
+    return texels < 0 ? uint64_t(-texels) : uint64_t(texels);
+  };
+  uint64_t rho = down(row_gradient[1], p.scaled_u, t.view->width_bits(0));
+  const uint64_t dvy = down(row_gradient[2], p.scaled_v, t.view->height_bits(0));
+  const uint64_t dux = du < 0 ? uint64_t(-int64_t{du}) : uint64_t(du), dvx = dv < 0 ? uint64_t(-int64_t{dv}) : uint64_t(dv);
+  rho = rho > dvy ? rho : dvy;
+  rho = rho > dux ? rho : dux;
+  rho = rho > dvx ? rho : dvx;
+  const int bits = 64 - std::countl_zero((rho * 46341u) >> 15);  // ρ·√2 (46341 / 2^15), in Q16.16 texels
+  const int level = bits - 17;
+  return level < 0 ? 0 : level >= t.level_count ? t.level_count - 1 : level;
+}
+
+// A texel's channels with 8 fraction bits (0..65280): 8-bit values · 256, 565 widened by bit replication first.
+struct TexelValue {
+  uint32_t r, g, b;
+};
+FIXEL_INLINE TexelValue fetch(const LevelAddress& a, bool rgb565, int32_t i, int32_t j) {
+  const uint32_t index = (uint32_t(j) << a.width_bits) | uint32_t(i);
+  if (rgb565) {
+    const uint8_t* p = a.texels + 2 * index;
+    const uint32_t w = uint32_t{p[0]} | uint32_t{p[1]} << 8;
+    const uint32_t r = w >> 11, g = (w >> 5) & 63, b = w & 31;
+    return {(r << 3 | r >> 2) << 8, (g << 2 | g >> 4) << 8, (b << 3 | b >> 2) << 8};
+  }
+  const uint8_t* p = a.texels + 3 * index;
+  return {uint32_t{p[0]} << 8, uint32_t{p[1]} << 8, uint32_t{p[2]} << 8};
+}
+
+template <Texel Filter>
+FIXEL_INLINE TexelValue sample(const LevelAddress& a, bool rgb565, int32_t u, int32_t v) {
+  if constexpr (Filter == Texel::nearest) {
+    return fetch(a, rgb565, address(u >> (16 + a.level), a.u_mask, a.u_max),
+                 address(v >> (16 + a.level), a.v_mask, a.v_max));
+  } else {  // from the texel centres: half a texel back, then the four around the point
+    const auto x = int32_t(uint32_t(u >> a.level) - 32768u), y = int32_t(uint32_t(v >> a.level) - 32768u);
+    const uint32_t fx = uint32_t(x >> 8) & 255, fy = uint32_t(y >> 8) & 255;
+    const int32_t i0 = address(x >> 16, a.u_mask, a.u_max), i1 = address((x >> 16) + 1, a.u_mask, a.u_max);
+    const int32_t j0 = address(y >> 16, a.v_mask, a.v_max), j1 = address((y >> 16) + 1, a.v_mask, a.v_max);
+    const TexelValue t00 = fetch(a, rgb565, i0, j0), t10 = fetch(a, rgb565, i1, j0);
+    const TexelValue t01 = fetch(a, rgb565, i0, j1), t11 = fetch(a, rgb565, i1, j1);
+    auto blend = [&](uint32_t c00, uint32_t c10, uint32_t c01, uint32_t c11) {  // each 8-bit · 256: below 2^32
+      const uint32_t top = (c00 >> 8) * (256 - fx) + (c10 >> 8) * fx, bottom = (c01 >> 8) * (256 - fx) + (c11 >> 8) * fx;
+      return (top * (256 - fy) + bottom * fy) >> 8;
+    };
+    return {blend(t00.r, t10.r, t01.r, t11.r), blend(t00.g, t10.g, t01.g, t11.g), blend(t00.b, t10.b, t01.b, t11.b)};
+  }
+}
+
+// c · texel / 255 for a Q.20 level c: the texel as a factor c16 · (2^32 − 1) / 65280 (exact at 0 and 65280, within
+// one unit elsewhere), one 32 × 32 → 64-bit multiply.
+FIXEL_INLINE uint32_t modulate(uint32_t level, uint32_t texel) {
+  const uint32_t factor = texel * 65793u + (texel >> 8);
+  return uint32_t((uint64_t{level} * factor) >> 32);
+}
+// texel / 255 in Q1.30 (2^30 / 65280 = 16448.25 per unit), for Phong's tint.
+FIXEL_INLINE q30 tint_of(uint32_t texel) { return q30::from_raw(int32_t(texel * 16448u + (texel >> 2))); }
+
+// One span loop per shading mode and filter, as the untextured ones: flat holds the triangle's colour, Gouraud steps
+// its colour, Phong lights each pixel with the texel as its tint; each multiplies by the texel. Values after s: the
+// colours (Gouraud: 3; Phong: N·s and p/w, 5), then u·near/w and v·near/w.
+template <PixelFormat F, bool Dither, Shading Mode, Texel Filter>
+struct TexturedSpan {
+  static constexpr int color_count = Mode == Shading::gouraud ? 3 : Mode == Shading::phong ? 5 : 0;
+  static constexpr int attribute_count = color_count + 2;
+  static constexpr bool phong_layout = Mode == Shading::phong;
+  static constexpr bool row_gradients = true;
+  static constexpr uint32_t start_bias(int) { return 0; }
+
+  FIXEL_INLINE static void fill(uint8_t* crow, uint16_t* zrow, int32_t x0, int32_t x1, int32_t row,
+                                const uint32_t* start, const uint32_t* step, const SpanConstants& k,
+                                TriangleCounts& counts) {
+    const TextureSampler& tex = *k.texture;
+    const DepthParams& depth = *k.depth;
+    const bool rgb565 = tex.view->format() == TexelFormat::rgb565;
+    uint32_t s = start[0], a[color_count + 1], da[color_count + 1];
+    const uint32_t ds = step[0];
+    FIXEL_UNROLL
+    for (int i = 0; i < color_count; ++i) {
+      a[i] = start[1 + i];
+      da[i] = step[1 + i];
+    }
+    uint32_t ua = start[1 + color_count], va = start[2 + color_count];
+    const uint32_t dua = step[1 + color_count], dva = step[2 + color_count];
+    counts.tested += uint32_t(x1 - x0);
+    SamplePoint at = sample_point(tex, s, ua, va);
+    for (int32_t x = x0; x < x1;) {
+      // The next point: 16 pixels on, or the span's last pixel, which then ends this segment.
+      const bool last = x1 - 1 - x <= segment_pixels;
+      const int32_t d = last ? x1 - 1 - x : segment_pixels;
+      ua += uint32_t(d) * dua;
+      va += uint32_t(d) * dva;
+      const SamplePoint next = d > 0 ? sample_point(tex, s + uint32_t(d) * ds, ua, va) : at;
+      const int32_t du = step_over(next.u - at.u, d), dv = step_over(next.v - at.v, d);
+      const int level = tex.level_count > 1 ? segment_level(tex, at, du, dv, k.row_gradient) : 0;
+      const LevelAddress address_of = level_address(tex, level);
+      int32_t u = at.u, v = at.v;
+      for (const int32_t end = last ? x1 : x + d; x < end; ++x, s += ds, u += du, v += dv) {
+        if (s >= depth.s_far) {
+          const uint32_t code = depth_code(depth, s);
+          if (code < zrow[x]) {
+            zrow[x] = static_cast<uint16_t>(code);
+            put(crow, x, row, a, k, sample<Filter>(address_of, rgb565, u, v), s);
+          } else {
+            ++counts.rejected;
+          }
+        } else {
+          ++counts.rejected;
+        }
+        FIXEL_UNROLL
+        for (int i = 0; i < color_count; ++i) a[i] += da[i];
+      }
+      at = next;
+    }
+  }
+
+  // (next − at) / d per pixel, from a reciprocal of d in Q.24 (exact for d = 16; within 2^-24 of a step otherwise);
+  // the difference modulo 2^32, as repeat keeps the coordinates.
+  FIXEL_INLINE static int32_t step_over(int32_t difference, int32_t d) {
+    constexpr uint32_t inverse[segment_pixels + 1] = {0,        16777216, 8388608, 5592405, 4194304, 3355443,
+                                                      2796203,  2396745,  2097152, 1864135, 1677722, 1525201,
+                                                      1398101,  1290555,  1198373, 1118481, 1048576};
+    return int32_t((int64_t{difference} * inverse[d]) >> 24);
+  }
+
+  FIXEL_INLINE static void put(uint8_t* crow, int32_t x, int32_t row, const uint32_t* a, const SpanConstants& k,
+                               const TexelValue& t, uint32_t s) {
+    if constexpr (Mode == Shading::phong) {
+      const Rgb tint{tint_of(t.r), tint_of(t.g), tint_of(t.b)};
+      store_lit<F, Dither>(crow, x, row, phong_lit(*k.shade, a, s, &tint));
+    } else {
+      const uint32_t o = Rounding<Dither>::at_pixel(x, row) + half_level * !Dither;
+      uint32_t c[3];
+      FIXEL_UNROLL
+      for (int i = 0; i < 3; ++i) c[i] = Mode == Shading::gouraud ? a[i] : uint32_t(k.flat[i]);
+      store_pixel<F>(crow, x, (modulate(c[0], t.r) + o) >> color_fraction_bits,
+                     (modulate(c[1], t.g) + o) >> color_fraction_bits, (modulate(c[2], t.b) + o) >> color_fraction_bits);
+    }
+  }
+};
+
 // Value i of a vertex for the span loop: s, then the attributes the span interpolates. Phong's p/w sit in the
 // vertex's clip x and y, its colours after its N·s (raster.h's FrameVertex).
 template <class Span>
 FIXEL_INLINE int64_t vertex_value(const FrameVertex* v, int i) {
   if (i == 0) return v->screen.s;
-  if constexpr (Span::attribute_count >= 5) {
+  if constexpr (Span::phong_layout) {
     if (i == 4) return v->v.clip.x.raw;
     if (i == 5) return v->v.clip.y.raw;
     if (i > 5) return v->v.attr[i - 3];
@@ -349,6 +588,7 @@ struct WidePlanes {
     FIXEL_UNROLL
     for (int i = 0; i < n; ++i) column[i] += row_step[i];
   }
+  int32_t row_gradient(int i) const { return saturate32(round_shift(int64_t(row_step[i]), 8)); }
 };
 
 template <class Span>
@@ -435,13 +675,14 @@ struct SmallPlanes {
     FIXEL_UNROLL
     for (int i = 0; i < n; ++i) value[i] += row_step[i];
   }
+  int32_t row_gradient(int i) const { return int32_t(row_step[i]); }
 };
 
 template <class Span>
 FIXEL_INLINE bool SmallPlanes<Span>::fits(const SortedTriangle& t) {
   auto small = [](narrow_int e) { return e > -edge_limit && e < edge_limit; };
   if (!small(t.e1x) || !small(t.e2x) || !small(t.e2y) || !small(narrow_int{t.c.x} - t.b.x)) return false;
-  if constexpr (Span::attribute_count >= 5)  // Phong: p/w (attributes 4 and 5 here) may differ by 2^32
+  if constexpr (Span::phong_layout)  // Phong: p/w (attributes 4 and 5 here) may differ by 2^32
     for (int i = 4; i <= 5; ++i) {
       const int64_t va = vertex_value<Span>(t.va, i), vb = vertex_value<Span>(t.vb, i);
       const int64_t vc = vertex_value<Span>(t.vc, i);
@@ -544,6 +785,15 @@ FIXEL_INLINE void walk_rows(const SortedTriangle& t, int32_t row_begin, int32_t 
     (long_edge_left ? left : right).start(t.a, t.c, row_begin);
     (long_edge_left ? right : left).start(row_begin < mid_row ? t.a : t.b, row_begin < mid_row ? t.b : t.c, row_begin);
   }
+  // A textured span's level needs s and the texture coordinates' change per row (the last two values).
+  int32_t row_gradient[3] = {};
+  SpanConstants span_constants = constants;
+  if constexpr (Span::row_gradients) {
+    row_gradient[0] = planes.row_gradient(0);
+    row_gradient[1] = planes.row_gradient(n - 2);
+    row_gradient[2] = planes.row_gradient(n - 1);
+    span_constants.row_gradient = row_gradient;
+  }
   const int32_t width = band.color.width;
   const int32_t stride = band.color.stride;
   uint8_t* crow = band.color.pixels + (row_begin - band.y_begin) * stride;
@@ -567,7 +817,7 @@ FIXEL_INLINE void walk_rows(const SortedTriangle& t, int32_t row_begin, int32_t 
       if (x0 < x1) {
         uint32_t start[n];
         planes.span_start(x0, start);
-        Span::fill(crow, zrow, x0, x1, row, start, planes.step, constants, counts);
+        Span::fill(crow, zrow, x0, x1, row, start, planes.step, span_constants, counts);
       }
       planes.next_row();
       crow += stride;
@@ -607,7 +857,7 @@ FIXEL_SCALAR bool rasterize(const FrameVertex* const in[3], const int32_t flat[3
   t.e1x = narrow_int{t.b.x} - t.a.x, t.e1y = narrow_int{t.b.y} - t.a.y;
   t.e2x = narrow_int{t.c.x} - t.a.x, t.e2y = narrow_int{t.c.y} - t.a.y;
 
-  const SpanConstants constants{&st.depth, flat, st.shade};
+  const SpanConstants constants{&st.depth, flat, st.shade, &st.texture, nullptr};
   TriangleCounts counts;
   // One form of the walk serves both: a form of its own for a walk that is saved cost the Cortex-M4 79 KB of
   // flash for no fewer instructions (measured), and the 64-bit cores keep no walks (raster.h).
@@ -623,9 +873,21 @@ FIXEL_SCALAR bool rasterize(const FrameVertex* const in[3], const int32_t flat[3
   return saved;
 }
 
+template <PixelFormat F, bool Dither, Texel Filter>
+TriangleRasterizer textured(Shading shading) {
+  switch (shading) {
+    case Shading::flat: return &rasterize<TexturedSpan<F, Dither, Shading::flat, Filter>>;
+    case Shading::gouraud: return &rasterize<TexturedSpan<F, Dither, Shading::gouraud, Filter>>;
+    case Shading::phong: return &rasterize<TexturedSpan<F, Dither, Shading::phong, Filter>>;
+  }
+  return nullptr;
+}
+
 template <PixelFormat F, bool Dither>
-TriangleRasterizer for_format(Shading shading, bool vertex_colors) {
+TriangleRasterizer for_format(Shading shading, bool vertex_colors, Texel texel) {
   if constexpr (pixel_format_compiled(F)) {
+    if (texel == Texel::nearest) return textured<F, Dither, Texel::nearest>(shading);
+    if (texel == Texel::bilinear) return textured<F, Dither, Texel::bilinear>(shading);
     switch (shading) {
       case Shading::flat: return &rasterize<ColorSpan<F, Dither, false>>;
       case Shading::gouraud: return &rasterize<ColorSpan<F, Dither, true>>;
@@ -637,15 +899,15 @@ TriangleRasterizer for_format(Shading shading, bool vertex_colors) {
 }
 
 template <bool Dither>
-TriangleRasterizer for_dither(Shading shading, PixelFormat format, bool vertex_colors) {
+TriangleRasterizer for_dither(Shading shading, PixelFormat format, bool vertex_colors, Texel texel) {
   switch (format) {
-    case PixelFormat::rgb565: return for_format<PixelFormat::rgb565, Dither>(shading, vertex_colors);
-    case PixelFormat::rgb565_be: return for_format<PixelFormat::rgb565_be, Dither>(shading, vertex_colors);
-    case PixelFormat::bgr565: return for_format<PixelFormat::bgr565, Dither>(shading, vertex_colors);
-    case PixelFormat::rgb888: return for_format<PixelFormat::rgb888, false>(shading, vertex_colors);
-    case PixelFormat::bgr888: return for_format<PixelFormat::bgr888, false>(shading, vertex_colors);
-    case PixelFormat::xrgb8888: return for_format<PixelFormat::xrgb8888, false>(shading, vertex_colors);
-    case PixelFormat::xbgr8888: return for_format<PixelFormat::xbgr8888, false>(shading, vertex_colors);
+    case PixelFormat::rgb565: return for_format<PixelFormat::rgb565, Dither>(shading, vertex_colors, texel);
+    case PixelFormat::rgb565_be: return for_format<PixelFormat::rgb565_be, Dither>(shading, vertex_colors, texel);
+    case PixelFormat::bgr565: return for_format<PixelFormat::bgr565, Dither>(shading, vertex_colors, texel);
+    case PixelFormat::rgb888: return for_format<PixelFormat::rgb888, false>(shading, vertex_colors, texel);
+    case PixelFormat::bgr888: return for_format<PixelFormat::bgr888, false>(shading, vertex_colors, texel);
+    case PixelFormat::xrgb8888: return for_format<PixelFormat::xrgb8888, false>(shading, vertex_colors, texel);
+    case PixelFormat::xbgr8888: return for_format<PixelFormat::xbgr8888, false>(shading, vertex_colors, texel);
   }
   return nullptr;
 }
@@ -657,9 +919,11 @@ int32_t dither_offset(int32_t x, int32_t y) {
   return ((2 * bayer4[y & 3][x & 3] + 1) << (color_fraction_bits - 5)) - half_level;
 }
 
-TriangleRasterizer select_rasterizer(Shading shading, PixelFormat format, bool dither, bool vertex_colors) {
+TriangleRasterizer select_rasterizer(Shading shading, PixelFormat format, bool dither, bool vertex_colors,
+                                     Texel texel) {
   // Dithering applies only when reducing to 565; 8-bit channels are rounded.
-  return dither ? for_dither<true>(shading, format, vertex_colors) : for_dither<false>(shading, format, vertex_colors);
+  return dither ? for_dither<true>(shading, format, vertex_colors, texel)
+                : for_dither<false>(shading, format, vertex_colors, texel);
 }
 
 }  // namespace fixel

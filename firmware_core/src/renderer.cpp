@@ -22,19 +22,16 @@ static_assert(sizeof(Renderer::Triangle) == triangle_record_bytes, "renderer.h's
 
 namespace {
 
+constexpr uint32_t clipped_vertex = 0xFFFFFFFFu;  // a vertex made by clipping, which has no mesh index
 constexpr uint16_t vertex_lit = 1u << 0;          // Gouraud colour computed
 constexpr uint16_t vertex_projected = 1u << 1;    // screen position valid
 constexpr uint16_t vertex_transformed = 1u << 2;  // eye and clip position, outcode valid
-constexpr uint16_t vertex_phong = 1u << 3;        // Phong's attributes rewritten for the rasterizer (project_phong)
+constexpr uint16_t vertex_rewritten = 1u << 3;    // attributes rewritten for the rasterizer (project_attributes)
 
-
-int attribute_count(Shading s, bool colors) {
-  switch (s) {
-    case Shading::flat: return 0;
-    case Shading::gouraud: return 3;
-    case Shading::phong: return colors ? 6 : 3;
-  }
-  return 0;
+// The attributes a vertex carries (raster.h's FrameVertex): the shading's, then a textured draw's (s, t).
+int attribute_count(Shading s, bool colors, bool textured) {
+  const int shading = s == Shading::flat ? 0 : s == Shading::gouraud || textured || !colors ? 3 : 6;
+  return shading + (textured ? 2 : 0);
 }
 
 // A vertex's eye position, which its clip position holds: x and y, and z = −w.
@@ -62,6 +59,7 @@ const char* status_text(Status s) {
     case Status::not_in_frame: return "call out of frame order";
     case Status::too_many_draws: return "too many draws in one frame";
     case Status::scratch_full: return "scratch memory full";
+    case Status::bad_texture: return "textured draw of a mesh without texture coordinates";
   }
   return "unknown status";
 }
@@ -187,11 +185,34 @@ void Renderer::light_vertex(const Draw& d, FrameVertex& fv, uint32_t i) const {
     fv.v.attr[0] = normal.x.raw;
     fv.v.attr[1] = normal.y.raw;
     fv.v.attr[2] = normal.z.raw;
-    if (d.mesh.colors)
+    if (d.mesh.colors && d.uv_slot < 0)  // a texture takes the vertex colour's place
       for (int c = 0; c < 3; ++c)  // c / 255 in Q1.30, interpolated in screen space like Gouraud colours
         fv.v.attr[3 + c] = saturate32(round_div(int64_t{d.mesh.colors[4 * size_t{i} + size_t(c)]} << 30, 255));
   }
   fv.flags |= vertex_lit;
+}
+
+// A mesh vertex's texture coordinates as a frame vertex carries them in clip space: scaled by 2^uv_shift (raster.h).
+// Read only where a vertex is clipped or projected for the rasterizer, not with every transform.
+void Renderer::load_uv(const Draw& d, ClipVertex& v, uint32_t mesh_index) const {
+  for (int c = 0; c < 2; ++c)
+    v.attr[d.uv_slot + c] = d.mesh.uvs[2 * size_t{mesh_index} + size_t(c)] * (int32_t{1} << d.raster.texture.uv_shift);
+}
+
+// A texture's (s, t)·near/w, linear in screen space (raster.h), from the mesh's coordinates (mesh vertices) or the
+// clipped ones.
+void Renderer::project_uv(const Draw& d, FrameVertex& fv, uint32_t mesh_index) const {
+  if (mesh_index != clipped_vertex) load_uv(d, fv.v, mesh_index);
+  for (int c = d.uv_slot; c < d.uv_slot + 2; ++c)
+    fv.v.attr[c] = saturate32(round_shift(int64_t{fv.v.attr[c]} * fv.screen.s, 31));
+}
+
+// What the rasterizer interpolates in screen space, from a projected vertex's attributes: Phong's N·s and p/w, a
+// texture's coordinates. Inlined: a call per vertex for the two tests cost Phong 9 k instructions a frame (x86-64).
+[[gnu::always_inline]] inline void Renderer::project_attributes(const Draw& d, FrameVertex& fv,
+                                                                uint32_t mesh_index) const {
+  if (d.uv_slot >= 0) project_uv(d, fv, mesh_index);
+  if (d.shading == Shading::phong) project_phong(fv);
 }
 
 void Renderer::project_phong(FrameVertex& fv) const {
@@ -284,7 +305,17 @@ Renderer::Draw& Renderer::start_draw(const MeshView& mesh, const Affine& mv, con
   d.shade = make_shade_context(setup_.lights, setup_.light_count, view_, material, setup_.camera.near);
   d.raster.depth = depth_;
   d.raster.shade = shading == Shading::phong ? &d.shade : nullptr;
-  d.rasterizer = select_rasterizer(shading, config_.format, setup_.dither, mesh.colors != nullptr);
+  const Texturing& tex = material.texture;
+  d.uv_slot = tex.texture == nullptr ? -1 : shading == Shading::flat ? 0 : 3;
+  d.rewrites = tex.texture != nullptr || shading == Shading::phong;
+  Texel texel = Texel::none;
+  if (tex.texture != nullptr) {
+    // The most that keeps every |s|, |t| · 2^uv_shift below 2^30 (raster.h).
+    d.raster.texture = {tex.texture, tex.mipmaps ? tex.texture->level_count() : 1,
+                        mesh.uv_bits > 30 ? 0 : 30 - mesh.uv_bits, tex.wrap == TextureWrap::clamp};
+    texel = tex.filter == TextureFilter::nearest ? Texel::nearest : Texel::bilinear;
+  }
+  d.rasterizer = select_rasterizer(shading, config_.format, setup_.dither, mesh.colors != nullptr, texel);
   return d;
 }
 
@@ -344,14 +375,18 @@ void Renderer::flat_color(const Draw& d, const FrameVertex* const tv[3], const u
 // A triangle crossing the near plane or the guard band, clipped to a polygon (out: room for max_clip_vertices):
 // its vertex count, or 0 when nothing is left. A corner the clip stage kept is where the triangle's own vertex is,
 // from its Q31.32 eye position.
-int Renderer::clip_polygon(const Draw& d, const FrameVertex* const tv[3], uint16_t planes, FrameVertex* out,
-                           FrameStats& stats) const {
+int Renderer::clip_polygon(const Draw& d, const FrameVertex* const tv[3], const uint32_t idx[3], uint16_t planes,
+                           FrameVertex* out, FrameStats& stats) const {
   ++stats.clipped;
-  const ClipVertex in[3] = {tv[0]->v, tv[1]->v, tv[2]->v};
+  ClipVertex in[3] = {tv[0]->v, tv[1]->v, tv[2]->v};
+  if (d.uv_slot >= 0)
+    for (int k = 0; k < 3; ++k) load_uv(d, in[k], idx[k]);
   ClippedVertex clipped[max_clip_vertices];
-  // Gouraud's colours (attributes 0-2) and Phong's vertex colours (3-5) are linear in screen space.
-  const uint16_t screen_linear = d.shading == Shading::gouraud ? 0x7 : d.shading == Shading::phong ? 0x38 : 0;
-  const int attrs = attribute_count(d.shading, d.mesh.colors != nullptr);
+  // Gouraud's colours (attributes 0-2) and Phong's vertex colours (3-5) are linear in screen space; texture
+  // coordinates in clip space.
+  const bool phong_colors = d.shading == Shading::phong && d.mesh.colors != nullptr && d.uv_slot < 0;
+  const uint16_t screen_linear = d.shading == Shading::gouraud ? 0x7 : phong_colors ? 0x38 : 0;
+  const int attrs = attribute_count(d.shading, d.mesh.colors != nullptr, d.uv_slot >= 0);
   const int n = clip_triangle(in, clipped, planes, projection_, guard_, attrs, screen_linear);
   if (n < 3) {
     ++stats.rejected_frustum;
@@ -410,10 +445,10 @@ class Renderer::StoredGeometry {
     return fits ? Status::ok : Status::scratch_full;
   }
   // The polygon's vertices are added to the frame, its pieces recorded.
-  Status clipped(const Draw& d, const FrameVertex* const tv[3], const uint32_t[3], uint16_t planes,
+  Status clipped(const Draw& d, const FrameVertex* const tv[3], const uint32_t idx[3], uint16_t planes,
                  const int32_t flat[3]) {
     FrameVertex polygon[max_clip_vertices];
-    const int n = r_.clip_polygon(d, tv, planes, polygon, r_.stats_);
+    const int n = r_.clip_polygon(d, tv, idx, planes, polygon, r_.stats_);
     if (n == 0) return Status::ok;
     if (r_.free_bytes() <
         size_t(n) * sizeof(FrameVertex) + size_t(n - 2) * (sizeof(Triangle) + binning_bytes_per_triangle))
@@ -623,12 +658,12 @@ class Renderer::StreamedGeometry {
     const int32_t last = last_row < band_.y_end ? band_index_ : int32_t(r_.band_divisor_.floor(uint32_t(last_row)));
     if (last < c.last_band) c.last_band = uint16_t(last);
   }
-  Status triangle(const Draw& d, FrameVertex* const tv[3], const uint32_t[3], const int32_t flat[3]) {
-    if (d.shading == Shading::phong)
+  Status triangle(const Draw& d, FrameVertex* const tv[3], const uint32_t idx[3], const int32_t flat[3]) {
+    if (d.rewrites)
       for (int k = 0; k < 3; ++k)
-        if ((tv[k]->flags & vertex_phong) == 0) {
-          r_.project_phong(*tv[k]);
-          tv[k]->flags |= vertex_phong;
+        if ((tv[k]->flags & vertex_rewritten) == 0) {
+          r_.project_attributes(d, *tv[k], idx[k]);
+          tv[k]->flags |= vertex_rewritten;
         }
     const FrameVertex* const v[3] = {tv[0], tv[1], tv[2]};
     d.rasterizer(v, flat, d.raster, band_, w_.counters, nullptr, nullptr);
@@ -639,18 +674,18 @@ class Renderer::StreamedGeometry {
     narrowing_ = false;  // the polygon's rows are not the triangle's
     FrameVertex raw[3];
     const FrameVertex* in[3] = {tv[0], tv[1], tv[2]};
-    if (d.shading == Shading::phong)
+    if (d.rewrites)
       for (int k = 0; k < 3; ++k)
-        if ((tv[k]->flags & vertex_phong) != 0) {
+        if ((tv[k]->flags & vertex_rewritten) != 0) {
           r_.transform_vertex<true>(d, raw[k], idx[k], w_.geometry);
-          r_.light_vertex(d, raw[k], idx[k]);
+          if (d.shading != Shading::flat) r_.light_vertex(d, raw[k], idx[k]);
           in[k] = &raw[k];
         }
     FrameVertex polygon[max_clip_vertices];
-    const int n = r_.clip_polygon(d, in, planes, polygon, counts());
+    const int n = r_.clip_polygon(d, in, idx, planes, polygon, counts());
     if (n == 0) return Status::ok;
-    if (d.shading == Shading::phong)
-      for (int k = 0; k < n; ++k) r_.project_phong(polygon[k]);
+    if (d.rewrites)
+      for (int k = 0; k < n; ++k) r_.project_attributes(d, polygon[k], clipped_vertex);
     r_.emit_fan(d, polygon, n, counts(), [&](int k) {
       const FrameVertex* const v[3] = {&polygon[0], &polygon[k], &polygon[k + 1]};
       d.rasterizer(v, flat, d.raster, band_, w_.counters, nullptr, nullptr);
@@ -769,6 +804,7 @@ Status Renderer::draw(const MeshView& mesh, const Affine& model, const Material&
                       Culling culling) {
   if (!in_frame_) return Status::not_in_frame;
   if (draw_count_ == max_draws_per_frame) return Status::too_many_draws;
+  if (material.texture.texture != nullptr && mesh.uvs == nullptr) return Status::bad_texture;
   const MeshHeader& h = *mesh.header;
   stats_.triangles_submitted += h.triangle_count;
   const Affine mv = model_view(view_, model);
@@ -793,11 +829,15 @@ Status Renderer::draw(const MeshView& mesh, const Affine& model, const Material&
   // One loop per index width (mesh.index() would test the width at every index) and per need of clipping.
   StoredGeometry g(*this, d);
   const Status status = mesh.indices32 ? cluster_stage(d, mesh.indices32, g) : cluster_stage(d, mesh.indices16, g);
-  if (shading == Shading::phong)
-    for (uint32_t i = d.base; i < vertex_count_; ++i) {
-      FrameVertex& v = vertices()[i];
-      if ((v.flags & (vertex_projected | vertex_lit)) == (vertex_projected | vertex_lit)) project_phong(v);
-    }
+  // Every vertex a kept triangle may use: projected, and lit unless the shading is per face.
+  const uint16_t used = shading == Shading::flat ? vertex_projected : vertex_projected | vertex_lit;
+  if (d.rewrites) {
+    FrameVertex* const v = vertices() + d.base;
+    for (uint32_t i = 0; i < h.vertex_count; ++i)
+      if ((v[i].flags & used) == used) project_attributes(d, v[i], i);
+    for (uint32_t i = h.vertex_count; i < vertex_count_ - d.base; ++i)  // clipping's, after the mesh's
+      if ((v[i].flags & used) == used) project_attributes(d, v[i], clipped_vertex);
+  }
   return status;
 }
 

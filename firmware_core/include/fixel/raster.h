@@ -39,6 +39,7 @@
 #include "fixel/depth.h"
 #include "fixel/shade.h"
 #include "fixel/target.h"
+#include "fixel/texture.h"
 #include "fixel/transform.h"
 
 namespace fixel {
@@ -59,6 +60,9 @@ enum class Shading : uint8_t { flat, gouraud, phong };
 //   gouraud  colour levels in Q.20 in 0..2 (once lit)
 //   phong    unit normal (Q1.30) in 0..2, vertex colour (Q1.30, 0..1) in 3..5; before rasterization the renderer
 //            rewrites the normal as N·s and the clip x and y, no longer needed, as p/w (Q11.20).
+// A textured draw adds its texture coordinates after these (flat at 0, Gouraud and Phong at 3; textured Phong has no
+// vertex colours): (s, t) · 2^uv_shift in Q16.16 (TextureSampler), linear in clip space, rewritten before
+// rasterization as (s, t) · 2^uv_shift · near/w (times s in Q1.31), which is linear in screen space.
 // 52 bytes.
 struct FrameVertex {
   ClipVertex v;
@@ -74,10 +78,21 @@ struct BandBuffers {
   int32_t y_begin, y_end;
 };
 
+// A textured draw's sampling (texture.h's rules). Texture coordinates reach the rasterizer scaled by 2^uv_shift, the
+// most that keeps every vertex's |s|, |t| below 2^30 (raw Q16.16): divided by the interpolated near/w they keep 30
+// bits wherever they are sampled.
+struct TextureSampler {
+  const TextureView* view = nullptr;
+  int level_count = 1;  // the texture's levels, or 1 without mipmaps
+  int uv_shift = 0;
+  bool clamp = false;   // TextureWrap::clamp, else repeat
+};
+
 // What is fixed while a draw's triangles rasterize.
 struct RasterState {
   DepthParams depth;
   const ShadeContext* shade = nullptr;  // Phong
+  TextureSampler texture;               // textured draws
 };
 
 struct RasterCounters {
@@ -117,8 +132,12 @@ using TriangleRasterizer = bool (*)(const FrameVertex* const v[3], const int32_t
                                     const RasterState& state, const BandBuffers& band, RasterCounters& counters,
                                     const WalkState* from, WalkState* to);
 
-// The rasterizer specialized for a shading mode, pixel format, dithering and (Phong) vertex colours.
-TriangleRasterizer select_rasterizer(Shading shading, PixelFormat format, bool dither, bool vertex_colors);
+// How a rasterizer colours a pixel: from the shading alone, or modulated by a texture sampled one way or the other.
+enum class Texel : uint8_t { none, nearest, bilinear };
+
+// The rasterizer specialized for a shading mode, pixel format, dithering, (Phong) vertex colours and texture filter.
+TriangleRasterizer select_rasterizer(Shading shading, PixelFormat format, bool dither, bool vertex_colors,
+                                     Texel texel = Texel::none);
 
 // 4×4 ordered dither threshold minus one half, in Q.20 levels: added to a colour before truncation.
 int32_t dither_offset(int32_t x, int32_t y);

@@ -38,6 +38,7 @@ enum class Status : uint8_t {
   not_in_frame,   // draw() or end_frame() without begin_frame(), or begin_frame() twice
   too_many_draws, // more than max_draws_per_frame draw() calls in one frame
   scratch_full,   // the frame's geometry does not fit the scratch memory; see scratch_bytes()
+  bad_texture,    // a textured material on a mesh without texture coordinates
 };
 const char* status_text(Status s);
 
@@ -211,6 +212,8 @@ class Renderer {
     ShadeContext shade;
     RasterState raster;
     TriangleRasterizer rasterizer;
+    int uv_slot;    // the first of the texture coordinates' two attributes, −1 untextured
+    bool rewrites;  // attributes rewritten once projected (project_attributes): Phong, textures
   };
   // Where the triangle stage gets its vertices and puts its triangles (renderer.cpp): the frame's records, or a
   // band there and then.
@@ -233,10 +236,13 @@ class Renderer {
   Status triangle_stage(const Draw& d, const Index* indices, uint32_t first, uint32_t end, Geometry& g) const;
   void light_vertex(const Draw& d, FrameVertex& v, uint32_t mesh_index) const;
   void flat_color(const Draw& d, const FrameVertex* const tv[3], const uint32_t idx[3], int32_t flat[3]) const;
-  int clip_polygon(const Draw& d, const FrameVertex* const tv[3], uint16_t planes, FrameVertex* out,
+  int clip_polygon(const Draw& d, const FrameVertex* const tv[3], const uint32_t idx[3], uint16_t planes, FrameVertex* out,
                    FrameStats& stats) const;
   template <class Emit>
   bool emit_fan(const Draw& d, const FrameVertex* polygon, int n, FrameStats& stats, Emit emit) const;
+  void load_uv(const Draw& d, ClipVertex& v, uint32_t mesh_index) const;
+  void project_uv(const Draw& d, FrameVertex& v, uint32_t mesh_index) const;
+  void project_attributes(const Draw& d, FrameVertex& v, uint32_t mesh_index) const;
   void project_phong(FrameVertex& v) const;
   bool add_triangle(uint32_t i0, uint32_t i1, uint32_t i2, const int32_t flat[3]);
   void bin_range(Triangle& t);
