@@ -1,12 +1,10 @@
 // SPDX-License-Identifier: MIT
-// Baking a HostMesh into the blob layout of fixel/mesh.h, reading blobs back, and writing them as files.
+// Baking a HostMesh into the blob layout of fixel/mesh.h, and reading blobs back (headers: baked_header.cpp).
 #include "bake.h"
 
 #include <algorithm>
 #include <bit>
-#include <cctype>
 #include <cmath>
-#include <cstdio>
 #include <cstring>
 #include <limits>
 #include <numbers>
@@ -349,32 +347,6 @@ HostMesh unbake(const void* data, size_t size, const std::string& name) {
   const MeshError error = validate_mesh(aligned.data(), size, &view);
   if (error != MeshError::ok) fail(name, std::string("not a valid baked mesh: ") + mesh_error_text(error));
   return dequantize(view);
-}
-
-std::string baked_header(const std::string& path, const std::vector<uint8_t>& blob, const std::string& symbol) {
-  const bool identifier = !symbol.empty() && !std::isdigit(static_cast<unsigned char>(symbol[0])) &&
-                          std::all_of(symbol.begin(), symbol.end(),
-                                      [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; });
-  if (!identifier) fail(path, "symbol '" + symbol + "' is not a C identifier");
-  const HostMesh mesh = unbake(blob.data(), blob.size(), path);  // refuse to embed a blob the device would reject
-
-  std::string text;
-  text += "// Baked Fixel mesh (layout: firmware_core/include/fixel/mesh.h): " + std::to_string(mesh.positions.size()) +
-          " vertices, " + std::to_string(mesh.triangles.size()) + " triangles, " + std::to_string(blob.size()) +
-          " bytes.\n";
-  text += "// Made by `fixel-sim mesh IN --header` (host_sim/bake.cpp); bake it again rather than editing it.\n";
-  text += "#pragma once\n\n";
-  text += "alignas(4) inline constexpr unsigned char " + symbol + "[] = {\n";
-  char byte[8];
-  for (size_t i = 0; i < blob.size(); ++i) {
-    if (i % 16 == 0) text += "   ";
-    std::snprintf(byte, sizeof byte, " 0x%02x,", blob[i]);
-    text += byte;
-    if (i % 16 == 15 || i + 1 == blob.size()) text += '\n';
-  }
-  text += "};\n";
-  text += "inline constexpr unsigned " + symbol + "_size = " + std::to_string(blob.size()) + ";\n";
-  return text;
 }
 
 }  // namespace fixel::host

@@ -3,6 +3,7 @@
 #pragma once
 #include <cstddef>
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -32,9 +33,24 @@ HostMesh dequantize(const fixel::MeshView& view);
 // "name: problem" naming the validator's complaint.
 HostMesh unbake(const void* data, size_t size, const std::string& name);
 
-// The text of a C++ header holding the blob: `alignas(4) inline constexpr unsigned char symbol[]` and `symbol_size`,
-// 16 bytes a line; symbol must be a C identifier. path only names the header in a ToolError. (An .fxm file is the
-// blob itself.)
-std::string baked_header(const std::string& path, const std::vector<uint8_t>& blob, const std::string& symbol);
+// One array of a generated header: a baked mesh or a baked texture, and its name.
+struct HeaderBlob {
+  std::span<const uint8_t> blob;
+  std::string symbol;
+};
+
+// The text of a C++ header holding each blob (host_sim/baked_header.cpp): a comment line naming what each is, then
+// for each `alignas(4) inline constexpr unsigned char symbol[]`, 16 bytes a line, and `symbol_size`. Every symbol
+// must be a C identifier, and no name may repeat. Each blob is validated first, as a mesh or a texture by its magic:
+// a blob the device would reject is refused. path only names the header in a ToolError. (An .fxm or .fxt file is
+// the blob itself.)
+std::string baked_header(const std::string& path, const std::vector<HeaderBlob>& blobs);
+inline std::string baked_header(const std::string& path, const std::vector<uint8_t>& blob, const std::string& symbol) {
+  return baked_header(path, {{blob, symbol}});
+}
+
+// The symbol a header's array takes: `symbol` when given, else the header's file name without its extension, each
+// character that cannot be in a C identifier made '_' ("out/wood-256.h" → "wood_256").
+std::string header_symbol(const std::string& header_path, const std::string& symbol);
 
 }  // namespace fixel::host
