@@ -14,12 +14,14 @@ int main(int argc, char** argv) {
   fixel::host::install_output_signal_cleanup();  // a signal must not leave staged temporaries behind
   // Building the command line can throw too (std::bad_alloc), so everything is inside the one try.
   try {
-    CLI::App app{"fixel-sim: render scenes with firmware_core, render the float reference, compare, and bake meshes"};
+    CLI::App app{"fixel-sim: render scenes with firmware_core, render the float reference, compare, and bake meshes "
+                 "and textures"};
     app.require_subcommand(1);
     fixel::host::add_render_command(app);
     fixel::host::add_reference_command(app);
     fixel::host::add_compare_command(app);
     fixel::host::add_mesh_command(app);
+    fixel::host::add_texture_command(app);
     fixel::host::add_generate_command(app);
     fixel::host::add_precision_command(app);
     fixel::host::add_depth_resolution_command(app);

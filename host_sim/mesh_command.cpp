@@ -1,12 +1,14 @@
 // SPDX-License-Identifier: MIT
 // fixel-sim mesh: import a mesh, report on it, simplify it if asked, and write it baked (.fxm or a C++ header) or
-// as OBJ, with the error the baking's quantization costs.
+// as OBJ, with the error the baking's quantization costs; with --texture, its texture baked beside it (.fxt) and in
+// the same header.
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <memory>
 #include <string>
 
@@ -14,6 +16,7 @@
 #include "commands.h"
 #include "mesh_io.h"
 #include "output_files.h"
+#include "texture_bake.h"
 #include "tool_error.h"
 
 namespace fixel::host {
@@ -26,8 +29,26 @@ struct MeshOptions {
   std::string header;  // C++ header
   std::string symbol;
   std::string obj;
+  std::string texture;         // .png or .fxt
+  std::string texture_output;  // .fxt; by default the .fxm's path with .fxt
   size_t faces = 0;  // 0: no simplification
 };
+
+// Where the baked texture goes: --texture-output, else beside the .fxm, else nowhere (a header may still hold it).
+std::string texture_output(const MeshOptions& o) {
+  if (!o.texture_output.empty() || o.output.empty()) return o.texture_output;
+  std::string path = std::filesystem::path(o.output).replace_extension(".fxt").string();
+  if (path == o.output) fail(o.output, "is where the texture would go too; name the texture with --texture-output");
+  return path;
+}
+
+// The header's arrays: the mesh as `symbol`, and its texture, when there is one, as `symbol_texture`.
+std::string header_text(const MeshOptions& o, const std::vector<uint8_t>& blob, const std::vector<uint8_t>& texture) {
+  const std::string symbol = header_symbol(o.header, o.symbol);
+  std::vector<HeaderBlob> arrays{{blob, symbol}};
+  if (!texture.empty()) arrays.push_back({texture, symbol + "_texture"});
+  return baked_header(o.header, arrays);
+}
 
 void print_report(const std::string& title, const MeshReport& r) {
   std::printf("%s: %zu vertices, %zu triangles\n", title.c_str(), r.vertices, r.triangles);
@@ -89,15 +110,24 @@ void run(const MeshOptions& o) {
     std::printf("not bakeable: %s\n", e.what());
   }
   if (!blob.empty()) print_quantization(mesh, blob, numbers);
+  std::vector<uint8_t> texture;
+  if (!o.texture.empty()) {
+    texture = load_texture(o.texture);
+    std::fputs(texture_report(o.texture, texture_view(texture, o.texture)).c_str(), stdout);
+    if (mesh.uvs.empty())
+      std::printf("  note: %s has no texture coordinates to map the texture with\n", o.input.c_str());
+  }
 
   // All the outputs or none: each staged, then renamed together.
   OutputSet outputs;
   const std::string_view fxm(reinterpret_cast<const char*>(blob.data()), blob.size());  // the file is the blob
+  const std::string fxt = texture.empty() ? "" : texture_output(o);
   if (!o.output.empty()) outputs.stage(o.output, fxm);
-  if (!o.header.empty()) outputs.stage(o.header, baked_header(o.header, blob, o.symbol));
+  if (!fxt.empty()) outputs.stage(fxt, std::string_view(reinterpret_cast<const char*>(texture.data()), texture.size()));
+  if (!o.header.empty()) outputs.stage(o.header, header_text(o, blob, texture));
   if (!o.obj.empty()) outputs.stage(o.obj, obj_text(mesh));
   outputs.commit();
-  for (const std::string* path : {&o.output, &o.header, &o.obj})
+  for (const std::string* path : {&o.output, &fxt, &o.header, &o.obj})
     if (!path->empty()) std::printf("wrote %s\n", path->c_str());
 }
 
@@ -111,10 +141,14 @@ void add_mesh_command(CLI::App& app) {
   cmd->add_option("input", options->input, "mesh file to read")->required();
   cmd->add_option("-o,--output", options->output, "write the baked mesh (.fxm)");
   CLI::Option* header = cmd->add_option("--header", options->header, "write the baked mesh as a C++ header");
-  CLI::Option* symbol = cmd->add_option("--symbol", options->symbol, "array name in the header (a C identifier)");
-  header->needs(symbol);
-  symbol->needs(header);
+  cmd->add_option("--symbol", options->symbol, "array name in the header (default: the header's file name)")
+      ->needs(header);
   cmd->add_option("--obj", options->obj, "write the (simplified) mesh as OBJ");
+  CLI::Option* texture =
+      cmd->add_option("--texture", options->texture, "bake this texture (.png, or a baked .fxt) with the mesh");
+  cmd->add_option("--texture-output", options->texture_output,
+                  "write the baked texture here (default: the .fxm's path with .fxt)")
+      ->needs(texture);
   cmd->add_option("--faces", options->faces, "simplify to about this many triangles first")
       ->check(CLI::Range(size_t{1}, size_t{mesh_max_triangles}));
   cmd->callback([options] { run(*options); });
