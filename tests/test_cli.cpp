@@ -17,12 +17,15 @@
 
 #include <fixel/version.h>
 
+#include "baked_mesh_file.h"
 #include "frame_image.h"
+#include "header_check.h"
 #include "image.h"
 #include "scene_command.h"
 #include "scene_file.h"
 #include "scene_renderer.h"
 #include "temp_dir.h"
+#include "texture_bake.h"
 #include "tool_command.h"
 
 using fixel::test::TempDir;
@@ -250,4 +253,106 @@ TEST_CASE("a scene of several objects: fixel-sim renders and references it, fixe
   const ToolRun both = run(dir.path, "fixel-run", {"both.toml"});
   CHECK(both.one_line_naming("fixel-run: no display"));  // both meshes loaded: only the display is missing
   CHECK(run(dir.path, "fixel-run", {"both.toml", "--hud"}).one_line_naming("fixel-run: no display"));
+}
+
+namespace {
+
+std::string file_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+std::string blob_text(const std::vector<uint8_t>& blob) { return {blob.begin(), blob.end()}; }
+
+// An 8 × 4 PNG of distinct colours in dir; its path.
+std::string texture_png(const TempDir& dir, const std::string& name) {
+  fixel::host::Image image{8, 4, std::vector<uint8_t>(8 * 4 * 3)};
+  for (size_t i = 0; i < image.rgb.size(); ++i) image.rgb[i] = uint8_t(i * 37 % 251);
+  fixel::host::write_png(dir.file(name), image);
+  return dir.file(name);
+}
+
+}  // namespace
+
+TEST_CASE("fixel-sim texture bakes a PNG to .fxt and a header, reporting its levels") {
+  TempDir dir;
+  const std::string png = texture_png(dir, "wood.png");
+  ToolRun r = run(dir.path, "fixel-sim", {"texture", "wood.png", "-o", "wood.fxt", "--header", "wood.h"});
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  const std::vector<uint8_t> expected =
+      fixel::host::bake_texture(fixel::host::read_png(png), fixel::TexelFormat::rgb565, true, png);
+  CHECK(file_bytes(dir.file("wood.fxt")) == blob_text(expected));
+  // 8×4 rgb565: levels of 64, 16, 4 and 2 bytes after the 64-byte header, each 4-byte aligned.
+  CHECK(r.out.find("wood.png: 8×4 rgb565, 4 levels, 152 bytes\n") != std::string::npos);
+  CHECK(r.out.find("  level 3: 1×1 at byte 148, 2 bytes\n") != std::string::npos);
+  CHECK(fixel::test::header_compiles(dir.file("wood.h"),
+                                     "static_assert(sizeof(wood) == wood_size && wood_size == 152);\n"));
+
+  r = run(dir.path, "fixel-sim",
+          {"texture", "wood.png", "-o", "flat.fxt", "--format", "rgb888", "--no-mipmaps", "--header", "flat.h",
+           "--symbol", "flat_wood"});
+  REQUIRE(r.status == 0);
+  CHECK(file_bytes(dir.file("flat.fxt")) ==
+        blob_text(fixel::host::bake_texture(fixel::host::read_png(png), fixel::TexelFormat::rgb888, false, png)));
+  CHECK(file_bytes(dir.file("flat.h")).find("unsigned char flat_wood[] = {") != std::string::npos);
+
+  // Not a power of two: refused, nothing written.
+  fixel::host::write_png(dir.file("odd.png"), fixel::host::Image{6, 4, std::vector<uint8_t>(6 * 4 * 3)});
+  r = run(dir.path, "fixel-sim", {"texture", "odd.png", "-o", "odd.fxt"});
+  CHECK(r.status == 1);
+  CHECK(r.one_line_naming("odd.png: 6×4 is not a power of two on each side; resize it (e.g. to 8×4)"));
+  CHECK_FALSE(std::filesystem::exists(dir.file("odd.fxt")));
+}
+
+TEST_CASE("fixel-sim texture and mesh --texture: usage errors exit 2 with one line") {
+  TempDir dir;
+  texture_png(dir, "wood.png");
+  check_usage_errors(dir.path, "fixel-sim", {
+      {{"texture", "wood.png"}, "--output is required"},
+      {{"texture", "wood.png", "-o", "a.fxt", "--format", "bgr565"}, "--format: bgr565 not in {rgb565,rgb888}"},
+      {{"texture", "wood.png", "-o", "a.fxt", "--symbol", "a"}, "--symbol requires --header"},
+      {{"texture", "wood.png", "-o", "a.fxt", "--no-mipmaps=no"}, "--no-mipmaps: a flag, it takes no value"},
+      {{"mesh", mesh(), "--texture-output", "a.fxt"}, "--texture-output requires --texture"},
+      {{"mesh", mesh(), "--texture", ""}, "--texture: needs a value"},
+  });
+  CHECK_FALSE(std::filesystem::exists(dir.file("a.fxt")));
+}
+
+TEST_CASE("fixel-sim mesh --texture writes the texture beside the .fxm and both arrays in one header") {
+  TempDir dir;
+  const std::string png = texture_png(dir, "wood.png");
+  ToolRun r = run(dir.path, "fixel-sim", {"mesh", mesh(), "--texture", "wood.png", "-o", "model.fxm", "--header",
+                                          "model.h"});
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  const std::string texture = blob_text(fixel::host::load_texture(png));
+  CHECK(file_bytes(dir.file("model.fxt")) == texture);
+  CHECK_NOTHROW(fixel::platform::BakedMeshFile(dir.file("model.fxm")));
+  const std::string header = file_bytes(dir.file("model.h"));
+  CHECK(header.find("unsigned char model[] = {") != std::string::npos);
+  CHECK(header.find("unsigned char model_texture[] = {") != std::string::npos);
+  CHECK(fixel::test::header_compiles(
+      dir.file("model.h"), "static_assert(sizeof(model) == model_size && sizeof(model_texture) == model_texture_size);\n"
+                           "static_assert(model_texture_size == " + std::to_string(texture.size()) + ");\n"));
+
+  // A baked .fxt as the texture, to a path of its own, the symbol given.
+  r = run(dir.path, "fixel-sim", {"mesh", mesh(), "--texture", "model.fxt", "--texture-output", "t/copy.fxt",
+                                  "--header", "m.h", "--symbol", "ico"});
+  CHECK(r.status == 1);  // the folder t does not exist: nothing is written
+  CHECK(r.one_line_naming("t/copy.fxt: "));
+  CHECK_FALSE(std::filesystem::exists(dir.file("m.h")));
+  std::filesystem::create_directory(dir.file("t"));
+  r = run(dir.path, "fixel-sim", {"mesh", mesh(), "--texture", "model.fxt", "--texture-output", "t/copy.fxt",
+                                  "--header", "m.h", "--symbol", "ico"});
+  REQUIRE(r.status == 0);
+  CHECK(file_bytes(dir.file("t/copy.fxt")) == texture);
+  CHECK(file_bytes(dir.file("m.h")).find("unsigned char ico_texture[] = {") != std::string::npos);
+
+  // A bad texture stops the whole command.
+  dir.write("bad.fxt", "FXT1 and nothing more, which is shorter than a header");
+  r = run(dir.path, "fixel-sim", {"mesh", mesh(), "--texture", "bad.fxt", "-o", "other.fxm"});
+  CHECK(r.status == 1);
+  CHECK(r.one_line_naming("bad.fxt: " + std::string(fixel::texture_error_text(fixel::TextureError::too_small))));
+  CHECK_FALSE(std::filesystem::exists(dir.file("other.fxm")));
 }

@@ -26,6 +26,7 @@
 #include <set>
 #include <thread>
 
+#include "image.h"
 #include "temp_dir.h"
 #include "tool_command.h"
 
@@ -315,4 +316,35 @@ TEST_CASE("a signal during a long render leaves no temporary and no output") {
     CHECK(WTERMSIG(status) == signal);
     CHECK(dir.names().empty());
   }
+}
+
+TEST_CASE("texture -o and mesh --texture: a .fxt target that is not a regular file is refused, nothing written") {
+  TempDir dir;
+  const std::string png = dir.file("wood.png");
+  fixel::host::write_png(png, fixel::host::Image{2, 2, std::vector<uint8_t>(2 * 2 * 3, 200)});
+  const std::string fxt = dir.file("model.fxt");
+  std::string kind;
+  SECTION("FIFO") {
+    REQUIRE(::mkfifo(fxt.c_str(), 0644) == 0);
+    kind = "is a FIFO";
+  }
+  SECTION("directory") {
+    fs::create_directory(fxt);
+    kind = "is a directory";
+  }
+  SECTION("symbolic link to a device") {
+    fs::create_symlink("/dev/null", fxt);
+    kind = "links to /dev/null, a character device";
+  }
+  const std::set<std::string> before = dir.names();
+  {
+    FixelSim run({"texture", png, "-o", fxt, "--header", dir.file("wood.h")});
+    expect_refusal(run, fxt + ": " + kind + ", not a regular file; not replaced");
+  }
+  CHECK(dir.names() == before);
+  {
+    FixelSim run({"mesh", kMeshObj, "--texture", png, "-o", dir.file("model.fxm"), "--header", dir.file("m.h")});
+    expect_refusal(run, fxt + ": " + kind + ", not a regular file; not replaced");
+  }
+  CHECK(dir.names() == before);  // neither the .fxm nor the header, nor a temporary
 }
