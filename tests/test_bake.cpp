@@ -173,7 +173,7 @@ TEST_CASE("every validator error is reached by damaging a baked blob", "[bake]")
   };
   CHECK(damaged([](Aligned& a) { a.size = 10; }) == MeshError::too_small);
   CHECK(damaged([](Aligned& a) { a.header().magic ^= 1; }) == MeshError::bad_magic);
-  CHECK(damaged([](Aligned& a) { a.header().version = 3; }) == MeshError::bad_version);
+  CHECK(damaged([](Aligned& a) { a.header().version = mesh_version + 1; }) == MeshError::bad_version);
   CHECK(damaged([](Aligned& a) { a.header().version = 1; }) == MeshError::bad_clusters);  // v1 has no clusters
   CHECK(damaged([](Aligned& a) { a.header().cluster_count = a.header().triangle_count + 1; }) ==
         MeshError::bad_clusters);
