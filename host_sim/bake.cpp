@@ -58,6 +58,13 @@ void check_bakeable(const HostMesh& mesh, const std::string& name) {
              vertices, triangles, name);
   if (mesh.normals.size() != vertices) fail(name, "needs exactly one normal per vertex");
   if (!mesh.colors.empty() && mesh.colors.size() != vertices) fail(name, "needs one colour per vertex, or none");
+  if (!mesh.uvs.empty() && mesh.uvs.size() != vertices)
+    fail(name, "needs one texture coordinate per vertex, or none");
+  for (size_t i = 0; i < mesh.uvs.size(); ++i)
+    for (const double x : mesh.uvs[i])
+      if (!(std::fabs(x) < kQ16Limit))
+        fail(name, "vertex " + std::to_string(i) + " has texture coordinate " + std::to_string(x) +
+                       ", outside the Q16.16 range (|s|, |t| < 32768)");
   for (size_t i = 0; i < vertices; ++i)
     for (size_t k = 0; k < 3; ++k) {
       const double x = mesh.positions[i][k];
@@ -157,16 +164,18 @@ void set_cluster_cone(MeshCluster& c, const std::vector<int16_t>& positions,
     c.cone_sine = static_cast<uint16_t>(std::min(16384.0, std::ceil(std::sin(half_angle) * 16384.0)));
 }
 
-// HostMesh's colours and triangles are copied as whole arrays, which needs them unpadded.
-static_assert(sizeof(std::array<uint8_t, 4>) == 4 && sizeof(std::array<uint32_t, 3>) == 12);
+// HostMesh's colours and triangles, and the baked uvs, are copied as whole arrays, which needs them unpadded.
+static_assert(sizeof(std::array<uint8_t, 4>) == 4 && sizeof(std::array<uint32_t, 3>) == 12 &&
+              sizeof(std::array<int32_t, 2>) == 8);
 
 // The vertices renumbered in the order the clustered triangles first use them (any no triangle uses after them), so
 // that a cluster's vertices have neighbouring numbers, which a streamed frame's direct-mapped vertex cache keeps in
-// distinct entries (renderer.h). The triangles are rewritten, positions, normals and colours moved along; returns
-// each old vertex's new number.
+// distinct entries (renderer.h). The triangles are rewritten, positions, normals, colours and texture coordinates
+// moved along; returns each old vertex's new number.
 std::vector<uint32_t> number_by_first_use(std::vector<std::array<uint32_t, 3>>& triangles,
                                           std::vector<int16_t>& positions, std::vector<int16_t>& normals,
-                                          std::vector<std::array<uint8_t, 4>>& colors) {
+                                          std::vector<std::array<uint8_t, 4>>& colors,
+                                          std::vector<std::array<int32_t, 2>>& uvs) {
   const size_t vertices = positions.size() / 3;
   constexpr uint32_t unused = std::numeric_limits<uint32_t>::max();
   std::vector<uint32_t> renumbered(vertices, unused);
@@ -180,6 +189,7 @@ std::vector<uint32_t> number_by_first_use(std::vector<std::array<uint32_t, 3>>& 
     if (r == unused) r = next++;
   const std::vector<int16_t> old_positions = positions, old_normals = normals;
   const std::vector<std::array<uint8_t, 4>> old_colors = colors;
+  const std::vector<std::array<int32_t, 2>> old_uvs = uvs;
   for (size_t i = 0; i < vertices; ++i) {
     const size_t to = renumbered[i];
     for (size_t k = 0; k < 3; ++k) {
@@ -187,6 +197,7 @@ std::vector<uint32_t> number_by_first_use(std::vector<std::array<uint32_t, 3>>& 
       normals[3 * to + k] = old_normals[3 * i + k];
     }
     if (!colors.empty()) colors[to] = old_colors[i];
+    if (!uvs.empty()) uvs[to] = old_uvs[i];
   }
   return renumbered;
 }
@@ -203,12 +214,14 @@ std::vector<uint8_t> bake_mesh(const HostMesh& mesh, const std::string& name, st
   const auto vertices = static_cast<uint32_t>(mesh.positions.size());
   const auto triangles = static_cast<uint32_t>(mesh.triangles.size());
   const bool has_colors = !mesh.colors.empty();
+  const bool has_uvs = !mesh.uvs.empty();
   const bool wide = needs_wide_indices(vertices);
 
   MeshHeader h{};
   h.magic = mesh_magic;
   h.version = mesh_version;
-  h.flags = static_cast<uint16_t>((has_colors ? mesh_has_colors : 0) | (wide ? mesh_wide_indices : 0));
+  h.flags = static_cast<uint16_t>((has_colors ? mesh_has_colors : 0) | (wide ? mesh_wide_indices : 0) |
+                                  (has_uvs ? mesh_has_uvs : 0));
   h.vertex_count = vertices;
   h.triangle_count = triangles;
 
@@ -265,7 +278,10 @@ std::vector<uint8_t> bake_mesh(const HostMesh& mesh, const std::string& name, st
   ordered.reserve(triangles);
   for (const uint32_t t : grouping.order) ordered.push_back(mesh.triangles[t]);
   std::vector<std::array<uint8_t, 4>> colors = mesh.colors;
-  const std::vector<uint32_t> renumbered = number_by_first_use(ordered, positions, normals, colors);
+  std::vector<std::array<int32_t, 2>> uvs;
+  uvs.reserve(mesh.uvs.size());
+  for (const auto& uv : mesh.uvs) uvs.push_back({to_q16_rounded(uv[0]), to_q16_rounded(uv[1])});
+  const std::vector<uint32_t> renumbered = number_by_first_use(ordered, positions, normals, colors, uvs);
   if (numbers) *numbers = renumbered;
   std::vector<MeshCluster> clusters(grouping.sizes.size());
   for (size_t k = 0, first = 0; k < clusters.size(); first += grouping.sizes[k], ++k) {
@@ -283,10 +299,11 @@ std::vector<uint8_t> bake_mesh(const HostMesh& mesh, const std::string& name, st
   h.indices_offset =
       static_cast<uint32_t>(has_colors ? h.colors_offset + size_t{vertices} * 4 : h.normals_offset + vector_bytes);
   const size_t clusters_offset = h.indices_offset + align4(size_t{triangles} * 3 * (wide ? 4 : 2));
-  const size_t total = baked_mesh_size(vertices, triangles, has_colors, wide, h.cluster_count);
+  const size_t uvs_offset = clusters_offset + clusters.size() * sizeof(MeshCluster);
+  const size_t total = baked_mesh_size(vertices, triangles, has_colors, wide, h.cluster_count, has_uvs);
   check_size(total, vertices, triangles, name);
   h.total_bytes = static_cast<uint32_t>(total);
-  if (total != clusters_offset + clusters.size() * sizeof(MeshCluster))
+  if (total != uvs_offset + uvs.size() * sizeof(uvs[0]))
     fail(name, "internal error: baked layout disagrees with fixel/mesh.h");
 
   std::vector<uint8_t> blob(total, 0);
@@ -304,6 +321,7 @@ std::vector<uint8_t> bake_mesh(const HostMesh& mesh, const std::string& name, st
     put(blob, h.indices_offset, indices.data(), indices.size());
   }
   put(blob, clusters_offset, clusters.data(), clusters.size());
+  if (has_uvs) put(blob, uvs_offset, uvs.data()->data(), uvs.size() * 2);
   return blob;
 }
 
@@ -329,6 +347,7 @@ HostMesh dequantize(const fixel::MeshView& view) {
       const uint8_t* c = view.colors + 4 * size_t{i};
       mesh.colors.push_back({c[0], c[1], c[2], c[3]});
     }
+    if (view.uvs) mesh.uvs.push_back({view.uvs[2 * size_t{i}] / kQ16, view.uvs[2 * size_t{i} + 1] / kQ16});
   }
   for (uint32_t t = 0; t < h.triangle_count; ++t)
     mesh.triangles.push_back({view.index(3 * t), view.index(3 * t + 1), view.index(3 * t + 2)});

@@ -16,8 +16,10 @@ namespace fixel::host {
 // coordinate is at most half a step (see baked_position_step). The triangles are reordered in clusters
 // (mesh_clusters.h), each with its sphere and normal cone (fixel/mesh.h), and the vertices numbered in the order the
 // clustered triangles first use them (for the vertex cache of streamed geometry, fixel/renderer.h): `numbers`, when
-// given, receives each vertex's new number. Throws ToolError "name: problem" for an empty mesh, a mesh over the
-// format's maxima, coordinates outside Q16.16 (|x| >= 32768), non-finite values or indices out of range.
+// given, receives each vertex's new number. Texture coordinates, when the mesh has them, are rounded to the nearest
+// Q16.16 and the mesh baked with mesh_has_uvs. Throws ToolError "name: problem" for an empty mesh, a mesh over the
+// format's maxima, coordinates or texture coordinates outside Q16.16 (|x| >= 32768), non-finite values or indices
+// out of range.
 std::vector<uint8_t> bake_mesh(const HostMesh& mesh, const std::string& name = "mesh",
                                std::vector<uint32_t>* numbers = nullptr);
 
@@ -25,7 +27,7 @@ std::vector<uint8_t> bake_mesh(const HostMesh& mesh, const std::string& name = "
 double baked_position_step(const fixel::MeshView& view);
 
 // A validated baked mesh back in double precision: position = center + q * 2^e, normal = n / 16384 renormalized
-// (a zero normal is recomputed from the faces), colours as stored.
+// (a zero normal is recomputed from the faces), colours as stored, texture coordinates as raw / 65536.
 HostMesh dequantize(const fixel::MeshView& view);
 
 // Validates size bytes of a baked mesh (copied to aligned memory first) and dequantizes them; throws ToolError

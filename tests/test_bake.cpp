@@ -173,7 +173,8 @@ TEST_CASE("every validator error is reached by damaging a baked blob", "[bake]")
   };
   CHECK(damaged([](Aligned& a) { a.size = 10; }) == MeshError::too_small);
   CHECK(damaged([](Aligned& a) { a.header().magic ^= 1; }) == MeshError::bad_magic);
-  CHECK(damaged([](Aligned& a) { a.header().version = 3; }) == MeshError::bad_version);
+  CHECK(damaged([](Aligned& a) { a.header().version = mesh_version + 1; }) == MeshError::bad_version);
+  CHECK(damaged([](Aligned& a) { a.header().version = 0; }) == MeshError::bad_version);
   CHECK(damaged([](Aligned& a) { a.header().version = 1; }) == MeshError::bad_clusters);  // v1 has no clusters
   CHECK(damaged([](Aligned& a) { a.header().cluster_count = a.header().triangle_count + 1; }) ==
         MeshError::bad_clusters);
@@ -262,6 +263,14 @@ TEST_CASE("meshes the format cannot hold are refused", "[bake]") {
   HostMesh zero = good;
   zero.normals[0] = {0, 0, 0};
   refused(zero, "normal");
+  HostMesh uvs = good;
+  uvs.uvs.assign(good.positions.size(), {0.5, 0.5});
+  uvs.uvs[4] = {0.25, -32768};
+  refused(uvs, "vertex 4 has texture coordinate");
+  uvs.uvs[4] = {std::nan(""), 0};
+  refused(uvs, "vertex 4 has texture coordinate");
+  uvs.uvs.pop_back();
+  refused(uvs, "one texture coordinate per vertex");
   // Corners of ±30000 fit Q16.16 one by one, but the bounding radius (about 52000) does not.
   HostMesh wide;
   wide.positions = {{-30000, -30000, -30000}, {30000, 30000, 30000}, {30000, -30000, 0}};
@@ -327,4 +336,101 @@ TEST_CASE("baked files and headers hold the blob", "[bake]") {
   CHECK_THROWS_AS(baked_header(dir.path + "/x.h", broken, "ok_name"), ToolError);
   CHECK_FALSE(fs::exists(dir.path + "/x.h"));
   CHECK(std::distance(fs::directory_iterator(dir.path), fs::directory_iterator{}) == 2);  // no temporaries
+}
+
+namespace {
+
+HostMesh textured_mesh(size_t vertices, uint32_t seed) {
+  HostMesh mesh = random_mesh(vertices, {-1, -1, -1}, {1, 1, 1}, false, seed);
+  for (auto& t : mesh.triangles)  // first used last: the baker's numbering moves every vertex
+    for (uint32_t& v : t) v = uint32_t(vertices - 1 - v);
+  std::mt19937 random(seed);
+  std::uniform_real_distribution<double> uv(-40, 40);
+  for (size_t i = 0; i < vertices; ++i) mesh.uvs.push_back({uv(random), uv(random)});
+  mesh.uvs[0] = {32767.99999, -32767.99999};  // the Q16.16 limits round to the largest raw values
+  return mesh;
+}
+
+}  // namespace
+
+TEST_CASE("texture coordinates bake to the nearest Q16.16, renumbered with their vertices", "[bake]") {
+  const HostMesh mesh = textured_mesh(300, 11);
+  std::vector<uint32_t> numbers;
+  const std::vector<uint8_t> blob = bake_mesh(mesh, "mesh", &numbers);
+  Aligned aligned(blob);
+  MeshView view;
+  REQUIRE(aligned.validate(&view) == MeshError::ok);
+  CHECK(view.header->version == 3);
+  CHECK((view.header->flags & mesh_has_uvs) != 0);
+  CHECK(blob.size() == baked_mesh_size(300, uint32_t(mesh.triangles.size()), false, false,
+                                       view.header->cluster_count, true));
+  REQUIRE(view.uvs != nullptr);
+  size_t moved = 0;
+  for (size_t i = 0; i < 300; ++i) {
+    moved += numbers[i] != i;
+    for (size_t k = 0; k < 2; ++k)
+      REQUIRE(view.uvs[2 * numbers[i] + k] == std::lround(mesh.uvs[i][k] * 65536));
+  }
+  CHECK(moved > 0);  // the clusters renumbered the vertices, so the uvs had to move with them
+  CHECK(view.uvs[2 * numbers[0]] == 2147483647);
+  CHECK(view.uv_bits == 31);
+
+  const HostMesh back = dequantize(view);
+  REQUIRE(back.uvs.size() == 300);
+  double error = 0;
+  for (size_t i = 0; i < 300; ++i)
+    for (size_t k = 0; k < 2; ++k) error = std::max(error, std::fabs(back.uvs[numbers[i]][k] - mesh.uvs[i][k]));
+  CHECK(error <= std::ldexp(1.0, -17));
+  CHECK(error > 0);
+
+  // Without texture coordinates: no flag, no section, the same version.
+  const std::vector<uint8_t> plain = bake_mesh(random_mesh(300, {-1, -1, -1}, {1, 1, 1}, false, 11));
+  Aligned plain_aligned(plain);
+  REQUIRE(plain_aligned.validate(&view) == MeshError::ok);
+  CHECK(view.header->version == mesh_version);
+  CHECK((view.header->flags & mesh_has_uvs) == 0);
+  CHECK(view.uvs == nullptr);
+  CHECK(dequantize(view).uvs.empty());
+}
+
+TEST_CASE("the validator refuses texture coordinates before version 3 and a uvs section cut short", "[bake]") {
+  const std::vector<uint8_t> blob = bake_mesh(textured_mesh(40, 12));
+  MeshView view;
+  auto damaged = [&](auto change) {
+    Aligned a(blob);
+    change(a);
+    return a.validate(&view);
+  };
+  REQUIRE(damaged([](Aligned&) {}) == MeshError::ok);
+  CHECK(damaged([](Aligned& a) { a.header().version = 2; }) == MeshError::bad_flags);
+  CHECK(damaged([](Aligned& a) { a.size -= 8; }) == MeshError::size_mismatch);  // the last vertex's (s, t) missing
+  CHECK(damaged([](Aligned& a) {
+          a.header().total_bytes -= 8;
+          a.size -= 8;
+        }) == MeshError::bad_layout);
+  CHECK(damaged([](Aligned& a) { a.header().flags &= uint16_t(~mesh_has_uvs); }) == MeshError::bad_layout);
+}
+
+TEST_CASE("version 2 meshes, without texture coordinates, still load", "[bake]") {
+  const HostMesh mesh = random_mesh(50, {-1, -1, -1}, {1, 1, 1}, true, 13);
+  const std::vector<uint8_t> blob = bake_mesh(mesh);
+  Aligned v2(blob);
+  v2.header().version = 2;  // the layout of version 2 is version 3's without the flag
+  MeshView view;
+  REQUIRE(v2.validate(&view) == MeshError::ok);
+  CHECK(view.uvs == nullptr);
+  const HostMesh back = dequantize(view);
+  CHECK(back.positions == unbake(blob.data(), blob.size(), "v3").positions);
+  CHECK(back.colors.size() == 50);
+  // And every mesh of meshes/, whichever version it was baked at.
+  size_t meshes = 0;
+  for (const auto& entry : fs::directory_iterator(FIXEL_SOURCE_DIR "/meshes")) {
+    if (entry.path().extension() != ".fxm") continue;
+    std::ifstream in(entry.path(), std::ios::binary);
+    const std::vector<uint8_t> file((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    INFO(entry.path());
+    CHECK_FALSE(unbake(file.data(), file.size(), entry.path().string()).positions.empty());
+    ++meshes;
+  }
+  CHECK(meshes >= 11);
 }
