@@ -162,6 +162,8 @@ constexpr Generator generators[] = {
      [] { return make_capped_cylinder(1, 2, 32); }},
     {"quad", "two triangles, a 20 x 20 square: close-ups, near-plane clipping, long spans",
      [] { return make_grid_quad(20, 1); }},
+    {"uv-sphere", "latitude-longitude sphere with texture coordinates: the seam, the poles",
+     [] { return make_uv_sphere(1, 32, 16); }},
 };
 
 const Generator& find_generator(const std::string& name) {
@@ -182,9 +184,15 @@ HostMesh make_cube(double half) {
       u[(axis + 1) % 3] = 1;
       v[(axis + 2) % 3] = 1;
       if (sign < 0) std::swap(u, v);  // keeps u × v = normal, so (-,-) (+,-) (+,+) (-,+) is counter-clockwise
+      dvec3 up{0, 1, 0};
+      if (axis == 1) up = {0, 0, -sign};
+      const dvec3 right = glm::cross(up, normal);  // right × up = normal: the image as seen from outside
       const uint32_t first = static_cast<uint32_t>(mesh.positions.size());
-      for (auto [su, sv] : {std::pair{-1, -1}, {1, -1}, {1, 1}, {-1, 1}})
-        add_vertex(mesh, (normal + double(su) * u + double(sv) * v) * half, normal);
+      for (auto [su, sv] : {std::pair{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}) {
+        const dvec3 corner = normal + double(su) * u + double(sv) * v;
+        add_vertex(mesh, corner * half, normal);
+        mesh.uvs.push_back({(glm::dot(corner, right) + 1) / 2, (1 - glm::dot(corner, up)) / 2});
+      }
       add_quad(mesh, first, first + 1, first + 2, first + 3);
     }
   }
@@ -339,7 +347,42 @@ HostMesh make_grid_quad(double size, int cells) {
   if (cells < 1) fail("make_grid_quad", "needs at least 1 cell");
   require_size("make_grid_quad", int64_t{cells + 1} * (cells + 1), 2 * int64_t{cells} * cells);
   const auto side = static_cast<size_t>(cells) + 1;
-  return height_grid(cells + 1, size, std::vector<double>(side * side, 0.0));
+  HostMesh mesh = height_grid(cells + 1, size, std::vector<double>(side * side, 0.0));
+  for (size_t j = 0; j < side; ++j)  // height_grid's order: row j along +Z, column i along +X
+    for (size_t i = 0; i < side; ++i) mesh.uvs.push_back({double(i) / cells, double(j) / cells});
+  return mesh;
+}
+
+HostMesh make_uv_sphere(double radius, int segments, int rings) {
+  if (!(radius > 0)) fail("make_uv_sphere", "radius must be positive");
+  if (segments < 3 || rings < 2) fail("make_uv_sphere", "needs at least 3 segments and 2 rings");
+  require_size("make_uv_sphere", int64_t{segments + 1} * (rings + 1), 2 * int64_t{segments} * rings);
+  const auto n = static_cast<uint32_t>(segments);
+  HostMesh mesh;
+  auto add = [&](dvec3 direction, double s, double t) {
+    mesh.uvs.push_back({s, t});
+    return add_vertex(mesh, direction * radius, direction);
+  };
+  // Vertex numbers: the north pole's n, the rings' n + 1 each, the south pole's n.
+  for (uint32_t k = 0; k < n; ++k) add({0, 1, 0}, (k + 0.5) / n, 0);
+  for (int j = 1; j < rings; ++j) {
+    const double theta = std::numbers::pi * j / rings;
+    for (uint32_t k = 0; k <= n; ++k) {
+      const double phi = 2 * std::numbers::pi * (k % n) / n;  // the seam's two columns, bit for bit one position
+      add({std::sin(theta) * std::cos(phi), std::cos(theta), -std::sin(theta) * std::sin(phi)}, double(k) / n,
+          double(j) / rings);
+    }
+  }
+  const uint32_t south = n + (n + 1) * uint32_t(rings - 1);
+  for (uint32_t k = 0; k < n; ++k) add({0, -1, 0}, (k + 0.5) / n, 1);
+  auto ring = [&](int j, uint32_t k) { return n + (n + 1) * uint32_t(j - 1) + k; };
+  // Down (t) then east (s) turns counter-clockwise seen from outside, as in the image.
+  for (uint32_t k = 0; k < n; ++k) {
+    mesh.triangles.push_back({k, ring(1, k), ring(1, k + 1)});
+    for (int j = 1; j + 1 < rings; ++j) add_quad(mesh, ring(j, k), ring(j + 1, k), ring(j + 1, k + 1), ring(j, k + 1));
+    mesh.triangles.push_back({ring(rings - 1, k), south + k, ring(rings - 1, k + 1)});
+  }
+  return mesh;
 }
 
 std::vector<std::string> generator_names() {
@@ -350,12 +393,19 @@ std::vector<std::string> generator_names() {
 
 std::string generator_description(const std::string& name) { return find_generator(name).description; }
 
-HostMesh generate_mesh(const std::string& name) { return find_generator(name).make(); }
+HostMesh generate_mesh(const std::string& name, int uv_repeat) {
+  HostMesh mesh = find_generator(name).make();
+  if (uv_repeat != 1 && mesh.uvs.empty()) fail(name, "has no texture coordinates to repeat");
+  for (auto& uv : mesh.uvs)
+    for (double& x : uv) x *= uv_repeat;
+  return mesh;
+}
 
 void add_generate_command(CLI::App& app) {
   struct Options {
     std::string name, output;
     bool list = false;
+    int uv_repeat = 1;
   };
   auto options = std::make_shared<Options>();
   CLI::App* command = app.add_subcommand("generate", "write one of the project's procedural meshes as an OBJ file");
@@ -364,6 +414,11 @@ void add_generate_command(CLI::App& app) {
       ->check(CLI::IsMember(generator_names()))
       ->excludes(list);
   command->add_option("-o,--output", options->output, "the OBJ file to write")->excludes(list);
+  command
+      ->add_option("--uv-repeat", options->uv_repeat,
+                   "texture coordinates run 0..N, the texture repeated N times each way (meshes with them)")
+      ->check(CLI::Range(1, 16384))
+      ->excludes(list);
   command->callback([options] {
     if (options->list) {
       std::printf("%-16s %9s %9s  %s\n", "name", "vertices", "triangles", "what it tests");
@@ -375,7 +430,7 @@ void add_generate_command(CLI::App& app) {
     }
     if (options->name.empty() || options->output.empty())
       throw CLI::RequiredError("generate needs NAME and -o OUT.obj, or --list", CLI::ExitCodes::RequiredError);
-    write_obj(options->output, generate_mesh(options->name));
+    write_obj(options->output, generate_mesh(options->name, options->uv_repeat));
   });
 }
 

@@ -224,9 +224,15 @@ std::string obj_text(const HostMesh& mesh) {
     const int n = std::snprintf(line, sizeof line, "vn %.9g %.9g %.9g\n", nrm[0], nrm[1], nrm[2]);
     text.append(line, static_cast<size_t>(n));
   }
+  for (const auto& uv : mesh.uvs) {  // OBJ's v runs up from the image's bottom
+    const int n = std::snprintf(line, sizeof line, "vt %.9g %.9g\n", uv[0], 1 - uv[1]);
+    text.append(line, static_cast<size_t>(n));
+  }
   for (const auto& t : mesh.triangles) {
-    const int n = std::snprintf(line, sizeof line, "f %u//%u %u//%u %u//%u\n", t[0] + 1, t[0] + 1, t[1] + 1, t[1] + 1,
-                                t[2] + 1, t[2] + 1);
+    const unsigned a = t[0] + 1, b = t[1] + 1, c = t[2] + 1;
+    const int n = mesh.uvs.empty()
+                      ? std::snprintf(line, sizeof line, "f %u//%u %u//%u %u//%u\n", a, a, b, b, c, c)
+                      : std::snprintf(line, sizeof line, "f %u/%u/%u %u/%u/%u %u/%u/%u\n", a, a, a, b, b, b, c, c, c);
     text.append(line, static_cast<size_t>(n));
   }
   return text;

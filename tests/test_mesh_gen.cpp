@@ -1,14 +1,16 @@
 // SPDX-License-Identifier: MIT
-// Tests of the procedural meshes: counts, orientation, watertightness, normals, terrain determinism, and the
-// `generate` subcommand's OBJ output.
+// Tests of the procedural meshes: counts, orientation, watertightness, normals, texture coordinates, terrain
+// determinism, and the `generate` subcommand's OBJ output.
 #include <catch2/catch.hpp>
 
 #include <CLI/CLI.hpp>
 #include <glm/glm.hpp>
 
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <map>
+#include <numbers>
 #include <set>
 #include <sstream>
 
@@ -42,11 +44,26 @@ dvec3 centroid(const HostMesh& mesh, const std::array<uint32_t, 3>& t) {
   return (position(mesh, t[0]) + position(mesh, t[1]) + position(mesh, t[2])) / 3.0;
 }
 
+// Twice the signed area of a triangle's texture coordinates in (s, t), t down: negative when the texture reads
+// counter-clockwise as the triangle does seen from the front, so that the image is not mirrored.
+double uv_area(const HostMesh& mesh, const std::array<uint32_t, 3>& t) {
+  const auto& a = mesh.uvs[t[0]];
+  const auto& b = mesh.uvs[t[1]];
+  const auto& c = mesh.uvs[t[2]];
+  return (b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1]);
+}
+
 // What every generated mesh must satisfy: consistent array sizes, indices in range, unit normals, no degenerate
-// triangles, and each triangle's winding agreeing with its vertex normals (counter-clockwise seen from the front).
+// triangles, each triangle's winding agreeing with its vertex normals (counter-clockwise seen from the front), and
+// texture coordinates, if any, not mirrored and within [0, 1].
 void check_well_formed(const HostMesh& mesh) {
   REQUIRE(mesh.normals.size() == mesh.positions.size());
   REQUIRE((mesh.colors.empty() || mesh.colors.size() == mesh.positions.size()));
+  REQUIRE((mesh.uvs.empty() || mesh.uvs.size() == mesh.positions.size()));
+  for (const auto& uv : mesh.uvs)
+    for (double x : uv) REQUIRE((x >= 0 && x <= 1));
+  if (!mesh.uvs.empty())
+    for (const auto& t : mesh.triangles) REQUIRE(uv_area(mesh, t) < 0);
   REQUIRE(!mesh.triangles.empty());
   for (const auto& n : mesh.normals) REQUIRE(std::abs(glm::length(dvec3{n[0], n[1], n[2]}) - 1) < 1e-12);
   for (const auto& t : mesh.triangles) {
@@ -148,6 +165,61 @@ TEST_CASE("cube has 24 vertices, 12 triangles, flat normals and closes up") {
   }
 }
 
+TEST_CASE("cube faces each hold the whole texture, upright, seen from outside") {
+  const double half = 0.5;
+  const HostMesh mesh = make_cube(half);
+  REQUIRE(mesh.uvs.size() == 24);
+  check_well_formed(mesh);  // not mirrored
+  for (uint32_t face = 0; face < 6; ++face) {
+    std::set<std::array<double, 2>> corners;
+    for (uint32_t i = 4 * face; i < 4 * face + 4; ++i) {
+      corners.insert(mesh.uvs[i]);
+      const dvec3 p = position(mesh, i) / half, n = normal(mesh, i);
+      // Image up: +Y on the sides, -Z on the top, +Z on the bottom.
+      const double up = n.y == 0 ? p.y : -n.y * p.z;
+      REQUIRE(mesh.uvs[i][1] == (1 - up) / 2);
+    }
+    CHECK(corners == std::set<std::array<double, 2>>{{0, 0}, {1, 0}, {1, 1}, {0, 1}});
+  }
+  // The front face (+Z), seen from +Z: its top-left corner (-x, +y) is the image's (0, 0).
+  for (uint32_t i = 0; i < 24; ++i)
+    if (normal(mesh, i) == dvec3{0, 0, 1} && mesh.positions[i][0] < 0 && mesh.positions[i][1] > 0)
+      CHECK(mesh.uvs[i] == std::array<double, 2>{0, 0});
+}
+
+TEST_CASE("uv sphere: closed once its seam and poles are welded, t from the north pole, s eastward") {
+  const double radius = 1.5;
+  const int segments = 12, rings = 7;
+  const HostMesh mesh = make_uv_sphere(radius, segments, rings);
+  CHECK(mesh.positions.size() == size_t(2 * segments + (rings - 1) * (segments + 1)));
+  CHECK(mesh.triangles.size() == size_t(2 * segments * (rings - 1)));
+  check_well_formed(mesh);
+  check_outward_convex(mesh);
+  CHECK(watertight(mesh, weld(mesh)));
+  CHECK_FALSE(watertight_by_index(mesh));  // the seam and the poles are split
+  CHECK(distinct_positions(mesh) == size_t(2 + (rings - 1) * segments));
+  size_t seam_start = 0, seam_end = 0;
+  for (uint32_t i = 0; i < mesh.positions.size(); ++i) {
+    const dvec3 p = position(mesh, i);
+    const double s = mesh.uvs[i][0], t = mesh.uvs[i][1];
+    REQUIRE(glm::length(p) == Approx(radius).epsilon(1e-12));
+    REQUIRE(glm::length(p / radius - normal(mesh, i)) < 1e-12);
+    REQUIRE(t == Approx(std::acos(p.y / radius) / std::numbers::pi).margin(1e-12));
+    if (t == 0 || t == 1) continue;  // a pole
+    seam_start += s == 0;
+    seam_end += s == 1;
+    // Eastward: seen from outside with +Y up, s grows to the right (the direction of up × outward).
+    double east = std::atan2(-p.z, p.x) / (2 * std::numbers::pi);
+    if (east < 0 || (east < 1e-12 && s == 1)) east += 1;
+    REQUIRE(s == Approx(east).margin(1e-12));
+  }
+  CHECK(seam_start == size_t(rings - 1));
+  CHECK(seam_end == size_t(rings - 1));
+  CHECK_THROWS_AS(make_uv_sphere(1, 2, 4), ToolError);
+  CHECK_THROWS_AS(make_uv_sphere(1, 8, 1), ToolError);
+  CHECK_THROWS_AS(make_uv_sphere(0, 8, 4), ToolError);
+}
+
 TEST_CASE("torus is closed, outward from its core circle, and has major*minor vertices") {
   const double R = 2, r = 0.5;
   const HostMesh mesh = make_torus(R, r, 12, 7);
@@ -230,12 +302,41 @@ TEST_CASE("grid quad is a flat square facing +Y") {
   CHECK(grid.positions.size() == 36);
   CHECK(grid.triangles.size() == 50);
   for (const auto& t : grid.triangles) REQUIRE(face_normal(grid, t).y > 0);
+  // s along +X, t along +Z (image up is -Z, seen from above): the corners at ±1 are 0 and 1.
+  check_well_formed(grid);
+  for (uint32_t i = 0; i < 36; ++i) {
+    REQUIRE(grid.uvs[i][0] == Approx((grid.positions[i][0] + 1) / 2).margin(1e-15));
+    REQUIRE(grid.uvs[i][1] == Approx((grid.positions[i][2] + 1) / 2).margin(1e-15));
+  }
+}
+
+TEST_CASE("generate --uv-repeat scales the texture coordinates of meshes that have them") {
+  const HostMesh floor = generate_mesh("quad", 8);
+  const HostMesh plain = generate_mesh("quad");
+  REQUIRE(floor.uvs.size() == 4);
+  for (size_t i = 0; i < 4; ++i)
+    for (size_t k = 0; k < 2; ++k) CHECK(floor.uvs[i][k] == 8 * plain.uvs[i][k]);
+  CHECK(std::set<std::array<double, 2>>(floor.uvs.begin(), floor.uvs.end()) ==
+        std::set<std::array<double, 2>>{{0, 0}, {8, 0}, {8, 8}, {0, 8}});
+  CHECK_THROWS_AS(generate_mesh("icosphere-1", 2), ToolError);  // nothing to repeat
+  CHECK(generate_mesh("icosphere-1").uvs.empty());
+
+  TempDir dir;
+  const std::string out = dir.file("floor.obj");
+  run_cli({"generate", "quad", "--uv-repeat", "8", "-o", out});
+  std::ifstream in(out);
+  std::set<std::string> vt;
+  for (std::string text; std::getline(in, text);)
+    if (text.rfind("vt ", 0) == 0) vt.insert(text);
+  CHECK(vt == std::set<std::string>{"vt 0 1", "vt 8 1", "vt 0 -7", "vt 8 -7"});  // OBJ's v = 1 - t
+  CHECK_THROWS_AS(run_cli({"generate", "quad", "--uv-repeat", "0", "-o", out}), CLI::ValidationError);
+  CHECK_THROWS_AS(run_cli({"generate", "torus", "--uv-repeat", "4", "-o", dir.file("t.obj")}), ToolError);
 }
 
 TEST_CASE("the standard set is complete and every mesh in it is well formed") {
   const std::vector<std::string> expected{"cube",        "icosphere-1", "icosphere-2", "icosphere-3",
                                           "icosphere-4", "icosphere-5", "torus",       "torus-20k",
-                                          "terrain",     "capped-cylinder", "quad"};
+                                          "terrain",     "capped-cylinder", "quad",        "uv-sphere"};
   CHECK(generator_names() == expected);
   for (const std::string& name : generator_names()) {
     INFO(name);
@@ -246,6 +347,8 @@ TEST_CASE("the standard set is complete and every mesh in it is well formed") {
   CHECK(generate_mesh("torus-20k").triangles.size() == 20000);
   CHECK(generate_mesh("quad").triangles.size() == 2);
   CHECK(!generate_mesh("terrain").colors.empty());
+  CHECK(generate_mesh("uv-sphere").uvs.size() == 559);
+  CHECK(!generate_mesh("cube").uvs.empty());
   CHECK_THROWS_AS(generate_mesh("dodecahedron"), ToolError);
 }
 
@@ -270,7 +373,7 @@ TEST_CASE("generate writes the named mesh as an OBJ file") {
 
     std::ifstream in(out);
     std::string line;
-    size_t v = 0, vn = 0, f = 0;
+    size_t v = 0, vn = 0, vt = 0, f = 0;
     while (std::getline(in, line)) {
       std::istringstream fields(line);
       std::string tag;
@@ -285,18 +388,26 @@ TEST_CASE("generate writes the named mesh as an OBJ file") {
         ++v;
       } else if (tag == "vn") {
         ++vn;
+      } else if (tag == "vt") {
+        double s = 0, flipped = 0;
+        fields >> s >> flipped;
+        REQUIRE(s == Approx(mesh.uvs[vt][0]).margin(1e-8));
+        REQUIRE(1 - flipped == Approx(mesh.uvs[vt][1]).margin(1e-8));
+        ++vt;
       } else if (tag == "f") {
         std::string corner;
         for (size_t k = 0; k < 3; ++k) {
           fields >> corner;
           const std::string index = std::to_string(mesh.triangles[f][k] + 1);
-          REQUIRE(corner == std::string(index).append("//").append(index));
+          const std::string middle = mesh.uvs.empty() ? "//" : "/" + index + "/";  // v//vn, or v/vt/vn
+          REQUIRE(corner == index + middle + index);
         }
         ++f;
       }
     }
     CHECK(v == mesh.positions.size());
     CHECK(vn == mesh.normals.size());
+    CHECK(vt == mesh.uvs.size());
     CHECK(f == mesh.triangles.size());
   }
   // Only the outputs: no temporary left behind.
