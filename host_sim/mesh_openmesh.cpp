@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <iostream>
 #include <map>
 #include <sstream>
@@ -105,23 +106,60 @@ HostMesh from_openmesh(const std::string& path, OmMesh& om, bool file_normals, b
   return mesh;
 }
 
-}  // namespace
+// The readers' importer, noting what it takes to give each face corner its texture coordinate: which add_face call
+// made each face and with which vertices, and which vertex each copy made for a non-manifold face stands for.
+// OpenMesh's own per-halfedge OBJ coordinates cannot serve: it sets them on one triangle of a polygon only, and
+// misplaces them on such copies.
+class CornerImporter : public OpenMesh::IO::ImporterT<OmMesh> {
+ public:
+  explicit CornerImporter(OmMesh& om) : ImporterT(om), om_(om) {}
 
-namespace {
+  OpenMesh::FaceHandle add_face(const VHandles& indices) override {
+    const size_t vertices = om_.n_vertices();
+    const OpenMesh::FaceHandle fh = ImporterT::add_face(indices);
+    for (size_t j = 0; vertices + j < om_.n_vertices(); ++j) copies_[vertices + j] = indices[j].idx();
+    if (record_calls) {
+      face_call.resize(om_.n_faces(), uint32_t(call_starts.size() - 1));
+      call_vertices.insert(call_vertices.end(), indices.begin(), indices.end());
+      call_starts.push_back(call_vertices.size());
+    }
+    return fh;
+  }
 
-// The reader fills options with what the file gave; *corner_normals: whether every OBJ corner names a normal.
+  // The vertex of the file that vertex i is, or stands for.
+  int original(int i) const {
+    const auto it = copies_.find(size_t(i));
+    return it == copies_.end() ? i : it->second;
+  }
+
+  bool record_calls = false;         // the calls below are kept only when set (they cost memory)
+  std::vector<uint32_t> face_call;  // per face: the add_face call that made it
+  std::vector<OpenMesh::VertexHandle> call_vertices;
+  std::vector<size_t> call_starts{0};  // each call's first vertex in call_vertices, and one past the last
+
+ private:
+  OmMesh& om_;
+  std::map<size_t, int> copies_;
+};
+
+// The reader fills options with what the file gave; *corner_normals: whether every OBJ corner names a normal,
+// *texcoords: the OBJ corners' texture coordinates.
 OpenMesh::IO::Options read_with_openmesh(const std::string& path, const std::string& ext, std::string bytes,
-                                         OmMesh& om, bool* corner_normals) {
+                                         CornerImporter& importer, bool* corner_normals, ObjTexcoords* texcoords) {
   OpenMesh::IO::Options options = OpenMesh::IO::Options::VertexNormal | OpenMesh::IO::Options::VertexColor;
   // The STL stream reader cannot tell binary from ASCII (its file reader measures the file): it is told.
   if (ext == ".stl" && prescan_stl(path, bytes)) options += OpenMesh::IO::Options::Binary;
-  if (ext == ".ply") prescan_ply(path, bytes);
-  if (ext == ".obj") bytes = prescan_obj(path, std::move(bytes), corner_normals);
+  if (ext == ".ply") {
+    prescan_ply(path, bytes);
+    options += OpenMesh::IO::Options::VertexTexCoord;  // per vertex; the OBJ corners' come from the pre-scan
+  }
+  if (ext == ".obj") bytes = prescan_obj(path, std::move(bytes), corner_normals, texcoords);
+  importer.record_calls = !texcoords->corners.empty();
   std::istringstream stream(std::move(bytes));  // the checked bytes themselves, moved, not copied
   bool read = false;
   try {
     QuietOpenMesh quiet;
-    read = OpenMesh::IO::read_mesh(om, stream, ext, options);
+    read = OpenMesh::IO::IOManager().read(stream, ext, importer, options);
   } catch (const std::exception& e) {
     fail(path, std::string("cannot read: ") + e.what());
   }
@@ -129,22 +167,109 @@ OpenMesh::IO::Options read_with_openmesh(const std::string& path, const std::str
   return options;
 }
 
+using Uv = std::array<double, 2>;
+using CornerUvs = std::vector<std::array<Uv, 3>>;  // per triangle, as from_openmesh orders triangles and corners
+
+// A file's (u, v), v up from the image's bottom, as HostMesh's (s, t), t down from its top; refused beyond Q16.16.
+Uv host_uv(const std::string& path, double u, double v) {
+  const Uv uv{u, 1 - v};
+  if (!(std::fabs(uv[0]) < 32768 && std::fabs(uv[1]) < 32768)) {
+    char text[96];
+    std::snprintf(text, sizeof text, "texture coordinate (%g, %g)", u, v);
+    fail(path, std::string(text) + " is outside the Q16.16 range: |s| and |t| = |1 - v| must be below 32768");
+  }
+  return uv;
+}
+
+// The corners' coordinates of an OBJ file: each face's corner takes the vt of the file's corner at that vertex
+// in the face the add_face call came from (the calls are the file's faces of three or more distinct vertices).
+CornerUvs obj_corner_uvs(const std::string& path, const OmMesh& om, const CornerImporter& importer,
+                         const ObjTexcoords& obj) {
+  if (importer.call_vertices.size() != obj.corners.size())
+    fail(path, "internal error: the reader's faces differ from the pre-scan's");
+  for (size_t i = 0; i < obj.corners.size(); ++i)
+    if (uint32_t(importer.call_vertices[i].idx()) != obj.corners[i][0])
+      fail(path, "internal error: the reader's faces differ from the pre-scan's");
+  CornerUvs corners;
+  for (const auto& fh : om.faces()) {
+    const uint32_t call = importer.face_call[size_t(fh.idx())];
+    auto& uvs = corners.emplace_back();
+    size_t k = 0;
+    for (const auto& vh : om.fv_range(fh)) {
+      const auto vertex = uint32_t(importer.original(vh.idx()));
+      const auto first = obj.corners.begin() + std::ptrdiff_t(obj.face_starts[call]);
+      const auto last = obj.corners.begin() + std::ptrdiff_t(obj.face_starts[call + 1]);
+      const auto c = std::find_if(first, last, [&](const auto& corner) { return corner[0] == vertex; });
+      if (c == last) fail(path, "internal error: a face has a vertex its corners do not name");
+      const Uv& record = obj.records[(*c)[1]];
+      uvs[k++] = host_uv(path, record[0], record[1]);
+    }
+  }
+  return corners;
+}
+
+// The corners' coordinates of a PLY file: each its vertex's, a non-manifold face's copy taking the vertex's.
+CornerUvs ply_corner_uvs(const std::string& path, const OmMesh& om, const CornerImporter& importer) {
+  CornerUvs corners;
+  for (const auto& fh : om.faces()) {
+    auto& uvs = corners.emplace_back();
+    size_t k = 0;
+    for (const auto& vh : om.fv_range(fh)) {
+      const auto& uv = om.texcoord2D(OmMesh::VertexHandle(importer.original(vh.idx())));
+      uvs[k++] = host_uv(path, uv[0], uv[1]);
+    }
+  }
+  return corners;
+}
+
+// Gives every face corner its coordinate, splitting a vertex that faces use with different ones (a seam) into one
+// vertex per coordinate. A vertex no face uses gets (0, 0).
+void set_corner_uvs(HostMesh& mesh, const CornerUvs& corners) {
+  const size_t n = mesh.positions.size();
+  mesh.uvs.assign(n, {0, 0});
+  std::vector<bool> given(n, false);
+  std::map<std::pair<uint32_t, Uv>, uint32_t> splits;
+  for (size_t t = 0; t < mesh.triangles.size(); ++t)
+    for (size_t k = 0; k < 3; ++k) {
+      uint32_t& v = mesh.triangles[t][k];
+      const Uv& uv = corners[t][k];
+      if (!given[v]) {
+        given[v] = true;
+        mesh.uvs[v] = uv;
+      }
+      if (mesh.uvs[v] == uv) continue;
+      const auto [it, inserted] = splits.try_emplace({v, uv}, uint32_t(mesh.positions.size()));
+      if (inserted) {
+        mesh.positions.push_back(mesh.positions[v]);
+        mesh.normals.push_back(mesh.normals[v]);
+        if (!mesh.colors.empty()) mesh.colors.push_back(mesh.colors[v]);
+        mesh.uvs.push_back(uv);
+      }
+      v = it->second;
+    }
+}
+
 }  // namespace
 
 HostMesh import_mesh(const std::string& path, const std::string& ext, std::string bytes, bool* had_normals) {
   OmMesh om;
   bool corner_normals = true;
+  ObjTexcoords obj;
   OpenMesh::IO::Options options;
+  CornerImporter importer(om);
   if (ext == ".off") {
     QuietOpenMesh quiet;  // the importer reports non-manifold faces on omerr
     options = read_off(path, bytes, om);
   } else {
-    options = read_with_openmesh(path, ext, std::move(bytes), om, &corner_normals);
+    if (ext == ".ply") om.request_vertex_texcoords2D();
+    options = read_with_openmesh(path, ext, std::move(bytes), importer, &corner_normals, &obj);
   }
   // The STL reader hands back the options it was given; STL has no vertex normals or colours.
   const bool stl = ext == ".stl";
   const bool normals = !stl && options.vertex_has_normal() && corner_normals;
   HostMesh mesh = from_openmesh(path, om, normals, !stl && options.vertex_has_color());
+  if (!obj.corners.empty()) set_corner_uvs(mesh, obj_corner_uvs(path, om, importer, obj));
+  if (ext == ".ply" && options.vertex_has_texcoord()) set_corner_uvs(mesh, ply_corner_uvs(path, om, importer));
   if (had_normals) *had_normals = normals;
   return mesh;
 }
@@ -221,6 +346,8 @@ HostMesh from_decimated(OmMesh& om, const std::vector<int>& original, bool color
 
 HostMesh simplify_mesh(const HostMesh& mesh, size_t target_faces) {
   if (target_faces >= mesh.triangles.size()) return mesh;
+  // The decimator would drop them, and the seams they split.
+  if (!mesh.uvs.empty()) throw ToolError("simplify: a mesh with texture coordinates cannot be simplified");
   meshio::OmMesh om;
   const std::vector<int> original = meshio::to_openmesh(mesh, om);
   OpenMesh::Decimater::DecimaterT<meshio::OmMesh> decimater(om);

@@ -52,6 +52,7 @@ struct PlyProperty {
   PlyType type = PlyType::none;
   PlyType count_type = PlyType::none;  // none: a scalar, not a list
   PlyRole role = PlyRole::skipped;
+  size_t name_at = 0;  // where the name is in the file
 };
 
 struct PlyElement {
@@ -65,14 +66,20 @@ bool is_color_name(const std::string& name) {
          name == "diffuse_green" || name == "diffuse_blue";
 }
 
+// The texture coordinate a vertex property holds: 0 for u (s), 1 for v (t), -1 for neither.
+int texcoord_axis(std::string_view name) {
+  if (name.starts_with("texture_")) name.remove_prefix(8);
+  if (name == "u" || name == "s") return 0;
+  if (name == "v" || name == "t") return 1;
+  return -1;
+}
+
 PlyRole ply_role(const std::string& element, const PlyProperty& p) {
   const bool list = p.count_type != PlyType::none;
   if (element == "vertex") {
     if (list) return PlyRole::skipped;
     if (p.name == "x" || p.name == "y" || p.name == "z") return PlyRole::coordinate;
-    if (p.name == "nx" || p.name == "ny" || p.name == "nz" || p.name == "u" || p.name == "v" || p.name == "s" ||
-        p.name == "t")
-      return PlyRole::real;
+    if (p.name == "nx" || p.name == "ny" || p.name == "nz" || texcoord_axis(p.name) >= 0) return PlyRole::real;
     if (is_color_name(p.name)) return PlyRole::color;
   } else if (element == "face") {
     if (list && (p.name == "vertex_indices" || p.name == "vertex_index")) return PlyRole::indices;
@@ -163,12 +170,14 @@ PlyHeader parse_ply_header(const std::string& path, std::string_view text) {
       property.count_type = ply_type(tokens[2]);
       property.type = ply_type(tokens[3]);
       property.name = tokens[4];
+      property.name_at = static_cast<size_t>(tokens[4].data() - text.data());
       // The only list counts OpenMesh reads.
       if (tokens[2] != "uchar" && tokens[2] != "uint8" && tokens[2] != "uint16" && tokens[2] != "int")
         fail(path, where + ": list count type " + shown(tokens[2]) + " is not supported");
     } else if (tokens.size() == 3) {
       property.type = ply_type(tokens[1]);
       property.name = tokens[2];
+      property.name_at = static_cast<size_t>(tokens[2].data() - text.data());
     } else {
       fail(path, where + ": expected 'property TYPE NAME' or 'property list COUNT_TYPE TYPE NAME'");
     }
@@ -324,9 +333,24 @@ void scan_ply_ascii(const std::string& path, const PlyHeader& header, std::strin
   }
 }
 
+// OpenMesh 9's reader takes u or s, and v or t, as texture coordinates, but not texture_u and the like: those are
+// renamed in place, right-aligned so that every later byte (the binary body above all) keeps its offset.
+void rename_texcoords(const std::string& path, const PlyElement& vertex, std::string& bytes) {
+  int count[2] = {0, 0};
+  for (const auto& p : vertex.properties) {
+    const int axis = texcoord_axis(p.name);
+    if (axis < 0 || p.count_type != PlyType::none) continue;
+    ++count[axis];
+    if (!p.name.starts_with("texture_")) continue;
+    bytes.replace(p.name_at, p.name.size(), std::string(p.name.size() - 1, ' ') + p.name.back());
+  }
+  if (count[0] > 1 || count[1] > 1) fail(path, "PLY vertex element has more than one u (s) or v (t) property");
+  if (count[0] != count[1]) fail(path, "PLY vertex texture coordinates need both u and v (or s and t)");
+}
+
 }  // namespace
 
-void prescan_ply(const std::string& path, std::string_view bytes) {
+void prescan_ply(const std::string& path, std::string& bytes) {
   const PlyHeader header = parse_ply_header(path, bytes);
   check_ply_elements(path, header, bytes.size());
   uint64_t vertices = 0;
@@ -336,6 +360,8 @@ void prescan_ply(const std::string& path, std::string_view bytes) {
     scan_ply_binary(path, header, bytes, vertices);
   else
     scan_ply_ascii(path, header, bytes, vertices);
+  for (const auto& e : header.elements)
+    if (e.name == "vertex") rename_texcoords(path, e, bytes);
 }
 
 }  // namespace fixel::host::meshio

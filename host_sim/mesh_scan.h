@@ -4,10 +4,12 @@
 // readers tokenize it.
 #pragma once
 #include <cstddef>
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "host_mesh.h"
 
@@ -68,9 +70,19 @@ HostMesh import_mesh(const std::string& path, const std::string& ext, std::strin
 // The format checks, each on the whole file in memory, each refusing (ToolError "path: problem") what the reader
 // would mishandle. prescan_stl tells whether the file is a binary STL.
 bool prescan_stl(const std::string& path, std::string_view bytes);
-void prescan_ply(const std::string& path, std::string_view bytes);
+// Renames texture_u/texture_v (texture_s/texture_t) in the header to u/v (s/t), the names OpenMesh's reader takes.
+void prescan_ply(const std::string& path, std::string& bytes);
+
+// An OBJ file's texture coordinates as the pre-scan read them: the vt records (u, v), and for each face the reader
+// adds (three or more distinct vertices) its corners as the reader passes them on (a repeated vertex dropped), each
+// a 0-based (v, vt) pair. Empty when no face corner names a texture coordinate.
+struct ObjTexcoords {
+  std::vector<std::array<double, 2>> records;
+  std::vector<std::array<uint32_t, 2>> corners;
+  std::vector<uint32_t> face_starts;  // each added face's first corner, and one past the last
+};
 // Returns the text to hand to the reader (mtllib lines commented out); *corner_normals: every corner names a normal.
-std::string prescan_obj(const std::string& path, std::string text, bool* corner_normals);
+std::string prescan_obj(const std::string& path, std::string text, bool* corner_normals, ObjTexcoords* texcoords);
 
 // What the first bytes of an STL file are, given the file's size: binary, ASCII, or neither (refused by
 // refuse_stl, which names what is wrong).

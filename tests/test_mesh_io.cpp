@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
-// Mesh import (each format, with and without normals; the file read once, its first kilobytes checked), the guards
-// in front of OpenMesh, the mesh report, simplification (never growing a mesh), mesh --faces and OBJ output.
+// Mesh import (each format, with and without normals; the file read once, its first kilobytes checked), texture
+// coordinates (OBJ corners, seams, PLY vertices), the guards in front of OpenMesh, the mesh report, simplification
+// (never growing a mesh), mesh --faces and OBJ output.
 #include <catch2/catch.hpp>
 
 #include <CLI/CLI.hpp>
@@ -19,13 +20,16 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <random>
 #include <set>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "bake.h"
 #include "commands.h"
+#include "fixel/mesh.h"
 #include "mesh_gen.h"
 #include "mesh_io.h"
 #include "temp_dir.h"
@@ -247,6 +251,7 @@ TEST_CASE("each format loads a tetrahedron and computes its normals", "[mesh_io]
     const HostMesh mesh = load_mesh(dir.write(name, text), &had_normals);
     CHECK_FALSE(had_normals);
     CHECK(mesh.colors.empty());
+    CHECK(mesh.uvs.empty());
     check_tetra(mesh);
   }
 }
@@ -693,4 +698,255 @@ TEST_CASE("damaged files are refused or loaded, never crash", "[mesh_io]") {
   }
   CHECK(refused > 0);
   CHECK(loaded > 0);
+}
+
+namespace {
+
+using Uv = std::array<double, 2>;
+using Corner = std::pair<Vec3, Uv>;  // a face corner's position and (s, t)
+
+// The triangles as sets of corners, which neither the loader's vertex numbers nor its corner order change.
+std::multiset<std::set<Corner>> corner_sets(const HostMesh& mesh) {
+  REQUIRE(mesh.uvs.size() == mesh.positions.size());
+  std::multiset<std::set<Corner>> sets;
+  for (const auto& t : mesh.triangles) {
+    std::set<Corner> corners;
+    for (const uint32_t v : t) corners.insert({mesh.positions[v], mesh.uvs[v]});
+    sets.insert(corners);
+  }
+  return sets;
+}
+
+// An OBJ file of positions, vt records and triangles of (v, vt) corners (1-based), and the corner sets it must give:
+// (s, t) = (u, 1 − v).
+struct TexturedObj {
+  std::vector<Vec3> positions;
+  std::vector<Uv> records;
+  std::vector<std::array<std::array<int, 2>, 3>> faces;
+
+  std::string text() const {
+    std::string s;
+    for (const auto& p : positions) s += line("v", p[0], p[1], p[2]);
+    char vt[64];
+    for (const auto& r : records) {
+      std::snprintf(vt, sizeof vt, "vt %.17g %.17g\n", r[0], r[1]);
+      s += vt;
+    }
+    for (const auto& f : faces) {
+      s += "f";
+      for (const auto& c : f) s += " " + std::to_string(c[0]) + "/" + std::to_string(c[1]);
+      s += "\n";
+    }
+    return s;
+  }
+  std::multiset<std::set<Corner>> expected() const {
+    std::multiset<std::set<Corner>> sets;
+    for (const auto& f : faces) {
+      std::set<Corner> corners;
+      for (const auto& c : f) {
+        const Uv& r = records[size_t(c[1] - 1)];
+        corners.insert({positions[size_t(c[0] - 1)], {r[0], 1 - r[1]}});
+      }
+      sets.insert(corners);
+    }
+    return sets;
+  }
+};
+
+// Two triangles on the edge of vertices 2 and 3; the second names vt 4 and 5 there (the first names vt 3 and 2).
+TexturedObj two_triangles(const Uv& at_3, const Uv& at_2) {
+  return {{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0}},
+          {{0.125, 0.25}, {0.875, 0.25}, {0.125, 0.75}, at_3, at_2, {0.875, 0.75}},
+          {{{{1, 1}, {2, 2}, {3, 3}}}, {{{2, 5}, {4, 6}, {3, 4}}}}};
+}
+
+}  // namespace
+
+TEST_CASE("OBJ texture coordinates round-trip through import, bake and unbake", "[mesh_io]") {
+  TempDir dir;
+  // The cube as quads, each face naming vt 1..4 (face 6 by relative indices): each corner, in three faces with
+  // three different coordinates, becomes three vertices.
+  std::string obj;
+  std::vector<Vec3> corners;
+  for (int i = 0; i < 8; ++i) {
+    corners.push_back({i & 1 ? 1.0 : -1.0, i & 2 ? 1.0 : -1.0, i & 4 ? 1.0 : -1.0});
+    obj += line("v", corners.back()[0], corners.back()[1], corners.back()[2]);
+  }
+  const std::vector<Uv> records{{0.123457, 0.2}, {0.9, 0.333333}, {0.8, 0.987654}, {0.05, 0.75}};  // as line() prints
+  for (const auto& r : records) obj += line("vt", r[0], r[1]);
+  const std::vector<std::array<int, 4>> quads{{1, 3, 4, 2}, {5, 6, 8, 7}, {1, 2, 6, 5},
+                                              {3, 7, 8, 4}, {1, 5, 7, 3}, {2, 4, 8, 6}};
+  std::map<Vec3, std::set<Uv>> expected;  // position → the (s, t) its corners name
+  for (size_t f = 0; f < quads.size(); ++f) {
+    obj += "f";
+    for (int k = 0; k < 4; ++k) {
+      const int vt = f == 5 ? k - 4 : k + 1;
+      obj += " " + std::to_string(quads[f][size_t(k)]) + "/" + std::to_string(vt);
+      const Uv& r = records[size_t(k)];
+      expected[corners[size_t(quads[f][size_t(k)] - 1)]].insert({r[0], 1 - r[1]});
+    }
+    obj += "\n";
+  }
+  const HostMesh mesh = load_mesh(dir.write("cube.obj", obj));
+  size_t pairs = 0;
+  for (const auto& [position, uvs] : expected) pairs += uvs.size();
+  CHECK(mesh.positions.size() == pairs);
+  CHECK(mesh.triangles.size() == 12);
+  REQUIRE(mesh.uvs.size() == mesh.positions.size());
+  // Every triangle of a quad takes the quad's corners' coordinates (OpenMesh's own set only one triangle's).
+  std::map<Vec3, std::set<Uv>> got;
+  for (const auto& t : mesh.triangles)
+    for (const uint32_t v : t) got[mesh.positions[v]].insert(mesh.uvs[v]);
+  CHECK(got == expected);
+  for (const auto& t : mesh.triangles) {
+    std::set<Uv> distinct;
+    for (const uint32_t v : t) distinct.insert(mesh.uvs[v]);
+    CHECK(distinct.size() == 3);  // three different corners of one quad
+  }
+
+  const std::vector<uint8_t> blob = bake_mesh(mesh, "cube.obj");
+  const HostMesh back = unbake(blob.data(), blob.size(), "cube.fxm");
+  REQUIRE(back.uvs.size() == mesh.uvs.size());
+  std::map<Vec3, std::vector<Uv>> baked;
+  for (size_t i = 0; i < back.positions.size(); ++i) {
+    Vec3 p = back.positions[i];
+    for (double& c : p) c = std::round(c);  // the cube's corners, within a quantization step
+    baked[p].push_back(back.uvs[i]);
+  }
+  for (const auto& [position, uvs] : expected) {
+    INFO(position[0] << " " << position[1] << " " << position[2]);
+    REQUIRE(baked[position].size() == uvs.size());
+    for (const Uv& uv : baked[position]) {
+      double nearest = 1;
+      for (const Uv& want : uvs)
+        nearest = std::min(nearest, std::max(std::fabs(uv[0] - want[0]), std::fabs(uv[1] - want[1])));
+      CHECK(nearest <= std::ldexp(1.0, -17));
+    }
+  }
+}
+
+TEST_CASE("a vertex faces name with different texture coordinates is split; the same ones share it", "[mesh_io]") {
+  TempDir dir;
+  const TexturedObj seam = two_triangles({0.5, 0.5}, {0.625, 0.5});  // vertices 2 and 3 differ between the faces
+  const HostMesh split = load_mesh(dir.write("seam.obj", seam.text()));
+  CHECK(split.positions.size() == 6);
+  CHECK(corner_sets(split) == seam.expected());
+  // A split vertex keeps its position and its (smooth) normal.
+  for (size_t i = 4; i < 6; ++i) {
+    size_t same = 0;
+    for (size_t j = 0; j < 4; ++j)
+      same += split.positions[j] == split.positions[i] && split.normals[j] == split.normals[i];
+    CHECK(same == 1);
+  }
+  const TexturedObj shared = two_triangles({0.125, 0.75}, {0.875, 0.25});  // the first face's at vertices 3 and 2
+  const HostMesh whole = load_mesh(dir.write("shared.obj", shared.text()));
+  CHECK(whole.positions.size() == 4);
+  CHECK(corner_sets(whole) == shared.expected());
+}
+
+TEST_CASE("texture coordinates survive OpenMesh's copies for a non-manifold face", "[mesh_io]") {
+  // Three triangles on edge 1-2: OpenMesh puts the third on copies of its vertices.
+  TempDir dir;
+  const TexturedObj fin{{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}},
+                        {{0.1, 0.1}, {0.2, 0.1}, {0.3, 0.1}, {0.4, 0.2}, {0.5, 0.2}, {0.6, 0.2},
+                         {0.7, 0.3}, {0.8, 0.3}, {0.9, 0.3}},
+                        {{{{1, 1}, {2, 2}, {3, 3}}}, {{{2, 4}, {1, 5}, {4, 6}}}, {{{1, 7}, {2, 8}, {5, 9}}}}};
+  const HostMesh mesh = load_mesh(dir.write("fin.obj", fin.text()));
+  CHECK(corner_sets(mesh) == fin.expected());
+  CHECK(mesh.positions.size() == 9);  // vertices 1 and 2 in three faces with three coordinates each
+}
+
+TEST_CASE("PLY vertex texture coordinates load under each name, ASCII and binary", "[mesh_io]") {
+  TempDir dir;
+  const std::vector<Uv> uv{{0, 0}, {0.25, 0.5}, {1, 0.75}, {0.5, 1}};
+  std::map<Vec3, Uv> expected;
+  for (size_t i = 0; i < 4; ++i) expected[tetra[i]] = {uv[i][0], 1 - uv[i][1]};
+  auto check = [&](const HostMesh& mesh) {
+    check_tetra(mesh);
+    REQUIRE(mesh.uvs.size() == 4);
+    for (size_t i = 0; i < 4; ++i) CHECK(mesh.uvs[i] == expected[mesh.positions[i]]);
+  };
+  for (const auto& [u, v] : std::vector<std::pair<std::string, std::string>>{
+           {"u", "v"}, {"s", "t"}, {"texture_u", "texture_v"}, {"texture_s", "texture_t"}}) {
+    INFO(u);
+    std::string ply = "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+                      "property float " + u + "\nproperty float " + v +
+                      "\nelement face 4\nproperty list uchar int vertex_indices\nend_header\n";
+    for (size_t i = 0; i < 4; ++i) ply += line(tetra[i][0], tetra[i][1], tetra[i][2], uv[i][0], uv[i][1]);
+    for (const auto& f : tetra_faces) ply += line(3, f[0], f[1], f[2]);
+    check(load_mesh(dir.write("t-" + u + ".ply", ply)));
+  }
+  // Binary, renamed in place: the body must stay where the reader looks for it.
+  std::string ply = "ply\nformat binary_little_endian 1.0\nelement vertex 4\nproperty float x\nproperty float y\n"
+                    "property float z\nproperty float texture_u\nproperty float texture_v\nelement face 4\n"
+                    "property list uchar int vertex_indices\nend_header\n";
+  for (size_t i = 0; i < 4; ++i) {
+    for (double c : tetra[i]) append(ply, float(c));
+    append(ply, float(uv[i][0]));
+    append(ply, float(uv[i][1]));
+  }
+  for (const auto& f : tetra_faces) {
+    append(ply, uint8_t{3});
+    for (int index : f) append(ply, int32_t(index));
+  }
+  check(load_mesh(dir.write("binary.ply", ply)));
+
+  const std::string header = "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\n"
+                             "property float z\n";
+  std::string body = "element face 4\nproperty list uchar int vertex_indices\nend_header\n";
+  for (size_t i = 0; i < 4; ++i) body += line(tetra[i][0], tetra[i][1], tetra[i][2], 0.5);
+  for (const auto& f : tetra_faces) body += line(3, f[0], f[1], f[2]);
+  require_rejected(dir.write("u-only.ply", header + "property float u\n" + body), "need both u and v");
+}
+
+TEST_CASE("bad OBJ texture coordinates are refused with the line and the problem", "[mesh_io]") {
+  TempDir dir;
+  const std::string v = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
+  const std::string vt = "vt 0 0\nvt 1 0\nvt 0 1\n";
+  auto refused = [&](const std::string& name, const std::string& text, const std::string& message) {
+    const std::string path = dir.write(name, text);
+    try {
+      load_mesh(path);
+      FAIL("loaded " << name);
+    } catch (const ToolError& e) {
+      CHECK(std::string(e.what()) == path + ": " + message);
+    }
+  };
+  refused("word.obj", v + "vt 0.5 abc\n" + "f 1/1 2/1 3/1\n", "line 4: 'abc' is not a number");
+  refused("one.obj", v + "vt 0.5\n" + "f 1/1 2/1 3/1\n", "line 4: vt needs two or three numbers");
+  refused("four.obj", v + "vt 0.5 0.5 0 1\n" + "f 1/1 2/1 3/1\n", "line 4: vt needs two or three numbers");
+  refused("float.obj", v + "vt 1e39 0\n" + "f 1/1 2/1 3/1\n", "line 4: '1e39' is out of range");
+  refused("beyond.obj", v + vt + "f 1/1 2/2 3/4\n", "line 7: texture coordinate index 4 is beyond the 3 in the file");
+  refused("before.obj", v + vt + "f 1/1 2/2 3/-4\n",
+          "line 7: relative texture coordinate index -4 reaches before the first");
+  refused("zero.obj", v + vt + "f 1/1 2/2 3/0\n", "line 7: bad face corner '3/0'");
+  refused("mixed.obj", v + vt + "f 1/1 2/2 3/3\nf 1 3 2\n",
+          "some face corners have texture coordinates and some do not");
+  refused("mixed-face.obj", v + vt + "f 1/1 2/2 3//1\nvn 0 0 1\n",
+          "some face corners have texture coordinates and some do not");
+  refused("far.obj", v + "vt 32768 0\n" + "f 1/1 2/1 3/1\n",
+          "texture coordinate (32768, 0) is outside the Q16.16 range: |s| and |t| = |1 - v| must be below 32768");
+  refused("far-t.obj", v + "vt 0 -32767\n" + "f 1/1 2/1 3/1\n",
+          "texture coordinate (0, -32767) is outside the Q16.16 range: |s| and |t| = |1 - v| must be below 32768");
+  // Within range: t = 1 − v, so v may reach 32768 upwards; a w is read and ignored; vt no face uses are no uvs.
+  CHECK(load_mesh(dir.write("near.obj", v + "vt -32767.5 32768.5 0.25\n" + "f 1/1 2/1 3/1\n")).uvs[0] ==
+        Uv{-32767.5, -32767.5});
+  CHECK(load_mesh(dir.write("unused.obj", v + vt + "f 1 2 3\n")).uvs.empty());
+}
+
+TEST_CASE("OBJ output writes vt and v/vt/vn corners that load back", "[mesh_io]") {
+  TempDir dir;
+  const HostMesh mesh = generate_mesh("uv-sphere");
+  const std::string text = obj_text(mesh);
+  CHECK(text.find("\nvt 0.015625 1\n") != std::string::npos);  // the north pole's first: OBJ's v = 1 − t
+  CHECK(text.find("\nf 1/1/1 ") != std::string::npos);
+  const std::string path = dir.file("sphere.obj");
+  write_obj(path, mesh);
+  const HostMesh back = load_mesh(path);
+  REQUIRE(back.positions.size() == mesh.positions.size());
+  REQUIRE(back.triangles == mesh.triangles);
+  REQUIRE(back.uvs.size() == mesh.uvs.size());
+  for (size_t i = 0; i < mesh.uvs.size(); ++i)
+    for (size_t k = 0; k < 2; ++k) REQUIRE(back.uvs[i][k] == Approx(mesh.uvs[i][k]).margin(1e-9));
+  CHECK_THROWS_AS(simplify_mesh(mesh, 100), ToolError);  // the decimator would drop them
 }
