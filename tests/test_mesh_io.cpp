@@ -825,7 +825,7 @@ TEST_CASE("OBJ texture coordinates round-trip through import, bake and unbake", 
   }
 }
 
-TEST_CASE("a vertex faces name with different texture coordinates is split; the same ones share it", "[mesh_io]") {
+TEST_CASE("a vertex faces name with different texture coordinates is split, with the same ones shared", "[mesh_io]") {
   TempDir dir;
   const TexturedObj seam = two_triangles({0.5, 0.5}, {0.625, 0.5});  // vertices 2 and 3 differ between the faces
   const HostMesh split = load_mesh(dir.write("seam.obj", seam.text()));
