@@ -16,18 +16,20 @@ using namespace fixel;
 
 namespace {
 
-// The same blob as version 1: the header without clusters, the table cut off. The triangles keep the clusters'
-// order, so only the culling differs.
+// The same blob without its cluster table (cluster_count 0, which version 1 requires and later versions allow); the
+// texture coordinates after the table move up with the header's size. The triangles keep the clusters' order, so
+// only the culling differs.
 std::vector<uint8_t> without_clusters(const MeshView& mesh) {
   const MeshHeader& h = *mesh.header;
-  std::vector<uint8_t> blob(reinterpret_cast<const uint8_t*>(mesh.header),
-                            reinterpret_cast<const uint8_t*>(mesh.header) + h.total_bytes);
+  REQUIRE(mesh.clusters != nullptr);
+  const auto* bytes = reinterpret_cast<const uint8_t*>(mesh.header);
+  const auto* table = reinterpret_cast<const uint8_t*>(mesh.clusters);
+  std::vector<uint8_t> blob(bytes, table);
+  blob.insert(blob.end(), table + h.cluster_count * sizeof(MeshCluster), bytes + h.total_bytes);
   MeshHeader plain = h;
-  plain.version = 1;
   plain.cluster_count = 0;
-  plain.total_bytes = static_cast<uint32_t>(h.total_bytes - h.cluster_count * sizeof(MeshCluster));
+  plain.total_bytes = static_cast<uint32_t>(blob.size());
   std::memcpy(blob.data(), &plain, sizeof plain);
-  blob.resize(plain.total_bytes);
   return blob;
 }
 
