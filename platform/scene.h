@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include <fixel/texture.h>
+
 #include "vec3d.h"
 
 namespace fixel::platform {
@@ -50,11 +52,20 @@ struct ModelTransform {
   Vec3d translate{0, 0, 0};
 };
 
+// An object's texture and how it is sampled (fixel/texture.h); the mesh must have texture coordinates.
+struct SceneTexture {
+  std::string file;  // baked texture (.fxt), resolved as the mesh path is; empty: the object is not textured
+  TextureFilter filter = TextureFilter::bilinear;
+  TextureWrap wrap = TextureWrap::repeat;
+  bool mipmaps = true;
+};
+
 // One drawn mesh: what a one-mesh scene file holds at its top level, or one [[object]] table.
 struct SceneObject {
   std::string mesh;  // path, resolved against the scene file's folder; empty: the built-in mesh (default scene)
   ModelTransform model;
   Material material;
+  SceneTexture texture;
   Shading shading = Shading::gouraud;
   Culling culling = Culling::back;
   double spin_y_degrees = 0;  // added to model.rotate_degrees[1] each frame

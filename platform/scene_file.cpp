@@ -337,6 +337,19 @@ void read_material(TableReader& object, const std::string& at, Material& m, cons
   r.finish();
 }
 
+void read_texture(TableReader& object, const std::string& at, SceneTexture& texture, const std::string& name) {
+  const auto* t = object.table("texture");
+  if (!t) return;
+  TableReader r(*t, at + "texture.", name);
+  if (!t->contains("file")) r.fail_key("file", "is missing (the path of the baked texture this object draws with)");
+  r.text("file", texture.file);
+  if (texture.file.empty()) r.fail_key("file", "must not be empty");
+  r.choice("filter", texture_filter_names, texture.filter);
+  r.choice("wrap", texture_wrap_names, texture.wrap);
+  r.boolean("mipmaps", texture.mipmaps);
+  r.finish();
+}
+
 // An object's keys, from the top-level table of a one-mesh file (at = "") or from an [[object]] table.
 SceneObject read_object(TableReader& r, const std::string& at, const std::string& name) {
   SceneObject o;
@@ -347,6 +360,7 @@ SceneObject read_object(TableReader& r, const std::string& at, const std::string
   r.number("spin_y", o.spin_y_degrees);
   read_model(r, at, o.model, name);
   read_material(r, at, o.material, name);
+  read_texture(r, at, o.texture, name);
   return o;
 }
 
@@ -394,6 +408,13 @@ void read_lights(TableReader& top, std::vector<Light>& lights, const std::string
     r.finish();
     lights.push_back(l);
   }
+}
+
+// A relative path made relative to base_dir (when given) instead; an empty one (no texture) stays empty.
+void resolve_path(std::string& path, const std::string& base_dir) {
+  const std::filesystem::path p(path);
+  if (!base_dir.empty() && !path.empty() && p.is_relative())
+    path = (std::filesystem::path(base_dir) / p).lexically_normal().string();
 }
 
 }  // namespace
@@ -497,9 +518,8 @@ Scene parse_scene(std::string_view text, const std::string& name, const std::str
     for (std::size_t i = 0; i < s.objects.size(); ++i)
       Validator{name}.object(object_prefix(i), s.objects[i], s.frames);
   for (SceneObject& o : s.objects) {
-    const std::filesystem::path mesh(o.mesh);
-    if (!base_dir.empty() && mesh.is_relative())
-      o.mesh = (std::filesystem::path(base_dir) / mesh).lexically_normal().string();
+    resolve_path(o.mesh, base_dir);
+    resolve_path(o.texture.file, base_dir);
   }
   validate_scene(s, name);
   return s;

@@ -3,8 +3,9 @@
 //
 // Format (scenes/demo.toml is a complete, commented example). Every key is optional except `mesh`; a missing key
 // keeps the default written in scene.h. A scene draws one object, whose keys (mesh, shading, culling, spin_y,
-// [model], [material]) sit at the top level as below, or several: then each is an [[object]] table holding those
-// keys (with [object.model] and [object.material]), drawn in file order, and none of them is at the top level.
+// [model], [material], [texture]) sit at the top level as below, or several: then each is an [[object]] table
+// holding those keys (with [object.model], [object.material] and [object.texture]), drawn in file order, and none of
+// them is at the top level.
 // Integers are accepted wherever a number is expected, never the reverse.
 // Vectors and colours are arrays of 3 numbers; colours are linear, each channel in [0, 1].
 //
@@ -37,9 +38,14 @@
 //   diffuse = [1, 1, 1]
 //   specular = [0, 0, 0]
 //   shininess = 16                      # integer Phong exponent, 0..1024
+//   [texture]                           # optional: the object is textured (its mesh needs texture coordinates)
+//   file = "../textures/brick.fxt"      # required in the table; a baked texture, relative as mesh is
+//   filter = "bilinear"                 # nearest | bilinear
+//   wrap = "repeat"                     # repeat | clamp
+//   mipmaps = true                      # sample the texture's smaller levels where it is minified
 //   [[object]]                          # instead of the top-level object keys: up to scene_max_objects of these
-//   mesh = "../meshes/cube.fxm"         # required in each; then shading, culling, spin_y, [object.model] and
-//                                       # [object.material] as above
+//   mesh = "../meshes/cube.fxm"         # required in each; then shading, culling, spin_y, [object.model],
+//                                       # [object.material] and [object.texture] as above
 //   [[text]]                            # up to scene_max_texts lines of text over the frame, in order
 //   text = "fps"                        # required; at most scene_max_text_length characters (8x8 font, ASCII)
 //   position = [4, 4]                   # integer pixels from the frame's top left to the text's, each within
@@ -97,6 +103,8 @@ double min_fovy_degrees(int width, int height);
 inline constexpr std::array<std::string_view, 3> shading_names{"flat", "gouraud", "phong"};
 inline constexpr std::array<std::string_view, 3> culling_names{"back", "front", "none"};
 inline constexpr std::array<std::string_view, 2> light_kind_names{"directional", "point"};
+inline constexpr std::array<std::string_view, 2> texture_filter_names{"nearest", "bilinear"};
+inline constexpr std::array<std::string_view, 2> texture_wrap_names{"repeat", "clamp"};
 // In fixel::PixelFormat order, so the index converts directly.
 inline constexpr std::array<std::string_view, 7> pixel_format_names{"rgb565",  "rgb565_be", "bgr565",  "rgb888",
                                                                     "bgr888", "xrgb8888",  "xbgr8888"};

@@ -10,6 +10,8 @@
 #include <new>
 #include <utility>
 
+#include "scene_file.h"
+
 namespace fixel::platform {
 
 namespace {
@@ -48,7 +50,16 @@ void copy_band(void* user, const Band& band) {
 
 }  // namespace
 
-SceneRenderer::SceneRenderer(const Scene& scene, std::vector<MeshView> meshes, const std::string& name, bool direct,
+void require_texture_coordinates(const Scene& scene, size_t i, const MeshView& mesh, const std::string& name) {
+  const SceneObject& o = scene.objects.at(i);
+  if (o.texture.file.empty() || mesh.uvs) return;
+  throw SceneError(name + ": " + object_key(scene, i) + "texture.file " + printable(o.texture.file) +
+                   " needs texture coordinates, and the mesh " + printable(o.mesh) +
+                   " has none (bake it from a mesh file that has them)");
+}
+
+SceneRenderer::SceneRenderer(const Scene& scene, std::vector<MeshView> meshes,
+                             const std::vector<const TextureView*>& textures, const std::string& name, bool direct,
                              int threads)
     : scene_(scene), name_(name), setup_(make_scene_setup(scene, name)), meshes_(std::move(meshes)),
       vertices_(total(meshes_, &MeshView::vertex_count, name)),
@@ -56,6 +67,7 @@ SceneRenderer::SceneRenderer(const Scene& scene, std::vector<MeshView> meshes, c
   if (meshes_.size() != scene.objects.size())
     throw SceneError(name + ": " + std::to_string(meshes_.size()) + " meshes for " +
                      std::to_string(scene.objects.size()) + " objects");
+  set_textures(textures);
   if (threads < 1 || threads > max_band_threads)
     throw SceneError(name + ": " + std::to_string(threads) + " threads, expected 1.." +
                      std::to_string(max_band_threads));
@@ -89,6 +101,23 @@ SceneRenderer::SceneRenderer(const Scene& scene, std::vector<MeshView> meshes, c
   overlay_items_.resize(scene.texts.size() + hud_items);
   overlay_ = Overlay(overlay_items_.data(), uint32_t(overlay_items_.size()));
   setup_.frame.overlay = &overlay_;
+}
+
+// Each object's texture into its material, once it is known to be the one the scene names, for a mesh that can take
+// it: a caller that loaded no texture (or the wrong ones) is told so rather than drawing the object plain.
+void SceneRenderer::set_textures(const std::vector<const TextureView*>& textures) {
+  if (textures.size() != meshes_.size())
+    throw SceneError(name_ + ": " + std::to_string(textures.size()) + " textures for " +
+                     std::to_string(meshes_.size()) + " objects");
+  for (size_t i = 0; i < textures.size(); ++i) {
+    const SceneTexture& t = scene_.objects[i].texture;
+    const std::string key = name_ + ": " + object_key(scene_, i) + "texture.file";
+    if (textures[i] && t.file.empty()) throw SceneError(key + " is not given, yet a texture was passed for it");
+    if (!textures[i] && !t.file.empty()) throw SceneError(key + " " + printable(t.file) + " was not loaded");
+    if (!textures[i]) continue;
+    require_texture_coordinates(scene_, i, meshes_[i], name_);
+    setup_.objects[i].material.texture = Texturing{textures[i], t.filter, t.wrap, t.mipmaps};
+  }
 }
 
 void SceneRenderer::set_hud(const std::string& line) { hud_ = line; }

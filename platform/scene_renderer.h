@@ -33,14 +33,23 @@ struct FrameImage {
   Target target() { return {pixels.data(), width, height, stride, format}; }
 };
 
+// Throws SceneError naming object `i` and its mesh when the object has a texture and `mesh` no texture coordinates.
+void require_texture_coordinates(const Scene& scene, size_t i, const MeshView& mesh, const std::string& name);
+
 class SceneRenderer {
  public:
-  // `meshes`: one per scene object, in order; they must outlive the renderer. Throws SceneError when the scene
-  // cannot be set up or its buffers not allocated (the message states the bytes needed). With `direct`, the depth
-  // buffer covers the whole frame so that frames can also be rendered straight into a display's memory. `threads`:
-  // 1..max_band_threads, the calling one included.
+  // `meshes`: one per scene object, in order; `textures` likewise, nullptr for an object without a texture file
+  // (scene.h's SceneTexture) and a texture for each with one. Both must outlive the renderer. Throws SceneError when
+  // the scene cannot be set up (a texture missing or given where none is named, a textured object's mesh without
+  // texture coordinates) or its buffers not allocated (the message states the bytes needed). With `direct`, the
+  // depth buffer covers the whole frame so that frames can also be rendered straight into a display's memory.
+  // `threads`: 1..max_band_threads, the calling one included.
+  SceneRenderer(const Scene& scene, std::vector<MeshView> meshes, const std::vector<const TextureView*>& textures,
+                const std::string& name, bool direct = false, int threads = 1);
+  // A scene without textures.
   SceneRenderer(const Scene& scene, std::vector<MeshView> meshes, const std::string& name, bool direct = false,
-                int threads = 1);
+                int threads = 1)
+      : SceneRenderer(scene, meshes, std::vector<const TextureView*>(meshes.size()), name, direct, threads) {}
   // A scene of one object.
   SceneRenderer(const Scene& scene, const MeshView& mesh, const std::string& name, bool direct = false,
                 int threads = 1)
@@ -76,6 +85,7 @@ class SceneRenderer {
   size_t scratch_size(uint32_t clip_budget) const;
   SceneError out_of_memory(size_t bytes) const;
   void allocate_scratch();
+  void set_textures(const std::vector<const TextureView*>& textures);
 
   Scene scene_;
   std::string name_;

@@ -68,6 +68,10 @@ std::string describe(const Scene& s) {
     vec(at + "material.diffuse", o.material.diffuse);
     vec(at + "material.specular", o.material.specular);
     num((at + "shininess").c_str(), o.material.shininess);
+    out += at + "texture.file=" + o.texture.file + "\n";
+    num((at + "texture.filter").c_str(), static_cast<double>(o.texture.filter));
+    num((at + "texture.wrap").c_str(), static_cast<double>(o.texture.wrap));
+    num((at + "texture.mipmaps").c_str(), o.texture.mipmaps);
   }
   num("lights", static_cast<double>(s.lights.size()));
   for (std::size_t i = 0; i < s.lights.size(); ++i) {
@@ -409,6 +413,58 @@ TEST_CASE("an object's override sets it in every object") {
   }
   CHECK(s.objects[0].model.scale == base.objects[0].model.scale);  // what was not given stays each object's own
   CHECK(s.objects[1].model.scale == base.objects[1].model.scale);
+}
+
+TEST_CASE("an object's texture table: its keys, defaults and path, in both forms") {
+  const Scene top = parse_scene("mesh = \"m.fxm\"\n[texture]\nfile = \"../t/brick.fxt\"\nfilter = \"nearest\"\n"
+                                "wrap = \"clamp\"\nmipmaps = false\n",
+                                file_name, "scenes");
+  const SceneTexture& t = top.objects[0].texture;
+  CHECK(t.file == "t/brick.fxt");  // resolved against base_dir as the mesh path is
+  CHECK(t.filter == fixel::TextureFilter::nearest);
+  CHECK(t.wrap == fixel::TextureWrap::clamp);
+  CHECK_FALSE(t.mipmaps);
+
+  const Scene objects = parse_scene(std::string(two_objects) + "[object.texture]\nfile = \"/abs/t.fxt\"\n", file_name,
+                                    "scenes");
+  CHECK(objects.objects[0].texture.file.empty());  // untextured
+  const SceneTexture& second = objects.objects[1].texture;
+  const SceneTexture defaults;
+  CHECK(second.file == "/abs/t.fxt");
+  CHECK(second.filter == defaults.filter);
+  CHECK(second.wrap == defaults.wrap);
+  CHECK(second.mipmaps == defaults.mipmaps);
+  CHECK(defaults.filter == fixel::TextureFilter::bilinear);
+  CHECK(defaults.wrap == fixel::TextureWrap::repeat);
+  CHECK(defaults.mipmaps);
+  CHECK(parse("mesh = \"m.fxm\"\n[texture]\nfile = \"sub/t.fxt\"").objects[0].texture.file == "sub/t.fxt");
+}
+
+TEST_CASE("texture errors name the object and the key") {
+  const std::string object = "[[object]]\nmesh = \"a.fxm\"\n";
+  const std::string texture = object + "[object.texture]\nfile = \"t.fxt\"\n";
+  struct Case {
+    std::string text;
+    const char* message;  // must appear in it
+  };
+  const Case cases[] = {
+      {texture + "filter = \"trilinear\"", "object[0].texture.filter must be one of nearest | bilinear (got \"trilinear\")"},
+      {texture + "filter = 1", "object[0].texture.filter must be one of nearest | bilinear"},
+      {object + texture + "wrap = \"mirror\"", "object[1].texture.wrap must be one of repeat | clamp (got \"mirror\")"},
+      {texture + "mipmaps = 1", "object[0].texture.mipmaps must be true or false"},
+      {texture + "mipmaps = \"yes\"", "object[0].texture.mipmaps must be true or false"},
+      {object + "[object.texture]\nfilter = \"nearest\"", "object[0].texture.file is missing"},
+      {object + "[object.texture]\nfile = \"\"", "object[0].texture.file must not be empty"},
+      {object + "[object.texture]\nfile = 3", "object[0].texture.file must be a string"},
+      {texture + "filtr = \"nearest\"", "object[0].texture.filtr is not a known key (valid here: file, filter, wrap, mipmaps)"},
+      {object + "texture = \"t.fxt\"", "object[0].texture must be a table ([object[0].texture])"},
+      {"mesh = \"a.fxm\"\n[texture]\nwrap = \"clamp\"", "texture.file is missing"},
+      {"mesh = \"a.fxm\"\n[texture]\nfile = \"t.fxt\"\nfilter = \"linear\"", "texture.filter must be one of"},
+  };
+  for (const auto& c : cases) {
+    INFO(c.text);
+    CHECK_THAT(scene_error([&] { parse(c.text); }), StartsWith(file_name + ": ") && Contains(c.message));
+  }
 }
 
 TEST_CASE("invalid names list the valid ones") {

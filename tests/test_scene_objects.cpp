@@ -9,6 +9,7 @@
 #include "reference.h"
 #include "scene_fixture.h"
 #include "scene_renderer.h"
+#include "texture_fixture.h"
 
 using namespace fixel;
 
@@ -135,4 +136,34 @@ TEST_CASE("a renderer is given one mesh per object") {
                     "objects.toml: 1 meshes for 2 objects");
   const host::HostMesh exact = host::dequantize(sphere.view());
   CHECK_THROWS_WITH(host::render_reference(scene, exact, 0), Catch::Matchers::Contains("1 meshes for 2 objects"));
+}
+
+TEST_CASE("a renderer takes a texture for each textured object, whose mesh has texture coordinates") {
+  const platform::BakedMeshFile sphere = test::baked(host::make_icosphere(2, 1.0));
+  const test::TestTexture texture = test::make_texture(0, 0, TexelFormat::rgb888, {{0xFF8000}});
+  platform::Scene scene = side_by_side();
+  scene.objects[1].texture = {"bricks.fxt", TextureFilter::nearest, TextureWrap::clamp, false};
+  const std::vector<MeshView> meshes{sphere.view(), sphere.view()};
+  using Textures = std::vector<const TextureView*>;
+  CHECK_THROWS_WITH(platform::SceneRenderer(scene, meshes, Textures{nullptr, &texture.view}, "objects.toml"),
+                    "objects.toml: object[1].texture.file bricks.fxt needs texture coordinates, and the mesh "
+                    "icosphere-4 has none (bake it from a mesh file that has them)");
+  CHECK_THROWS_WITH(platform::SceneRenderer(scene, meshes, "objects.toml"),
+                    "objects.toml: object[1].texture.file bricks.fxt was not loaded");
+  CHECK_THROWS_WITH(platform::SceneRenderer(scene, meshes, Textures{&texture.view, &texture.view}, "objects.toml"),
+                    Catch::Matchers::Contains("object[0].texture.file is not given"));
+  CHECK_THROWS_WITH(platform::SceneRenderer(scene, meshes, Textures{nullptr}, "objects.toml"),
+                    "objects.toml: 1 textures for 2 objects");
+
+  // With coordinates, the object's material samples the texture as the scene says.
+  const std::vector<int32_t> uvs(2 * size_t(sphere.view().vertex_count()));
+  std::vector<MeshView> with_uvs = meshes;
+  with_uvs[1].uvs = uvs.data();
+  const platform::SceneRenderer renderer(scene, with_uvs, Textures{nullptr, &texture.view}, "objects.toml");
+  CHECK(renderer.setup().objects[0].material.texture.texture == nullptr);
+  const Texturing& t = renderer.setup().objects[1].material.texture;
+  CHECK(t.texture == &texture.view);
+  CHECK(t.filter == TextureFilter::nearest);
+  CHECK(t.wrap == TextureWrap::clamp);
+  CHECK_FALSE(t.mipmaps);
 }
