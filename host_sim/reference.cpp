@@ -122,6 +122,61 @@ Lighting eye_lighting(const platform::Scene& scene, const platform::Material& ma
   return lighting;
 }
 
+// ---- texturing (docs/pipeline.md "Texturing") ------------------------------------------------------------------
+
+// Texel (i, j) of a level as 0..1 per channel: 8-bit channels as stored, 565 ones widened by bit replication.
+dvec3 texel(const TextureView& texture, int level, int i, int j) {
+  const size_t index = (size_t(j) << texture.width_bits(level)) + size_t(i);
+  const uint8_t* p = texture.levels[level] + index * texel_bytes(texture.format());
+  if (texture.format() == TexelFormat::rgb888) return dvec3(p[0], p[1], p[2]) / 255.0;
+  const unsigned word = unsigned(p[0]) | unsigned(p[1]) << 8;
+  const unsigned r5 = word >> 11, g6 = (word >> 5) & 63, b5 = word & 31;
+  return dvec3(r5 << 3 | r5 >> 2, g6 << 2 | g6 >> 4, b5 << 3 | b5 >> 2) / 255.0;
+}
+
+// A texel index (an integer in double) addressed into 0..size − 1 by the wrap rule. In double until then, so that
+// no coordinate (huge, or NaN from degenerate input: texel 0) reaches the int conversion out of range.
+int address(double i, int size, TextureWrap wrap) {
+  if (!std::isfinite(i)) return 0;
+  const double n = size;
+  if (wrap == TextureWrap::clamp) return static_cast<int>(std::clamp(i, 0.0, n - 1));
+  const double r = std::fmod(i, n);  // exact
+  return static_cast<int>(r < 0 ? r + n : r);
+}
+
+// (s, t) at a pixel and its exact derivatives per pixel across (x) and down (y) the screen.
+struct TexturePoint {
+  dvec2 st{0}, d_dx{0}, d_dy{0};
+};
+
+// An object's texture and how it is sampled; `texture` nullptr when the object has none.
+struct Sampler {
+  const TextureView* texture = nullptr;
+  platform::SceneTexture how;
+
+  // The level for a pixel: from ρ, the larger of the texel steps across and down the screen, log2 rounded to the
+  // nearest level.
+  int level(const TexturePoint& p) const {
+    if (!how.mipmaps || texture->level_count() == 1) return 0;
+    const dvec2 size(1 << texture->width_bits(0), 1 << texture->height_bits(0));
+    const double rho = std::max(glm::length(p.d_dx * size), glm::length(p.d_dy * size));
+    if (!(rho > 0)) return 0;
+    return static_cast<int>(std::clamp(std::floor(std::log2(rho) + 0.5), 0.0, texture->level_count() - 1.0));
+  }
+
+  dvec3 sample(const TexturePoint& p) const {
+    const int l = level(p);
+    const int w = 1 << texture->width_bits(l), h = 1 << texture->height_bits(l);
+    auto at = [&](double i, double j) { return texel(*texture, l, address(i, w, how.wrap), address(j, h, how.wrap)); };
+    const dvec2 x = p.st * dvec2(w, h);
+    if (how.filter == TextureFilter::nearest) return at(std::floor(x.x), std::floor(x.y));
+    const dvec2 centred = x - 0.5;  // bilinear: between the four texel centres around the point
+    const dvec2 i0 = glm::floor(centred), f = centred - i0;
+    return (1 - f.x) * (1 - f.y) * at(i0.x, i0.y) + f.x * (1 - f.y) * at(i0.x + 1, i0.y) +
+           (1 - f.x) * f.y * at(i0.x, i0.y + 1) + f.x * f.y * at(i0.x + 1, i0.y + 1);
+  }
+};
+
 // ---- colour quantization -----------------------------------------------------------------------------------------
 
 // docs/pipeline.md names the 4x4 ordered-dither matrix bayer4 without listing it: this is the standard Bayer matrix.
@@ -161,11 +216,12 @@ struct Vertex {
   dvec3 normal{0};
   dvec3 tint{1};     // vertex colour, (1, 1, 1) when the mesh has none
   dvec3 gouraud{0};  // lit colour at the vertex (Gouraud shading only)
+  dvec2 st{0};       // texture coordinates (textured objects only)
 };
 
 Vertex mix(const Vertex& a, const Vertex& b, double t) {
   return {glm::mix(a.clip, b.clip, t), glm::mix(a.eye, b.eye, t), glm::mix(a.normal, b.normal, t),
-          glm::mix(a.tint, b.tint, t), glm::mix(a.gouraud, b.gouraud, t)};
+          glm::mix(a.tint, b.tint, t), glm::mix(a.gouraud, b.gouraud, t), glm::mix(a.st, b.st, t)};
 }
 
 // Sutherland–Hodgman against the near plane w >= near in clip space: 0, 3 or 4 vertices, in the triangle's winding.
@@ -185,7 +241,7 @@ std::vector<Vertex> clip_near(const std::array<Vertex, 3>& triangle, double near
   return polygon;
 }
 
-void check_scene(const platform::Scene& scene, size_t meshes) {
+void check_scene(const platform::Scene& scene, size_t meshes, size_t textures) {
   // A limit on the frame size keeps a bad scene from allocating absurdly; 16384 is far beyond any display Fixel drives.
   if (scene.width < 1 || scene.height < 1 || scene.width > 16384 || scene.height > 16384)
     fail("scene", "frame size " + std::to_string(scene.width) + "x" + std::to_string(scene.height) + " out of range");
@@ -199,13 +255,22 @@ void check_scene(const platform::Scene& scene, size_t meshes) {
                       ", 179] degrees");
   if (meshes != scene.objects.size())
     fail("scene", std::to_string(meshes) + " meshes for " + std::to_string(scene.objects.size()) + " objects");
+  if (textures != 0 && textures != meshes)
+    fail("scene", std::to_string(textures) + " textures for " + std::to_string(meshes) + " objects");
 }
 
-void check_mesh(const platform::SceneObject& object, const HostMesh& mesh) {
+// `texture` is the one the object names (nullptr for none): the rule of platform::SceneRenderer, so that a caller
+// that loaded no texture is told so rather than shown the object plain.
+void check_mesh(const platform::SceneObject& object, const HostMesh& mesh, const TextureView* texture) {
   const std::string name = object.mesh.empty() ? "mesh" : object.mesh;
   const size_t count = mesh.positions.size();
   if (mesh.normals.size() != count) fail(name, "normal count differs from position count");
   if (!mesh.colors.empty() && mesh.colors.size() != count) fail(name, "colour count differs from position count");
+  if (!texture != object.texture.file.empty())
+    fail(name, texture ? "a texture is given for an object that names none" : "its texture was not given");
+  if (texture && mesh.uvs.size() != count)
+    fail(name, mesh.uvs.empty() ? "has no texture coordinates, and its object is textured"
+                                : "texture coordinate count differs from position count");
   for (const auto& triangle : mesh.triangles)
     for (uint32_t index : triangle)
       if (index >= count) fail(name, "triangle index " + std::to_string(index) + " out of range");
@@ -292,19 +357,71 @@ struct CameraMatrices {
   dmat4 view, projection;
 };
 
-// One object's triangles into the canvas, after those of the objects before it.
-void draw_object(const platform::Scene& scene, const platform::SceneObject& object, const HostMesh& mesh,
-                 int frame_index, const CameraMatrices& camera_matrices, Canvas& canvas) {
-  ReferenceFrame& frame = canvas.frame;
-  const int width = frame.width, height = frame.height;
-  const platform::Camera& camera = scene.camera;
-  // ---- transforms (docs/pipeline.md "Model matrix", "Camera", "Normals")
-  const dmat4 view_model =
-      camera_matrices.view * reference_model_matrix(object.model, frame_index * object.spin_y_degrees);
-  const dmat3 normal_matrix = glm::transpose(glm::inverse(dmat3(view_model)));
-  const Lighting lighting = eye_lighting(scene, object.material, camera_matrices.view);
-  const dmat4& projection = camera_matrices.projection;
+// One triangle of a clipped polygon's fan, as its pixels need it.
+struct FanTriangle {
+  std::array<const Vertex*, 3> v;
+  std::array<dvec2, 3> gradient;  // each screen barycentric's change per pixel across (x) and down (y)
+  dvec3 flat_colour{0};           // flat shading's lit colour, the whole triangle's
+};
 
+// The screen barycentrics are affine in the pixel position: b_i = edge_i(p) / area (reference_covered_pixels), whose
+// gradient is edge i's direction turned a quarter, over the area.
+std::array<dvec2, 3> barycentric_gradients(const std::array<std::array<double, 2>, 3>& screen) {
+  auto at = [&screen](size_t i) { return dvec2(screen[i % 3][0], screen[i % 3][1]); };
+  const double area = edge_function(at(1), at(2), at(0));
+  std::array<dvec2, 3> gradient;
+  for (size_t i = 0; i < 3; ++i) {
+    const dvec2 edge = at(i + 2) - at(i + 1);
+    gradient[i] = dvec2(-edge.y, edge.x) / area;
+  }
+  return gradient;
+}
+
+// (s, t) at a pixel, perspective-correct as Phong's attributes (weights b_i / w_i renormalized), and its exact
+// derivatives: (s, t) = A / B with A = Σ b_i (s, t)_i / w_i and B = Σ b_i / w_i both affine on the screen, so
+// ∂(s, t) = (∂A − (s, t) ∂B) / B.
+TexturePoint texture_point(const FanTriangle& fan, const CoveredPixel& pixel, double inverse_w) {
+  TexturePoint p;
+  dvec2 da_dx(0), da_dy(0), db(0);
+  for (size_t i = 0; i < 3; ++i) {
+    const double r = 1 / fan.v[i]->clip.w;
+    p.st += pixel.barycentric[i] * r / inverse_w * fan.v[i]->st;
+    da_dx += fan.gradient[i].x * r * fan.v[i]->st;
+    da_dy += fan.gradient[i].y * r * fan.v[i]->st;
+    db += fan.gradient[i] * r;
+  }
+  p.d_dx = (da_dx - p.st * db.x) / inverse_w;
+  p.d_dy = (da_dy - p.st * db.y) / inverse_w;
+  return p;
+}
+
+// How an object's pixels get their colour (docs/pipeline.md "Shading" and "Texturing").
+struct Painter {
+  platform::Shading shading;
+  const Lighting& lighting;
+  Sampler sampler;
+
+  dvec3 colour(const FanTriangle& fan, const CoveredPixel& pixel, double inverse_w) const {
+    const dvec3 texel = sampler.texture ? sampler.sample(texture_point(fan, pixel, inverse_w)) : dvec3(1);
+    if (shading == platform::Shading::flat) return fan.flat_colour * texel;
+    dvec3 gouraud(0), eye(0), normal(0), tint(0);
+    for (size_t i = 0; i < 3; ++i) {
+      const double weight = pixel.barycentric[i] / fan.v[i]->clip.w / inverse_w;
+      gouraud += pixel.barycentric[i] * fan.v[i]->gouraud;
+      eye += weight * fan.v[i]->eye;
+      normal += weight * fan.v[i]->normal;
+      tint += pixel.barycentric[i] * fan.v[i]->tint;  // vertex colours: screen-linear, as Gouraud
+    }
+    if (shading == platform::Shading::gouraud) return gouraud * texel;
+    // Phong: the texel in place of the vertex colour.
+    return lighting.shade(eye, normalize_or_zero(normal), sampler.texture ? texel : tint);
+  }
+};
+
+// The object's vertices transformed, normals turned, colours and texture coordinates read, Gouraud lit.
+std::vector<Vertex> object_vertices(const platform::SceneObject& object, const HostMesh& mesh, const dmat4& view_model,
+                                    const dmat4& projection, const Lighting& lighting, bool textured) {
+  const dmat3 normal_matrix = glm::transpose(glm::inverse(dmat3(view_model)));
   std::vector<Vertex> vertices(mesh.positions.size());
   for (size_t i = 0; i < vertices.size(); ++i) {
     Vertex& v = vertices[i];
@@ -312,26 +429,42 @@ void draw_object(const platform::Scene& scene, const platform::SceneObject& obje
     v.clip = projection * dvec4(v.eye, 1);
     v.normal = normalize_or_zero(normal_matrix * to_dvec3(mesh.normals[i]));
     if (!mesh.colors.empty()) v.tint = dvec3(mesh.colors[i][0], mesh.colors[i][1], mesh.colors[i][2]) / 255.0;
+    if (textured) v.st = dvec2(mesh.uvs[i][0], mesh.uvs[i][1]);
     if (object.shading == platform::Shading::gouraud) v.gouraud = lighting.shade(v.eye, v.normal, v.tint);
   }
+  return vertices;
+}
+
+// One object's triangles into the canvas, after those of the objects before it.
+void draw_object(const platform::Scene& scene, const platform::SceneObject& object, const HostMesh& mesh,
+                 const TextureView* texture, int frame_index, const CameraMatrices& camera_matrices, Canvas& canvas) {
+  ReferenceFrame& frame = canvas.frame;
+  const int width = frame.width, height = frame.height;
+  const platform::Camera& camera = scene.camera;
+  // ---- transforms (docs/pipeline.md "Model matrix", "Camera", "Normals")
+  const dmat4 view_model =
+      camera_matrices.view * reference_model_matrix(object.model, frame_index * object.spin_y_degrees);
+  const Lighting lighting = eye_lighting(scene, object.material, camera_matrices.view);
+  const Painter painter{object.shading, lighting, Sampler{texture, object.texture}};
+  const std::vector<Vertex> vertices =
+      object_vertices(object, mesh, view_model, camera_matrices.projection, lighting, texture != nullptr);
 
   // docs/pipeline.md "Screen": snapped to the 1/256-pixel grid, the nearest step (ties toward +x and +y).
   auto snapped = [](double v) { return std::floor(v * 256 + 0.5) / 256; };
   auto to_screen = [&](const dvec4& c) {
     return std::array<double, 2>{snapped((c.x / c.w + 1) * width / 2), snapped((1 - c.y / c.w) * height / 2)};
   };
-
   for (const auto& indices : mesh.triangles) {
     const std::array<Vertex, 3> triangle{vertices[indices[0]], vertices[indices[1]], vertices[indices[2]]};
 
     // Flat: lit once, at the centroid of the unclipped eye-space triangle, with its face normal. The vertex colour
     // there is the mean of the three (docs/pipeline.md is silent; it is the colour at the centroid).
-    dvec3 flat_colour(0);
+    FanTriangle fan;
     if (object.shading == platform::Shading::flat) {
       const dvec3 face = glm::cross(triangle[1].eye - triangle[0].eye, triangle[2].eye - triangle[0].eye);
       if (glm::length(face) == 0) continue;  // zero area in eye space is zero area on screen: covers nothing
-      flat_colour = lighting.shade((triangle[0].eye + triangle[1].eye + triangle[2].eye) / 3.0, glm::normalize(face),
-                                   (triangle[0].tint + triangle[1].tint + triangle[2].tint) / 3.0);
+      fan.flat_colour = lighting.shade((triangle[0].eye + triangle[1].eye + triangle[2].eye) / 3.0,
+                                       glm::normalize(face), (triangle[0].tint + triangle[1].tint + triangle[2].tint) / 3.0);
     }
 
     const std::vector<Vertex> polygon = clip_near(triangle, camera.near);
@@ -355,31 +488,17 @@ void draw_object(const platform::Scene& scene, const platform::SceneObject& obje
 
     // The convex clipped polygon as a fan of triangles around its first vertex.
     for (size_t k = 1; k + 1 < polygon.size(); ++k) {
-      const std::array<const Vertex*, 3> fan{&polygon[0], &polygon[k], &polygon[k + 1]};
+      fan.v = {&polygon[0], &polygon[k], &polygon[k + 1]};
+      fan.gradient = barycentric_gradients({screen[0], screen[k], screen[k + 1]});
       for (const CoveredPixel& pixel : reference_covered_pixels({screen[0], screen[k], screen[k + 1]}, width, height)) {
         // 1/w is linear in screen space; perspective-correct weights are the screen weights scaled by 1/w.
         double inverse_w = 0;
-        for (size_t i = 0; i < 3; ++i) inverse_w += pixel.barycentric[i] / fan[i]->clip.w;
+        for (size_t i = 0; i < 3; ++i) inverse_w += pixel.barycentric[i] / fan.v[i]->clip.w;
         const double w = 1 / inverse_w;
         if (!(w <= camera.far)) continue;  // beyond far: not drawn
         const size_t index = static_cast<size_t>(pixel.y) * static_cast<size_t>(width) + static_cast<size_t>(pixel.x);
         if (!(w < frame.w[index])) continue;  // depth test LESS: on a tie the triangle drawn first stays
-
-        dvec3 shaded = flat_colour;
-        if (object.shading == platform::Shading::gouraud) {
-          shaded = dvec3(0);
-          for (size_t i = 0; i < 3; ++i) shaded += pixel.barycentric[i] * fan[i]->gouraud;
-        } else if (object.shading == platform::Shading::phong) {
-          dvec3 eye(0), normal(0), tint(0);
-          for (size_t i = 0; i < 3; ++i) {
-            const double weight = pixel.barycentric[i] / fan[i]->clip.w / inverse_w;
-            eye += weight * fan[i]->eye;
-            normal += weight * fan[i]->normal;
-            tint += pixel.barycentric[i] * fan[i]->tint;  // vertex colours: screen-linear, as Gouraud
-          }
-          shaded = lighting.shade(eye, normalize_or_zero(normal), tint);
-        }
-        canvas.colour[index] = shaded;
+        canvas.colour[index] = painter.colour(fan, pixel, inverse_w);
         frame.w[index] = w;
         frame.covered[index] = 1;
       }
@@ -411,14 +530,18 @@ void draw_texts(const platform::Scene& scene, const Quantizer& quantizer, Refere
 
 }  // namespace
 
-ReferenceFrame render_reference(const platform::Scene& scene, const HostMesh& mesh, int frame_index) {
-  return render_reference(scene, std::vector<const HostMesh*>{&mesh}, frame_index);
+ReferenceFrame render_reference(const platform::Scene& scene, const HostMesh& mesh, int frame_index,
+                                const TextureView* texture) {
+  return render_reference(scene, std::vector<const HostMesh*>{&mesh}, frame_index,
+                          std::vector<const TextureView*>{texture});
 }
 
 ReferenceFrame render_reference(const platform::Scene& scene, const std::vector<const HostMesh*>& meshes,
-                                int frame_index) {
-  check_scene(scene, meshes.size());
-  for (size_t i = 0; i < meshes.size(); ++i) check_mesh(scene.objects[i], *meshes[i]);
+                                int frame_index, const std::vector<const TextureView*>& given) {
+  check_scene(scene, meshes.size(), given.size());
+  const std::vector<const TextureView*> textures =
+      given.empty() ? std::vector<const TextureView*>(meshes.size()) : given;
+  for (size_t i = 0; i < meshes.size(); ++i) check_mesh(scene.objects[i], *meshes[i], textures[i]);
   const int width = scene.width, height = scene.height;
   const platform::Camera& camera = scene.camera;
   const std::array<int, 3> max_level = channel_max(scene.pixel_format);
@@ -439,7 +562,7 @@ ReferenceFrame render_reference(const platform::Scene& scene, const std::vector<
   Canvas canvas{std::vector<dvec3>(pixel_count, to_dvec3(scene.background)), frame};
   // In order, with one depth rule across objects: on a tie the one drawn first stays.
   for (size_t i = 0; i < meshes.size(); ++i)
-    draw_object(scene, scene.objects[i], *meshes[i], frame_index, matrices, canvas);
+    draw_object(scene, scene.objects[i], *meshes[i], textures[i], frame_index, matrices, canvas);
   const std::vector<dvec3>& colour = canvas.colour;
 
   // ---- quantization (the background rounded, never dithered)

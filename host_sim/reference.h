@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <vector>
 
+#include <fixel/texture.h>
 #include <glm/glm.hpp>
 
 #include "host_mesh.h"
@@ -24,12 +25,15 @@ struct ReferenceFrame {
 };
 
 // Renders frame `frame_index` of the scene, each object (meshes[i] for scene.objects[i]) in order with one depth rule:
-// on a tie the object drawn first stays. An object's y rotation grows by frame_index * its spin_y_degrees. Throws
-// ToolError on a mesh or scene it cannot draw (bad indices, counts, sizes, unknown pixel format).
+// on a tie the object drawn first stays. An object's y rotation grows by frame_index * its spin_y_degrees.
+// `textures`: empty when no object is textured, or one per object, the texture an object with a texture file samples
+// (as its SceneTexture says; its mesh needs texture coordinates) and nullptr for one without. Throws ToolError on a
+// mesh, texture or scene it cannot draw (bad indices, counts, sizes, unknown pixel format, a texture missing).
 ReferenceFrame render_reference(const platform::Scene& scene, const std::vector<const HostMesh*>& meshes,
-                                int frame_index);
-// A scene of one object.
-ReferenceFrame render_reference(const platform::Scene& scene, const HostMesh& mesh, int frame_index);
+                                int frame_index, const std::vector<const TextureView*>& textures = {});
+// A scene of one object, textured when `texture` is given.
+ReferenceFrame render_reference(const platform::Scene& scene, const HostMesh& mesh, int frame_index,
+                                const TextureView* texture = nullptr);
 
 // docs/pipeline.md "Model matrix": M = T(translate) · Rz · Ry · Rx · S(scale), with extra_y_degrees added to the y
 // rotation.
