@@ -230,11 +230,12 @@ PrecisionResult evaluate_precision_scene(const std::string& path, PrecisionImage
   const platform::Scene scene = platform::load_scene(path);
   const std::vector<SceneMesh> meshes = load_scene_meshes(scene);
   const std::vector<MeshView> views = baked_views(meshes);
-  platform::SceneRenderer renderer(scene, views, path);
+  const std::vector<LoadedTexture> textures = load_scene_textures(scene, meshes, path);
+  platform::SceneRenderer renderer(scene, views, texture_views(textures), path);
   platform::FrameImage frame;
   const Status status = renderer.render(0, frame);
   if (status != Status::ok) fail(path, std::string("frame 0: ") + status_text(status));
-  const ReferenceFrame reference = render_reference(scene, exact_meshes(meshes), 0);
+  const ReferenceFrame reference = render_reference(scene, exact_meshes(meshes), 0, texture_views(textures));
 
   PrecisionResult r;
   r.scene = fs::path(path).filename().string();

@@ -16,9 +16,10 @@ void add_reference_command(CLI::App& app) {
   cmd->callback([options] {
     const platform::Scene scene = resolve_scene(*options);
     const std::vector<SceneMesh> meshes = load_scene_meshes(scene);
+    const std::vector<LoadedTexture> textures = load_scene_textures(scene, meshes, scene_name(*options));
     OutputSet outputs;  // as render: all frames or none
     for (int f = 0; f < scene.frames; ++f) {
-      const ReferenceFrame frame = render_reference(scene, exact_meshes(meshes), f);
+      const ReferenceFrame frame = render_reference(scene, exact_meshes(meshes), f, texture_views(textures));
       stage_frame(outputs, *options, f, scene.frames, Image{frame.width, frame.height, frame.rgb}, frame.depth_code);
       report_progress(f + 1, scene.frames);
     }

@@ -34,8 +34,9 @@ void print_stats(int frame, const FrameStats& s) {
 void run(const RenderOptions& o) {
   const platform::Scene scene = resolve_scene(o.scene);
   const std::vector<SceneMesh> meshes = load_scene_meshes(scene);
-  const std::string name = o.scene.scene_path.empty() ? "default scene" : o.scene.scene_path;
-  platform::SceneRenderer renderer(scene, baked_views(meshes), name, false, o.threads);
+  const std::string name = scene_name(o.scene);
+  const std::vector<LoadedTexture> textures = load_scene_textures(scene, meshes, name);
+  platform::SceneRenderer renderer(scene, baked_views(meshes), texture_views(textures), name, false, o.threads);
   platform::FrameImage frame;
   OutputSet outputs;  // every frame's files, renamed into place only when all are written
   for (int f = 0; f < scene.frames; ++f) {

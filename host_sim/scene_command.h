@@ -1,6 +1,9 @@
 // SPDX-License-Identifier: MIT
 // What `render` and `reference` share: the scene argument, its overrides, the mesh it names, output naming.
 #pragma once
+#include <fixel/texture.h>
+
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -42,6 +45,27 @@ SceneMesh load_scene_mesh(const std::string& path);
 std::vector<SceneMesh> load_scene_meshes(const platform::Scene& scene);
 std::vector<MeshView> baked_views(const std::vector<SceneMesh>& meshes);
 std::vector<const HostMesh*> exact_meshes(const std::vector<SceneMesh>& meshes);
+
+// A baked texture file (.fxt) read into aligned memory and validated: a stand-in for the shared loader of baked
+// textures (platform/baked_texture_file.h, host_sim/texture_bake.h's load_texture) until it is in; then replaced by it.
+struct LoadedTexture {
+  LoadedTexture() = default;
+  LoadedTexture(LoadedTexture&&) = default;  // the view points into the moved buffer, which stays where it is
+  LoadedTexture& operator=(LoadedTexture&&) = default;
+  LoadedTexture(const LoadedTexture&) = delete;
+  std::vector<uint32_t> words;  // 4-byte aligned, as validate_texture requires
+  TextureView view;             // points into words; header nullptr for an object without a texture
+};
+LoadedTexture read_texture_file(const std::string& path);
+// Each object's texture, in the scene's order (none for an object without texture.file), after checking that each
+// textured object's mesh has texture coordinates; `name` is the scene's, for messages. The views' list is what
+// SceneRenderer and render_reference take (nullptr where there is none).
+std::vector<LoadedTexture> load_scene_textures(const platform::Scene& scene, const std::vector<SceneMesh>& meshes,
+                                               const std::string& name);
+std::vector<const TextureView*> texture_views(const std::vector<LoadedTexture>& textures);
+
+// How messages name the scene the options give: its path, or "default scene".
+std::string scene_name(const SceneCommandOptions& options);
 
 // out.png for a single frame; out-0000.png, out-0001.png, ... for an animation.
 std::string frame_path(const std::string& path, int frame, int frames);

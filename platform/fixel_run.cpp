@@ -20,6 +20,7 @@
 #include "display_factory.h"
 #include "meshes/icosphere4_mesh.h"
 #include "run_loop.h"
+#include "scene_renderer.h"
 #include "scene_cli.h"
 #include "scene_file.h"
 
@@ -45,8 +46,9 @@ Scene scene_from_argument(const std::string& path) {
   return scene;
 }
 
-// Each object's mesh: its .fxm file, or the built-in icosphere where it names none (the default scene).
-std::vector<BakedMeshFile> load_meshes(const Scene& scene) {
+// Each object's mesh: its .fxm file, or the built-in icosphere where it names none (the default scene); a textured
+// object's with texture coordinates.
+std::vector<BakedMeshFile> load_meshes(const Scene& scene, const std::string& name) {
   std::vector<BakedMeshFile> meshes;
   meshes.reserve(scene.objects.size());
   for (const SceneObject& o : scene.objects) {
@@ -56,6 +58,7 @@ std::vector<BakedMeshFile> load_meshes(const Scene& scene) {
       require_baked(o.mesh);
       meshes.emplace_back(o.mesh);
     }
+    require_texture_coordinates(scene, meshes.size() - 1, meshes.back().view(), name);
   }
   return meshes;
 }
@@ -117,7 +120,7 @@ int main(int argc, char** argv) {
     if (const std::optional<int> status = parse_command_line(app, argc, argv, "fixel-run")) return *status;
     Scene scene = apply_overrides(scene_from_argument(scene_path), overrides);
     const std::string name = scene_path.empty() ? "default scene" : scene_path;
-    const std::vector<BakedMeshFile> meshes = load_meshes(scene);
+    const std::vector<BakedMeshFile> meshes = load_meshes(scene, name);
     install_stop_handlers();
     std::unique_ptr<Display> display = open_display(display_options);
     // Said even with --quiet, which silences the reports a second: a scene drawn otherwise than it reads is news.

@@ -251,3 +251,20 @@ TEST_CASE("a scene of several objects: fixel-sim renders and references it, fixe
   CHECK(both.one_line_naming("fixel-run: no display"));  // both meshes loaded: only the display is missing
   CHECK(run(dir.path, "fixel-run", {"both.toml", "--hud"}).one_line_naming("fixel-run: no display"));
 }
+
+TEST_CASE("a textured object whose mesh has no texture coordinates is refused by name, fixel-run before the display") {
+  TempDir dir;
+  const std::string cube = std::string(FIXEL_SOURCE_DIR) + "/meshes/cube.fxm";
+  dir.write("textured.toml", "[[object]]\nmesh = \"" + mesh() + "\"\n[[object]]\nmesh = \"" + cube +
+                                 "\"\n[object.texture]\nfile = \"brick.fxt\"\n");
+  const std::string named = "textured.toml: object[1].texture.file brick.fxt"
+                            " needs texture coordinates, and the mesh " + cube + " has none";
+  for (const char* command : {"render", "reference"}) {
+    const ToolRun r = run(dir.path, "fixel-sim", {command, "textured.toml", "-o", "out.png"});
+    CHECK(r.status == 1);
+    CHECK(r.one_line_naming(named));
+  }
+  const ToolRun r = run(dir.path, "fixel-run", {"textured.toml"});
+  CHECK(r.status == 1);
+  CHECK(r.one_line_naming(named));
+}
