@@ -20,6 +20,7 @@
 #include "scene_file.h"
 #include "scene_setup.h"
 #include "temp_dir.h"
+#include "texture_fixture.h"
 
 using namespace fixel::platform;
 using Catch::Matchers::Contains;
@@ -465,6 +466,29 @@ TEST_CASE("texture errors name the object and the key") {
     INFO(c.text);
     CHECK_THAT(scene_error([&] { parse(c.text); }), StartsWith(file_name + ": ") && Contains(c.message));
   }
+}
+
+TEST_CASE("each textured object's texture file is read and validated, after its mesh is checked for coordinates") {
+  TempDir dir;
+  const fixel::test::TestTexture texture = fixel::test::make_texture(1, 0, fixel::TexelFormat::rgb565, {{1, 2}});
+  const std::string bytes(reinterpret_cast<const char*>(texture.words.data()), texture.words.size() * 4);
+  dir.write("t.fxt", bytes);
+  dir.write("bad.fxt", bytes.substr(0, bytes.size() - 4));
+  Scene scene = parse_scene(two_objects, file_name, "");
+  for (SceneObject& o : scene.objects) o.mesh = FIXEL_SOURCE_DIR "/meshes/cube.fxm";
+  const std::vector<fixel::host::SceneMesh> meshes = fixel::host::load_scene_meshes(scene);
+  const fixel::host::LoadedTexture loaded = fixel::host::read_texture_file(dir.file("t.fxt"));
+  CHECK(loaded.view.header->width_bits == 1);
+  CHECK(loaded.view.levels[0][0] == 1);
+  CHECK_THROWS_WITH(fixel::host::read_texture_file(dir.file("bad.fxt")),
+                    dir.file("bad.fxt") + ": size in header differs from the data's size");
+  CHECK_THROWS_WITH(fixel::host::read_texture_file(dir.file("none.fxt")),
+                    StartsWith(dir.file("none.fxt") + ": cannot read"));
+  const std::vector<fixel::host::LoadedTexture> none = fixel::host::load_scene_textures(scene, meshes, "s.toml");
+  CHECK(fixel::host::texture_views(none) == std::vector<const fixel::TextureView*>{nullptr, nullptr});
+  scene.objects[1].texture.file = dir.file("t.fxt");
+  CHECK_THROWS_WITH(fixel::host::load_scene_textures(scene, meshes, "s.toml"),
+                    StartsWith("s.toml: object[1].texture.file") && Contains("has none"));
 }
 
 TEST_CASE("invalid names list the valid ones") {
