@@ -242,7 +242,7 @@ TEST_CASE("a scene of several objects: fixel-sim renders and references it, fixe
   CHECK(fixel::host::read_png(dir.file("reference.png")).width == s.width);
 
   // fixel-run opens each object's mesh before the display: a missing or unbaked one is named.
-  const std::string cube = std::string(FIXEL_SOURCE_DIR) + "/meshes/cube.fxm";
+  const std::string cube = std::string(FIXEL_SOURCE_DIR) + "/meshes/torus.fxm";  // one without coordinates
   dir.write("missing.toml", "[[object]]\nmesh = \"" + cube + "\"\n[[object]]\nmesh = \"gone.fxm\"\n");
   dir.write("unbaked.toml", "[[object]]\nmesh = \"" + cube + "\"\n[[object]]\nmesh = \"teapot.obj\"\n");
   dir.write("both.toml", "[[object]]\nmesh = \"" + cube + "\"\n[[object]]\nmesh = \"" + mesh() + "\"\n");
@@ -355,4 +355,21 @@ TEST_CASE("fixel-sim mesh --texture writes the texture beside the .fxm and both 
   CHECK(r.status == 1);
   CHECK(r.one_line_naming("bad.fxt: " + std::string(fixel::texture_error_text(fixel::TextureError::too_small))));
   CHECK_FALSE(std::filesystem::exists(dir.file("other.fxm")));
+}
+
+TEST_CASE("a textured object whose mesh has no texture coordinates is refused by name, fixel-run before the display") {
+  TempDir dir;
+  const std::string cube = std::string(FIXEL_SOURCE_DIR) + "/meshes/torus.fxm";  // one without coordinates
+  dir.write("textured.toml", "[[object]]\nmesh = \"" + mesh() + "\"\n[[object]]\nmesh = \"" + cube +
+                                 "\"\n[object.texture]\nfile = \"brick.fxt\"\n");
+  const std::string named = "textured.toml: object[1].texture.file brick.fxt"
+                            " needs texture coordinates, and the mesh " + cube + " has none";
+  for (const char* command : {"render", "reference"}) {
+    const ToolRun r = run(dir.path, "fixel-sim", {command, "textured.toml", "-o", "out.png"});
+    CHECK(r.status == 1);
+    CHECK(r.one_line_naming(named));
+  }
+  const ToolRun r = run(dir.path, "fixel-run", {"textured.toml"});
+  CHECK(r.status == 1);
+  CHECK(r.one_line_naming(named));
 }
