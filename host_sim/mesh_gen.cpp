@@ -13,7 +13,9 @@
 #include <unordered_map>
 
 #include "commands.h"
+#include "image.h"
 #include "mesh_io.h"
+#include "texture_gen.h"
 #include "tool_error.h"
 
 namespace fixel::host {
@@ -408,12 +410,15 @@ void add_generate_command(CLI::App& app) {
     int uv_repeat = 1;
   };
   auto options = std::make_shared<Options>();
-  CLI::App* command = app.add_subcommand("generate", "write one of the project's procedural meshes as an OBJ file");
+  CLI::App* command = app.add_subcommand(
+      "generate", "write one of the project's procedural meshes as an OBJ file, or textures as a PNG file");
   CLI::Option* list = command->add_flag("--list", options->list, "print the mesh names with their counts");
-  command->add_option("NAME", options->name, "which mesh (see --list)")
-      ->check(CLI::IsMember(generator_names()))
+  std::vector<std::string> names = generator_names();
+  for (const std::string& t : texture_generator_names()) names.push_back(t);
+  command->add_option("NAME", options->name, "which mesh or texture (see --list)")
+      ->check(CLI::IsMember(names))
       ->excludes(list);
-  command->add_option("-o,--output", options->output, "the OBJ file to write")->excludes(list);
+  command->add_option("-o,--output", options->output, "the OBJ (mesh) or PNG (texture) file to write")->excludes(list);
   command
       ->add_option("--uv-repeat", options->uv_repeat,
                    "texture coordinates run 0..N, the texture repeated N times each way (meshes with them)")
@@ -426,11 +431,21 @@ void add_generate_command(CLI::App& app) {
         const HostMesh mesh = g.make();
         std::printf("%-16s %9zu %9zu  %s\n", g.name, mesh.positions.size(), mesh.triangles.size(), g.description);
       }
+      std::printf("\n%-16s %19s  %s\n", "texture", "texels", "what it is for");
+      for (const std::string& t : texture_generator_names()) {
+        const Image image = generate_texture(t);
+        const std::string size = std::to_string(image.width) + "×" + std::to_string(image.height);
+        std::printf("%-16s %20s  %s\n", t.c_str(), size.c_str(), texture_generator_description(t).c_str());
+      }
       return;
     }
     if (options->name.empty() || options->output.empty())
       throw CLI::RequiredError("generate needs NAME and -o OUT.obj, or --list", CLI::ExitCodes::RequiredError);
-    write_obj(options->output, generate_mesh(options->name, options->uv_repeat));
+    const std::vector<std::string> textures = texture_generator_names();
+    if (std::find(textures.begin(), textures.end(), options->name) != textures.end())
+      write_png(options->output, generate_texture(options->name));
+    else
+      write_obj(options->output, generate_mesh(options->name, options->uv_repeat));
   });
 }
 

@@ -4,6 +4,7 @@
 #include "reference.h"
 
 #include <fixel/font.h>
+#include <fixel/raster.h>
 
 #include <algorithm>
 #include <cmath>
@@ -154,18 +155,20 @@ struct Sampler {
   const TextureView* texture = nullptr;
   platform::SceneTexture how;
 
-  // The level for a pixel: from ρ, the larger of the texel steps across and down the screen, log2 rounded to the
-  // nearest level.
-  int level(const TexturePoint& p) const {
+  // The level for a span segment (raster.cpp's rule, exactly): from ρ, the largest of the four texel steps per
+  // pixel, across from the segment's chord (its (s, t) change per pixel from its first pixel to its next point) and
+  // down from the exact derivative at its first pixel (the max-of-components bound OpenGL allows, texture.h), log2
+  // rounded to the nearest level.
+  int level(const TexturePoint& first, dvec2 chord) const {
     if (!how.mipmaps || texture->level_count() == 1) return 0;
     const dvec2 size(1 << texture->width_bits(0), 1 << texture->height_bits(0));
-    const double rho = std::max(glm::length(p.d_dx * size), glm::length(p.d_dy * size));
+    const dvec2 across = glm::abs(chord * size), down = glm::abs(first.d_dy * size);
+    const double rho = std::max(std::max(across.x, across.y), std::max(down.x, down.y));
     if (!(rho > 0)) return 0;
     return static_cast<int>(std::clamp(std::floor(std::log2(rho) + 0.5), 0.0, texture->level_count() - 1.0));
   }
 
-  dvec3 sample(const TexturePoint& p) const {
-    const int l = level(p);
+  dvec3 sample(const TexturePoint& p, int l) const {
     const int w = 1 << texture->width_bits(l), h = 1 << texture->height_bits(l);
     auto at = [&](double i, double j) { return texel(*texture, l, address(i, w, how.wrap), address(j, h, how.wrap)); };
     const dvec2 x = p.st * dvec2(w, h);
@@ -395,14 +398,40 @@ TexturePoint texture_point(const FanTriangle& fan, const CoveredPixel& pixel, do
   return p;
 }
 
+// The pixel x of the row that `first` starts, and its 1/w.
+CoveredPixel along_row(const FanTriangle& fan, const CoveredPixel& first, int x, double& inverse_w) {
+  CoveredPixel p{x, first.y, first.barycentric};
+  inverse_w = 0;
+  for (size_t i = 0; i < 3; ++i) {
+    p.barycentric[i] += fan.gradient[i].x * (x - first.x);
+    inverse_w += p.barycentric[i] / fan.v[i]->clip.w;
+  }
+  return p;
+}
+
+// The mipmap level of pixel x in the row of covered pixels first.x .. end − 1, by the rasterizer's segments
+// (raster.cpp, n = texture_segment_pixels): they start at the row's first pixel and every n pixels on; each samples
+// at its first pixel and at its next point, n pixels on, or the row's last pixel when that is at most n on (which
+// ends the row's last segment, of up to n + 1 pixels).
+int segment_level(const Sampler& sampler, const FanTriangle& fan, const CoveredPixel& first, int end, int x) {
+  constexpr int n = texture_segment_pixels;
+  const int last_start = first.x + n * std::max(0, (end - 1 - n - first.x + n - 1) / n);
+  const int start = std::min(first.x + (x - first.x) / n * n, last_start);
+  const int next = end - 1 - start <= n ? end - 1 : start + n;
+  double w_start = 0, w_next = 0;
+  const CoveredPixel at_pixel = along_row(fan, first, start, w_start), to_pixel = along_row(fan, first, next, w_next);
+  const TexturePoint at = texture_point(fan, at_pixel, w_start), to = texture_point(fan, to_pixel, w_next);
+  return sampler.level(at, next > start ? (to.st - at.st) / double(next - start) : dvec2(0));
+}
+
 // How an object's pixels get their colour (docs/pipeline.md "Shading" and "Texturing").
 struct Painter {
   platform::Shading shading;
   const Lighting& lighting;
   Sampler sampler;
 
-  dvec3 colour(const FanTriangle& fan, const CoveredPixel& pixel, double inverse_w) const {
-    const dvec3 texel = sampler.texture ? sampler.sample(texture_point(fan, pixel, inverse_w)) : dvec3(1);
+  dvec3 colour(const FanTriangle& fan, const CoveredPixel& pixel, double inverse_w, int level) const {
+    const dvec3 texel = sampler.texture ? sampler.sample(texture_point(fan, pixel, inverse_w), level) : dvec3(1);
     if (shading == platform::Shading::flat) return fan.flat_colour * texel;
     dvec3 gouraud(0), eye(0), normal(0), tint(0);
     for (size_t i = 0; i < 3; ++i) {
@@ -490,7 +519,15 @@ void draw_object(const platform::Scene& scene, const platform::SceneObject& obje
     for (size_t k = 1; k + 1 < polygon.size(); ++k) {
       fan.v = {&polygon[0], &polygon[k], &polygon[k + 1]};
       fan.gradient = barycentric_gradients({screen[0], screen[k], screen[k + 1]});
-      for (const CoveredPixel& pixel : reference_covered_pixels({screen[0], screen[k], screen[k + 1]}, width, height)) {
+      const std::vector<CoveredPixel> covered =
+          reference_covered_pixels({screen[0], screen[k], screen[k + 1]}, width, height);
+      size_t row = 0, row_end = 0;  // the covered pixels of the current row (in order, contiguous in x)
+      for (size_t q = 0; q < covered.size(); ++q) {
+        const CoveredPixel& pixel = covered[q];
+        if (q == row_end) {
+          row = q;
+          for (row_end = q; row_end < covered.size() && covered[row_end].y == pixel.y;) ++row_end;
+        }
         // 1/w is linear in screen space; perspective-correct weights are the screen weights scaled by 1/w.
         double inverse_w = 0;
         for (size_t i = 0; i < 3; ++i) inverse_w += pixel.barycentric[i] / fan.v[i]->clip.w;
@@ -498,7 +535,10 @@ void draw_object(const platform::Scene& scene, const platform::SceneObject& obje
         if (!(w <= camera.far)) continue;  // beyond far: not drawn
         const size_t index = static_cast<size_t>(pixel.y) * static_cast<size_t>(width) + static_cast<size_t>(pixel.x);
         if (!(w < frame.w[index])) continue;  // depth test LESS: on a tie the triangle drawn first stays
-        canvas.colour[index] = painter.colour(fan, pixel, inverse_w);
+        const int level = painter.sampler.texture
+                              ? segment_level(painter.sampler, fan, covered[row], covered[row_end - 1].x + 1, pixel.x)
+                              : 0;
+        canvas.colour[index] = painter.colour(fan, pixel, inverse_w, level);
         frame.w[index] = w;
         frame.covered[index] = 1;
       }

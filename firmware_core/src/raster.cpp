@@ -318,12 +318,22 @@ struct PhongSpan {
   }
 };
 
-// Texturing (texture.h's rules; docs/pipeline.md, "Textures"). A textured span interpolates u·near/w and
+// Texturing (texture.h's rules; docs/pipeline.md, "Texturing"). A textured span interpolates u·near/w and
 // v·near/w, linear in screen space, and divides them by near/w (the span's s) only at sample points: its first
-// pixel, every 16 pixels after it and its last pixel (Quake's segments). Between two points the texel coordinates
-// are stepped linearly, so the divide is a reciprocal per segment, not per pixel; the error this leaves is measured
-// in docs/precision.md.
-constexpr int segment_pixels = 16;
+// pixel, every texture_segment_pixels after it and its last pixel (Quake's segments). Between two points the texel
+// coordinates are stepped linearly, so the divide is a reciprocal per segment, not per pixel.
+constexpr int segment_pixels = texture_segment_pixels;
+
+// 2^24 / d rounded, for d in 1..segment_pixels (0 for 0): a step over a segment is a multiply.
+struct SegmentInverses {
+  uint32_t q24[segment_pixels + 1];
+};
+constexpr SegmentInverses make_segment_inverses() {
+  SegmentInverses t{};
+  for (uint32_t d = 1; d <= segment_pixels; ++d) t.q24[d] = ((uint32_t{1} << 25) / d + 1) / 2;
+  return t;
+}
+inline constexpr SegmentInverses segment_inverses = make_segment_inverses();
 
 // x · 2^31 / s = (x · value) >> shift for s >= 1: value = 2^(30 + b) / s in (2^30, 2^31) with b the bit length of s,
 // shift = b − 1. A reciprocal from a divide instruction on the 64-bit cores, Newton's on the 32-bit ones (divide.h:
@@ -518,13 +528,10 @@ struct TexturedSpan {
     }
   }
 
-  // (next − at) / d per pixel, from a reciprocal of d in Q.24 (exact for d = 16; within 2^-24 of a step otherwise);
-  // the difference modulo 2^32, as repeat keeps the coordinates.
+  // (next − at) / d per pixel, from a reciprocal of d in Q.24 (exact for powers of two, within 2^-25 of a step
+  // otherwise); the difference modulo 2^32, as repeat keeps the coordinates.
   FIXEL_INLINE static int32_t step_over(int32_t difference, int32_t d) {
-    constexpr uint32_t inverse[segment_pixels + 1] = {0,        16777216, 8388608, 5592405, 4194304, 3355443,
-                                                      2796203,  2396745,  2097152, 1864135, 1677722, 1525201,
-                                                      1398101,  1290555,  1198373, 1118481, 1048576};
-    return int32_t((int64_t{difference} * inverse[d]) >> 24);
+    return int32_t((int64_t{difference} * segment_inverses.q24[d]) >> 24);
   }
 
   FIXEL_INLINE static void put(uint8_t* crow, int32_t x, int32_t row, const uint32_t* a, const SpanConstants& k,

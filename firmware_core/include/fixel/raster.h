@@ -45,6 +45,10 @@
 namespace fixel {
 
 inline constexpr int subpixel_bits = 8;
+// A textured span divides by near/w at its first pixel, every this many pixels on, and at its last pixel, and steps
+// texel coordinates linearly in between (raster.cpp). 8, measured: on a textured cube at a slant, 16 left 38.3 dB
+// against exact, 8 49.0 dB, 4 58.6 dB (docs/precision.md).
+inline constexpr int texture_segment_pixels = 8;
 inline constexpr int color_fraction_bits = 20;  // Gouraud colours: channel levels (0..max) in Q.20
 
 // ceil((y − 128) / 256): the first pixel row whose centre is at or below y (1/256 pixel). Binning (renderer.cpp)
