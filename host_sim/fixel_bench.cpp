@@ -23,6 +23,9 @@
 #include "firmware_core/boards/bench_scene.h"
 #include "fixel/renderer.h"
 #include "mesh_gen.h"
+#include "mesh_uv.h"
+#include "texture_bake.h"
+#include "texture_gen.h"
 #include "meshes/icosphere4_mesh.h"
 
 namespace {
@@ -41,6 +44,7 @@ struct Bench {
   RendererConfig config;
   bench::CaseMeshes drawn = bench::CaseMeshes::icosphere;
   std::vector<MeshView> meshes;  // the case's mesh, or one per bench::scene_objects entry
+  const TextureView* texture = nullptr;  // the textured case's
   Shading shading;
   OverlayItem text_item{};
   Overlay overlay{&text_item, 1};  // the scene case's text line; empty otherwise
@@ -52,7 +56,8 @@ void draw_geometry(Bench& b, int frame) {
   setup.overlay = &b.overlay;
   b.renderer.begin_frame(setup);
   if (b.drawn != bench::CaseMeshes::objects) {
-    b.renderer.draw(b.meshes[0], bench::model(frame), bench::material, b.shading, Culling::back);
+    const Material material = b.texture ? bench::textured_material(b.texture) : bench::material;
+    b.renderer.draw(b.meshes[0], bench::model(frame), material, b.shading, Culling::back);
     return;
   }
   for (size_t i = 0; i < b.meshes.size(); ++i) {
@@ -140,6 +145,9 @@ std::vector<MeshView> case_meshes(const bench::Case& c, std::vector<std::vector<
   switch (c.meshes) {
     case bench::CaseMeshes::icosphere: return {icosphere};
     case bench::CaseMeshes::torus20k: return {baked("torus-20k", blobs)};
+    case bench::CaseMeshes::textured:
+      blobs.push_back(host::bake_mesh(host::with_spherical_uvs(host::generate_mesh("icosphere-4")), "textured"));
+      return {view_of(blobs.back().data(), blobs.back().size())};
     case bench::CaseMeshes::objects: break;
   }
   blobs.reserve(std::size(bench::scene_objects));  // the views point into the blobs: no reallocation
@@ -233,6 +241,16 @@ void run(const bench::Case& c, const Options& o) {
   std::vector<std::vector<uint8_t>> blobs;
   Bench b;
   b.meshes = case_meshes(c, blobs);
+  const std::vector<uint8_t> texture_blob =
+      c.meshes == bench::CaseMeshes::textured
+          ? host::bake_texture(host::generate_texture("test-card"), TexelFormat::rgb565, true, "test-card")
+          : std::vector<uint8_t>{};
+  TextureView texture;
+  if (!texture_blob.empty()) {
+    if (validate_texture(texture_blob.data(), texture_blob.size(), &texture) != TextureError::ok)
+      throw std::runtime_error("texture: invalid");
+    b.texture = &texture;
+  }
   Buffers buffers;
   init_bench(b, buffers, c, o);
   std::unique_ptr<platform::BandThreads> pool;
@@ -241,6 +259,7 @@ void run(const bench::Case& c, const Options& o) {
   Buffers pair_buffers[2];
   for (int k = 0; k < 2 && pool; ++k) {
     pair[k].meshes = b.meshes;
+    pair[k].texture = b.texture;
     init_bench(pair[k], pair_buffers[k], c, o);
   }
   if (pool) {

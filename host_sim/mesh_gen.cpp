@@ -166,6 +166,12 @@ constexpr Generator generators[] = {
      [] { return make_grid_quad(20, 1); }},
     {"uv-sphere", "latitude-longitude sphere with texture coordinates: the seam, the poles",
      [] { return make_uv_sphere(1, 32, 16); }},
+    {"floor", "a 20 x 20 square of 8 x 8 cells, its texture repeated 16 times each way: textures to the horizon",
+     [] {
+       HostMesh floor = make_grid_quad(20, 8);
+       for (auto& uv : floor.uvs) uv = {uv[0] * 16, uv[1] * 16};
+       return floor;
+     }},
 };
 
 const Generator& find_generator(const std::string& name) {

@@ -230,7 +230,7 @@ PrecisionResult evaluate_precision_scene(const std::string& path, PrecisionImage
   const platform::Scene scene = platform::load_scene(path);
   const std::vector<SceneMesh> meshes = load_scene_meshes(scene);
   const std::vector<MeshView> views = baked_views(meshes);
-  const std::vector<LoadedTexture> textures = load_scene_textures(scene, meshes, path);
+  const std::vector<SceneTexture> textures = load_scene_textures(scene, meshes, path);
   platform::SceneRenderer renderer(scene, views, texture_views(textures), path);
   platform::FrameImage frame;
   const Status status = renderer.render(0, frame);

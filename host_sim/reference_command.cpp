@@ -16,7 +16,7 @@ void add_reference_command(CLI::App& app) {
   cmd->callback([options] {
     const platform::Scene scene = resolve_scene(*options);
     const std::vector<SceneMesh> meshes = load_scene_meshes(scene);
-    const std::vector<LoadedTexture> textures = load_scene_textures(scene, meshes, scene_name(*options));
+    const std::vector<SceneTexture> textures = load_scene_textures(scene, meshes, scene_name(*options));
     OutputSet outputs;  // as render: all frames or none
     for (int f = 0; f < scene.frames; ++f) {
       const ReferenceFrame frame = render_reference(scene, exact_meshes(meshes), f, texture_views(textures));

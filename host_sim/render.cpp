@@ -35,7 +35,7 @@ void run(const RenderOptions& o) {
   const platform::Scene scene = resolve_scene(o.scene);
   const std::vector<SceneMesh> meshes = load_scene_meshes(scene);
   const std::string name = scene_name(o.scene);
-  const std::vector<LoadedTexture> textures = load_scene_textures(scene, meshes, name);
+  const std::vector<SceneTexture> textures = load_scene_textures(scene, meshes, name);
   platform::SceneRenderer renderer(scene, baked_views(meshes), texture_views(textures), name, false, o.threads);
   platform::FrameImage frame;
   OutputSet outputs;  // every frame's files, renamed into place only when all are written

@@ -2,6 +2,8 @@
 // Shared parts of the scene commands.
 #include "scene_command.h"
 
+#include "texture_bake.h"
+
 #include <CLI/CLI.hpp>
 #include <unistd.h>
 
@@ -68,40 +70,17 @@ std::vector<const HostMesh*> exact_meshes(const std::vector<SceneMesh>& meshes) 
   return exact;
 }
 
-LoadedTexture read_texture_file(const std::string& path) {
-  std::error_code error;
-  const std::uintmax_t size = std::filesystem::file_size(path, error);
-  if (error) fail(path, "cannot read (" + error.message() + ")");
-  // The largest texture the format holds, so that no file makes this allocate more.
-  if (size > baked_texture_size(texture_max_side_bits, texture_max_side_bits, texture_max_levels, TexelFormat::rgb888))
-    fail(path, "is larger than a baked texture can be");
-  LoadedTexture texture;
-  texture.words.resize((size_t(size) + 3) / 4);
-  std::ifstream in(path, std::ios::binary);
-  if (!in.read(reinterpret_cast<char*>(texture.words.data()), std::streamsize(size)))
-    fail(path, "cannot read the whole file");
-  const TextureError e = validate_texture(texture.words.data(), size_t(size), &texture.view);
-  if (e != TextureError::ok) fail(path, texture_error_text(e));
-  return texture;
-}
-
-std::vector<LoadedTexture> load_scene_textures(const platform::Scene& scene, const std::vector<SceneMesh>& meshes,
-                                               const std::string& name) {
-  std::vector<LoadedTexture> textures(scene.objects.size());
+std::vector<SceneTexture> load_scene_textures(const platform::Scene& scene, const std::vector<SceneMesh>& meshes,
+                                              const std::string& name) {
+  std::vector<SceneTexture> textures(scene.objects.size());
   for (size_t i = 0; i < scene.objects.size(); ++i) {
     const std::string& file = scene.objects[i].texture.file;
     if (file.empty()) continue;
     platform::require_texture_coordinates(scene, i, meshes.at(i).baked.view(), name);
-    textures[i] = read_texture_file(file);
+    const std::vector<uint8_t> blob = load_texture(file);
+    textures[i].emplace(blob.data(), blob.size(), file);
   }
   return textures;
-}
-
-std::vector<const TextureView*> texture_views(const std::vector<LoadedTexture>& textures) {
-  std::vector<const TextureView*> views;
-  views.reserve(textures.size());
-  for (const LoadedTexture& t : textures) views.push_back(t.view.header ? &t.view : nullptr);
-  return views;
 }
 
 std::string scene_name(const SceneCommandOptions& options) {

@@ -4,10 +4,12 @@
 #include <fixel/texture.h>
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "baked_mesh_file.h"
+#include "baked_texture_file.h"
 #include "host_mesh.h"
 #include "image.h"
 #include "output_files.h"
@@ -46,23 +48,13 @@ std::vector<SceneMesh> load_scene_meshes(const platform::Scene& scene);
 std::vector<MeshView> baked_views(const std::vector<SceneMesh>& meshes);
 std::vector<const HostMesh*> exact_meshes(const std::vector<SceneMesh>& meshes);
 
-// A baked texture file (.fxt) read into aligned memory and validated: a stand-in for the shared loader of baked
-// textures (platform/baked_texture_file.h, host_sim/texture_bake.h's load_texture) until it is in; then replaced by it.
-struct LoadedTexture {
-  LoadedTexture() = default;
-  LoadedTexture(LoadedTexture&&) = default;  // the view points into the moved buffer, which stays where it is
-  LoadedTexture& operator=(LoadedTexture&&) = default;
-  LoadedTexture(const LoadedTexture&) = delete;
-  std::vector<uint32_t> words;  // 4-byte aligned, as validate_texture requires
-  TextureView view;             // points into words; header nullptr for an object without a texture
-};
-LoadedTexture read_texture_file(const std::string& path);
-// Each object's texture, in the scene's order (none for an object without texture.file), after checking that each
-// textured object's mesh has texture coordinates; `name` is the scene's, for messages. The views' list is what
-// SceneRenderer and render_reference take (nullptr where there is none).
-std::vector<LoadedTexture> load_scene_textures(const platform::Scene& scene, const std::vector<SceneMesh>& meshes,
-                                               const std::string& name);
-std::vector<const TextureView*> texture_views(const std::vector<LoadedTexture>& textures);
+// Each object's texture, in the scene's order (none for an object without texture.file): a baked .fxt, or a PNG
+// baked as `fixel-sim texture` does by default (texture_bake.h), after checking that each textured object's mesh has
+// texture coordinates; `name` is the scene's, for messages. The views' list is what SceneRenderer and
+// render_reference take (nullptr where there is none).
+using SceneTexture = std::optional<platform::BakedTextureFile>;
+std::vector<SceneTexture> load_scene_textures(const platform::Scene& scene, const std::vector<SceneMesh>& meshes,
+                                              const std::string& name);
 
 // How messages name the scene the options give: its path, or "default scene".
 std::string scene_name(const SceneCommandOptions& options);

@@ -1,5 +1,5 @@
-// Baked Fixel mesh (layout: firmware_core/include/fixel/mesh.h): 2562 vertices, 5120 triangles, 68368 bytes.
-// Made by `fixel-sim mesh IN --header` (host_sim/bake.cpp); bake it again rather than editing it.
+// Made by fixel-sim (host_sim/baked_header.cpp); bake it again rather than editing it.
+// icosphere4_mesh: a baked Fixel mesh (firmware_core/include/fixel/mesh.h), 2562 vertices, 5120 triangles, 68368 bytes.
 #pragma once
 
 alignas(4) inline constexpr unsigned char icosphere4_mesh[] = {

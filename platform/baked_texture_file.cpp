@@ -93,4 +93,11 @@ void BakedTextureFile::validate(const std::string& name) {
   if (e != TextureError::ok) refuse(name, texture_error_text(e));
 }
 
+std::vector<const TextureView*> texture_views(const std::vector<std::optional<BakedTextureFile>>& textures) {
+  std::vector<const TextureView*> views;
+  views.reserve(textures.size());
+  for (const auto& t : textures) views.push_back(t ? &t->view() : nullptr);
+  return views;
+}
+
 }  // namespace fixel::platform

@@ -4,6 +4,7 @@
 #include <fixel/texture.h>
 
 #include <cstdint>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -41,5 +42,8 @@ class BakedTextureFile {
   size_t size_ = 0;
   TextureView view_;
 };
+
+// The textures' views, nullptr for an object without one: what SceneRenderer and the reference take.
+std::vector<const TextureView*> texture_views(const std::vector<std::optional<BakedTextureFile>>& textures);
 
 }  // namespace fixel::platform

@@ -13,9 +13,11 @@
 #include <charconv>
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "baked_mesh_file.h"
+#include "baked_texture_file.h"
 #include "command_line.h"
 #include "display_factory.h"
 #include "meshes/icosphere4_mesh.h"
@@ -61,6 +63,21 @@ std::vector<BakedMeshFile> load_meshes(const Scene& scene, const std::string& na
     require_texture_coordinates(scene, meshes.size() - 1, meshes.back().view(), name);
   }
   return meshes;
+}
+
+// Each object's texture (a baked .fxt: fixel-run bakes nothing), none where it names none; their views, nullptr
+// there, are what SceneRenderer takes.
+std::vector<std::optional<BakedTextureFile>> load_textures(const Scene& scene) {
+  std::vector<std::optional<BakedTextureFile>> textures(scene.objects.size());
+  for (size_t i = 0; i < scene.objects.size(); ++i) {
+    const std::string& file = scene.objects[i].texture.file;
+    if (file.empty()) continue;
+    if (!file.ends_with(".fxt"))
+      throw SceneError(file + ": fixel-run draws baked textures; bake it first: fixel-sim texture " + file +
+                       " -o TEXTURE.fxt");
+    textures[i].emplace(file);
+  }
+  return textures;
 }
 
 // `text` is a T, whole.
@@ -121,12 +138,13 @@ int main(int argc, char** argv) {
     Scene scene = apply_overrides(scene_from_argument(scene_path), overrides);
     const std::string name = scene_path.empty() ? "default scene" : scene_path;
     const std::vector<BakedMeshFile> meshes = load_meshes(scene, name);
+    const std::vector<std::optional<BakedTextureFile>> textures = load_textures(scene);
     install_stop_handlers();
     std::unique_ptr<Display> display = open_display(display_options);
     // Said even with --quiet, which silences the reports a second: a scene drawn otherwise than it reads is news.
     const std::string fitted = fit_scene_to_display(scene, *display, name);
     if (!fitted.empty()) std::fprintf(stderr, "fixel-run: %s\n", fitted.c_str());
-    SceneRenderer renderer(scene, views(meshes), name, true, threads);
+    SceneRenderer renderer(scene, views(meshes), texture_views(textures), name, true, threads);
     if (!quiet) run.report = stderr;
     const RunResult r = run_scene(renderer, *display, run);
     if (!quiet)

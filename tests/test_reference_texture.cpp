@@ -9,6 +9,7 @@
 #include <utility>
 #include <vector>
 
+#include "fixel/raster.h"
 #include "reference.h"
 #include "texture_fixture.h"
 #include "tool_error.h"
@@ -172,8 +173,8 @@ std::array<double, 2> receding_st(bool wall, double xs, double ys) {
 double receding_lambda(bool wall, int x, int y) {
   const double xs = x + 0.5, ys = y + 0.5;
   constexpr double h = 1e-4;
-  auto rho = [](std::array<double, 2> a, std::array<double, 2> b) {
-    return std::hypot((b[0] - a[0]) / (2 * h) * 8, (b[1] - a[1]) / (2 * h) * 8);
+  auto rho = [](std::array<double, 2> a, std::array<double, 2> b) {  // the max-of-components bound (texture.h)
+    return std::max(std::abs(b[0] - a[0]), std::abs(b[1] - a[1])) / (2 * h) * 8;
   };
   return std::log2(std::max(rho(receding_st(wall, xs - h, ys), receding_st(wall, xs + h, ys)),
                             rho(receding_st(wall, xs, ys - h), receding_st(wall, xs, ys + h))));
@@ -205,6 +206,8 @@ TEST_CASE("(s, t) is interpolated perspective-correctly, and in clip space where
 }
 
 TEST_CASE("mipmapping picks the level of the texel steps per pixel: higher levels farther away") {
+  // The test's λ is the exact one at the pixel; the reference's is its span segment's (raster.h), which the test
+  // checks only where the levels of the pixels a segment away agree.
   // Each level one colour, so that a pixel's colour says which level it shows.
   const uint32_t colour[4] = {0xFF0000, 0x00FF00, 0x0000FF, 0xFFFFFF};
   const TestTexture texture = make_texture(
@@ -224,12 +227,16 @@ TEST_CASE("mipmapping picks the level of the texel steps per pixel: higher level
         // The reference snaps the plane's corners to 1/256 pixel, which moves λ a little: skip the rounding's ties.
         if (std::abs(lambda - std::floor(lambda) - 0.5) < 0.02) continue;
         const int level = int(std::clamp(std::floor(lambda + 0.5), 0.0, 3.0));
+        // The level is a span segment's, from up to texture_segment_pixels away: only where those agree.
+        auto level_at = [&](int at) { return int(std::clamp(std::floor(receding_lambda(wall, at, y) + 0.5), 0.0, 3.0)); };
+        if (level_at(x - fixel::texture_segment_pixels) != level || level_at(x + fixel::texture_segment_pixels) != level)
+          continue;
         INFO("pixel " << x << ", " << y << ": lambda " << lambda);
         CHECK(pixel(frame, x, y) == levels_of(colour[level]));
         ++checked;
       }
     }
-    CHECK(checked > 1000);
+    CHECK(checked > 600);  // of 4096: 704 on the wall, where levels change fastest across a row
     // Near: w ≈ 1.03, ρ ≈ 0.27. Far: w ≈ 12.8, ρ ≈ 41, past the last level.
     const std::array<int, 2> near = wall ? std::array{1, 32} : std::array{32, 62};
     const std::array<int, 2> far = wall ? std::array{29, 32} : std::array{32, 34};

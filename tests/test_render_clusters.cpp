@@ -39,8 +39,8 @@ struct Comparison {
 
 // Frames 0..frames-1 of the scene with its objects' meshes and with them unclustered: pixels, depth and pixel counts
 // equal.
-Comparison compare(const platform::Scene& scene, const std::vector<MeshView>& meshes, int frames,
-                   const std::string& name) {
+Comparison compare(const platform::Scene& scene, const std::vector<MeshView>& meshes,
+                   const std::vector<const TextureView*>& textures, int frames, const std::string& name) {
   std::vector<platform::BakedMeshFile> plain;
   for (const MeshView& mesh : meshes) {
     REQUIRE(mesh.clusters != nullptr);
@@ -50,8 +50,8 @@ Comparison compare(const platform::Scene& scene, const std::vector<MeshView>& me
   }
   Comparison c;
   for (int f = 0; f < frames; ++f) {
-    platform::SceneRenderer clustered_renderer(scene, meshes, name);
-    platform::SceneRenderer plain_renderer(scene, platform::views(plain), name);
+    platform::SceneRenderer clustered_renderer(scene, meshes, textures, name);
+    platform::SceneRenderer plain_renderer(scene, platform::views(plain), textures, name);
     platform::FrameImage clustered, expected;
     REQUIRE(clustered_renderer.render(f, clustered) == Status::ok);
     REQUIRE(plain_renderer.render(f, expected) == Status::ok);
@@ -78,7 +78,9 @@ TEST_CASE("every precision scene renders as its mesh without clusters does") {
     if (entry.path().extension() != ".toml") continue;
     const platform::Scene scene = platform::load_scene(entry.path().string());
     const std::vector<host::SceneMesh> meshes = host::load_scene_meshes(scene);
-    const Comparison c = compare(scene, host::baked_views(meshes), 1, entry.path().filename().string());
+    const std::vector<host::SceneTexture> textures = host::load_scene_textures(scene, meshes, "precision");
+    const Comparison c =
+        compare(scene, host::baked_views(meshes), platform::texture_views(textures), 1, entry.path().filename().string());
     ++scenes;
     if (c.vertices_clustered < c.vertices_plain) ++skipped_scenes;
   }
@@ -91,14 +93,14 @@ TEST_CASE("every precision scene renders as its mesh without clusters does") {
 
 TEST_CASE("the standard scene's 30 frames, and the band tests' close-ups, render as without clusters") {
   const platform::BakedMeshFile sphere = test::baked(host::make_icosphere(4, 1.0));
-  const Comparison standard = compare(test::standard_scene(), {sphere.view()}, 30, "standard");
+  const Comparison standard = compare(test::standard_scene(), {sphere.view()}, {nullptr}, 30, "standard");
   WARN("standard: " << standard.vertices_clustered / 30 << " of " << standard.vertices_plain / 30
                     << " vertices a frame");
   // Measured: 1,382 of 2,562 vertices a frame.
   CHECK(standard.vertices_clustered < standard.vertices_plain * 6 / 10);
   const test::BandMeshes meshes;
   for (const test::BandVariant& v : test::band_variants)
-    compare(test::close_scene(v), {meshes.of(v).view()}, 4, "close");
+    compare(test::close_scene(v), {meshes.of(v).view()}, {nullptr}, 4, "close");
 }
 
 TEST_CASE("mirrored, front-culled, unculled and non-uniformly scaled models render as without clusters") {
@@ -119,7 +121,7 @@ TEST_CASE("mirrored, front-culled, unculled and non-uniformly scaled models rend
   for (const Variant& v : variants) {
     scene.objects[0].model.scale = v.scale;
     scene.objects[0].culling = v.culling;
-    const Comparison c = compare(scene, {torus.view()}, 8, "torus");
+    const Comparison c = compare(scene, {torus.view()}, {nullptr}, 8, "torus");
     INFO("scale " << v.scale[0] << " culling " << int(v.culling));
     // Where the cone test is off, only the clusters' spheres could skip vertices: here every cluster is in view.
     CHECK((c.vertices_clustered < c.vertices_plain) == v.cones_skip);

@@ -30,17 +30,18 @@ constexpr Streaming streamings[] = {
 };
 
 // Frame `frame` stored in one band, then streamed each way: pixels, depth and the triangle and pixel counts equal.
-void compare(platform::Scene scene, const std::vector<MeshView>& meshes, int frame, const std::string& name) {
+void compare(platform::Scene scene, const std::vector<MeshView>& meshes, const std::vector<const TextureView*>& textures,
+             int frame, const std::string& name) {
   scene.band_height = 0;
   scene.scratch = 0;
-  platform::SceneRenderer stored(scene, meshes, name);
+  platform::SceneRenderer stored(scene, meshes, textures, name);
   platform::FrameImage expected;
   REQUIRE(stored.render(frame, expected) == Status::ok);
   const FrameStats a = stored.stats();
   for (const Streaming& s : streamings) {
     scene.band_height = s.band_height;
     scene.scratch = s.scratch;
-    platform::SceneRenderer streamed(scene, meshes, name, false, s.threads);
+    platform::SceneRenderer streamed(scene, meshes, textures, name, false, s.threads);
     platform::FrameImage got;
     REQUIRE(streamed.render(frame, got) == Status::ok);
     INFO(name << " frame " << frame << ": band height " << s.band_height << ", scratch " << s.scratch << ", "
@@ -71,9 +72,10 @@ TEST_CASE("every precision scene renders streamed as stored, bit for bit") {
     const platform::Scene scene = platform::load_scene(entry.path().string());
     const std::vector<host::SceneMesh> meshes = host::load_scene_meshes(scene);
     const std::vector<MeshView> views = host::baked_views(meshes);
-    compare(scene, views, 0, entry.path().filename().string());
+    const std::vector<host::SceneTexture> textures = host::load_scene_textures(scene, meshes, "precision");
+    compare(scene, views, platform::texture_views(textures), 0, entry.path().filename().string());
     ++scenes;
-    platform::SceneRenderer probe(scene, views, "probe");
+    platform::SceneRenderer probe(scene, views, platform::texture_views(textures), "probe");
     platform::FrameImage image;
     REQUIRE(probe.render(0, image) == Status::ok);
     if (probe.stats().clipped > 0) ++clipped;
@@ -84,10 +86,11 @@ TEST_CASE("every precision scene renders streamed as stored, bit for bit") {
 
 TEST_CASE("the standard scene's frames and the band tests' close-ups render streamed as stored") {
   const platform::BakedMeshFile sphere = test::baked(host::make_icosphere(4, 1.0));
-  for (int f = 0; f < 30; f += 7) compare(test::standard_scene(), {sphere.view()}, f, "standard");
+  const std::vector<const TextureView*> none{nullptr};
+  for (int f = 0; f < 30; f += 7) compare(test::standard_scene(), {sphere.view()}, none, f, "standard");
   const test::BandMeshes meshes;
   for (const test::BandVariant& v : test::band_variants)
-    compare(test::close_scene(v), {meshes.of(v).view()}, 3, "close");
+    compare(test::close_scene(v), {meshes.of(v).view()}, none, 3, "close");
 }
 
 TEST_CASE("a streamed renderer needs a cache of min_cache_entries, and takes the largest its scratch holds") {

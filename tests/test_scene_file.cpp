@@ -475,17 +475,21 @@ TEST_CASE("each textured object's texture file is read and validated, after its 
   dir.write("t.fxt", bytes);
   dir.write("bad.fxt", bytes.substr(0, bytes.size() - 4));
   Scene scene = parse_scene(two_objects, file_name, "");
-  for (SceneObject& o : scene.objects) o.mesh = FIXEL_SOURCE_DIR "/meshes/cube.fxm";
+  scene.objects[0].mesh = FIXEL_SOURCE_DIR "/meshes/cube.fxm";   // with texture coordinates
+  scene.objects[1].mesh = FIXEL_SOURCE_DIR "/meshes/torus.fxm";  // without
   const std::vector<fixel::host::SceneMesh> meshes = fixel::host::load_scene_meshes(scene);
-  const fixel::host::LoadedTexture loaded = fixel::host::read_texture_file(dir.file("t.fxt"));
-  CHECK(loaded.view.header->width_bits == 1);
-  CHECK(loaded.view.levels[0][0] == 1);
-  CHECK_THROWS_WITH(fixel::host::read_texture_file(dir.file("bad.fxt")),
+  const std::vector<fixel::host::SceneTexture> none = fixel::host::load_scene_textures(scene, meshes, "s.toml");
+  CHECK(texture_views(none) == std::vector<const fixel::TextureView*>{nullptr, nullptr});
+  scene.objects[0].texture.file = dir.file("t.fxt");
+  const std::vector<fixel::host::SceneTexture> one = fixel::host::load_scene_textures(scene, meshes, "s.toml");
+  REQUIRE(one[0].has_value());
+  CHECK_FALSE(one[1].has_value());
+  CHECK(one[0]->view().header->width_bits == 1);
+  CHECK(one[0]->view().levels[0][0] == 1);
+  scene.objects[0].texture.file = dir.file("bad.fxt");
+  CHECK_THROWS_WITH(fixel::host::load_scene_textures(scene, meshes, "s.toml"),
                     dir.file("bad.fxt") + ": size in header differs from the data's size");
-  CHECK_THROWS_WITH(fixel::host::read_texture_file(dir.file("none.fxt")),
-                    StartsWith(dir.file("none.fxt") + ": cannot read"));
-  const std::vector<fixel::host::LoadedTexture> none = fixel::host::load_scene_textures(scene, meshes, "s.toml");
-  CHECK(fixel::host::texture_views(none) == std::vector<const fixel::TextureView*>{nullptr, nullptr});
+  scene.objects[0].texture.file = dir.file("t.fxt");
   scene.objects[1].texture.file = dir.file("t.fxt");
   CHECK_THROWS_WITH(fixel::host::load_scene_textures(scene, meshes, "s.toml"),
                     StartsWith("s.toml: object[1].texture.file") && Contains("has none"));

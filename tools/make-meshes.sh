@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: MIT
 # Regenerates meshes/: every standard procedural mesh (fixel-sim generate --list) as an OBJ file and baked .fxm, the
-# icosphere-4 header the benchmark compiles in, and the table in meshes/README.md.
+# icosphere-4 header the benchmark compiles in, every standard texture as a PNG file and baked .fxt, and the table in
+# meshes/README.md.
 # Usage: tools/make-meshes.sh   (uses build/bin/fixel-sim; set FIXEL_SIM to use another build)
 set -euo pipefail
 
@@ -18,8 +19,11 @@ if ! grep -qF "$begin" "$readme" || ! grep -qF "$end" "$readme"; then
   die "$readme: the mesh table markers are missing"
 fi
 
-# One line per mesh after the header: name, vertices, triangles, what it tests.
-list=$("$sim" generate --list | tail -n +2)
+# One line per mesh after the header: name, vertices, triangles, what it tests; then, after a blank line and a
+# header of their own, one per texture: name, size, what it is for.
+listing=$("$sim" generate --list)
+list=$(sed -n '2,/^$/p' <<<"$listing" | sed '/^$/d')
+textures=$(sed -n '/^texture /,$p' <<<"$listing" | tail -n +2)
 
 while read -r name vertices triangles description; do
   echo "$name: $vertices vertices, $triangles triangles"
@@ -30,6 +34,12 @@ while read -r name vertices triangles description; do
   fi
   "$sim" mesh "$out/$name.obj" -o "$out/$name.fxm" "${header[@]}"
 done <<<"$list"
+
+while read -r name size description; do
+  echo "$name: $size texels"
+  "$sim" generate "$name" -o "$out/$name.png"
+  "$sim" texture "$out/$name.png" -o "$out/$name.fxt" >/dev/null
+done <<<"$textures"
 
 table=$(
   echo '| mesh | vertices | triangles | what it tests |'

@@ -24,6 +24,7 @@ enum class CaseMeshes : uint8_t {
   icosphere,  // the standard icosphere
   torus20k,   // the 20,000-triangle torus instead
   objects,    // a small scene: scene_objects below, and scene_text over them
+  textured,   // the standard icosphere with spherical texture coordinates, and textured_material's texture
 };
 
 struct Case {
@@ -53,6 +54,8 @@ inline constexpr Case cases[] = {
      CaseMeshes::torus20k, 32768},
     {"scene", "a floor, the icosphere, a cube and a torus, and a text line", Shading::gouraud, PixelFormat::rgb565,
      240, CaseMeshes::objects},
+    {"textured", "standard with a 256x256 texture, Gouraud-modulated, bilinear, mipmaps", Shading::gouraud,
+     PixelFormat::rgb565, 240, CaseMeshes::textured},
 };
 
 // d ≥ 0 degrees, rounded to the nearest Angle step, in 32-bit arithmetic (2^32 = 360 · 11930464 + 256) so that the
@@ -69,6 +72,14 @@ constexpr Rgb grey(int32_t p) { return {percent(p), percent(p), percent(p)}; }
 inline constexpr Light light{LightKind::directional, {units(1), units(1), units(1)}, grey(15), grey(85), {}};
 inline constexpr Material material{{percent(100), percent(75), percent(45)},
                                    {percent(100), percent(75), percent(45)}};
+
+// The textured case's material: the standard one, its colour multiplied by the texture (a 256 × 256 RGB565 test
+// card with its mipmaps: host_sim/texture_gen.h), sampled bilinearly, repeated.
+constexpr Material textured_material(const TextureView* texture) {
+  Material m = material;
+  m.texture = {texture, TextureFilter::bilinear, TextureWrap::repeat, true};
+  return m;
+}
 
 inline constexpr FrameSetup setup = [] {
   FrameSetup s;
