@@ -149,9 +149,9 @@ count_target() {
   local plugin
   plugin=$PWD/build-qemu-plugin/libcount.so$(awk '{ printf ",range=%s-%s", $3, $4 }' "$work/ranges.$target")
   for c in "${cases[@]}"; do
-    # The torus and the scene's meshes are generated and baked by host code: the firmware has the icosphere only
-    # (bench_scene.h's CaseMeshes).
-    [ "$target" = cortex-m4 ] && [[ $c == mesh20k* || $c == scene ]] && {
+    # The torus, the scene's meshes and the textured icosphere and its texture are generated and baked by host
+    # code: the firmware has the icosphere only (bench_scene.h's CaseMeshes).
+    [ "$target" = cortex-m4 ] && [[ $c == mesh20k* || $c == scene || $c == textured ]] && {
       echo "- - - - -" > "$work/$target.$c"
       continue
     }
