@@ -32,6 +32,7 @@ target_compile_options(fixel-bench PRIVATE ${FIXEL_WARNINGS})
 include(GNUInstallDirs)
 install(TARGETS fixel-sim fixel-bench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT tools)
 install(FILES ${PROJECT_SOURCE_DIR}/scenes/demo.toml DESTINATION ${CMAKE_INSTALL_DATADIR}/fixel/scenes COMPONENT tools)
-file(GLOB FIXEL_MESH_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/meshes/*.fxm ${PROJECT_SOURCE_DIR}/meshes/*.obj)
+file(GLOB FIXEL_MESH_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/meshes/*.fxm ${PROJECT_SOURCE_DIR}/meshes/*.obj
+     ${PROJECT_SOURCE_DIR}/meshes/*.fxt ${PROJECT_SOURCE_DIR}/meshes/*.png)
 install(FILES ${FIXEL_MESH_FILES} ${PROJECT_SOURCE_DIR}/meshes/README.md
         DESTINATION ${CMAKE_INSTALL_DATADIR}/fixel/meshes COMPONENT tools)

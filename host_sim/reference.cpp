@@ -125,14 +125,13 @@ Lighting eye_lighting(const platform::Scene& scene, const platform::Material& ma
 
 // ---- texturing (docs/pipeline.md "Texturing") ------------------------------------------------------------------
 
-// Texel (i, j) of a level as 0..1 per channel: 8-bit channels as stored, 565 ones widened by bit replication.
+// Texel (i, j) of a level as 0..1 per channel: each channel's number over its largest (255, or 31, 63, 31).
 dvec3 texel(const TextureView& texture, int level, int i, int j) {
   const size_t index = (size_t(j) << texture.width_bits(level)) + size_t(i);
   const uint8_t* p = texture.levels[level] + index * texel_bytes(texture.format());
   if (texture.format() == TexelFormat::rgb888) return dvec3(p[0], p[1], p[2]) / 255.0;
   const unsigned word = unsigned(p[0]) | unsigned(p[1]) << 8;
-  const unsigned r5 = word >> 11, g6 = (word >> 5) & 63, b5 = word & 31;
-  return dvec3(r5 << 3 | r5 >> 2, g6 << 2 | g6 >> 4, b5 << 3 | b5 >> 2) / 255.0;
+  return dvec3(word >> 11, (word >> 5) & 63, word & 31) / dvec3(31, 63, 31);
 }
 
 // A texel index (an integer in double) addressed into 0..size − 1 by the wrap rule. In double until then, so that

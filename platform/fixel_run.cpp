@@ -73,8 +73,9 @@ std::vector<std::optional<BakedTextureFile>> load_textures(const Scene& scene) {
     const std::string& file = scene.objects[i].texture.file;
     if (file.empty()) continue;
     if (!file.ends_with(".fxt"))
-      throw SceneError(file + ": fixel-run draws baked textures; bake it first: fixel-sim texture " + file +
-                       " -o TEXTURE.fxt");
+      throw SceneError(std::string(file).append(": fixel-run draws baked textures; bake it first: fixel-sim texture ")
+                           .append(file)
+                           .append(" -o TEXTURE.fxt"));
     textures[i].emplace(file);
   }
   return textures;

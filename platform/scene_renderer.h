@@ -16,6 +16,7 @@
 
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "band_threads.h"
@@ -49,7 +50,8 @@ class SceneRenderer {
   // A scene without textures.
   SceneRenderer(const Scene& scene, std::vector<MeshView> meshes, const std::string& name, bool direct = false,
                 int threads = 1)
-      : SceneRenderer(scene, meshes, std::vector<const TextureView*>(meshes.size()), name, direct, threads) {}
+      : SceneRenderer(scene, std::move(meshes), std::vector<const TextureView*>(scene.objects.size()), name, direct,
+                      threads) {}
   // A scene of one object.
   SceneRenderer(const Scene& scene, const MeshView& mesh, const std::string& name, bool direct = false,
                 int threads = 1)

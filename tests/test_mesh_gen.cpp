@@ -400,7 +400,7 @@ TEST_CASE("generate writes the named mesh as an OBJ file") {
           fields >> corner;
           const std::string index = std::to_string(mesh.triangles[f][k] + 1);
           const std::string middle = mesh.uvs.empty() ? "//" : "/" + index + "/";  // v//vn, or v/vt/vn
-          REQUIRE(corner == index + middle + index);
+          REQUIRE(corner == std::string(index).append(middle).append(index));
         }
         ++f;
       }

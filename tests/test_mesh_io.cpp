@@ -870,8 +870,11 @@ TEST_CASE("PLY vertex texture coordinates load under each name, ASCII and binary
            {"u", "v"}, {"s", "t"}, {"texture_u", "texture_v"}, {"texture_s", "texture_t"}}) {
     INFO(u);
     std::string ply = "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
-                      "property float " + u + "\nproperty float " + v +
-                      "\nelement face 4\nproperty list uchar int vertex_indices\nend_header\n";
+                      "property float ";
+    ply += u;
+    ply += "\nproperty float ";
+    ply += v;
+    ply += "\nelement face 4\nproperty list uchar int vertex_indices\nend_header\n";
     for (size_t i = 0; i < 4; ++i) ply += line(tetra[i][0], tetra[i][1], tetra[i][2], uv[i][0], uv[i][1]);
     for (const auto& f : tetra_faces) ply += line(3, f[0], f[1], f[2]);
     check(load_mesh(dir.write("t-" + u + ".ply", ply)));

@@ -133,13 +133,14 @@ TEST_CASE("repeat takes s modulo 1 and clamp holds it to the edge texels") {
   CHECK(pixel(repeat, 9, 3) != pixel(clamp, 9, 3));  // s = 1.1875: they differ, as s in [1, 1.5) must
 }
 
-TEST_CASE("565 texels are widened to 8 bits by bit replication") {
-  // r5 = 16, g6 = 33, b5 = 5: 16·8 + 16/4 = 132, 33·4 + 33/16 = 134, 5·8 + 5/4 = 41.
-  const uint32_t word = 16u << 11 | 33u << 5 | 5u;
+TEST_CASE("a 565 texel's channels are their numbers over 31, 63 and 31") {
+  // r5 = 16, g6 = 48, b5 = 5: round(255·16/31) = 132, round(255·48/63) = 194 (bit replication would give 195),
+  // round(255·5/31) = 41.
+  const uint32_t word = 16u << 11 | 48u << 5 | 5u;
   const TestTexture texture = make_texture(0, 0, TexelFormat::rgb565, {{word}});
   const ReferenceFrame frame = render_reference(textured_scene(), facing_quad(0, 1, 0, 1), 0, &texture.view);
-  CHECK(pixel(frame, 3, 7) == Levels{132, 134, 41});
-  CHECK(pixel(frame, 15, 0) == Levels{132, 134, 41});
+  CHECK(pixel(frame, 3, 7) == Levels{132, 194, 41});
+  CHECK(pixel(frame, 15, 0) == Levels{132, 194, 41});
 }
 
 namespace {

@@ -148,10 +148,10 @@ TEST_CASE("mipmap levels are 2×2 box averages rounded to nearest, and a 1-texel
 TEST_CASE("rgb565 rounds each channel to the nearest 5- or 6-bit level, red in bits 15..11", "[texture]") {
   // Every 8-bit value in each channel, the other two channels at other values.
   Image ramp{256, 1, std::vector<uint8_t>(256 * 3)};
-  for (int i = 0; i < 256; ++i) {
-    ramp.rgb[size_t(3 * i)] = uint8_t(i);
-    ramp.rgb[size_t(3 * i + 1)] = uint8_t(255 - i);
-    ramp.rgb[size_t(3 * i + 2)] = uint8_t((i * 7) & 0xff);
+  for (size_t i = 0; i < 256; ++i) {
+    ramp.rgb[3 * i] = uint8_t(i);
+    ramp.rgb[3 * i + 1] = uint8_t(255 - i);
+    ramp.rgb[3 * i + 2] = uint8_t((i * 7) & 0xff);
   }
   const std::vector<uint8_t> blob = bake_texture(ramp, TexelFormat::rgb565, false, "ramp");
   REQUIRE(blob.size() == 64 + 512);

@@ -425,7 +425,8 @@ FIXEL_INLINE int segment_level(const TextureSampler& t, const SamplePoint& p, in
   return level < 0 ? 0 : level >= t.level_count ? t.level_count - 1 : level;
 }
 
-// A texel's channels with 8 fraction bits (0..65280): 8-bit values · 256, 565 widened by bit replication first.
+// A texel's channels as stored (565: 5, 6 and 5 bits; 888: 8 bits each), or a blend of four with 16 fraction bits;
+// either way a channel's value is its number over the format's largest (texture.h).
 struct TexelValue {
   uint32_t r, g, b;
 };
@@ -434,41 +435,43 @@ FIXEL_INLINE TexelValue fetch(const LevelAddress& a, bool rgb565, int32_t i, int
   if (rgb565) {
     const uint8_t* p = a.texels + 2 * index;
     const uint32_t w = uint32_t{p[0]} | uint32_t{p[1]} << 8;
-    const uint32_t r = w >> 11, g = (w >> 5) & 63, b = w & 31;
-    return {(r << 3 | r >> 2) << 8, (g << 2 | g >> 4) << 8, (b << 3 | b >> 2) << 8};
+    return {w >> 11, (w >> 5) & 63, w & 31};
   }
   const uint8_t* p = a.texels + 3 * index;
-  return {uint32_t{p[0]} << 8, uint32_t{p[1]} << 8, uint32_t{p[2]} << 8};
+  return {p[0], p[1], p[2]};
 }
 
+// The texel value at a point, channels with 16 fraction bits (below 2^24).
 template <Texel Filter>
 FIXEL_INLINE TexelValue sample(const LevelAddress& a, bool rgb565, int32_t u, int32_t v) {
   if constexpr (Filter == Texel::nearest) {
-    return fetch(a, rgb565, address(u >> (16 + a.level), a.u_mask, a.u_max),
-                 address(v >> (16 + a.level), a.v_mask, a.v_max));
-  } else {  // from the texel centres: half a texel back, then the four around the point
+    const TexelValue t = fetch(a, rgb565, address(u >> (16 + a.level), a.u_mask, a.u_max),
+                               address(v >> (16 + a.level), a.v_mask, a.v_max));
+    return {t.r << 16, t.g << 16, t.b << 16};
+  } else {  // from the texel centres: half a texel back, then the four around the point, weights summing to 2^16
     const auto x = int32_t(uint32_t(u >> a.level) - 32768u), y = int32_t(uint32_t(v >> a.level) - 32768u);
     const uint32_t fx = uint32_t(x >> 8) & 255, fy = uint32_t(y >> 8) & 255;
     const int32_t i0 = address(x >> 16, a.u_mask, a.u_max), i1 = address((x >> 16) + 1, a.u_mask, a.u_max);
     const int32_t j0 = address(y >> 16, a.v_mask, a.v_max), j1 = address((y >> 16) + 1, a.v_mask, a.v_max);
     const TexelValue t00 = fetch(a, rgb565, i0, j0), t10 = fetch(a, rgb565, i1, j0);
     const TexelValue t01 = fetch(a, rgb565, i0, j1), t11 = fetch(a, rgb565, i1, j1);
-    auto blend = [&](uint32_t c00, uint32_t c10, uint32_t c01, uint32_t c11) {  // each 8-bit · 256: below 2^32
-      const uint32_t top = (c00 >> 8) * (256 - fx) + (c10 >> 8) * fx, bottom = (c01 >> 8) * (256 - fx) + (c11 >> 8) * fx;
-      return (top * (256 - fy) + bottom * fy) >> 8;
+    const uint32_t w10 = fx * (256 - fy), w01 = (256 - fx) * fy, w11 = fx * fy, w00 = 65536 - w10 - w01 - w11;
+    auto blend = [&](uint32_t c00, uint32_t c10, uint32_t c01, uint32_t c11) {
+      return c00 * w00 + c10 * w10 + c01 * w01 + c11 * w11;
     };
     return {blend(t00.r, t10.r, t01.r, t11.r), blend(t00.g, t10.g, t01.g, t11.g), blend(t00.b, t10.b, t01.b, t11.b)};
   }
 }
 
-// c · texel / 255 for a Q.20 level c: the texel as a factor c16 · (2^32 − 1) / 65280 (exact at 0 and 65280, within
-// one unit elsewhere), one 32 × 32 → 64-bit multiply.
-FIXEL_INLINE uint32_t modulate(uint32_t level, uint32_t texel) {
-  const uint32_t factor = texel * 65793u + (texel >> 8);
-  return uint32_t((uint64_t{level} * factor) >> 32);
+// A sampled channel (16 fraction bits) as a fraction of one in Q0.32: times unit = 2^32 / the channel's largest
+// (TextureSampler), within 2^-24 below the exact fraction.
+FIXEL_INLINE uint32_t texel_fraction(uint32_t channel, uint32_t unit) {
+  return uint32_t((uint64_t{channel} * unit) >> 16);
 }
-// texel / 255 in Q1.30 (2^30 / 65280 = 16448.25 per unit), for Phong's tint.
-FIXEL_INLINE q30 tint_of(uint32_t texel) { return q30::from_raw(int32_t(texel * 16448u + (texel >> 2))); }
+// c · texel for a Q.20 level c: one 32 × 32 → 64-bit multiply.
+FIXEL_INLINE uint32_t modulate(uint32_t level, uint32_t fraction) {
+  return uint32_t((uint64_t{level} * fraction) >> 32);
+}
 
 // One span loop per shading mode and filter, as the untextured ones: flat holds the triangle's colour, Gouraud steps
 // its colour, Phong lights each pixel with the texel as its tint; each multiplies by the texel. Values after s: the
@@ -536,16 +539,19 @@ struct TexturedSpan {
 
   FIXEL_INLINE static void put(uint8_t* crow, int32_t x, int32_t row, const uint32_t* a, const SpanConstants& k,
                                const TexelValue& t, uint32_t s) {
-    if constexpr (Mode == Shading::phong) {
-      const Rgb tint{tint_of(t.r), tint_of(t.g), tint_of(t.b)};
+    const uint32_t* unit = k.texture->unit;
+    const uint32_t fraction[3] = {texel_fraction(t.r, unit[0]), texel_fraction(t.g, unit[1]),
+                                  texel_fraction(t.b, unit[2])};
+    if constexpr (Mode == Shading::phong) {  // Q0.32 to Q1.30
+      const Rgb tint{q30::from_raw(int32_t(fraction[0] >> 2)), q30::from_raw(int32_t(fraction[1] >> 2)),
+                     q30::from_raw(int32_t(fraction[2] >> 2))};
       store_lit<F, Dither>(crow, x, row, phong_lit(*k.shade, a, s, &tint));
     } else {
       const uint32_t o = Rounding<Dither>::at_pixel(x, row) + half_level * !Dither;
       uint32_t c[3];
       FIXEL_UNROLL
-      for (int i = 0; i < 3; ++i) c[i] = Mode == Shading::gouraud ? a[i] : uint32_t(k.flat[i]);
-      store_pixel<F>(crow, x, (modulate(c[0], t.r) + o) >> color_fraction_bits,
-                     (modulate(c[1], t.g) + o) >> color_fraction_bits, (modulate(c[2], t.b) + o) >> color_fraction_bits);
+      for (int i = 0; i < 3; ++i) c[i] = (modulate(Mode == Shading::gouraud ? a[i] : uint32_t(k.flat[i]), fraction[i]) + o) >> color_fraction_bits;
+      store_pixel<F>(crow, x, c[0], c[1], c[2]);
     }
   }
 };
@@ -924,6 +930,16 @@ TriangleRasterizer for_dither(Shading shading, PixelFormat format, bool vertex_c
 int32_t dither_offset(int32_t x, int32_t y) {
   // (b + 0.5) / 16 of a level, minus the half that the rounding path adds: in −15/32 .. +15/32.
   return ((2 * bayer4[y & 3][x & 3] + 1) << (color_fraction_bits - 5)) - half_level;
+}
+
+TextureSampler make_texture_sampler(const Texturing& texturing, int uv_bits) {
+  const TextureView& view = *texturing.texture;
+  constexpr uint32_t unit5 = uint32_t((uint64_t{1} << 32) / 31), unit6 = uint32_t((uint64_t{1} << 32) / 63);
+  constexpr uint32_t unit8 = uint32_t((uint64_t{1} << 32) / 255);
+  const bool rgb565 = view.format() == TexelFormat::rgb565;
+  // The most that keeps every |s|, |t| · 2^uv_shift below 2^30 (raster.h).
+  return {&view, texturing.mipmaps ? view.level_count() : 1, uv_bits > 30 ? 0 : 30 - uv_bits,
+          texturing.wrap == TextureWrap::clamp, {rgb565 ? unit5 : unit8, rgb565 ? unit6 : unit8, rgb565 ? unit5 : unit8}};
 }
 
 TriangleRasterizer select_rasterizer(Shading shading, PixelFormat format, bool dither, bool vertex_colors,

@@ -310,9 +310,7 @@ Renderer::Draw& Renderer::start_draw(const MeshView& mesh, const Affine& mv, con
   d.rewrites = tex.texture != nullptr || shading == Shading::phong;
   Texel texel = Texel::none;
   if (tex.texture != nullptr) {
-    // The most that keeps every |s|, |t| · 2^uv_shift below 2^30 (raster.h).
-    d.raster.texture = {tex.texture, tex.mipmaps ? tex.texture->level_count() : 1,
-                        mesh.uv_bits > 30 ? 0 : 30 - mesh.uv_bits, tex.wrap == TextureWrap::clamp};
+    d.raster.texture = make_texture_sampler(tex, mesh.uv_bits);
     texel = tex.filter == TextureFilter::nearest ? Texel::nearest : Texel::bilinear;
   }
   d.rasterizer = select_rasterizer(shading, config_.format, setup_.dither, mesh.colors != nullptr, texel);

@@ -90,7 +90,10 @@ struct TextureSampler {
   int level_count = 1;  // the texture's levels, or 1 without mipmaps
   int uv_shift = 0;
   bool clamp = false;   // TextureWrap::clamp, else repeat
+  uint32_t unit[3] = {};  // 2^32 / each channel's largest stored value (31, 63, 31 or 255), rounded down
 };
+// A draw's sampler for `texturing` (its texture set) on a mesh whose coordinates reach uv_bits bits (mesh.h).
+TextureSampler make_texture_sampler(const Texturing& texturing, int uv_bits);
 
 // What is fixed while a draw's triangles rasterize.
 struct RasterState {

@@ -4,10 +4,11 @@
 // A baked texture is one contiguous little-endian blob ("FXT1"): a header and its mipmap levels, level 0 the full
 // image and each next one half the size in each direction (at least 1), down to level_count − 1. Texels are stored
 // row-major from the image's top row, in one of two formats:
-//   rgb565  a 16-bit little-endian word r5 g6 b5 (red in bits 15..11): 2 bytes a texel. Sampling widens each
-//           channel to 8 bits by bit replication (r8 = r5·8 + r5/4, as displays do), so a 565 texel's value is the
-//           8-bit one that replication gives, in the reference as in the core;
+//   rgb565  a 16-bit little-endian word r5 g6 b5 (red in bits 15..11): 2 bytes a texel;
 //   rgb888  3 bytes R, G, B.
+// A channel's value is its number over its largest: r5/31, g6/63, b5/31, or c/255 (in the reference as in the core;
+// filters blend the numbers, one scale after). Host tools that show a 565 level as an 8-bit image widen it by bit
+// replication, which is within one 8-bit step of that value.
 //
 // Sizes: width and height are powers of two, 1..texture_max_side (2048). Powers of two make repeat addressing a mask
 // and each mipmap level exactly half the last; 2048 keeps a texel coordinate of level 0 within the fixed-point range
