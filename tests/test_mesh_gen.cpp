@@ -55,13 +55,13 @@ double uv_area(const HostMesh& mesh, const std::array<uint32_t, 3>& t) {
 
 // What every generated mesh must satisfy: consistent array sizes, indices in range, unit normals, no degenerate
 // triangles, each triangle's winding agreeing with its vertex normals (counter-clockwise seen from the front), and
-// texture coordinates, if any, not mirrored and within [0, 1].
-void check_well_formed(const HostMesh& mesh) {
+// texture coordinates, if any, not mirrored and within [0, uv_limit] (1 unless the texture repeats).
+void check_well_formed(const HostMesh& mesh, double uv_limit = 1) {
   REQUIRE(mesh.normals.size() == mesh.positions.size());
   REQUIRE((mesh.colors.empty() || mesh.colors.size() == mesh.positions.size()));
   REQUIRE((mesh.uvs.empty() || mesh.uvs.size() == mesh.positions.size()));
   for (const auto& uv : mesh.uvs)
-    for (double x : uv) REQUIRE((x >= 0 && x <= 1));
+    for (double x : uv) REQUIRE((x >= 0 && x <= uv_limit));
   if (!mesh.uvs.empty())
     for (const auto& t : mesh.triangles) REQUIRE(uv_area(mesh, t) < 0);
   REQUIRE(!mesh.triangles.empty());
@@ -336,11 +336,11 @@ TEST_CASE("generate --uv-repeat scales the texture coordinates of meshes that ha
 TEST_CASE("the standard set is complete and every mesh in it is well formed") {
   const std::vector<std::string> expected{"cube",        "icosphere-1", "icosphere-2", "icosphere-3",
                                           "icosphere-4", "icosphere-5", "torus",       "torus-20k",
-                                          "terrain",     "capped-cylinder", "quad",        "uv-sphere"};
+                                          "terrain",     "capped-cylinder", "quad",        "uv-sphere", "floor"};
   CHECK(generator_names() == expected);
   for (const std::string& name : generator_names()) {
     INFO(name);
-    check_well_formed(generate_mesh(name));
+    check_well_formed(generate_mesh(name), name == "floor" ? 16 : 1);  // the floor repeats its texture 16 times
     CHECK(!generator_description(name).empty());
   }
   CHECK(generate_mesh("icosphere-4").triangles.size() == 5120);

@@ -46,8 +46,8 @@ namespace fixel {
 
 inline constexpr int subpixel_bits = 8;
 // A textured span divides by near/w at its first pixel, every this many pixels on, and at its last pixel, and steps
-// texel coordinates linearly in between (raster.cpp). 8, measured: on a textured cube at a slant, 16 left 38.3 dB
-// against exact, 8 49.0 dB, 4 58.6 dB (docs/precision.md).
+// texel coordinates linearly in between (raster.cpp). 8, measured on scenes/closeup.toml against exact: 16 gives
+// 35.6 dB, 8 46.5 dB, 4 57.3 dB (docs/pipeline.md, "Textures").
 inline constexpr int texture_segment_pixels = 8;
 inline constexpr int color_fraction_bits = 20;  // Gouraud colours: channel levels (0..max) in Q.20
 
