@@ -734,7 +734,12 @@ struct TexturedObj {
     }
     for (const auto& f : faces) {
       s += "f";
-      for (const auto& c : f) s += " " + std::to_string(c[0]) + "/" + std::to_string(c[1]);
+      for (const auto& c : f) {  // appended piece by piece: GCC 12's -Wrestrict misfires on " " + to_string(...)
+        s += ' ';
+        s += std::to_string(c[0]);
+        s += '/';
+        s += std::to_string(c[1]);
+      }
       s += "\n";
     }
     return s;
