@@ -343,6 +343,7 @@ struct SpanReciprocal {
   int shift;
 };
 FIXEL_INLINE SpanReciprocal reciprocal_of_s(uint32_t s) {
+  s += s == 0;  // inside a triangle s >= 1; a point is never 0, but its reciprocal must not divide by it
 #if UINTPTR_MAX > 0xFFFFFFFFu
   const int b = 32 - std::countl_zero(s);
   const uint64_t r = (uint64_t{1} << 62) / (uint64_t{s} << (32 - b));  // in (2^30, 2^31]
@@ -502,7 +503,7 @@ struct TexturedSpan {
     counts.tested += uint32_t(x1 - x0);
     SamplePoint at = sample_point(tex, s, ua, va);
     for (int32_t x = x0; x < x1;) {
-      // The next point: 16 pixels on, or the span's last pixel, which then ends this segment.
+      // The next point: segment_pixels on, or the span's last pixel, which then ends this segment.
       const bool last = x1 - 1 - x <= segment_pixels;
       const int32_t d = last ? x1 - 1 - x : segment_pixels;
       ua += uint32_t(d) * dua;
