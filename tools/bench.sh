@@ -155,6 +155,13 @@ count_target() {
       echo "- - - - -" > "$work/$target.$c"
       continue
     }
+    # armhf's fixel-bench bakes a different textured icosphere (its spherical coordinates come from libm's atan2 and
+    # acos, and a seam vertex falls the other way: 1,383 vertices transformed against 1,393), so its frame would
+    # not be the same frame; until the mesh is baked once for every target, the case is counted where it agrees.
+    [ "$target" = armhf ] && [[ $c == textured ]] && {
+      echo "- - - - -" > "$work/$target.$c"
+      continue
+    }
     count_case "$target" "$c" "$work/ranges.$target" "$plugin"
   done
 }
