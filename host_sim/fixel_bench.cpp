@@ -44,6 +44,7 @@ struct Bench {
   RendererConfig config;
   bench::CaseMeshes drawn = bench::CaseMeshes::icosphere;
   std::vector<MeshView> meshes;  // the case's mesh, or one per bench::scene_objects entry
+  std::vector<DrawRecord> draws;  // one per mesh when there are several
   const TextureView* texture = nullptr;  // the textured case's
   Shading shading;
   OverlayItem text_item{};
@@ -198,6 +199,11 @@ void init_bench(Bench& b, Buffers& buf, const bench::Case& c, const Options& o) 
   cfg.scratch = buf.scratch.data();
   cfg.scratch_bytes = buf.scratch.size() * 8;
   cfg.geometry = c.streamed_scratch ? Geometry::streamed : Geometry::stored;
+  if (b.meshes.size() > 1) {  // one mesh: the Renderer's own record, as a firmware drawing one would use
+    b.draws.resize(b.meshes.size());
+    cfg.draws = b.draws.data();
+    cfg.max_draws = int32_t(b.draws.size());
+  }
   if (b.renderer.init(cfg) != Status::ok) throw std::runtime_error("renderer init failed");
   b.shading = c.shading;
   b.drawn = c.meshes;
@@ -276,7 +282,8 @@ void run(const bench::Case& c, const Options& o) {
     time_pipelined(pair, f, *pool, pipelined);
     geometry.push_back(time_geometry(b, f));
   }
-  const size_t ram = b.config.scratch_bytes + band_bytes(o.width, b.config.band_height, c.format) + sizeof(Renderer);
+  const size_t ram = b.config.scratch_bytes + band_bytes(o.width, b.config.band_height, c.format) + sizeof(Renderer) +
+                     b.draws.size() * sizeof(DrawRecord);
   print_times(c.name, one, ram);
   print_stats(one.total, unsigned(o.frames));
   if (!pool) return;

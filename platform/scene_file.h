@@ -83,7 +83,8 @@
 namespace fixel::platform {
 
 inline constexpr int scene_max_lights = fixel::max_lights;
-inline constexpr std::size_t scene_max_objects = fixel::max_draws_per_frame;  // one Renderer::draw() each
+// One Renderer::draw() each, into a DrawRecord the scene's renderer allocates per object (about 1 KB).
+inline constexpr std::size_t scene_max_objects = fixel::max_draws_limit;
 inline constexpr std::size_t scene_max_texts = 64;          // [[text]] entries: a screenful of lines at scale 1
 inline constexpr std::size_t scene_max_text_length = 1024;  // characters in one: 8,192 pixels at scale 1
 inline constexpr int scene_max_text_offset = 1 << 20;       // position: far off any frame, and the overlay's text

@@ -79,8 +79,10 @@ SceneRenderer::SceneRenderer(const Scene& scene, std::vector<MeshView> meshes,
   try {
     color_.resize(color_bytes);
     depth_.resize(depth_count);
+    draws_.resize(meshes_.size());
   } catch (const std::bad_alloc&) {
-    throw out_of_memory(color_bytes + depth_count * sizeof(uint16_t) + scratch_size(clip_budget_));
+    throw out_of_memory(color_bytes + depth_count * sizeof(uint16_t) + meshes_.size() * sizeof(DrawRecord) +
+                        scratch_size(clip_budget_));
   }
   allocate_scratch();
   RendererConfig cfg;
@@ -94,6 +96,8 @@ SceneRenderer::SceneRenderer(const Scene& scene, std::vector<MeshView> meshes,
   cfg.scratch = scratch_.data();
   cfg.scratch_bytes = scratch_.size() * sizeof(uint64_t);
   cfg.geometry = scene.scratch > 0 ? Geometry::streamed : Geometry::stored;
+  cfg.draws = draws_.data();
+  cfg.max_draws = int32_t(draws_.size());
   const Status s = renderer_.init(cfg);
   if (s != Status::ok) throw SceneError(name + ": " + status_text(s));
   banded_ = cfg;
@@ -139,7 +143,7 @@ void SceneRenderer::queue_overlay() {
 
 size_t SceneRenderer::memory_bytes() const {
   return color_.size() + depth_.size() * sizeof(uint16_t) + scratch_.size() * sizeof(uint64_t) +
-         (pool_ ? pool_->memory_bytes() : 0);
+         draws_.size() * sizeof(DrawRecord) + (pool_ ? pool_->memory_bytes() : 0);
 }
 
 size_t SceneRenderer::scratch_size(uint32_t clip_budget) const {

@@ -98,6 +98,7 @@ class SceneRenderer {
   std::vector<uint8_t> color_;
   std::vector<uint16_t> depth_;
   std::vector<uint64_t> scratch_;
+  std::vector<DrawRecord> draws_;  // one per object
   RendererConfig banded_;  // the configuration over the renderer's own band buffers
   std::vector<OverlayItem> overlay_items_;  // the scene's texts, then the HUD's rectangle and line
   Overlay overlay_;

@@ -15,6 +15,7 @@ struct Buffers {
   std::vector<uint8_t> color = std::vector<uint8_t>(320 * 240 * 2);
   std::vector<uint16_t> depth = std::vector<uint16_t>(320 * 240);
   std::vector<uint64_t> scratch;
+  DrawRecord draws[3];
   RendererConfig config(size_t scratch_bytes) {
     scratch.assign(scratch_bytes / 8 + 1, 0);
     RendererConfig c;
@@ -35,12 +36,16 @@ TEST_CASE("bad configurations and out-of-order calls are refused with a status")
   Buffers b;
   Renderer r;
   RendererConfig c = b.config(1 << 20);
+  static DrawRecord record;  // the bad draw counts' array (the lambdas capture nothing)
   REQUIRE(r.begin_frame(FrameSetup{}) == Status::not_in_frame);  // not initialized
   for (auto bad : {+[](RendererConfig& x) { x.width = 0; }, +[](RendererConfig& x) { x.height = 5000; },
                    +[](RendererConfig& x) { x.band_height = 0; }, +[](RendererConfig& x) { x.band_height = 241; },
                    +[](RendererConfig& x) { x.color = nullptr; }, +[](RendererConfig& x) { x.color_stride = 639; },
                    +[](RendererConfig& x) { x.scratch_bytes = 16; },
-                   +[](RendererConfig& x) { x.scratch = static_cast<uint8_t*>(x.scratch) + 4; }}) {
+                   +[](RendererConfig& x) { x.scratch = static_cast<uint8_t*>(x.scratch) + 4; },
+                   +[](RendererConfig& x) { x.max_draws = 1; },  // a count without an array
+                   +[](RendererConfig& x) { x.draws = &record; },  // an array without its count
+                   +[](RendererConfig& x) { x.draws = &record, x.max_draws = max_draws_limit + 1; }}) {
     RendererConfig broken = c;
     bad(broken);
     REQUIRE(r.init(broken) == Status::bad_config);
@@ -67,13 +72,35 @@ TEST_CASE("bad configurations and out-of-order calls are refused with a status")
 
   REQUIRE(r.begin_frame(setup.frame) == Status::ok);
   REQUIRE(r.begin_frame(setup.frame) == Status::not_in_frame);  // twice
-  const Affine model = platform::model_matrix(scene.objects[0], 0);
-  for (int i = 0; i < max_draws_per_frame; ++i)
-    REQUIRE(r.draw(mesh.view(), model, setup.objects[0].material,
-                   setup.objects[0].shading, setup.objects[0].culling) == Status::ok);
-  REQUIRE(r.draw(mesh.view(), model, setup.objects[0].material,
-                 setup.objects[0].shading, setup.objects[0].culling) == Status::too_many_draws);
   REQUIRE(r.end_frame(nullptr, nullptr) == Status::ok);
+}
+
+TEST_CASE("a frame takes as many draws as the configuration has records for") {
+  Buffers b;
+  const platform::Scene scene = test::standard_scene();
+  platform::SceneSetup setup = platform::make_scene_setup(scene, "api");
+  setup.frame.lights = setup.lights;
+  const platform::BakedMeshFile mesh = test::baked(host::make_icosphere(2, 1.0));
+  const Affine model = platform::model_matrix(scene.objects[0], 0);
+  const Affine behind = translate({q16::from_int(0), q16::from_int(0), q16::from_int(5)});  // rejected whole
+  for (const int records : {0, 1, 3}) {
+    RendererConfig c = b.config(1 << 20);
+    if (records > 0) c.draws = b.draws, c.max_draws = records;
+    Renderer r;
+    REQUIRE(r.init(c) == Status::ok);
+    REQUIRE(r.begin_frame(setup.frame) == Status::ok);
+    const int capacity = records > 0 ? records : 1;  // without an array, the Renderer's own record
+    const auto draw = [&](const Affine& m) {
+      return r.draw(mesh.view(), m, setup.objects[0].material, setup.objects[0].shading, setup.objects[0].culling);
+    };
+    for (int i = 0; i < capacity; ++i) {
+      REQUIRE(draw(model) == Status::ok);
+      REQUIRE(draw(behind) == Status::ok);  // takes no record
+    }
+    REQUIRE(draw(model) == Status::too_many_draws);
+    REQUIRE(r.end_frame(nullptr, nullptr) == Status::ok);
+    REQUIRE(r.stats().rejected_frustum == uint32_t(capacity) * mesh.view().triangle_count());
+  }
 }
 
 TEST_CASE("too little scratch memory is reported, never overrun") {

@@ -55,10 +55,11 @@ void compare(platform::Scene scene, const std::vector<MeshView>& meshes, const s
     CHECK(b.rejected_frustum == a.rejected_frustum);
     CHECK(b.rejected_degenerate == a.rejected_degenerate);
     CHECK(b.vertices_transformed >= a.vertices_transformed);
-    if (s.threads == 1) {  // whatever the mesh: the band buffers and the scratch
+    if (s.threads == 1) {  // whatever the mesh: the band buffers, the scratch and a draw record per object
       const int32_t rows = s.band_height > 0 ? s.band_height : scene.height;
       const size_t bands = band_bytes(scene.width, rows, streamed.setup().format);
-      CHECK(streamed.memory_bytes() == bands + size_t(s.scratch) / 8 * 8);
+      const size_t draws = scene.objects.size() * sizeof(DrawRecord);
+      CHECK(streamed.memory_bytes() == bands + size_t(s.scratch) / 8 * 8 + draws);
     }
   }
 }

@@ -88,6 +88,8 @@ Status Renderer::init(const RendererConfig& c) {
   if (!pixel_format_compiled(c.format)) return Status::bad_config;
   if (c.band_height < 1 || c.band_height > c.height) return Status::bad_config;
   if (c.color == nullptr || c.depth == nullptr || c.scratch == nullptr) return Status::bad_config;
+  if (c.draws != nullptr ? c.max_draws < 1 || c.max_draws > max_draws_limit : c.max_draws != 0)
+    return Status::bad_config;
   if (c.color_stride < c.width * bpp) return Status::bad_config;
   if ((reinterpret_cast<uintptr_t>(c.scratch) & 7u) != 0 || (reinterpret_cast<uintptr_t>(c.depth) & 1u) != 0)
     return Status::bad_config;
@@ -98,6 +100,8 @@ Status Renderer::init(const RendererConfig& c) {
     return Status::bad_config;
   }
   config_ = c;
+  draws_ = c.draws != nullptr ? c.draws : &own_draw_;
+  max_draws_ = c.draws != nullptr ? c.max_draws : 1;
   bands_ = bands;
   band_divisor_ = Divisor::of(static_cast<uint32_t>(c.band_height));
   // Stored: the bins' counts at the top of the scratch memory, the records below them; both stay put while draws
@@ -801,18 +805,19 @@ Status Renderer::cluster_stage(const Draw& d, const Index* indices, Geometry& g)
 Status Renderer::draw(const MeshView& mesh, const Affine& model, const Material& material, Shading shading,
                       Culling culling) {
   if (!in_frame_) return Status::not_in_frame;
-  if (draw_count_ == max_draws_per_frame) return Status::too_many_draws;
   if (material.texture.texture != nullptr && mesh.uvs == nullptr) return Status::bad_texture;
   const MeshHeader& h = *mesh.header;
-  stats_.triangles_submitted += h.triangle_count;
   const Affine mv = model_view(view_, model);
   const mat4 mv_q16 = to_mat4(mv);  // for the tests that carry their own margins: spheres, cones, normals
   const EyeSphere bound = mesh_sphere(mv_q16, h);
   const SphereSide side = mesh_side(projection_, bound);
-  if (side == SphereSide::outside) {
+  if (side == SphereSide::outside) {  // needs no record
+    stats_.triangles_submitted += h.triangle_count;
     stats_.rejected_frustum += h.triangle_count;
     return Status::ok;
   }
+  if (draw_count_ == max_draws_) return Status::too_many_draws;
+  stats_.triangles_submitted += h.triangle_count;
   const bool streamed = config_.geometry == Geometry::streamed;
   if (!streamed && free_bytes() < size_t{h.vertex_count} * sizeof(FrameVertex)) return Status::scratch_full;
 
@@ -1060,7 +1065,7 @@ void Renderer::plan_streamed() {
 Status Renderer::render_streamed(BandWorker& w) const {
   auto* tags = reinterpret_cast<uint32_t*>(reinterpret_cast<FrameVertex*>(w.lists) + cache_entries_ +
                                            cache_spare_entries);
-  for (uint32_t i = 0; i < cache_entries_; ++i) tags[i] = ~0u;  // no draw's: there are at most 16
+  for (uint32_t i = 0; i < cache_entries_; ++i) tags[i] = ~0u;  // no draw's (renderer.h's max_draws_limit)
   const ClipReach clip = clip_reach(projection_, guard_);
   for (int32_t b = 0, next = w.first; b < bands_; ++b) {
     if (!takes_band(w, b, next)) continue;

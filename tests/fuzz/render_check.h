@@ -149,6 +149,8 @@ inline FrameOutcome render_watched(const FrameCase& c, int32_t band_height, Geom
   config.scratch = scratch.data();
   config.scratch_bytes = scratch.size();
   config.geometry = geometry;
+  std::vector<DrawRecord> records(std::min(c.draws.size(), size_t(max_draws_limit)));  // a record for each draw
+  if (!records.empty()) config.draws = records.data(), config.max_draws = int32_t(records.size());
   const auto renderer = std::make_unique<Renderer>();
   FIXEL_FUZZ_CHECK(renderer->init(config) == Status::ok);
 

@@ -29,14 +29,17 @@
 namespace fixel {
 
 inline constexpr int32_t max_target_size = 4096;  // width and height: bounds the guard band (cull.h)
-inline constexpr int max_draws_per_frame = 16;
+// Draws a frame may hold: RendererConfig::draws sets how many, up to this. Streamed geometry's vertex cache tags an
+// entry with draw · 2^24 + vertex (mesh.h's mesh_max_vertices is 2^24), so the draw has 8 bits, and 255 would let
+// its last vertex take the empty entry's tag 2^32 − 1.
+inline constexpr int32_t max_draws_limit = 255;
 
 enum class Status : uint8_t {
   ok,
   bad_config,     // sizes, strides or buffers that cannot work (see Renderer::init)
   bad_camera,     // eye == target, near/far out of order, field of view out of range
   not_in_frame,   // draw() or end_frame() without begin_frame(), or begin_frame() twice
-  too_many_draws, // more than max_draws_per_frame draw() calls in one frame
+  too_many_draws, // more draw() calls in one frame than RendererConfig::max_draws
   scratch_full,   // the frame's geometry does not fit the scratch memory; see scratch_bytes()
   bad_texture,    // a textured material on a mesh without texture coordinates
 };
@@ -51,6 +54,11 @@ const char* status_text(Status s);
 //             same bits as stored, at the cost of the vertices and set-ups that bands share.
 enum class Geometry : uint8_t { stored, streamed };
 
+// One draw() of a frame as the triangle stage and the bands need it: the mesh, its matrices, shading and rasterizer
+// (renderer.cpp). The caller gives the renderer room for as many as its frames draw (RendererConfig::draws), so that
+// a board drawing one mesh keeps one; opaque, only the Renderer reads it.
+class DrawRecord;
+
 struct RendererConfig {
   int32_t width = 0, height = 0;  // the frame, 1..max_target_size
   PixelFormat format = PixelFormat::rgb565;
@@ -61,6 +69,10 @@ struct RendererConfig {
   void* scratch = nullptr;     // per-frame geometry, 8-byte aligned
   size_t scratch_bytes = 0;
   Geometry geometry = Geometry::stored;
+  // Room for the draw() calls of a frame that are not rejected whole (1..max_draws_limit). Without an array the
+  // Renderer uses one record of its own: one draw a frame.
+  DrawRecord* draws = nullptr;
+  int32_t max_draws = 0;
 };
 
 struct Camera {
@@ -174,8 +186,32 @@ struct BandWorker {
   FrameStats geometry{};  // streamed geometry: this worker's vertices and triangles
 };
 
+class DrawRecord {  // declared above with RendererConfig
+  friend class Renderer;
+  MeshView mesh;
+  Shading shading;
+  Culling culling;
+  bool inside;          // the mesh's sphere is inside the frustum
+  uint32_t base;        // its first frame vertex (stored geometry)
+  uint32_t reach_base;  // its first cluster's ClusterReach (streamed geometry)
+  uint32_t first_triangle;  // its first triangle record (stored geometry)
+  MeshTransform transform;
+  EyeSphere bound;      // the mesh's sphere in eye space, radius −1 when unbounded
+  ConeTest cone;
+  q16 stretch;          // stretch_bound() of the model-view: the clusters' spheres
+  NormalMatrix normals;
+  ShadeContext shade;
+  RasterState raster;
+  TriangleRasterizer rasterizer;
+  int uv_slot;    // the first of the texture coordinates' two attributes, −1 untextured
+  bool rewrites;  // attributes rewritten once projected (project_attributes): Phong, textures
+};
+
 class Renderer {
  public:
+  Renderer() = default;
+  Renderer(const Renderer&) = delete;  // draws_ may point into the object itself
+  Renderer& operator=(const Renderer&) = delete;
   Status init(const RendererConfig& config);
   Status begin_frame(const FrameSetup& setup);
   Status draw(const MeshView& mesh, const Affine& model, const Material& material, Shading shading, Culling culling);
@@ -196,25 +232,7 @@ class Renderer {
   struct Triangle;  // a triangle record in scratch memory (renderer.cpp)
 
  private:
-  struct Draw {
-    MeshView mesh;
-    Shading shading;
-    Culling culling;
-    bool inside;          // the mesh's sphere is inside the frustum
-    uint32_t base;        // its first frame vertex (stored geometry)
-    uint32_t reach_base;  // its first cluster's ClusterReach (streamed geometry)
-    uint32_t first_triangle;  // its first triangle record (stored geometry)
-    MeshTransform transform;
-    EyeSphere bound;      // the mesh's sphere in eye space, radius −1 when unbounded
-    ConeTest cone;
-    q16 stretch;          // stretch_bound() of the model-view: the clusters' spheres
-    NormalMatrix normals;
-    ShadeContext shade;
-    RasterState raster;
-    TriangleRasterizer rasterizer;
-    int uv_slot;    // the first of the texture coordinates' two attributes, −1 untextured
-    bool rewrites;  // attributes rewritten once projected (project_attributes): Phong, textures
-  };
+  using Draw = DrawRecord;
   // Where the triangle stage gets its vertices and puts its triangles (renderer.cpp): the frame's records, or a
   // band there and then.
   class StoredGeometry;
@@ -279,7 +297,9 @@ class Renderer {
   Divisor band_divisor_{};  // by band_height: a row's band
   uint32_t* bin_counts_ = nullptr;  // stored geometry's bins: a word a band and one more, at the scratch's top
   Triangle* records_end_ = nullptr;  // the triangle records end there: record i is records_end_[−1 − i]
-  Draw draws_[max_draws_per_frame];
+  DrawRecord own_draw_;             // the draws when the configuration has none
+  DrawRecord* draws_ = &own_draw_;  // RendererConfig::draws, or own_draw_
+  int max_draws_ = 1;
   int draw_count_ = 0;
   uint32_t vertex_count_ = 0;
   uint32_t triangle_count_ = 0;
