@@ -40,16 +40,17 @@ HostMesh with_spherical_uvs(const HostMesh& mesh) {
   out.uvs.clear();
   for (const auto& p : mesh.positions) out.uvs.push_back(spherical(p));
   std::map<uint32_t, uint32_t> wrapped;  // a vertex's copy at s + 1
+  // Positions are read from `out`: once a triangle's corner is a copy, its number is beyond `mesh`'s vertices.
   for (auto& triangle : out.triangles) {
     double low = 2, high = -1;
     for (const uint32_t i : triangle)
-      if (!on_axis(mesh.positions[i])) {
+      if (!on_axis(out.positions[i])) {
         low = std::min(low, out.uvs[i][0]);
         high = std::max(high, out.uvs[i][0]);
       }
     if (high - low > 0.5)
       for (uint32_t& i : triangle)
-        if (!on_axis(mesh.positions[i]) && out.uvs[i][0] < 0.5) {
+        if (!on_axis(out.positions[i]) && out.uvs[i][0] < 0.5) {
           auto [at, added] = wrapped.try_emplace(i, 0);
           if (added) at->second = copy_vertex(out, i, {out.uvs[i][0] + 1, out.uvs[i][1]});
           i = at->second;
@@ -57,9 +58,9 @@ HostMesh with_spherical_uvs(const HostMesh& mesh) {
     double sum = 0;
     int count = 0;
     for (const uint32_t i : triangle)
-      if (!on_axis(mesh.positions[i])) sum += out.uvs[i][0], ++count;
+      if (!on_axis(out.positions[i])) sum += out.uvs[i][0], ++count;
     for (uint32_t& i : triangle)
-      if (on_axis(mesh.positions[i]) && count > 0) i = copy_vertex(out, i, {sum / count, out.uvs[i][1]});
+      if (on_axis(out.positions[i]) && count > 0) i = copy_vertex(out, i, {sum / count, out.uvs[i][1]});
   }
   return out;
 }

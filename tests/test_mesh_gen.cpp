@@ -16,6 +16,7 @@
 
 #include "commands.h"
 #include "mesh_gen.h"
+#include "mesh_uv.h"
 #include "temp_dir.h"
 #include "tool_error.h"
 
@@ -331,6 +332,29 @@ TEST_CASE("generate --uv-repeat scales the texture coordinates of meshes that ha
   CHECK(vt == std::set<std::string>{"vt 0 1", "vt 8 1", "vt 0 -7", "vt 8 -7"});  // OBJ's v = 1 - t
   CHECK_THROWS_AS(run_cli({"generate", "quad", "--uv-repeat", "0", "-o", out}), CLI::ValidationError);
   CHECK_THROWS_AS(run_cli({"generate", "torus", "--uv-repeat", "4", "-o", dir.file("t.obj")}), ToolError);
+}
+
+// Every corner off the axis has its vertex's (longitude, latitude), s possibly + 1 across the seam; a corner on the
+// axis has its triangle's other corners' mean s. A seam copy once went through the axis test as a vertex of the
+// input mesh, read beyond its positions.
+TEST_CASE("with_spherical_uvs gives each corner its spherical coordinates, no triangle the long way round") {
+  const HostMesh sphere = with_spherical_uvs(generate_mesh("icosphere-3"));
+  for (const auto& triangle : sphere.triangles) {
+    double sum = 0, low = 2, high = -1;
+    int off_axis = 0;
+    for (const uint32_t i : triangle) {
+      const auto& p = sphere.positions[i];
+      if (p[0] == 0 && p[2] == 0) continue;
+      const double s = 0.5 + std::atan2(p[0], p[2]) / (2 * std::numbers::pi), u = sphere.uvs[i][0];
+      REQUIRE((u == Approx(s).margin(1e-12) || u == Approx(s + 1).margin(1e-12)));
+      REQUIRE(sphere.uvs[i][1] == Approx(std::acos(p[1]) / std::numbers::pi).margin(1e-12));
+      sum += u, ++off_axis;
+      low = std::min(low, u), high = std::max(high, u);
+    }
+    REQUIRE(high - low < 0.5);
+    for (const uint32_t i : triangle)
+      if (sphere.positions[i][0] == 0 && sphere.positions[i][2] == 0) REQUIRE(sphere.uvs[i][0] == sum / off_axis);
+  }
 }
 
 TEST_CASE("the standard set is complete and every mesh in it is well formed") {
