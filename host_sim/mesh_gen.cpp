@@ -15,6 +15,7 @@
 #include "commands.h"
 #include "image.h"
 #include "mesh_io.h"
+#include "mesh_uv.h"
 #include "texture_gen.h"
 #include "tool_error.h"
 
@@ -414,6 +415,7 @@ void add_generate_command(CLI::App& app) {
     std::string name, output;
     bool list = false;
     int uv_repeat = 1;
+    bool spherical_uvs = false;
   };
   auto options = std::make_shared<Options>();
   CLI::App* command = app.add_subcommand(
@@ -425,11 +427,19 @@ void add_generate_command(CLI::App& app) {
       ->check(CLI::IsMember(names))
       ->excludes(list);
   command->add_option("-o,--output", options->output, "the OBJ (mesh) or PNG (texture) file to write")->excludes(list);
+  CLI::Option* uv_repeat =
+      command
+          ->add_option("--uv-repeat", options->uv_repeat,
+                       "texture coordinates run 0..N, the texture repeated N times each way (meshes with them)")
+          ->check(CLI::Range(1, 16384))
+          ->excludes(list);
+  // The benchmark's textured icosphere (fixel-bench's `textured` case), baked once by tools/make-meshes.sh so that
+  // no target's libm decides where its seam falls.
   command
-      ->add_option("--uv-repeat", options->uv_repeat,
-                   "texture coordinates run 0..N, the texture repeated N times each way (meshes with them)")
-      ->check(CLI::Range(1, 16384))
-      ->excludes(list);
+      ->add_flag("--spherical-uvs", options->spherical_uvs,
+                 "replace the mesh's texture coordinates by spherical ones about its origin (host_sim/mesh_uv.h)")
+      ->excludes(list)
+      ->excludes(uv_repeat);
   command->callback([options] {
     if (options->list) {
       std::printf("%-16s %9s %9s  %s\n", "name", "vertices", "triangles", "what it tests");
@@ -448,10 +458,13 @@ void add_generate_command(CLI::App& app) {
     if (options->name.empty() || options->output.empty())
       throw CLI::RequiredError("generate needs NAME and -o OUT.obj, or --list", CLI::ExitCodes::RequiredError);
     const std::vector<std::string> textures = texture_generator_names();
-    if (std::find(textures.begin(), textures.end(), options->name) != textures.end())
+    if (std::find(textures.begin(), textures.end(), options->name) != textures.end()) {
+      if (options->spherical_uvs) fail(options->name, "is a texture: --spherical-uvs is for meshes");
       write_png(options->output, generate_texture(options->name));
-    else
-      write_obj(options->output, generate_mesh(options->name, options->uv_repeat));
+    } else {
+      const HostMesh mesh = generate_mesh(options->name, options->uv_repeat);
+      write_obj(options->output, options->spherical_uvs ? with_spherical_uvs(mesh) : mesh);
+    }
   });
 }
 

@@ -16,6 +16,7 @@
 
 #include "commands.h"
 #include "mesh_gen.h"
+#include "mesh_io.h"
 #include "mesh_uv.h"
 #include "temp_dir.h"
 #include "tool_error.h"
@@ -355,6 +356,25 @@ TEST_CASE("with_spherical_uvs gives each corner its spherical coordinates, no tr
     for (const uint32_t i : triangle)
       if (sphere.positions[i][0] == 0 && sphere.positions[i][2] == 0) REQUIRE(sphere.uvs[i][0] == sum / off_axis);
   }
+}
+
+// tools/make-meshes.sh bakes fixel-bench's textured icosphere from this OBJ.
+TEST_CASE("generate --spherical-uvs writes the mesh with with_spherical_uvs's texture coordinates") {
+  const HostMesh expected = with_spherical_uvs(generate_mesh("icosphere-2"));
+  TempDir dir;
+  const std::string out = dir.file("sphere.obj");
+  run_cli({"generate", "icosphere-2", "--spherical-uvs", "-o", out});
+  const HostMesh written = load_mesh(out);
+  REQUIRE(written.triangles.size() == expected.triangles.size());
+  for (size_t k = 0; k < expected.triangles.size(); ++k)
+    for (size_t c = 0; c < 3; ++c) {  // corner by corner: the OBJ's texture coordinates belong to its faces
+      const auto& want = expected.uvs[expected.triangles[k][c]];
+      const auto& got = written.uvs[written.triangles[k][c]];
+      REQUIRE(got[0] == Approx(want[0]).margin(1e-8));
+      REQUIRE(got[1] == Approx(want[1]).margin(1e-8));
+    }
+  CHECK_THROWS_AS(run_cli({"generate", "quad", "--spherical-uvs", "--uv-repeat", "2", "-o", out}), CLI::ExcludesError);
+  CHECK_THROWS_AS(run_cli({"generate", "test-card", "--spherical-uvs", "-o", dir.file("t.png")}), ToolError);
 }
 
 TEST_CASE("the standard set is complete and every mesh in it is well formed") {
