@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: MIT
 # Regenerates meshes/: every standard procedural mesh (fixel-sim generate --list) as an OBJ file and baked .fxm, the
-# icosphere-4 header the benchmark compiles in, every standard texture as a PNG file and baked .fxt, and the table in
-# meshes/README.md.
+# icosphere-4 header the benchmark compiles in, every standard texture as a PNG file and baked .fxt, the header of
+# the benchmark's textured icosphere and its test card, and the table in meshes/README.md.
 # Usage: tools/make-meshes.sh   (uses build/bin/fixel-sim; set FIXEL_SIM to use another build)
 set -euo pipefail
 
@@ -40,6 +40,16 @@ while read -r name size description; do
   "$sim" generate "$name" -o "$out/$name.png"
   "$sim" texture "$out/$name.png" -o "$out/$name.fxt" >/dev/null
 done <<<"$textures"
+
+# fixel-bench's `textured` case: icosphere-4 with spherical texture coordinates and the test card (RGB565, mipmaps),
+# baked here once, so that every target compiles in the same data and no target's libm moves the seam. The OBJ is
+# only the way between the two commands.
+echo "icosphere4_textured.h: icosphere-4 with spherical texture coordinates, test-card"
+obj=$(mktemp --suffix=.obj)
+trap 'rm -f "$obj"' EXIT
+"$sim" generate icosphere-4 --spherical-uvs -o "$obj"
+"$sim" mesh "$obj" --texture "$out/test-card.png" --header "$out/icosphere4_textured.h" --symbol icosphere4_textured \
+  >/dev/null
 
 table=$(
   echo '| mesh | vertices | triangles | what it tests |'
