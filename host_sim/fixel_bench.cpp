@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: MIT
 // fixel-bench: frame time and throughput of firmware_core on the benchmark's scenes (firmware_core/boards/
 // bench_scene.h, shared with the Cortex-M4 bench firmware). The icosphere is the const array of
-// meshes/icosphere4_mesh.h, compiled in and drawn in place as firmware would; the 20,000-triangle torus is generated
-// and baked before timing starts. Only render_frame() is timed, and it is the function to count under callgrind
+// meshes/icosphere4_mesh.h, and the textured icosphere and its texture those of meshes/icosphere4_textured.h, compiled
+// in and drawn in place as firmware would; the 20,000-triangle torus and the scene's other meshes are generated and
+// baked before timing starts. Only render_frame() is timed, and it is the function to count under callgrind
 // (tools/bench.sh). With --threads N, a BandThreads pool also draws the bands after this thread has drawn the
 // geometry, and in a pipeline while it draws the next frame's; --size and --band-height measure other frames than
 // the board's 320x240 (issue 12 item 4: 640x480).
@@ -23,10 +24,8 @@
 #include "firmware_core/boards/bench_scene.h"
 #include "fixel/renderer.h"
 #include "mesh_gen.h"
-#include "mesh_uv.h"
-#include "texture_bake.h"
-#include "texture_gen.h"
 #include "meshes/icosphere4_mesh.h"
+#include "meshes/icosphere4_textured.h"
 
 namespace {
 
@@ -139,15 +138,13 @@ MeshView baked(const std::string& name, std::vector<std::vector<uint8_t>>& blobs
   return view_of(blobs.back().data(), blobs.back().size());
 }
 
-// The meshes case `c` draws: the icosphere compiled in (as a firmware holds it), or meshes baked here.
+// The meshes case `c` draws: an icosphere compiled in (as a firmware holds it), or meshes baked here.
 std::vector<MeshView> case_meshes(const bench::Case& c, std::vector<std::vector<uint8_t>>& blobs) {
   const MeshView icosphere = view_of(icosphere4_mesh, icosphere4_mesh_size);
   switch (c.meshes) {
     case bench::CaseMeshes::icosphere: return {icosphere};
     case bench::CaseMeshes::torus20k: return {baked("torus-20k", blobs)};
-    case bench::CaseMeshes::textured:
-      blobs.push_back(host::bake_mesh(host::with_spherical_uvs(host::generate_mesh("icosphere-4")), "textured"));
-      return {view_of(blobs.back().data(), blobs.back().size())};
+    case bench::CaseMeshes::textured: return {view_of(icosphere4_textured, icosphere4_textured_size)};
     case bench::CaseMeshes::objects: break;
   }
   blobs.reserve(std::size(bench::scene_objects));  // the views point into the blobs: no reallocation
@@ -241,13 +238,9 @@ void run(const bench::Case& c, const Options& o) {
   std::vector<std::vector<uint8_t>> blobs;
   Bench b;
   b.meshes = case_meshes(c, blobs);
-  const std::vector<uint8_t> texture_blob =
-      c.meshes == bench::CaseMeshes::textured
-          ? host::bake_texture(host::generate_texture("test-card"), TexelFormat::rgb565, true, "test-card")
-          : std::vector<uint8_t>{};
   TextureView texture;
-  if (!texture_blob.empty()) {
-    if (validate_texture(texture_blob.data(), texture_blob.size(), &texture) != TextureError::ok)
+  if (c.meshes == bench::CaseMeshes::textured) {
+    if (validate_texture(icosphere4_textured_texture, icosphere4_textured_texture_size, &texture) != TextureError::ok)
       throw std::runtime_error("texture: invalid");
     b.texture = &texture;
   }
