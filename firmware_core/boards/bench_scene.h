@@ -18,13 +18,13 @@ namespace fixel::bench {
 inline constexpr int32_t frame_width = 320;
 inline constexpr int32_t frame_height = 240;
 
-// What a case draws. The meshes other than the icosphere are generated and baked at start-up (host only: the
-// Cortex-M4 bench firmware has the icosphere alone, and skips those cases).
+// What a case draws. The icospheres are compiled in (meshes/icosphere4_mesh.h, meshes/icosphere4_textured.h); the
+// other meshes are generated and baked at start-up (host only: the Cortex-M4 bench firmware skips those cases).
 enum class CaseMeshes : uint8_t {
   icosphere,  // the standard icosphere
   torus20k,   // the 20,000-triangle torus instead
   objects,    // a small scene: scene_objects below, and scene_text over them
-  textured,   // the standard icosphere with spherical texture coordinates, and textured_material's texture
+  textured,   // icosphere-4 with spherical texture coordinates, and textured_material's texture
 };
 
 struct Case {
@@ -74,7 +74,8 @@ inline constexpr Material material{{percent(100), percent(75), percent(45)},
                                    {percent(100), percent(75), percent(45)}};
 
 // The textured case's material: the standard one, its colour multiplied by the texture (a 256 × 256 RGB565 test
-// card with its mipmaps: host_sim/texture_gen.h), sampled bilinearly, repeated.
+// card with its mipmaps, host_sim/texture_gen.h's, baked into meshes/icosphere4_textured.h), sampled bilinearly,
+// repeated.
 constexpr Material textured_material(const TextureView* texture) {
   Material m = material;
   m.texture = {texture, TextureFilter::bilinear, TextureWrap::repeat, true};

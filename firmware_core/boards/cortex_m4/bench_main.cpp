@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 // The Cortex-M4 bench firmware (bench.elf): draws one case of the benchmark's scenes (../bench_scene.h, the frames
-// fixel-bench draws) for N frames, as tools/bench.sh counts them. The semihosting command line names the case and
+// fixel-bench draws) for N frames, as tools/bench.sh counts them: the cases of the two icospheres compiled in. The semihosting command line names the case and
 // N (QEMU: -semihosting-config enable=on,target=native,arg=standard,arg=31). It prints fixel-bench's per-frame
 // statistics and the last frame's CRC-32; only the last frame goes to a sink, so the other frames cost what
 // fixel-bench's render_frame() does and the CRC cancels out of (count of 31 frames − count of 1) / 30.
@@ -10,6 +10,7 @@
 #include "bench_scene.h"
 #include "frame.h"
 #include "meshes/icosphere4_mesh.h"
+#include "meshes/icosphere4_textured.h"
 #include "semihosting.h"
 #include "startup.h"
 
@@ -18,12 +19,22 @@ namespace {
 
 constexpr uint32_t clip_reserve = 64;  // as fixel-bench
 
-// Buffers for the largest of the board's cases (those of the icosphere alone: the others' meshes are baked on the
-// host, not here).
+// The cases the board draws: those of the two icospheres compiled in (the others' meshes are baked on the host).
+constexpr bool on_board(const bench::Case& c) {
+  return c.meshes == bench::CaseMeshes::icosphere || c.meshes == bench::CaseMeshes::textured;
+}
+constexpr const unsigned char* case_mesh(const bench::Case& c) {
+  return c.meshes == bench::CaseMeshes::textured ? icosphere4_textured : icosphere4_mesh;
+}
+constexpr unsigned case_mesh_size(const bench::Case& c) {
+  return c.meshes == bench::CaseMeshes::textured ? icosphere4_textured_size : icosphere4_mesh_size;
+}
+
+// Buffers for the largest of the board's cases.
 constexpr size_t max_over_cases(size_t (*size)(const bench::Case&)) {
   size_t m = 0;
   for (const bench::Case& c : bench::cases)
-    if (c.meshes == bench::CaseMeshes::icosphere && size(c) > m) m = size(c);
+    if (on_board(c) && size(c) > m) m = size(c);
   return m;
 }
 constexpr size_t color_size(const bench::Case& c) {
@@ -31,7 +42,7 @@ constexpr size_t color_size(const bench::Case& c) {
 }
 constexpr size_t depth_size(const bench::Case& c) { return size_t(bench::frame_width * c.band_height); }
 constexpr size_t scratch_size(const bench::Case& c) {
-  return scratch_bytes(baked_vertex_count(icosphere4_mesh), baked_triangle_count(icosphere4_mesh), clip_reserve,
+  return scratch_bytes(baked_vertex_count(case_mesh(c)), baked_triangle_count(case_mesh(c)), clip_reserve,
                        band_count(bench::frame_height, c.band_height));
 }
 
@@ -56,7 +67,7 @@ bool parse_command_line(const bench::Case** found, uint32_t* frames) {
   *space = '\0';
   *found = nullptr;
   for (const bench::Case& c : bench::cases)
-    if (c.meshes == bench::CaseMeshes::icosphere && std::strcmp(c.name, text) == 0) *found = &c;
+    if (on_board(c) && std::strcmp(c.name, text) == 0) *found = &c;
   if (*found == nullptr) return fail("no such case on the board");
   *frames = 0;
   for (const char* p = space + 1; *p != '\0' && *frames <= 100000; ++p) {
@@ -97,14 +108,23 @@ bool run() {
   uint32_t frames = 0;  // set by parse_command_line when it succeeds
   if (!parse_command_line(&c, &frames)) return false;
   MeshView mesh;
-  if (const MeshError e = validate_mesh(icosphere4_mesh, icosphere4_mesh_size, &mesh); e != MeshError::ok)
+  if (const MeshError e = validate_mesh(case_mesh(*c), case_mesh_size(*c), &mesh); e != MeshError::ok)
     return fail(mesh_error_text(e));
+  TextureView texture;
+  Material material = bench::material;
+  if (c->meshes == bench::CaseMeshes::textured) {
+    if (const TextureError e =
+            validate_texture(icosphere4_textured_texture, icosphere4_textured_texture_size, &texture);
+        e != TextureError::ok)
+      return fail(texture_error_text(e));
+    material = bench::textured_material(&texture);
+  }
   if (const Status s = init(*c); s != Status::ok) return fail(status_text(s));
   FrameStats total{};
   uint32_t crc = ~0u;
   for (uint32_t f = 0; f < frames; ++f) {
     renderer.begin_frame(bench::setup);
-    renderer.draw(mesh, bench::model(int32_t(f)), bench::material, c->shading, Culling::back);
+    renderer.draw(mesh, bench::model(int32_t(f)), material, c->shading, Culling::back);
     renderer.end_frame(f + 1 == frames ? fold_band : nullptr, &crc);
     total += renderer.stats();
   }
