@@ -149,16 +149,9 @@ count_target() {
   local plugin
   plugin=$PWD/build-qemu-plugin/libcount.so$(awk '{ printf ",range=%s-%s", $3, $4 }' "$work/ranges.$target")
   for c in "${cases[@]}"; do
-    # The torus, the scene's meshes and the textured icosphere and its texture are generated and baked by host
-    # code: the firmware has the icosphere only (bench_scene.h's CaseMeshes).
-    [ "$target" = cortex-m4 ] && [[ $c == mesh20k* || $c == scene || $c == textured ]] && {
-      echo "- - - - -" > "$work/$target.$c"
-      continue
-    }
-    # armhf's fixel-bench bakes a different textured icosphere (its spherical coordinates come from libm's atan2 and
-    # acos, and a seam vertex falls the other way: 1,383 vertices transformed against 1,393), so its frame would
-    # not be the same frame; until the mesh is baked once for every target, the case is counted where it agrees.
-    [ "$target" = armhf ] && [[ $c == textured ]] && {
+    # The torus and the scene's meshes are generated and baked by host code: the firmware has the two icospheres of
+    # meshes/ only, the plain one and the textured one with its texture (bench_scene.h's CaseMeshes).
+    [ "$target" = cortex-m4 ] && [[ $c == mesh20k* || $c == scene ]] && {
       echo "- - - - -" > "$work/$target.$c"
       continue
     }
