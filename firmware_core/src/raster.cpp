@@ -431,16 +431,31 @@ FIXEL_INLINE int segment_level(const TextureSampler& t, const SamplePoint& p, in
 struct TexelValue {
   uint32_t r, g, b;
 };
+FIXEL_INLINE const uint8_t* texel_at(const LevelAddress& a, uint32_t bytes, int32_t i, int32_t j) {
+  return a.texels + bytes * ((uint32_t(j) << a.width_bits) | uint32_t(i));
+}
 FIXEL_INLINE TexelValue fetch(const LevelAddress& a, bool rgb565, int32_t i, int32_t j) {
-  const uint32_t index = (uint32_t(j) << a.width_bits) | uint32_t(i);
   if (rgb565) {
-    const uint8_t* p = a.texels + 2 * index;
+    const uint8_t* p = texel_at(a, 2, i, j);
     const uint32_t w = uint32_t{p[0]} | uint32_t{p[1]} << 8;
     return {w >> 11, (w >> 5) & 63, w & 31};
   }
-  const uint8_t* p = a.texels + 3 * index;
+  const uint8_t* p = texel_at(a, 3, i, j);
   return {p[0], p[1], p[2]};
 }
+
+#if UINTPTR_MAX > 0xFFFFFFFFu
+// A 565 texel spread over a 64-bit word, blue in bits 0..20, green in 21..42, red in 43..63: each field holds its
+// channel times the bilinear weights' sum 2^16 (31 · 2^16 < 2^21, 63 · 2^16 < 2^22), so one multiply weighs all
+// three channels. Spread by copying the texel to bits 0, 16 and 32 (one multiply) and keeping a channel of each
+// copy. The 32-bit cores blend channel by channel, where a 64-bit multiply costs more than it saves.
+FIXEL_INLINE uint64_t spread_565(const uint8_t* p) {
+  const uint64_t w = uint64_t{p[0]} | uint64_t{p[1]} << 8;
+  constexpr uint64_t copies = 1 | uint64_t{1} << 16 | uint64_t{1} << 32;
+  constexpr uint64_t fields = 0x1Fu | uint64_t{0x7E0} << 16 | uint64_t{0xF800} << 32;
+  return w * copies & fields;
+}
+#endif
 
 // The texel value at a point, channels with 16 fraction bits (below 2^24).
 template <Texel Filter>
@@ -454,6 +469,16 @@ FIXEL_INLINE TexelValue sample(const LevelAddress& a, bool rgb565, int32_t u, in
     const uint32_t fx = uint32_t(x >> 8) & 255, fy = uint32_t(y >> 8) & 255;
     const int32_t i0 = address(x >> 16, a.u_mask, a.u_max), i1 = address((x >> 16) + 1, a.u_mask, a.u_max);
     const int32_t j0 = address(y >> 16, a.v_mask, a.v_max), j1 = address((y >> 16) + 1, a.v_mask, a.v_max);
+#if UINTPTR_MAX > 0xFFFFFFFFu
+    if (rgb565) {  // the same sums as below: (256 − fx)(256 − fy) is w00
+      auto across = [&](int32_t j) {
+        const uint8_t* row = texel_at(a, 2, 0, j);
+        return spread_565(row + 2 * i0) * (256 - fx) + spread_565(row + 2 * i1) * fx;
+      };
+      const uint64_t c = across(j0) * (256 - fy) + across(j1) * fy;
+      return {uint32_t(c >> 43), uint32_t(c >> 21) & 0x3FFFFFu, uint32_t(c) & 0x1FFFFFu};
+    }
+#endif
     const TexelValue t00 = fetch(a, rgb565, i0, j0), t10 = fetch(a, rgb565, i1, j0);
     const TexelValue t01 = fetch(a, rgb565, i0, j1), t11 = fetch(a, rgb565, i1, j1);
     const uint32_t w10 = fx * (256 - fy), w01 = (256 - fx) * fy, w11 = fx * fy, w00 = 65536 - w10 - w01 - w11;
