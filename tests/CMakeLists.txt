@@ -147,8 +147,7 @@ if(CMAKE_CROSSCOMPILING AND CMAKE_SYSTEM_PROCESSOR STREQUAL "aarch64")
     set(vm_libs ${FIXEL_SYSROOT}/usr/lib/${FIXEL_CROSS_TRIPLE}:${FIXEL_SYSROOT}/lib/${FIXEL_CROSS_TRIPLE})
     add_test(NAME board_vm
              COMMAND ${PROJECT_SOURCE_DIR}/tools/board-vm/run.sh --lib-path ${vm_libs}:/usr/${FIXEL_CROSS_TRIPLE}/lib
-                     ${fixel_deb} ${PROJECT_SOURCE_DIR}/scenes/demo.toml
-                     ${PROJECT_SOURCE_DIR}/meshes/icosphere-3.fxm ${CMAKE_BINARY_DIR}/board-vm
+                     ${fixel_deb} ${PROJECT_SOURCE_DIR}/scenes/demo.toml ${CMAKE_BINARY_DIR}/board-vm
                      -- ${CMAKE_CROSSCOMPILING_EMULATOR} $<TARGET_FILE:fixel-sim>
                      -- ${CMAKE_CROSSCOMPILING_EMULATOR} $<TARGET_FILE:panel-replay>)
     # Two processors: the guest's TCG thread, and fixel-sim rendering the reference while the guest boots.

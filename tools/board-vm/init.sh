@@ -19,7 +19,8 @@
 #      they were).
 #   6. As a user who is not root: permission denied for spidev, then for the GPIO chip, until the user is in
 #      groups spi and gpio; then fixel-run draws.
-# Settings come from /board-vm.conf (FRAMES, ACK_TIMEOUT, PANEL, ROTATE, SPI_HZ).
+# Settings come from /board-vm.conf (FRAMES, ACK_TIMEOUT, PANEL, ROTATE, SPI_HZ, and SCENE: the scene file, which
+# run.sh put in /board with the files it names).
 
 # No /dev/console node in an image built without root: mount devtmpfs first, then take the console as stdio.
 /bin/busybox mount -t devtmpfs dev /dev
@@ -77,7 +78,7 @@ dpkg --force-depends --unpack /fixel.deb >/tmp/dpkg.log 2>&1 || fail "dpkg --unp
 [ -x /usr/bin/fixel-run ] || fail "the fixel package installed no /usr/bin/fixel-run"
 rm /fixel.deb
 
-run="/usr/bin/fixel-run /scene.toml --mesh /mesh.fxm --fb /dev/fb0"
+run="/usr/bin/fixel-run $SCENE --fb /dev/fb0"
 
 # 1: the known frame.
 kdmode graphics || fail "cannot switch /dev/tty0 to graphics mode"
@@ -146,7 +147,7 @@ PANEL_EXEC=
 panel() {
   p_spi=$1 p_hz=$2 p_mode=$3 p_chip=$4 p_dc=$5
   shift 5
-  $PANEL_EXEC /usr/bin/fixel-run /scene.toml --mesh /mesh.fxm --panel "$PANEL" --rotate "$ROTATE" --spi "$p_spi" \
+  $PANEL_EXEC /usr/bin/fixel-run "$SCENE" --panel "$PANEL" --rotate "$ROTATE" --spi "$p_spi" \
     --spi-hz "$p_hz" --spi-mode "$p_mode" --gpiochip "$p_chip" --dc "$p_dc" --reset 1 --backlight 2 "$@"
 }
 # The lines a running fixel-run holds, from the kernel's own account of GPIO consumers. (Once it has exited the
@@ -205,7 +206,7 @@ as_user() {  # NAME GROUPS-OF-fixel: one fixel-run as user fixel, in those of gr
   case " $2 " in *" spi "*) spi_members=fixel ;; esac
   case " $2 " in *" gpio "*) gpio_members=fixel ;; esac
   printf 'fixel:x:1000:\nspi:x:990:%s\ngpio:x:991:%s\n' "$spi_members" "$gpio_members" >/etc/group
-  su -s /bin/sh fixel -c "exec /usr/bin/fixel-run /scene.toml --mesh /mesh.fxm --panel $PANEL --rotate $ROTATE \
+  su -s /bin/sh fixel -c "exec /usr/bin/fixel-run $SCENE --panel $PANEL --rotate $ROTATE \
     --spi $spidev --spi-hz $SPI_HZ --gpiochip $chip --dc 0 --reset 1 --backlight 2 --frames 1" 2>/tmp/user.log
   status=$?
   say user "$1" $status "$(wc -l </tmp/user.log)" "$(tr '\n' ' ' </tmp/user.log)"

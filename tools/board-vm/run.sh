@@ -9,13 +9,14 @@
 # spidev and GPIO character device: the recorded bytes replayed into the panel emulator must show fixel-sim's frame,
 # busy lines and refused SPI settings must give fixel-run's messages (init.sh says what the guest does).
 #
-#   tools/board-vm/run.sh [--frames N] [--lib-path DIR:DIR...] [--timeout S] FIXEL_DEB SCENE MESH WORK_DIR \
+#   tools/board-vm/run.sh [--frames N] [--lib-path DIR:DIR...] [--timeout S] FIXEL_DEB SCENE WORK_DIR \
 #       -- SIM... -- REPLAY...
 #
 # FIXEL_DEB  the arm64 `fixel` package (cpack, cmake/packaging.cmake), installed in the guest by busybox's dpkg;
 #            the shared libraries and loader of its fixel-run are copied into the guest from --lib-path
 #            (default /usr/aarch64-linux-gnu/lib; add the sysroot's lib folders for libtomlplusplus and the like)
-# SCENE MESH the scene file and its baked mesh (given apart: the guest holds them as /scene.toml and /mesh.fxm)
+# SCENE      the scene file; the guest holds it with every file it names (each object's mesh and texture) under
+#            /board, at the same paths relative to one another, and fixel-run draws it as it is
 # WORK_DIR   downloads and unpacked packages are kept here, so a second run downloads nothing; run/ is redone
 # SIM...     the command that runs fixel-sim: a native build/bin/fixel-sim, or the arm64 one behind qemu-aarch64
 # REPLAY...  the command that runs panel-replay (tests/panel_replay.cpp), likewise
@@ -34,7 +35,7 @@ die() {
   exit 1
 }
 usage() {
-  die "usage: run.sh [--frames N] [--lib-path DIRS] [--timeout S] FIXEL_DEB SCENE MESH WORK_DIR -- SIM... -- REPLAY..."
+  die "usage: run.sh [--frames N] [--lib-path DIRS] [--timeout S] FIXEL_DEB SCENE WORK_DIR -- SIM... -- REPLAY..."
 }
 now() { echo "$EPOCHREALTIME"; }
 since() { awk -v a="$1" -v b="$(now)" 'BEGIN { printf "%.1f", b - a }'; }
@@ -52,16 +53,35 @@ while [ $# -gt 0 ]; do
     *) break ;;
   esac
 done
-[ $# -ge 6 ] && [ "$5" = "--" ] || usage
-fixel_deb=$(realpath "$1") scene=$(realpath "$2") mesh=$(realpath "$3") work=$(realpath -m "$4")
-shift 5
+[ $# -ge 5 ] && [ "$4" = "--" ] || usage
+fixel_deb=$(realpath "$1") scene=$(realpath "$2") work=$(realpath -m "$3")
+shift 4
 sim=() replay=()
 while [ $# -gt 0 ] && [ "$1" != -- ]; do sim+=("$1"); shift; done
 [ $# -ge 2 ] && [ ${#sim[@]} -gt 0 ] || usage
 shift
 replay=("$@")
 case $frames in '' | *[!0-9]* | 0) die "--frames must be a positive whole number, not '$frames'" ;; esac
-for f in "$fixel_deb" "$scene" "$mesh"; do [ -f "$f" ] || die "$f: no such file"; done
+for f in "$fixel_deb" "$scene"; do [ -f "$f" ] || die "$f: no such file"; done
+# The files the scene names: the strings of its `mesh` and `file` keys, the format's only keys that name files
+# (platform/scene_file.h), read line by line as the scene files here write them (`key = "path"`, a comment after
+# it or none). A file missed by that would be missed in the guest too, and fixel-run's message there names it.
+scene_files=()
+while IFS= read -r name; do
+  [[ $name != /* ]] || die "$scene names $name: the guest holds files at their paths relative to the scene, so" \
+    "they must be relative"
+  path=$(realpath -e "$(dirname "$scene")/$name" 2>/dev/null) || die "$scene names $name, which does not exist"
+  scene_files+=("$path")
+done < <(sed -n -E 's/^[[:space:]]*(mesh|file)[[:space:]]*=[[:space:]]*"([^"]*)".*/\2/p' "$scene")
+[ ${#scene_files[@]} -gt 0 ] || die "$scene names no mesh (no line 'mesh = \"...\"')"
+# Their common folder on the host becomes the guest's /board: ../meshes/floor.fxm from scenes/demo.toml stays there.
+top=$(dirname "$scene")
+for path in "${scene_files[@]}"; do
+  while [[ $path != "${top%/}/"* ]]; do top=$(dirname "$top"); done
+done
+guest_path() { echo "/board/${1#"${top%/}/"}"; }  # HOST-PATH -> its path in the guest
+guest_scene=$(guest_path "$scene")
+[[ $guest_scene != *[[:space:]]* ]] || die "$scene: the guest's shell commands need a path without spaces"
 cross=aarch64-linux-gnu-
 for tool in qemu-system-aarch64 ${cross}gcc ${cross}gcc-12 ${cross}readelf ${cross}strip apt-get apt-cache dpkg-deb \
   depmod modprobe cpio make timeout; do
@@ -131,8 +151,8 @@ if [ ! -f "$kbuild_root/.complete" ]; then
 fi
 downloaded=$(since "$started")
 
-# --- The initramfs: busybox, init.sh, kdmode, the package with fixel-run's libraries and loader, the scene, the
-# modules. The package's fixel-run, unpacked here, says which libraries.
+# --- The initramfs: busybox, init.sh, kdmode, the package with fixel-run's libraries and loader, the scene with
+# its files, the modules. The package's fixel-run, unpacked here, says which libraries.
 run=$work/run
 rm -rf "$run"
 root=$run/root
@@ -141,16 +161,18 @@ cp "$busybox/bin/busybox" "$root/bin/"
 ln -s busybox "$root/bin/sh"  # for /init's #!; init.sh installs the other applets
 cp "$here/init.sh" "$root/init"
 chmod 755 "$root/init"
-printf 'FRAMES=%s\nACK_TIMEOUT=120\nPANEL=%s\nROTATE=%s\nSPI_HZ=%s\n' "$frames" $panel $rotate $spi_hz \
-  >"$root/board-vm.conf"
+printf 'FRAMES=%s\nACK_TIMEOUT=120\nPANEL=%s\nROTATE=%s\nSPI_HZ=%s\nSCENE=%s\n' "$frames" $panel $rotate $spi_hz \
+  "$guest_scene" >"$root/board-vm.conf"
 ${cross}gcc -static -O2 -Wall -Wextra -Werror -o "$root/bin/kdmode" "$here/kdmode.c" || die "cannot build kdmode.c"
 cp "$fixel_deb" "$root/fixel.deb"
 dpkg-deb -x "$fixel_deb" "$run/package" || die "$fixel_deb: not a Debian package"
 fixel_run=$run/package/usr/bin/fixel-run
 [ -f "$fixel_run" ] || die "$fixel_deb holds no /usr/bin/fixel-run"
 [[ $(${cross}readelf -h "$fixel_run") == *AArch64* ]] || die "$fixel_deb: its fixel-run is not an arm64 executable"
-cp "$scene" "$root/scene.toml"
-cp "$mesh" "$root/mesh.fxm"
+for path in "$scene" "${scene_files[@]}"; do
+  mkdir -p "$(dirname "$root$(guest_path "$path")")"
+  cp "$path" "$root$(guest_path "$path")"
+done
 
 find_lib() {  # NAME -> its path in the first --lib-path folder that has it
   local dir
@@ -198,11 +220,12 @@ echo fixel_board_sim.ko >>"$root/modules/order"
 (cd "$root" && find . | cpio -o -H newc -R 0:0 --quiet) >"$run/initramfs.cpio" || die "cpio failed"
 image_mb=$(du -m "$run/initramfs.cpio" | cut -f1)
 
-# --- fixel-sim's frames, rendered while the guest boots (qemu's TCG thread takes one core, this the other).
+# --- fixel-sim's frames, rendered while the guest boots (qemu's TCG thread takes one core, this the other), from
+# the guest's own copy of the scene and its files.
 {
-  "${sim[@]}" render "$scene" --mesh "$mesh" --width $width --height $height --pixel-format xrgb8888 \
+  "${sim[@]}" render "$root$guest_scene" --width $width --height $height --pixel-format xrgb8888 \
     --frames "$frames" -o "$run/ref.png" &&
-    "${sim[@]}" render "$scene" --mesh "$mesh" --width $panel_width --height $panel_height --pixel-format rgb565 \
+    "${sim[@]}" render "$root$guest_scene" --width $panel_width --height $panel_height --pixel-format rgb565 \
       --frames "$frames" -o "$run/panel-ref.png"
 } >"$run/sim.log" 2>&1 &
 sim_pid=$!
