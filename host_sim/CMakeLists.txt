@@ -26,9 +26,9 @@ target_link_libraries(fixel-bench PRIVATE fixel_host)
 target_include_directories(fixel-bench PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_options(fixel-bench PRIVATE ${FIXEL_WARNINGS})
 
-# Installed with COMPONENT tools (the `fixel` Debian package, cmake/packaging.cmake). The scene's mesh path is
-# relative to the scene file's folder, so share/fixel/scenes/demo.toml finds share/fixel/meshes as it finds meshes/
-# in the source tree, unchanged.
+# Installed with COMPONENT tools (the `fixel` Debian package, cmake/packaging.cmake). The scene's mesh and texture
+# paths are relative to the scene file's folder, so share/fixel/scenes/demo.toml finds them in share/fixel/meshes
+# (the textures are there too) as it finds meshes/ in the source tree, unchanged.
 include(GNUInstallDirs)
 install(TARGETS fixel-sim fixel-bench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT tools)
 install(FILES ${PROJECT_SOURCE_DIR}/scenes/demo.toml DESTINATION ${CMAKE_INSTALL_DATADIR}/fixel/scenes COMPONENT tools)

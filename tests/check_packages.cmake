@@ -103,19 +103,25 @@ elseif(NOT PACKAGE STREQUAL "fixel")
   message(FATAL_ERROR "check_packages.cmake: no checks for a package ${PACKAGE}")
 endif()
 
-# --- fixel: the tools, the demo scene with every mesh of meshes/, the service.
-file(GLOB meshes RELATIVE ${SOURCE}/meshes ${SOURCE}/meshes/*.fxm ${SOURCE}/meshes/*.obj)
+# --- fixel: the tools, the demo scene with every mesh and texture of meshes/, the service.
+file(GLOB meshes RELATIVE ${SOURCE}/meshes ${SOURCE}/meshes/*.fxm ${SOURCE}/meshes/*.obj ${SOURCE}/meshes/*.fxt)
 list(TRANSFORM meshes PREPEND /usr/share/fixel/meshes/)
 string(REPLACE "." "\\." meshes "${meshes}")
 require_files(fixel /usr/bin/fixel-run /usr/bin/fixel-sim /usr/bin/fixel-bench /usr/share/fixel/scenes/demo\\.toml
               ${meshes} /usr/share/fixel/meshes/README\\.md /lib/systemd/system/fixel-run\\.service
               /etc/fixel/fixel\\.toml)
-# The installed demo scene finds its mesh: its path is relative to the scene's folder.
-file(STRINGS ${SOURCE}/scenes/demo.toml mesh_line REGEX "^mesh *=")
-string(REGEX REPLACE "^mesh *= *\"([^\"]*)\".*" "\\1" mesh "${mesh_line}")
-cmake_path(ABSOLUTE_PATH mesh BASE_DIRECTORY /usr/share/fixel/scenes NORMALIZE)
-string(REPLACE "." "\\." mesh_regex "${mesh}")
-require_files(fixel "${mesh_regex}")
+# The installed demo scene finds every file it names (each object's mesh and texture): their paths are relative to
+# the scene's folder.
+file(STRINGS ${SOURCE}/scenes/demo.toml named_lines REGEX "^(mesh|file) *=")
+if(NOT named_lines)
+  fail("fixel: scenes/demo.toml names no mesh")
+endif()
+foreach(line ${named_lines})
+  string(REGEX REPLACE "^(mesh|file) *= *\"([^\"]*)\".*" "\\2" named "${line}")
+  cmake_path(ABSOLUTE_PATH named BASE_DIRECTORY /usr/share/fixel/scenes NORMALIZE)
+  string(REPLACE "." "\\." named_regex "${named}")
+  require_files(fixel "${named_regex}")
+endforeach()
 
 # The service's command and its config's scene are files of the package.
 set(unpacked ${OUT}/fixel-unpacked)

@@ -6,12 +6,14 @@
 
 #include <unistd.h>  // symlink
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -234,11 +236,23 @@ TEST_CASE("mesh paths: relative ones are resolved against the scene's folder, ab
   CHECK(parse("mesh = \"sub/m.fxm\"").objects[0].mesh == "sub/m.fxm");  // no base_dir: left as written
 }
 
-TEST_CASE("the shipped demo scene is valid and uses the icosphere") {
+TEST_CASE("the shipped demo scene is valid: three textured objects of meshes/, two lights, a text line, moving") {
   const Scene s = load_scene(FIXEL_SOURCE_DIR "/scenes/demo.toml");
-  CHECK(fs::path(s.objects[0].mesh).lexically_normal() ==
-        fs::path(FIXEL_SOURCE_DIR "/meshes/icosphere-3.fxm").lexically_normal());
+  const fs::path meshes = fs::path(FIXEL_SOURCE_DIR "/meshes").lexically_normal();
+  const char* const mesh_names[] = {"floor.fxm", "uv-sphere.fxm", "cube.fxm"};
+  REQUIRE(s.objects.size() == std::size(mesh_names));
+  for (std::size_t i = 0; i < s.objects.size(); ++i) {
+    const SceneObject& o = s.objects[i];
+    CHECK(fs::path(o.mesh).lexically_normal() == meshes / mesh_names[i]);
+    CHECK(fs::path(o.texture.file).lexically_normal().parent_path() == meshes);
+    CHECK(fs::is_regular_file(o.mesh));  // the files it names are there: the package and the emulated board copy them
+    CHECK(fs::is_regular_file(o.texture.file));
+  }
   CHECK(s.lights.size() == 2);
+  CHECK(s.texts.size() == 1);
+  // Successive frames differ: the emulated board's test tells frame N-1 from N-2.
+  CHECK(s.frames > 1);
+  CHECK(std::any_of(s.objects.begin(), s.objects.end(), [](const SceneObject& o) { return o.spin_y_degrees != 0; }));
 }
 
 TEST_CASE("each broken rule is a SceneError naming the file and the key") {
