@@ -88,7 +88,13 @@ inline int scene_file(const uint8_t* data, size_t size) {
   FIXEL_FUZZ_CHECK(!scene.objects.empty() && !scene.lights.empty());
   for (const platform::SceneObject& o : scene.objects) FIXEL_FUZZ_CHECK(!o.mesh.empty());
 
-  // Small enough to render often; the camera, model, lights and material as the file says.
+  // Small enough to render often; the camera, model, lights and material as the file says. Textures and texts,
+  // parsed and validated above, are dropped: every object draws the built-in icosphere, which has no texture
+  // coordinates (and SceneRenderer refuses an object whose texture was not loaded, as it must for the tools), and
+  // the watched render checks that pixels nothing was drawn on show the background, which text covers
+  // (tests/test_scene_text.cpp checks texts through SceneRenderer).
+  for (platform::SceneObject& o : scene.objects) o.texture = {};
+  scene.texts.clear();
   scene.width = std::min(scene.width, 64);
   scene.height = std::min(scene.height, 48);
   scene.band_height = std::min(scene.band_height, scene.height);
