@@ -385,21 +385,22 @@ FIXEL_INLINE SamplePoint sample_point(const TextureSampler& t, uint32_t s, uint3
   return {su, sv, to_texels(su, t.view->width_bits(0), t), to_texels(sv, t.view->height_bits(0), t), r};
 }
 
-// Where a level's texels are and how its indices wrap: repeat masks to the side (then the bounds hold already),
-// clamp keeps every bit and bounds the index to the edge texels.
+// Where a level's texels are, and its last index across and down.
 struct LevelAddress {
   const uint8_t* texels;
   int level, width_bits;
-  int32_t u_mask, v_mask, u_max, v_max;
+  int32_t u_max, v_max;
 };
 FIXEL_INLINE LevelAddress level_address(const TextureSampler& t, int level) {
   const int wb = t.view->width_bits(level), hb = t.view->height_bits(level);
-  const int32_t u_max = (int32_t{1} << wb) - 1, v_max = (int32_t{1} << hb) - 1;
-  return {t.view->levels[level], level, wb, t.clamp ? -1 : u_max, t.clamp ? -1 : v_max, u_max, v_max};
+  return {t.view->levels[level], level, wb, (int32_t{1} << wb) - 1, (int32_t{1} << hb) - 1};
 }
-FIXEL_INLINE int32_t address(int32_t i, int32_t mask, int32_t max) {
-  i &= mask;
-  return i < 0 ? 0 : i > max ? max : i;
+// Repeat keeps an index's low bits (a side is a power of two), clamp bounds it to the edge texels: one loop for
+// each (TexturedSpan::fill): a wrap test per index cost a bilinear pixel 34 instructions (x86-64, fixel-bench textured).
+template <bool Clamp>
+FIXEL_INLINE int32_t address(int32_t i, int32_t max) {
+  if constexpr (Clamp) return i < 0 ? 0 : i > max ? max : i;
+  return i & max;
 }
 
 // The level for a segment: ρ, the largest step in level-0 texels per pixel, across the screen from the segment's
@@ -458,17 +459,17 @@ FIXEL_INLINE uint64_t spread_565(const uint8_t* p) {
 #endif
 
 // The texel value at a point, channels with 16 fraction bits (below 2^24).
-template <Texel Filter>
+template <Texel Filter, bool Clamp>
 FIXEL_INLINE TexelValue sample(const LevelAddress& a, bool rgb565, int32_t u, int32_t v) {
   if constexpr (Filter == Texel::nearest) {
-    const TexelValue t = fetch(a, rgb565, address(u >> (16 + a.level), a.u_mask, a.u_max),
-                               address(v >> (16 + a.level), a.v_mask, a.v_max));
+    const TexelValue t = fetch(a, rgb565, address<Clamp>(u >> (16 + a.level), a.u_max),
+                               address<Clamp>(v >> (16 + a.level), a.v_max));
     return {t.r << 16, t.g << 16, t.b << 16};
   } else {  // from the texel centres: half a texel back, then the four around the point, weights summing to 2^16
     const auto x = int32_t(uint32_t(u >> a.level) - 32768u), y = int32_t(uint32_t(v >> a.level) - 32768u);
     const uint32_t fx = uint32_t(x >> 8) & 255, fy = uint32_t(y >> 8) & 255;
-    const int32_t i0 = address(x >> 16, a.u_mask, a.u_max), i1 = address((x >> 16) + 1, a.u_mask, a.u_max);
-    const int32_t j0 = address(y >> 16, a.v_mask, a.v_max), j1 = address((y >> 16) + 1, a.v_mask, a.v_max);
+    const int32_t i0 = address<Clamp>(x >> 16, a.u_max), i1 = address<Clamp>((x >> 16) + 1, a.u_max);
+    const int32_t j0 = address<Clamp>(y >> 16, a.v_max), j1 = address<Clamp>((y >> 16) + 1, a.v_max);
 #if UINTPTR_MAX > 0xFFFFFFFFu
     if (rgb565) {  // the same sums as below: (256 − fx)(256 − fy) is w00
       auto across = [&](int32_t j) {
@@ -513,6 +514,16 @@ struct TexturedSpan {
   FIXEL_INLINE static void fill(uint8_t* crow, uint16_t* zrow, int32_t x0, int32_t x1, int32_t row,
                                 const uint32_t* start, const uint32_t* step, const SpanConstants& k,
                                 TriangleCounts& counts) {
+    if (k.texture->clamp)
+      fill_wrapped<true>(crow, zrow, x0, x1, row, start, step, k, counts);
+    else
+      fill_wrapped<false>(crow, zrow, x0, x1, row, start, step, k, counts);
+  }
+
+  template <bool Clamp>
+  FIXEL_INLINE static void fill_wrapped(uint8_t* crow, uint16_t* zrow, int32_t x0, int32_t x1, int32_t row,
+                                        const uint32_t* start, const uint32_t* step, const SpanConstants& k,
+                                        TriangleCounts& counts) {
     const TextureSampler& tex = *k.texture;
     const DepthParams& depth = *k.depth;
     const bool rgb565 = tex.view->format() == TexelFormat::rgb565;
@@ -543,7 +554,7 @@ struct TexturedSpan {
           const uint32_t code = depth_code(depth, s);
           if (code < zrow[x]) {
             zrow[x] = static_cast<uint16_t>(code);
-            put(crow, x, row, a, k, sample<Filter>(address_of, rgb565, u, v), s);
+            put(crow, x, row, a, k, sample<Filter, Clamp>(address_of, rgb565, u, v), s);
           } else {
             ++counts.rejected;
           }
