@@ -3,11 +3,15 @@
 // rendered under watch (render_check.h).
 //
 // Input: 8 bytes of render parameters, then the blob.
-//   0: shading (mod 3), culling (/3 mod 3), dither (/9 mod 2)   1: pixel format (mod 7), stride padding (>> 5)
+//   0: shading (mod 3), culling (/3 mod 3), dither (/9 mod 2), the textured frame's filter, wrap and mipmaps (/18:
+//      render_check.h's texturing_of)
+//   1: pixel format (mod 7), stride padding (>> 5)
 //   2, 3: width - 1, height - 1                                  4: band height (mod height, + 1)
 //   5, 6, 7: the model's rotation about x, y, z (1/256 turn)
-// The camera looks at the mesh's bounding sphere, as the header states it, from three radii away.
+// The camera looks at the mesh's bounding sphere, as the header states it, from three radii away. The mesh is drawn
+// twice: plain, then textured with render_check.h's test texture (refused, bad_texture, without coordinates).
 #pragma once
+#include <array>
 #include <cstring>
 #include <optional>
 #include <string>
@@ -26,7 +30,7 @@ inline int baked_mesh(const uint8_t* data, size_t size) {
   const uint8_t modes = in.u8(), format = in.u8();
   const int32_t width = 1 + in.u8(), height = 1 + in.u8();
   const int32_t band_height = 1 + in.u8() % height;
-  const uint8_t angles[3] = {in.u8(), in.u8(), in.u8()};
+  const std::array<uint8_t, 3> angles = {in.u8(), in.u8(), in.u8()};
   const std::span<const uint8_t> blob = in.rest();
 
   {  // Never accepted at an address that is not 4-byte aligned.
@@ -45,59 +49,47 @@ inline int baked_mesh(const uint8_t* data, size_t size) {
   }
   const MeshView& mesh = file->view();
   const MeshHeader& h = *mesh.header;
-  FIXEL_FUZZ_CHECK(h.total_bytes == blob.size() && (mesh.colors != nullptr) == ((h.flags & mesh_has_colors) != 0));
+  FIXEL_FUZZ_CHECK(h.total_bytes == blob.size() && (mesh.colors != nullptr) == ((h.flags & mesh_has_colors) != 0) &&
+                   (mesh.uvs != nullptr) == ((h.flags & mesh_has_uvs) != 0));
   for (uint32_t i = 0; i < 3 * h.triangle_count; ++i) FIXEL_FUZZ_CHECK(mesh.index(i) < h.vertex_count);
 
   // The host's view of it: dequantized, and baked again when its values fit the format.
   const host::HostMesh host = host::dequantize(mesh);
   FIXEL_FUZZ_CHECK(host.positions.size() == h.vertex_count && host.normals.size() == h.vertex_count &&
-                   host.triangles.size() == h.triangle_count);
+                   host.triangles.size() == h.triangle_count &&
+                   host.uvs.size() == (mesh.uvs != nullptr ? h.vertex_count : 0));
   try {
     const std::vector<uint8_t> again = host::bake_mesh(host, "fuzz");
     std::vector<uint32_t> words((again.size() + 3) / 4);
     std::memcpy(words.data(), again.data(), again.size());
     MeshView view;
     FIXEL_FUZZ_CHECK(validate_mesh(words.data(), again.size(), &view) == MeshError::ok);
-    FIXEL_FUZZ_CHECK(view.vertex_count() == h.vertex_count && view.triangle_count() == h.triangle_count);
+    FIXEL_FUZZ_CHECK(view.vertex_count() == h.vertex_count && view.triangle_count() == h.triangle_count &&
+                     (view.uvs != nullptr) == (mesh.uvs != nullptr));
   } catch (const host::ToolError& e) {
     FIXEL_FUZZ_CHECK(std::string(e.what()).starts_with("fuzz: "));
   }
 
-  // The mesh drawn: model = translate(0, 0, -distance) · Rz · Ry · Rx · translate(-bound centre), camera at the
-  // origin looking down -Z, a directional and a point light with specular.
+  // The mesh drawn (render_check.h's mesh_in_view) from three radii away.
   FrameCase c;
   c.width = width;
   c.height = height;
   c.band_height = band_height;
   c.format = static_cast<PixelFormat>(format % pixel_format_count);
   c.stride_padding = format >> 5;
-  const int64_t radius = h.bound_radius;
-  const int32_t distance = int32_t(std::clamp<int64_t>(3 * radius, 1 << 10, int64_t{1} << 28));
-  c.setup.camera = {{}, make_vec3(0, 0, -q16::one_raw), make_vec3(0, q16::one_raw, 0), Angle{0x2AAAAAAB},
-                    q16::from_raw(distance / 8), q16::from_raw(distance * 4)};
-  c.setup.background = {q30::ratio(1, 10), q30::ratio(2, 10), q30::ratio(3, 10)};
   c.setup.dither = (modes / 9) % 2 != 0;
-  c.setup.light_count = 2;
-  c.lights[0].vector = make_vec3(q16::one_raw, q16::one_raw, q16::one_raw);
-  c.lights[0].ambient = {q30::ratio(1, 10), q30::ratio(1, 10), q30::ratio(1, 10)};
-  c.lights[0].diffuse = {q30::ratio(7, 10), q30::ratio(7, 10), q30::ratio(7, 10)};
-  c.lights[0].specular = {q30::ratio(1, 2), q30::ratio(1, 2), q30::ratio(1, 2)};
-  c.lights[1].kind = LightKind::point;
-  c.lights[1].vector = make_vec3(-distance, distance / 2, 0);
-  c.lights[1].diffuse = {q30::ratio(1, 2), q30::ratio(1, 4), q30::ratio(1, 4)};
-  c.lights[1].specular = {q30::ratio(1, 2), q30::ratio(1, 2), q30::ratio(1, 2)};
-  DrawCall d;
-  d.mesh = mesh;
-  d.model = translate(make_vec3(0, 0, -distance)) * rotate_z(Angle{uint32_t{angles[2]} << 24}) *
-            rotate_y(Angle{uint32_t{angles[1]} << 24}) * rotate_x(Angle{uint32_t{angles[0]} << 24}) *
-            translate(-make_vec3(h.bound_center[0], h.bound_center[1], h.bound_center[2]));
-  d.material.ambient = d.material.diffuse = {q30::one(), q30::ratio(3, 4), q30::ratio(45, 100)};
-  d.material.specular = {q30::ratio(1, 2), q30::ratio(1, 2), q30::ratio(1, 2)};
+  const int32_t distance = int32_t(std::clamp<int64_t>(3 * int64_t{h.bound_radius}, 1 << 10, int64_t{1} << 28));
+  DrawCall d = mesh_in_view(c, mesh, angles, distance);
   d.shading = static_cast<Shading>(modes % 3);
   d.culling = static_cast<Culling>((modes / 3) % 3);
   c.draws.push_back(d);
   const FrameOutcome out = check_frame(c);
   FIXEL_FUZZ_CHECK(out.begin == Status::ok && out.draws[0] == Status::ok);
+
+  // Textured, so that the blob's texture coordinates reach the rasterizer; a mesh without them is refused.
+  c.draws[0].material.texture = texturing_of(&test_texture(), modes / 18);
+  const FrameOutcome textured = check_frame(c);
+  FIXEL_FUZZ_CHECK(textured.draws[0] == (mesh.uvs != nullptr ? Status::ok : Status::bad_texture));
   return 0;
 }
 

@@ -2,17 +2,25 @@
 // Rendering under watch, for the fuzz targets that draw: firmware_core's Renderer over colour, depth and scratch
 // memory fenced by guard bytes, every band checked as it arrives, the frame statistics checked against what
 // renderer.h promises, and the frame rendered again in one band, which must give the same bits (renderer.h: "the
-// output is bit-identical for every band height").
+// output is bit-identical for every band height"). Also what the drawing targets set up alike: a baked mesh in view,
+// meshes and a texture built in code, and a texture's sampling from three bits.
 #pragma once
 #include <fixel/renderer.h>
+#include <fixel/texture.h>
 
 #include <algorithm>
 #include <array>
 #include <cstring>
 #include <memory>
+#include <string>
 #include <vector>
 
+#include "bake.h"
+#include "baked_mesh_file.h"
+#include "baked_texture_file.h"
 #include "fuzz_common.h"
+#include "texture_bake.h"
+#include "texture_gen.h"
 
 namespace fixel::fuzz {
 
@@ -205,6 +213,60 @@ inline FrameOutcome render_watched(const FrameCase& c, int32_t band_height, Geom
   FIXEL_FUZZ_CHECK(drawn <= s.pixels_written && (drawn == 0) == (s.pixels_written == 0));
   return out;
 }
+
+// One baked mesh in view, as the targets that draw a single mesh set it up: the camera at the origin looking down
+// -Z, model = translate(0, 0, -distance) · Rz · Ry · Rx · translate(-bound centre) with the angles in 1/256 turn
+// (the bound as the header states it), a directional and a point light with specular, a warm material. Returns the
+// draw for the caller to choose its shading, culling and texture.
+inline DrawCall mesh_in_view(FrameCase& c, const MeshView& mesh, const std::array<uint8_t, 3>& angles,
+                             int32_t distance) {
+  const MeshHeader& h = *mesh.header;
+  c.setup.camera = {{}, make_vec3(0, 0, -q16::one_raw), make_vec3(0, q16::one_raw, 0), Angle{0x2AAAAAAB},
+                    q16::from_raw(distance / 8), q16::from_raw(distance * 4)};
+  c.setup.background = {q30::ratio(1, 10), q30::ratio(2, 10), q30::ratio(3, 10)};
+  c.setup.light_count = 2;
+  c.lights[0].vector = make_vec3(q16::one_raw, q16::one_raw, q16::one_raw);
+  c.lights[0].ambient = {q30::ratio(1, 10), q30::ratio(1, 10), q30::ratio(1, 10)};
+  c.lights[0].diffuse = {q30::ratio(7, 10), q30::ratio(7, 10), q30::ratio(7, 10)};
+  c.lights[0].specular = {q30::ratio(1, 2), q30::ratio(1, 2), q30::ratio(1, 2)};
+  c.lights[1].kind = LightKind::point;
+  c.lights[1].vector = make_vec3(-distance, distance / 2, 0);
+  c.lights[1].diffuse = {q30::ratio(1, 2), q30::ratio(1, 4), q30::ratio(1, 4)};
+  c.lights[1].specular = {q30::ratio(1, 2), q30::ratio(1, 2), q30::ratio(1, 2)};
+  DrawCall d;
+  d.mesh = mesh;
+  d.model = translate(make_vec3(0, 0, -distance)) * rotate_z(Angle{uint32_t{angles[2]} << 24}) *
+            rotate_y(Angle{uint32_t{angles[1]} << 24}) * rotate_x(Angle{uint32_t{angles[0]} << 24}) *
+            translate(-make_vec3(h.bound_center[0], h.bound_center[1], h.bound_center[2]));
+  d.material.ambient = d.material.diffuse = {q30::one(), q30::ratio(3, 4), q30::ratio(45, 100)};
+  d.material.specular = {q30::ratio(1, 2), q30::ratio(1, 2), q30::ratio(1, 2)};
+  return d;
+}
+
+// A mesh built in code, baked and validated as a file's would be: for the targets that draw meshes their input does
+// not hold.
+inline platform::BakedMeshFile bake_in_memory(const host::HostMesh& mesh, const std::string& name) {
+  const std::vector<uint8_t> blob = host::bake_mesh(mesh, name);
+  return {blob.data(), blob.size(), name};
+}
+
+// How `texture` is sampled, from three bits: filter (bit 0: bilinear), wrap (bit 1: clamp), mipmaps (bit 2).
+inline Texturing texturing_of(const TextureView* texture, uint32_t bits) {
+  return {texture, (bits & 1) != 0 ? TextureFilter::bilinear : TextureFilter::nearest,
+          (bits & 2) != 0 ? TextureWrap::clamp : TextureWrap::repeat, (bits & 4) != 0};
+}
+
+// A texture for the targets whose input holds none: texture_gen.h's test card (every texel's neighbourhood
+// distinct, so a wrong texel changes the frame), 16 × 16 rgb565 with its 5 levels.
+inline const TextureView& test_texture() {
+  static const platform::BakedTextureFile file = [] {
+    const std::vector<uint8_t> blob =
+        host::bake_texture(host::make_test_card(16), TexelFormat::rgb565, true, "test-card");
+    return platform::BakedTextureFile(blob.data(), blob.size(), "test-card");
+  }();
+  return file.view();
+}
+
 
 namespace detail {
 
