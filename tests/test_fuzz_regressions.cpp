@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "fuzz/fuzz_baked_mesh.h"
+#include "fuzz/fuzz_baked_texture.h"
 #include "fuzz/fuzz_mesh_import.h"
 #include "fuzz/fuzz_panel.h"
 #include "fuzz/fuzz_raster.h"
@@ -51,6 +52,10 @@ TEST_CASE("fuzz target mesh_import over its corpus and regressions") {
 
 TEST_CASE("fuzz target baked_mesh over its corpus and regressions") {
   REQUIRE(replay("baked_mesh", fixel::fuzz::baked_mesh) >= 3);
+}
+
+TEST_CASE("fuzz target baked_texture over its corpus and regressions") {
+  REQUIRE(replay("baked_texture", fixel::fuzz::baked_texture) >= 3);
 }
 
 TEST_CASE("fuzz target scene_file over its corpus and regressions") {

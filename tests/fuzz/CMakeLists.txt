@@ -16,7 +16,7 @@ foreach(library fixel_core fixel_platform fixel_host)
   target_compile_options(${library} PRIVATE -fsanitize=fuzzer-no-link)
 endforeach()
 
-foreach(name mesh_import baked_mesh scene_file raster panel)
+foreach(name mesh_import baked_mesh baked_texture scene_file raster panel)
   add_executable(fuzz_${name} fuzz_${name}.cpp)
   target_link_libraries(fuzz_${name} PRIVATE fixel_host)
   target_compile_options(fuzz_${name} PRIVATE ${FIXEL_WARNINGS})
