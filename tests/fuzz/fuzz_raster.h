@@ -4,15 +4,17 @@
 // Direct (even): raster.h's TriangleRasterizer itself, within its documented preconditions and no further: screen
 // positions anywhere in the guard band (cull.h) of any target from 1×1 up, often exactly on pixel centres, pixel
 // edges or the band's limits; s = near/w anywhere in [0, 1], at the far plane or just beyond it; every attribute
-// anywhere in its documented range; every shading mode, pixel format, dithering and band height. The bands are
-// fenced by guard bytes (render_check.h). Checked: nothing written outside the band's pixels; the same bits and
+// anywhere in its documented range; every shading mode, pixel format, dithering and band height; untextured or with
+// a texture from the bytes (any size, levels and format), any filter, wrap, mipmaps and coordinate scale. The bands
+// are fenced by guard bytes (render_check.h). Checked: nothing written outside the band's pixels; the same bits and
 // counts in bands as in one band; each triangle alone covers exactly the pixels the fill rule (raster.h) gives,
 // counted as tested, and writes only those; a pixel keeps the background unless its depth was written; flat colours
-// are exact, Gouraud colours within the vertices' levels.
+// are exact, Gouraud colours within the vertices' levels (textured: neither above them).
 //
 // Pipeline (odd): Renderer over a baked mesh built from raw bytes (positions, normals, colours, indices, the
-// exponent, centre and bounding sphere), with model matrices, camera, lights and material either raw Q15.16 values
-// over the whole int32 range or values of a sensible scene; checked by render_check.h's check_frame.
+// exponent, centre and bounding sphere, texture coordinates), with model matrices, camera, lights and material
+// either raw Q15.16 values over the whole int32 range or values of a sensible scene, and, for a mesh with texture
+// coordinates, a texture from the bytes that each draw may take; checked by render_check.h's check_frame.
 #pragma once
 #include <algorithm>
 #include <array>
@@ -27,6 +29,35 @@ namespace fixel::fuzz {
 
 namespace detail {
 
+// A baked texture laid out as texture.h documents, its texels from the bytes: any side from 1 up to 2048 × 1 or
+// 1 × 2048 (at most 2048 texels, so that inputs stay small), any number of levels, either format; validate_texture
+// must accept it.
+inline std::vector<uint32_t> read_texture(Bytes& in, TextureView* view) {
+  const int wb = in.range(0, texture_max_side_bits);
+  const int hb = in.range(0, texture_max_side_bits - wb);
+  const int levels = in.range(1, std::max(wb, hb) + 1);
+  const auto format = in.pick<TexelFormat>(2);
+  const size_t total = baked_texture_size(wb, hb, levels, format);
+  std::vector<uint32_t> words(total / 4);
+  auto* bytes = reinterpret_cast<uint8_t*>(words.data());
+  TextureHeader h{};
+  h.magic = texture_magic;
+  h.version = texture_version;
+  h.format = uint8_t(format);
+  h.level_count = uint8_t(levels);
+  h.width_bits = uint8_t(wb);
+  h.height_bits = uint8_t(hb);
+  h.total_bytes = uint32_t(total);
+  for (int l = 0; l < levels; ++l) {  // each level where the levels before it end
+    h.level_offset[l] = uint32_t(l == 0 ? sizeof(TextureHeader) : baked_texture_size(wb, hb, l, format));
+    const size_t texels = size_t{1} << (std::max(wb - l, 0) + std::max(hb - l, 0));
+    for (size_t k = 0; k < texels * texel_bytes(format); ++k) bytes[h.level_offset[l] + k] = in.u8();
+  }
+  std::memcpy(bytes, &h, sizeof h);
+  FIXEL_FUZZ_CHECK(validate_texture(words.data(), total, view) == TextureError::ok);
+  return words;
+}
+
 // --- Direct --------------------------------------------------------------------------------------------------
 
 struct RasterCase {
@@ -38,6 +69,9 @@ struct RasterCase {
   Levels background{};
   RasterState state;
   ShadeContext shade;
+  Texel texel = Texel::none;
+  TextureView texture;             // state.texture's, when texel is not none
+  std::vector<uint32_t> texels;    // its blob
   std::vector<std::array<FrameVertex, 3>> triangles;
   std::vector<std::array<int32_t, 3>> flat;
 };
@@ -141,6 +175,21 @@ inline RasterCase read_raster_case(Bytes& in) {
     c.flat.push_back(c.shading == Shading::flat ? levels_q20(in, c.format) : std::array<int32_t, 3>{});
   }
   c.state.shade = c.shading == Shading::phong ? &c.shade : nullptr;
+  // A texture last, so that inputs written before the rasterizer took one read as they did: the texture, its
+  // sampling, the bits the mesh's coordinates reached (uv_shift = 30 - uv_bits), and each vertex's (s, t) · 2^uv_shift
+  // anywhere below 2^30, times its near/w as the renderer projects it (raster.h), after the shading's attributes.
+  if (in.flag()) {
+    c.texels = read_texture(in, &c.texture);
+    const Texturing t = texturing_of(&c.texture, in.u8());
+    c.texel = t.filter == TextureFilter::nearest ? Texel::nearest : Texel::bilinear;
+    c.state.texture = make_texture_sampler(t, in.range(0, 30));
+    c.colors = false;  // a textured Phong draw has no vertex colours: the texel takes their place
+    const int slot = c.shading == Shading::flat ? 0 : 3;
+    for (std::array<FrameVertex, 3>& tri : c.triangles)
+      for (FrameVertex& v : tri)
+        for (int k = slot; k < slot + 2; ++k)
+          v.v.attr[k] = int32_t(round_shift(int64_t{in.range(1 - (1 << 30), (1 << 30) - 1)} * v.screen.s, 31));
+  }
   return c;
 }
 
@@ -152,7 +201,7 @@ inline Raster raster_bands(const RasterCase& c, int32_t band_height, int which =
   const int32_t row_bytes = c.width * bpp, stride = row_bytes + c.stride_padding;
   Guarded color(size_t(stride) * size_t(band_height));
   Guarded depth(2 * size_t(c.width) * size_t(band_height));
-  const TriangleRasterizer rasterize = select_rasterizer(c.shading, c.format, c.dither, c.colors);
+  const TriangleRasterizer rasterize = select_rasterizer(c.shading, c.format, c.dither, c.colors, c.texel);
   FIXEL_FUZZ_CHECK(rasterize != nullptr);
   Raster out;
   out.color.resize(size_t(row_bytes) * size_t(c.height));
@@ -239,6 +288,7 @@ inline void check_triangle_alone(const RasterCase& c, int t) {
     hi[k] = (std::max({a, b, d}) + (1 << color_fraction_bits) - 1) >> color_fraction_bits;
   }
   const bool dithered = c.dither && bytes_per_pixel(c.format) == 2;
+  const bool textured = c.texel != Texel::none;
   const Target frame{const_cast<uint8_t*>(r.color.data()), c.width, c.height, c.width * bytes_per_pixel(c.format),
                      c.format};
   uint64_t written = 0;
@@ -253,13 +303,15 @@ inline void check_triangle_alone(const RasterCase& c, int t) {
       ++written;
       FIXEL_FUZZ_CHECK(x >= spans[size_t(y)][0] && x < spans[size_t(y)][1]);
       for (int k = 0; k < 3; ++k) {
+        // A texel multiplies the colour by at most one: textured, each bound below holds as an upper bound only.
         if (c.shading == Shading::flat) {
           // docs/pipeline.md: level = round(v · max), or floor(v · max + d) with the ordered-dither threshold d.
           const int64_t offset = dithered ? dither_offset(x, y) + (1 << (color_fraction_bits - 1))
                                           : 1 << (color_fraction_bits - 1);
-          FIXEL_FUZZ_CHECK(int64_t{got[k]} == (c.flat[size_t(t)][size_t(k)] + offset) >> color_fraction_bits);
+          const int64_t untextured = (c.flat[size_t(t)][size_t(k)] + offset) >> color_fraction_bits;
+          FIXEL_FUZZ_CHECK(textured ? int64_t{got[k]} <= untextured : int64_t{got[k]} == untextured);
         } else if (c.shading == Shading::gouraud) {
-          FIXEL_FUZZ_CHECK(int32_t(got[k]) >= lo[k] && int32_t(got[k]) <= std::min(hi[k], maxima[k]));
+          FIXEL_FUZZ_CHECK((textured || int32_t(got[k]) >= lo[k]) && int32_t(got[k]) <= std::min(hi[k], maxima[k]));
         }
       }
     }
@@ -286,46 +338,59 @@ enum Wild : uint8_t {  // which values are raw over the whole int32 range rather
   wild_models = 4,
   wild_camera = 8,
   wild_lights = 16,
+  wild_uvs = 32,       // the mesh's texture coordinates (otherwise within 8 images of the origin)
 };
 
 inline size_t align4(size_t n) { return (n + 3) & ~size_t{3}; }
 
-// A baked mesh laid out as mesh.h documents, from the bytes; validate_mesh must accept it.
+// A baked mesh laid out as mesh.h documents, from the bytes; validate_mesh must accept it. Texture coordinates are
+// read last, after the bounding sphere, so that inputs written before the mesh had them read as they did.
 inline std::vector<uint32_t> read_mesh(Bytes& in, uint8_t wild, MeshView* view) {
   const uint32_t vertices = uint32_t(in.range(1, 48)), triangles = uint32_t(in.range(1, 48));
   const bool colors = in.flag(), wide = in.flag();
-  const size_t total = baked_mesh_size(vertices, triangles, colors, wide);
-  std::vector<uint32_t> words(total / 4);
-  auto* bytes = reinterpret_cast<uint8_t*>(words.data());
   MeshHeader h{};
   h.magic = mesh_magic;
   h.version = mesh_version;
-  h.flags = uint16_t((colors ? mesh_has_colors : 0) | (wide ? mesh_wide_indices : 0));
   h.vertex_count = vertices;
   h.triangle_count = triangles;
   h.position_exponent = (wild & wild_positions) ? in.range(-30, 15) : in.range(-15, -12);
   for (int32_t& c : h.center) c = (wild & wild_positions) ? in.i32() : in.range(-(1 << 17), 1 << 17);
+  std::vector<int16_t> positions(3 * size_t{vertices}), normals(3 * size_t{vertices});
+  std::vector<uint8_t> rgba(colors ? 4 * size_t{vertices} : 0);
+  std::vector<uint32_t> indices(3 * size_t{triangles});
+  for (int16_t& p : positions) p = int16_t(in.u16());
+  for (int16_t& n : normals) n = int16_t(in.u16());
+  for (uint8_t& c : rgba) c = in.u8();
+  for (uint32_t& i : indices) i = in.u16() % vertices;
+  int32_t sphere[4] = {};  // any sphere: validation refuses one that does not hold every vertex
+  if (wild & wild_bounds)
+    for (int32_t& v : sphere) v = in.i32();
+  const bool has_uvs = in.flag();
+  std::vector<int32_t> uvs(has_uvs ? 2 * size_t{vertices} : 0);
+  for (int32_t& u : uvs) u = (wild & wild_uvs) ? in.i32() : in.range(-8 * q16::one_raw, 8 * q16::one_raw);
+
+  const size_t total = baked_mesh_size(vertices, triangles, colors, wide, 0, has_uvs);
+  h.flags = uint16_t((colors ? mesh_has_colors : 0) | (wide ? mesh_wide_indices : 0) | (has_uvs ? mesh_has_uvs : 0));
   h.positions_offset = sizeof(MeshHeader);
   h.normals_offset = uint32_t(h.positions_offset + align4(6 * size_t{vertices}));
   h.colors_offset = colors ? uint32_t(h.normals_offset + align4(6 * size_t{vertices})) : 0;
   h.indices_offset = colors ? h.colors_offset + 4 * vertices : uint32_t(h.normals_offset + align4(6 * size_t{vertices}));
   h.total_bytes = uint32_t(total);
-  auto* positions = reinterpret_cast<int16_t*>(bytes + h.positions_offset);
-  auto* normals = reinterpret_cast<int16_t*>(bytes + h.normals_offset);
-  for (size_t i = 0; i < 3 * size_t{vertices}; ++i) positions[i] = int16_t(in.u16());
-  for (size_t i = 0; i < 3 * size_t{vertices}; ++i) normals[i] = int16_t(in.u16());
-  if (colors)
-    for (size_t i = 0; i < 4 * size_t{vertices}; ++i) bytes[h.colors_offset + i] = in.u8();
-  for (size_t i = 0; i < 3 * size_t{triangles}; ++i) {
-    const uint32_t index = in.u16() % vertices;
+  std::vector<uint32_t> words(total / 4);
+  auto* bytes = reinterpret_cast<uint8_t*>(words.data());
+  std::memcpy(bytes + h.positions_offset, positions.data(), 2 * positions.size());
+  std::memcpy(bytes + h.normals_offset, normals.data(), 2 * normals.size());
+  if (colors) std::memcpy(bytes + h.colors_offset, rgba.data(), rgba.size());
+  for (size_t i = 0; i < indices.size(); ++i)
     if (wide)
-      reinterpret_cast<uint32_t*>(bytes + h.indices_offset)[i] = index;
+      reinterpret_cast<uint32_t*>(bytes + h.indices_offset)[i] = indices[i];
     else
-      reinterpret_cast<uint16_t*>(bytes + h.indices_offset)[i] = uint16_t(index);
-  }
-  if (wild & wild_bounds) {  // any sphere: validation refuses one that does not hold every vertex
-    for (int32_t& c : h.bound_center) c = in.i32();
-    h.bound_radius = in.i32() & int32_max;
+      reinterpret_cast<uint16_t*>(bytes + h.indices_offset)[i] = uint16_t(indices[i]);
+  if (has_uvs) std::memcpy(bytes + total - 4 * uvs.size(), uvs.data(), 4 * uvs.size());  // the last section
+
+  if (wild & wild_bounds) {
+    std::copy(sphere, sphere + 3, h.bound_center);
+    h.bound_radius = sphere[3] & int32_max;
     std::memcpy(bytes, &h, sizeof h);
     const MeshError e = validate_mesh(words.data(), total, view);
     FIXEL_FUZZ_CHECK(e == MeshError::ok || e == MeshError::bad_bounds);
@@ -404,6 +469,16 @@ inline void raster_pipeline(Bytes& in) {
   MeshView mesh;
   const std::vector<uint32_t> blob = read_mesh(in, wild, &mesh);
   for (DrawCall& d : c.draws) d.mesh = mesh;
+  // A mesh with texture coordinates comes with a texture, which each draw takes or not.
+  TextureView texture;
+  std::vector<uint32_t> texels;
+  if (mesh.uvs != nullptr) {
+    texels = read_texture(in, &texture);
+    for (DrawCall& d : c.draws) {
+      const uint8_t bits = in.u8();
+      d.material.texture = texturing_of((bits & 8) != 0 ? &texture : nullptr, bits);
+    }
+  }
   check_frame(c);
 }
 

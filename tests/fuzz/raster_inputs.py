@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
-# Writes the hand-made fuzz_raster regression inputs of regressions/raster/ that need exact values (model matrices at
-# the int32 limits): each value encoded as fixel::fuzz::Bytes (fuzz_common.h) reads it, in the order in which
-# fuzz_raster.h's raster_pipeline() reads them. Run it again after changing that order:
+# Writes the hand-made fuzz_raster inputs that need exact values (regressions/raster/: model matrices at the int32
+# limits; corpus/raster/: the textured pipeline's seeds): each value encoded as fixel::fuzz::Bytes (fuzz_common.h)
+# reads it, in the order in which fuzz_raster.h's raster_pipeline() reads them. Run it again after changing that order:
 #   python3 tests/fuzz/raster_inputs.py
 import os
 import struct
@@ -9,6 +9,7 @@ import struct
 ONE = 1 << 16  # 1.0 in Q15.16
 INT32_MIN, INT32_MAX = -(1 << 31), (1 << 31) - 1
 OUT = os.path.join(os.path.dirname(os.path.abspath(__file__)), 'regressions', 'raster')
+CORPUS = os.path.join(os.path.dirname(os.path.abspath(__file__)), 'corpus', 'raster')
 
 
 class Writer:
@@ -57,9 +58,11 @@ class Writer:
             self.range(0, 1 << 30, c)
 
 
-def pipeline(model_rows):
+def pipeline(model_rows, texture=None):
     """One draw of a lit triangle, through the given model matrix (rows 0..2), seen by a camera at (0, 0, 1) looking
-    down -Z, so that the model-view's upper 3×3 is the model's exactly."""
+    down -Z, so that the model-view's upper 3×3 is the model's exactly. With `texture` (width and height bits, level
+    count, format, the draw's texturing bits of render_check.h's texturing_of), the triangle has texture coordinates
+    (0, 0), (2, 0), (0, 2) and is drawn with that texture, its texels a pattern."""
     w = Writer()
     w.u8(1)  # pipeline
     w.u8(4)  # wild: raw model matrices only
@@ -112,11 +115,26 @@ def pipeline(model_rows):
         w.u16(v)  # normals
     for v in (0, 1, 2):
         w.u16(v)  # indices
+    if texture is None:
+        return bytes(w.data)  # no texture coordinates
+    wb, hb, levels, texel_format, bits = texture
+    w.flag(True)  # texture coordinates
+    for v in (0, 0, 2 * ONE, 0, 0, 2 * ONE):
+        w.range(-8 * ONE, 8 * ONE, v)
+    w.range(0, 11, wb)
+    w.range(0, 11 - wb, hb)
+    w.range(1, max(wb, hb) + 1, levels)
+    w.range(0, 1, texel_format)
+    texel_bytes = 2 if texel_format == 0 else 3
+    for level in range(levels):
+        for i in range((1 << (max(wb - level, 0) + max(hb - level, 0))) * texel_bytes):
+            w.u8((37 * i + 91 * level) & 0xFF)
+    w.u8(bits | 8)  # this draw textured
     return bytes(w.data)
 
 
-def write(name, data):
-    with open(os.path.join(OUT, name), 'wb') as f:
+def write(name, data, folder=OUT):
+    with open(os.path.join(folder, name), 'wb') as f:
         f.write(data)
 
 
@@ -126,3 +144,8 @@ write('normal-matrix-cofactor-rounding-overflow',
 # normal_matrix: the determinant of a model of scale 4096 (beyond about 1300 it left int64; fixed in 7dd3658).
 write('normal-matrix-determinant-overflow',
       pipeline([(4096 * ONE, 0, 0, 0), (0, 4096 * ONE, 0, 0), (0, 0, 4096 * ONE, -3 * ONE)]))
+# Seeds of the textured pipeline: a 4 × 4 rgb565 texture with its 3 levels, bilinear with mipmaps; 8 × 2 rgb888 of
+# one level, nearest and clamped.
+IDENTITY_BACK = [(ONE, 0, 0, 0), (0, ONE, 0, 0), (0, 0, ONE, -3 * ONE)]
+write('pipeline-textured-bilinear-mipmaps', pipeline(IDENTITY_BACK, (2, 2, 3, 0, 1 | 4)), CORPUS)
+write('pipeline-textured-nearest-clamp', pipeline(IDENTITY_BACK, (3, 1, 1, 1, 2)), CORPUS)
