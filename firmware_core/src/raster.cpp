@@ -367,13 +367,13 @@ struct SamplePoint {
 };
 
 // Scaled units to Q16.16 texels of a side of 2^bits: times 2^(bits − uv_shift). Repeat keeps the result modulo
-// 2^32 (2^16 texels, which every side divides, so the texel it names is exact); clamp saturates it at ±2^30 texel
-// units, beyond any texture's edge.
+// 2^32 (2^16 texels, which every side divides, so the texel it names is exact); clamp saturates it just inside
+// ±2^30 texel units, beyond any texture's edge, so that the difference of two fits int32.
 FIXEL_INLINE int32_t to_texels(int32_t scaled, int side_bits, const TextureSampler& t) {
   const int up = side_bits - t.uv_shift;
   const int64_t v = up >= 0 ? int64_t{scaled} * (int64_t{1} << up) : int64_t{scaled} >> -up;
   if (t.clamp) {
-    constexpr int64_t edge = int64_t{1} << 30;
+    constexpr int64_t edge = (int64_t{1} << 30) - 1;
     return int32_t(v > edge ? edge : v < -edge ? -edge : v);
   }
   return int32_t(uint32_t(uint64_t(v)));
@@ -509,16 +509,19 @@ struct TexturedSpan {
       ua += uint32_t(d) * dua;
       va += uint32_t(d) * dva;
       const SamplePoint next = d > 0 ? sample_point(tex, s + uint32_t(d) * ds, ua, va) : at;
-      const int32_t du = step_over(next.u - at.u, d), dv = step_over(next.v - at.v, d);
+      // Differences and steps modulo 2^32 (unsigned, so that wrapping is defined): repeat keeps the coordinates so
+      // (to_texels); clamped ones, within ±2^30, never wrap.
+      const int32_t du = step_over(int32_t(uint32_t(next.u) - uint32_t(at.u)), d);
+      const int32_t dv = step_over(int32_t(uint32_t(next.v) - uint32_t(at.v)), d);
       const int level = tex.level_count > 1 ? segment_level(tex, at, du, dv, k.row_gradient) : 0;
       const LevelAddress address_of = level_address(tex, level);
-      int32_t u = at.u, v = at.v;
-      for (const int32_t end = last ? x1 : x + d; x < end; ++x, s += ds, u += du, v += dv) {
+      uint32_t u = uint32_t(at.u), v = uint32_t(at.v);
+      for (const int32_t end = last ? x1 : x + d; x < end; ++x, s += ds, u += uint32_t(du), v += uint32_t(dv)) {
         if (s >= depth.s_far) {
           const uint32_t code = depth_code(depth, s);
           if (code < zrow[x]) {
             zrow[x] = static_cast<uint16_t>(code);
-            put(crow, x, row, a, k, sample<Filter>(address_of, rgb565, u, v), s);
+            put(crow, x, row, a, k, sample<Filter>(address_of, rgb565, int32_t(u), int32_t(v)), s);
           } else {
             ++counts.rejected;
           }
