@@ -2,7 +2,9 @@
 // Fuzz target (c): scene files (platform/scene_file.h) parsed from any text; a scene the parser accepts must pass
 // validate_scene again, and, when its values fit the fixed-point formats (scene_setup.h), render: made at most
 // 64 × 48 pixels, its first and last frames are drawn from a built-in icosphere under watch (render_check.h) and
-// through SceneRenderer, which must agree bit for bit.
+// through SceneRenderer, which must agree bit for bit. A textured object ([texture] or [object.texture], whose file
+// is never read) draws a UV sphere with render_check.h's test texture, sampled as the file says; SceneRenderer given
+// no texture for it must refuse the scene.
 //
 // Input: the scene file's text.
 #pragma once
@@ -10,8 +12,6 @@
 #include <string>
 #include <string_view>
 
-#include "bake.h"
-#include "baked_mesh_file.h"
 #include "fuzz_common.h"
 #include "mesh_gen.h"
 #include "render_check.h"
@@ -23,12 +23,15 @@ namespace fixel::fuzz {
 
 namespace detail {
 
-inline const MeshView& scene_mesh() {
-  static const platform::BakedMeshFile mesh = [] {
-    const std::vector<uint8_t> blob = host::bake_mesh(host::make_icosphere(1, 1.0), "icosphere-1");
-    return platform::BakedMeshFile(blob.data(), blob.size(), "icosphere-1");
-  }();
-  return mesh.view();
+// What an object draws: a textured one (its texture file is never read) a UV sphere with render_check.h's test
+// texture, any other an icosphere.
+inline const MeshView& scene_mesh(const platform::SceneObject& object) {
+  static const platform::BakedMeshFile plain = bake_in_memory(host::make_icosphere(1, 1.0), "icosphere-1");
+  static const platform::BakedMeshFile uv = bake_in_memory(host::make_uv_sphere(1.0, 12, 6), "uv-sphere");
+  return (object.texture.file.empty() ? plain : uv).view();
+}
+inline const TextureView* scene_texture(const platform::SceneObject& object) {
+  return object.texture.file.empty() ? nullptr : &test_texture();
 }
 
 // Frame `frame` of the scene, through the watched renderer and through SceneRenderer.
@@ -39,8 +42,10 @@ inline void check_scene_frame(const platform::Scene& scene, const platform::Scen
     DrawCall d;
     // Never throws for a scene the parser accepted: ranges are checked.
     d.model = platform::model_matrix(scene.objects[i], frame);
-    d.mesh = scene_mesh();
+    d.mesh = scene_mesh(scene.objects[i]);
     d.material = setup.objects[i].material;
+    const platform::SceneTexture& t = scene.objects[i].texture;
+    d.material.texture = Texturing{scene_texture(scene.objects[i]), t.filter, t.wrap, t.mipmaps};
     d.shading = setup.objects[i].shading;
     d.culling = setup.objects[i].culling;
     c.draws.push_back(d);
@@ -61,7 +66,22 @@ inline void check_scene_frame(const platform::Scene& scene, const platform::Scen
   FIXEL_FUZZ_CHECK(watched.begin == (degenerate ? Status::bad_camera : Status::ok));
   if (degenerate) return;
 
-  platform::SceneRenderer renderer(scene, std::vector<MeshView>(scene.objects.size(), scene_mesh()), name);
+  std::vector<MeshView> meshes;
+  std::vector<const TextureView*> textures;
+  for (const platform::SceneObject& o : scene.objects) {
+    meshes.push_back(scene_mesh(o));
+    textures.push_back(scene_texture(o));
+  }
+  if (std::any_of(textures.begin(), textures.end(), [](const TextureView* t) { return t != nullptr; })) {
+    bool refused = false;  // rather than drawing the object plain
+    try {
+      const platform::SceneRenderer untextured(scene, meshes, name);
+    } catch (const platform::SceneError& e) {
+      refused = std::string(e.what()).find("texture.file") != std::string::npos;
+    }
+    FIXEL_FUZZ_CHECK(refused);
+  }
+  platform::SceneRenderer renderer(scene, meshes, textures, name);
   platform::FrameImage image;
   const Status status = renderer.render(frame, image);
   Status expected = watched.end;  // or the first draw's that failed
