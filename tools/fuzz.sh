@@ -2,7 +2,7 @@
 # SPDX-License-Identifier: MIT
 # Runs one fuzz target (tests/fuzz/README.md) for long, then prints what it did.
 #   tools/fuzz.sh TARGET [LIMIT]
-#     TARGET  mesh_import | baked_mesh | scene_file | raster | panel
+#     TARGET  mesh_import | baked_mesh | baked_texture | scene_file | raster | panel
 #     LIMIT   executions (10000000, 10M, 500k) or time (1800s, 30m, 2h); by default 10 million executions or
 #             30 minutes, whichever comes first
 # Builds build-fuzz/ (clang-14, AddressSanitizer + UBSan + libFuzzer) as needed. The corpus grows in
@@ -11,7 +11,7 @@
 # fork mode and carries on past a crash, so one run collects them all. It runs under `nice -n 10` (FIXEL_FUZZ_NICE).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-targets="mesh_import baked_mesh scene_file raster panel"
+targets="mesh_import baked_mesh baked_texture scene_file raster panel"
 target=${1:-}
 if [[ " $targets " != *" $target "* ]]; then
   echo "usage: tools/fuzz.sh TARGET [EXECUTIONS|SECONDS]  (TARGET: ${targets// / | })" >&2
