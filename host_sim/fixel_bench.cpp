@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: MIT
 // fixel-bench: frame time and throughput of firmware_core on the benchmark's scenes (firmware_core/boards/
 // bench_scene.h, shared with the Cortex-M4 bench firmware). The icosphere is the const array of
-// meshes/icosphere4_mesh.h, and the textured icosphere and its texture those of meshes/icosphere4_textured.h, compiled
-// in and drawn in place as firmware would; the 20,000-triangle torus and the scene's other meshes are generated and
-// baked before timing starts. Only render_frame() is timed, and it is the function to count under callgrind
+// meshes/icosphere4_mesh.h, the textured icosphere and its texture those of meshes/icosphere4_textured.h and the
+// scene's floor, cube and torus those of meshes/quad_mesh.h, cube_mesh.h and torus_mesh.h, compiled in and drawn in
+// place as firmware would; the 20,000-triangle torus is generated and baked before timing starts. Only render_frame() is timed, and it is the function to count under callgrind
 // (tools/bench.sh). With --threads N, a BandThreads pool also draws the bands after this thread has drawn the
 // geometry, and in a pipeline while it draws the next frame's; --size and --band-height measure other frames than
 // the board's 320x240 (issue 12 item 4: 640x480).
@@ -24,8 +24,11 @@
 #include "firmware_core/boards/bench_scene.h"
 #include "fixel/renderer.h"
 #include "mesh_gen.h"
+#include "meshes/cube_mesh.h"
 #include "meshes/icosphere4_mesh.h"
 #include "meshes/icosphere4_textured.h"
+#include "meshes/quad_mesh.h"
+#include "meshes/torus_mesh.h"
 
 namespace {
 
@@ -148,14 +151,13 @@ std::vector<MeshView> case_meshes(const bench::Case& c, std::vector<std::vector<
     case bench::CaseMeshes::textured: return {view_of(icosphere4_textured, icosphere4_textured_size)};
     case bench::CaseMeshes::objects: break;
   }
-  blobs.reserve(std::size(bench::scene_objects));  // the views point into the blobs: no reallocation
   std::vector<MeshView> meshes;
   for (const bench::SceneObject& o : bench::scene_objects) {
     switch (o.mesh) {
-      case bench::SceneMesh::quad: meshes.push_back(baked("quad", blobs)); break;
+      case bench::SceneMesh::quad: meshes.push_back(view_of(quad_mesh, quad_mesh_size)); break;
       case bench::SceneMesh::icosphere: meshes.push_back(icosphere); break;
-      case bench::SceneMesh::cube: meshes.push_back(baked("cube", blobs)); break;
-      case bench::SceneMesh::torus: meshes.push_back(baked("torus", blobs)); break;
+      case bench::SceneMesh::cube: meshes.push_back(view_of(cube_mesh, cube_mesh_size)); break;
+      case bench::SceneMesh::torus: meshes.push_back(view_of(torus_mesh, torus_mesh_size)); break;
     }
   }
   return meshes;

@@ -149,9 +149,9 @@ count_target() {
   local plugin
   plugin=$PWD/build-qemu-plugin/libcount.so$(awk '{ printf ",range=%s-%s", $3, $4 }' "$work/ranges.$target")
   for c in "${cases[@]}"; do
-    # The torus and the scene's meshes are generated and baked by host code: the firmware has the two icospheres of
-    # meshes/ only, the plain one and the textured one with its texture (bench_scene.h's CaseMeshes).
-    [ "$target" = cortex-m4 ] && [[ $c == mesh20k* || $c == scene ]] && {
+    # The 20,000-triangle torus is generated and baked by host code: the firmware has the meshes of meshes/*_mesh.h
+    # and icosphere4_textured.h (bench_main.cpp).
+    [ "$target" = cortex-m4 ] && [[ $c == mesh20k* ]] && {
       echo "- - - - -" > "$work/$target.$c"
       continue
     }

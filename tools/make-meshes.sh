@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: MIT
 # Regenerates meshes/: every standard procedural mesh (fixel-sim generate --list) as an OBJ file and baked .fxm, the
-# icosphere-4 header the benchmark compiles in, every standard texture as a PNG file and baked .fxt, the header of
+# headers of the meshes the benchmark compiles in (icosphere-4, and the scene case's quad, cube and torus), every standard texture as a PNG file and baked .fxt, the header of
 # the benchmark's textured icosphere and its test card, and the table in meshes/README.md.
 # Usage: tools/make-meshes.sh   (uses build/bin/fixel-sim; set FIXEL_SIM to use another build)
 set -euo pipefail
@@ -25,12 +25,16 @@ listing=$("$sim" generate --list)
 list=$(sed -n '2,/^$/p' <<<"$listing" | sed '/^$/d')
 textures=$(sed -n '/^texture /,$p' <<<"$listing" | tail -n +2)
 
+# The meshes the benchmark compiles in as C headers (fixel-bench and the Cortex-M4 bench firmware draw the same
+# bytes): the standard icosphere, and the `scene` case's floor, cube and torus.
+declare -A header_symbol=([icosphere-4]=icosphere4_mesh [quad]=quad_mesh [cube]=cube_mesh [torus]=torus_mesh)
+
 while read -r name vertices triangles description; do
   echo "$name: $vertices vertices, $triangles triangles"
   "$sim" generate "$name" -o "$out/$name.obj"
   header=()
-  if [[ $name == icosphere-4 ]]; then
-    header=(--header "$out/icosphere4_mesh.h" --symbol icosphere4_mesh)
+  if [[ -v header_symbol[$name] ]]; then
+    header=(--header "$out/${header_symbol[$name]}.h" --symbol "${header_symbol[$name]}")
   fi
   "$sim" mesh "$out/$name.obj" -o "$out/$name.fxm" "${header[@]}"
 done <<<"$list"

@@ -18,8 +18,9 @@ namespace fixel::bench {
 inline constexpr int32_t frame_width = 320;
 inline constexpr int32_t frame_height = 240;
 
-// What a case draws. The icospheres are compiled in (meshes/icosphere4_mesh.h, meshes/icosphere4_textured.h); the
-// other meshes are generated and baked at start-up (host only: the Cortex-M4 bench firmware skips those cases).
+// What a case draws. The meshes are compiled in (meshes/icosphere4_mesh.h, icosphere4_textured.h, and the scene's
+// quad_mesh.h, cube_mesh.h and torus_mesh.h) but the 20,000-triangle torus, generated and baked at start-up (host
+// only: the Cortex-M4 bench firmware skips its cases).
 enum class CaseMeshes : uint8_t {
   icosphere,  // the standard icosphere
   torus20k,   // the 20,000-triangle torus instead

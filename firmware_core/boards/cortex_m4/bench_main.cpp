@@ -1,16 +1,20 @@
 // SPDX-License-Identifier: MIT
 // The Cortex-M4 bench firmware (bench.elf): draws one case of the benchmark's scenes (../bench_scene.h, the frames
-// fixel-bench draws) for N frames, as tools/bench.sh counts them: the cases of the two icospheres compiled in. The semihosting command line names the case and
-// N (QEMU: -semihosting-config enable=on,target=native,arg=standard,arg=31). It prints fixel-bench's per-frame
-// statistics and the last frame's CRC-32; only the last frame goes to a sink, so the other frames cost what
+// fixel-bench draws) for N frames, as tools/bench.sh counts them: every case but the 20,000-triangle torus's, from the
+// meshes compiled in (meshes/*_mesh.h and icosphere4_textured.h: 365 KB of flash). The semihosting command line names
+// the case and N (QEMU: -semihosting-config enable=on,target=native,arg=standard,arg=31). It prints fixel-bench's
+// per-frame statistics and the last frame's CRC-32; only the last frame goes to a sink, so the other frames cost what
 // fixel-bench's render_frame() does and the CRC cancels out of (count of 31 frames − count of 1) / 30.
 #include <cstring>
 #include <iterator>
 
 #include "bench_scene.h"
 #include "frame.h"
+#include "meshes/cube_mesh.h"
 #include "meshes/icosphere4_mesh.h"
 #include "meshes/icosphere4_textured.h"
+#include "meshes/quad_mesh.h"
+#include "meshes/torus_mesh.h"
 #include "semihosting.h"
 #include "startup.h"
 
@@ -19,15 +23,29 @@ namespace {
 
 constexpr uint32_t clip_reserve = 64;  // as fixel-bench
 
-// The cases the board draws: those of the two icospheres compiled in (the others' meshes are baked on the host).
-constexpr bool on_board(const bench::Case& c) {
-  return c.meshes == bench::CaseMeshes::icosphere || c.meshes == bench::CaseMeshes::textured;
+// The cases the board draws: all but the 20,000-triangle torus's (baked on the host; 1.6 MB as a header).
+constexpr bool on_board(const bench::Case& c) { return c.meshes != bench::CaseMeshes::torus20k; }
+
+struct BakedMesh {
+  const unsigned char* data;
+  unsigned size;
+};
+constexpr size_t max_meshes = std::size(bench::scene_objects);
+constexpr size_t mesh_count(const bench::Case& c) { return c.meshes == bench::CaseMeshes::objects ? max_meshes : 1; }
+constexpr BakedMesh scene_mesh(bench::SceneMesh m) {
+  switch (m) {
+    case bench::SceneMesh::quad: return {quad_mesh, quad_mesh_size};
+    case bench::SceneMesh::cube: return {cube_mesh, cube_mesh_size};
+    case bench::SceneMesh::torus: return {torus_mesh, torus_mesh_size};
+    case bench::SceneMesh::icosphere: break;
+  }
+  return {icosphere4_mesh, icosphere4_mesh_size};
 }
-constexpr const unsigned char* case_mesh(const bench::Case& c) {
-  return c.meshes == bench::CaseMeshes::textured ? icosphere4_textured : icosphere4_mesh;
-}
-constexpr unsigned case_mesh_size(const bench::Case& c) {
-  return c.meshes == bench::CaseMeshes::textured ? icosphere4_textured_size : icosphere4_mesh_size;
+// Mesh i of case c, in bench_scene.h's order.
+constexpr BakedMesh case_mesh(const bench::Case& c, size_t i) {
+  if (c.meshes == bench::CaseMeshes::objects) return scene_mesh(bench::scene_objects[i].mesh);
+  if (c.meshes == bench::CaseMeshes::textured) return {icosphere4_textured, icosphere4_textured_size};
+  return {icosphere4_mesh, icosphere4_mesh_size};
 }
 
 // Buffers for the largest of the board's cases.
@@ -42,14 +60,21 @@ constexpr size_t color_size(const bench::Case& c) {
 }
 constexpr size_t depth_size(const bench::Case& c) { return size_t(bench::frame_width * c.band_height); }
 constexpr size_t scratch_size(const bench::Case& c) {
-  return scratch_bytes(baked_vertex_count(case_mesh(c)), baked_triangle_count(case_mesh(c)), clip_reserve,
-                       band_count(bench::frame_height, c.band_height));
+  uint32_t vertices = 0, triangles = 0;
+  for (size_t i = 0; i < mesh_count(c); ++i) {
+    vertices += baked_vertex_count(case_mesh(c, i).data);
+    triangles += baked_triangle_count(case_mesh(c, i).data);
+  }
+  return scratch_bytes(vertices, triangles, clip_reserve, band_count(bench::frame_height, c.band_height));
 }
 
 alignas(4) uint8_t color[max_over_cases(color_size)];
 uint16_t depth[max_over_cases(depth_size)];
 alignas(8) uint8_t scratch[max_over_cases(scratch_size)];
+DrawRecord draws[max_meshes];
 Renderer renderer;
+OverlayItem text_item;
+Overlay overlay{&text_item, 1};  // the scene case's text line; empty otherwise
 
 bool fail(const char* what) {
   char line[160];
@@ -89,6 +114,8 @@ Status init(const bench::Case& c) {
   config.scratch = scratch;
   config.scratch_bytes = c.streamed_scratch ? c.streamed_scratch : sizeof scratch;
   config.geometry = c.streamed_scratch ? Geometry::streamed : Geometry::stored;
+  config.draws = draws;
+  config.max_draws = int32_t(mesh_count(c));
   return renderer.init(config);
 }
 
@@ -101,15 +128,29 @@ void report(const bench::Case& c, const FrameStats& t, uint32_t frames, uint32_t
   semihosting::write0(line);
 }
 
+// Frame f's draws, as fixel-bench's draw_geometry().
+void draw_frame(const bench::Case& c, const MeshView* meshes, const Material& material, int32_t f) {
+  if (c.meshes != bench::CaseMeshes::objects) {
+    renderer.draw(meshes[0], bench::model(f), material, c.shading, Culling::back);
+    return;
+  }
+  for (size_t i = 0; i < max_meshes; ++i) {
+    const bench::SceneObject& o = bench::scene_objects[i];
+    renderer.draw(meshes[i], bench::object_model(o, f), o.material, c.shading, Culling::back);
+  }
+}
+
 }  // namespace
 
 bool run() {
   const bench::Case* c = nullptr;
   uint32_t frames = 0;  // set by parse_command_line when it succeeds
   if (!parse_command_line(&c, &frames)) return false;
-  MeshView mesh;
-  if (const MeshError e = validate_mesh(case_mesh(*c), case_mesh_size(*c), &mesh); e != MeshError::ok)
-    return fail(mesh_error_text(e));
+  MeshView meshes[max_meshes];
+  for (size_t i = 0; i < mesh_count(*c); ++i)
+    if (const MeshError e = validate_mesh(case_mesh(*c, i).data, case_mesh(*c, i).size, &meshes[i]);
+        e != MeshError::ok)
+      return fail(mesh_error_text(e));
   TextureView texture;
   Material material = bench::material;
   if (c->meshes == bench::CaseMeshes::textured) {
@@ -120,11 +161,14 @@ bool run() {
     material = bench::textured_material(&texture);
   }
   if (const Status s = init(*c); s != Status::ok) return fail(status_text(s));
+  if (c->meshes == bench::CaseMeshes::objects) overlay.text(4, 4, bench::scene_text, bench::grey(100));
+  FrameSetup setup = bench::setup;
+  setup.overlay = &overlay;
   FrameStats total{};
   uint32_t crc = ~0u;
   for (uint32_t f = 0; f < frames; ++f) {
-    renderer.begin_frame(bench::setup);
-    renderer.draw(mesh, bench::model(int32_t(f)), material, c->shading, Culling::back);
+    renderer.begin_frame(setup);
+    draw_frame(*c, meshes, material, int32_t(f));
     renderer.end_frame(f + 1 == frames ? fold_band : nullptr, &crc);
     total += renderer.stats();
   }
