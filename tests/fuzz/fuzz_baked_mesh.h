@@ -33,13 +33,10 @@ inline int baked_mesh(const uint8_t* data, size_t size) {
   const std::array<uint8_t, 3> angles = {in.u8(), in.u8(), in.u8()};
   const std::span<const uint8_t> blob = in.rest();
 
-  {  // Never accepted at an address that is not 4-byte aligned.
-    std::vector<uint32_t> words(blob.size() / 4 + 2);
-    uint8_t* odd = reinterpret_cast<uint8_t*>(words.data()) + 1;
-    if (!blob.empty()) std::memcpy(odd, blob.data(), blob.size());
+  check_refused_misaligned(blob, [](const uint8_t* bytes, size_t n) {
     MeshView ignored;
-    FIXEL_FUZZ_CHECK(validate_mesh(odd, blob.size(), &ignored) != MeshError::ok);
-  }
+    return validate_mesh(bytes, n, &ignored) == MeshError::ok;
+  });
   std::optional<platform::BakedMeshFile> file;
   try {
     file.emplace(blob.data(), blob.size(), "fuzz.fxm");

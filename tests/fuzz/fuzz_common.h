@@ -12,11 +12,13 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <span>
 #include <string>
 #include <system_error>
+#include <vector>
 
 namespace fixel::fuzz {
 
@@ -101,5 +103,15 @@ class ScratchFolder {
   }
   std::string path_;
 };
+
+// A baked blob is never accepted at an address that is not 4-byte aligned: `accepts(bytes, size)` (a validator)
+// must refuse a copy of it one byte past a word.
+template <class Accepts>
+void check_refused_misaligned(std::span<const uint8_t> blob, Accepts accepts) {
+  std::vector<uint32_t> words(blob.size() / 4 + 2);
+  uint8_t* odd = reinterpret_cast<uint8_t*>(words.data()) + 1;
+  if (!blob.empty()) std::memcpy(odd, blob.data(), blob.size());
+  FIXEL_FUZZ_CHECK(!accepts(odd, blob.size()));
+}
 
 }  // namespace fixel::fuzz
