@@ -3,8 +3,8 @@
 // bench_scene.h, shared with the Cortex-M4 bench firmware). The icosphere is the const array of
 // meshes/icosphere4_mesh.h, the textured icosphere and its texture those of meshes/icosphere4_textured.h and the
 // scene's floor, cube and torus those of meshes/quad_mesh.h, cube_mesh.h and torus_mesh.h, compiled in and drawn in
-// place as firmware would; the 20,000-triangle torus is generated and baked before timing starts. Only render_frame() is timed, and it is the function to count under callgrind
-// (tools/bench.sh). With --threads N, a BandThreads pool also draws the bands after this thread has drawn the
+// place as firmware would; the 20,000-triangle torus is generated and baked before timing starts. Only
+// render_frame() is timed, and it is the function to count under callgrind (tools/bench.sh). With --threads N, a BandThreads pool also draws the bands after this thread has drawn the
 // geometry, and in a pipeline while it draws the next frame's; --size and --band-height measure other frames than
 // the board's 320x240 (issue 12 item 4: 640x480).
 #include <CLI/CLI.hpp>
@@ -47,7 +47,7 @@ struct Bench {
   bench::CaseMeshes drawn = bench::CaseMeshes::icosphere;
   std::vector<MeshView> meshes;  // the case's mesh, or one per bench::scene_objects entry
   std::vector<DrawRecord> draws;  // one per mesh when there are several
-  const TextureView* texture = nullptr;  // the textured case's
+  Material material = bench::material;  // the one mesh's: the textured case's holds its texture
   Shading shading;
   OverlayItem text_item{};
   Overlay overlay{&text_item, 1};  // the scene case's text line; empty otherwise
@@ -58,15 +58,7 @@ void draw_geometry(Bench& b, int frame) {
   FrameSetup setup = bench::setup;
   setup.overlay = &b.overlay;
   b.renderer.begin_frame(setup);
-  if (b.drawn != bench::CaseMeshes::objects) {
-    const Material material = b.texture ? bench::textured_material(b.texture) : bench::material;
-    b.renderer.draw(b.meshes[0], bench::model(frame), material, b.shading, Culling::back);
-    return;
-  }
-  for (size_t i = 0; i < b.meshes.size(); ++i) {
-    const bench::SceneObject& o = bench::scene_objects[i];
-    b.renderer.draw(b.meshes[i], bench::object_model(o, frame), o.material, b.shading, Culling::back);
-  }
+  bench::draw_case(b.renderer, b.drawn, b.shading, b.meshes.data(), b.material, frame);
 }
 
 // One frame, start to finish: what the instruction count per frame measures. With a pool, its threads draw the
@@ -250,7 +242,7 @@ void run(const bench::Case& c, const Options& o) {
   if (c.meshes == bench::CaseMeshes::textured) {
     if (validate_texture(icosphere4_textured_texture, icosphere4_textured_texture_size, &texture) != TextureError::ok)
       throw std::runtime_error("texture: invalid");
-    b.texture = &texture;
+    b.material = bench::textured_material(&texture);
   }
   Buffers buffers;
   init_bench(b, buffers, c, o);
@@ -260,7 +252,7 @@ void run(const bench::Case& c, const Options& o) {
   Buffers pair_buffers[2];
   for (int k = 0; k < 2 && pool; ++k) {
     pair[k].meshes = b.meshes;
-    pair[k].texture = b.texture;
+    pair[k].material = b.material;
     init_bench(pair[k], pair_buffers[k], c, o);
   }
   if (pool) {

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: MIT
 # Regenerates meshes/: every standard procedural mesh (fixel-sim generate --list) as an OBJ file and baked .fxm, the
-# headers of the meshes the benchmark compiles in (icosphere-4, and the scene case's quad, cube and torus), every standard texture as a PNG file and baked .fxt, the header of
-# the benchmark's textured icosphere and its test card, and the table in meshes/README.md.
+# headers of the meshes the benchmark compiles in (icosphere-4, and the scene case's quad, cube and torus), every
+# standard texture as a PNG file and baked .fxt, the header of the benchmark's textured icosphere and its test card,
+# and the table in meshes/README.md.
 # Usage: tools/make-meshes.sh   (uses build/bin/fixel-sim; set FIXEL_SIM to use another build)
 set -euo pipefail
 

@@ -7,7 +7,9 @@
 // one directional light toward (1, 1, 1) in eye space with ambient 0.15 and diffuse 0.85, material (1, 0.75, 0.45),
 // turning 2° more about +Y each frame. The other cases change one thing each.
 #pragma once
+#include <cstddef>
 #include <cstdint>
+#include <iterator>
 
 #include <fixel/renderer.h>
 
@@ -119,6 +121,20 @@ inline constexpr char scene_text[] = "Fixel bench: 4 objects, 1 light";
 
 constexpr Affine object_model(const SceneObject& o, int32_t frame) {
   return translate(o.position) * rotate_y(degrees(o.turns_per_frame * frame)) * scale({o.scale, o.scale, o.scale});
+}
+
+// Frame `frame`'s draws, as fixel-bench and the bench firmware both make them: a case's one mesh in `mesh_material`,
+// or the scene's objects in order (meshes[i] for scene_objects[i]).
+inline void draw_case(Renderer& r, CaseMeshes drawn, Shading shading, const MeshView* meshes,
+                      const Material& mesh_material, int32_t frame) {
+  if (drawn != CaseMeshes::objects) {
+    r.draw(meshes[0], model(frame), mesh_material, shading, Culling::back);
+    return;
+  }
+  for (size_t i = 0; i < std::size(scene_objects); ++i) {
+    const SceneObject& o = scene_objects[i];
+    r.draw(meshes[i], object_model(o, frame), o.material, shading, Culling::back);
+  }
 }
 
 // The statistics per frame of `frames` frames, as fixel-bench and the bench firmware print them (tools/bench.sh

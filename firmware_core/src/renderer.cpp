@@ -811,13 +811,12 @@ Status Renderer::draw(const MeshView& mesh, const Affine& model, const Material&
   const mat4 mv_q16 = to_mat4(mv);  // for the tests that carry their own margins: spheres, cones, normals
   const EyeSphere bound = mesh_sphere(mv_q16, h);
   const SphereSide side = mesh_side(projection_, bound);
-  if (side == SphereSide::outside) {  // needs no record
-    stats_.triangles_submitted += h.triangle_count;
+  if (side != SphereSide::outside && draw_count_ == max_draws_) return Status::too_many_draws;  // outside: no record
+  stats_.triangles_submitted += h.triangle_count;
+  if (side == SphereSide::outside) {
     stats_.rejected_frustum += h.triangle_count;
     return Status::ok;
   }
-  if (draw_count_ == max_draws_) return Status::too_many_draws;
-  stats_.triangles_submitted += h.triangle_count;
   const bool streamed = config_.geometry == Geometry::streamed;
   if (!streamed && free_bytes() < size_t{h.vertex_count} * sizeof(FrameVertex)) return Status::scratch_full;
 

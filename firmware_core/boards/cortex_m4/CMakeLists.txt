@@ -83,7 +83,8 @@ target_link_options(alloc_probe PRIVATE -specs=nosys.specs -Wl,--defsym=end=__bs
 
 # bench.elf (bench_main.cpp): the benchmark's scenes for tools/bench.sh, which builds it by name (`--target bench`;
 # not part of the default build), with meshes/icosphere4_mesh.h, icosphere4_textured.h, quad_mesh.h, cube_mesh.h
-# and torus_mesh.h (365 KB of flash) compiled in. RGB565 and XRGB8888 are compiled in, the formats of the cases it draws.
+# and torus_mesh.h (365 KB of flash) compiled in. RGB565 and XRGB8888 are compiled in, the formats of the cases it
+# draws.
 fixel_core_library(fixel_core_bench 0x21 EXCLUDE_FROM_ALL)
 board_executable(bench bench_main.cpp)
 set_target_properties(bench PROPERTIES EXCLUDE_FROM_ALL ON)

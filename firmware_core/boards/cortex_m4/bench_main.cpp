@@ -128,18 +128,6 @@ void report(const bench::Case& c, const FrameStats& t, uint32_t frames, uint32_t
   semihosting::write0(line);
 }
 
-// Frame f's draws, as fixel-bench's draw_geometry().
-void draw_frame(const bench::Case& c, const MeshView* meshes, const Material& material, int32_t f) {
-  if (c.meshes != bench::CaseMeshes::objects) {
-    renderer.draw(meshes[0], bench::model(f), material, c.shading, Culling::back);
-    return;
-  }
-  for (size_t i = 0; i < max_meshes; ++i) {
-    const bench::SceneObject& o = bench::scene_objects[i];
-    renderer.draw(meshes[i], bench::object_model(o, f), o.material, c.shading, Culling::back);
-  }
-}
-
 }  // namespace
 
 bool run() {
@@ -147,10 +135,11 @@ bool run() {
   uint32_t frames = 0;  // set by parse_command_line when it succeeds
   if (!parse_command_line(&c, &frames)) return false;
   MeshView meshes[max_meshes];
-  for (size_t i = 0; i < mesh_count(*c); ++i)
-    if (const MeshError e = validate_mesh(case_mesh(*c, i).data, case_mesh(*c, i).size, &meshes[i]);
-        e != MeshError::ok)
+  for (size_t i = 0; i < mesh_count(*c); ++i) {
+    const BakedMesh baked = case_mesh(*c, i);
+    if (const MeshError e = validate_mesh(baked.data, baked.size, &meshes[i]); e != MeshError::ok)
       return fail(mesh_error_text(e));
+  }
   TextureView texture;
   Material material = bench::material;
   if (c->meshes == bench::CaseMeshes::textured) {
@@ -168,7 +157,7 @@ bool run() {
   uint32_t crc = ~0u;
   for (uint32_t f = 0; f < frames; ++f) {
     renderer.begin_frame(setup);
-    draw_frame(*c, meshes, material, int32_t(f));
+    bench::draw_case(renderer, c->meshes, c->shading, meshes, material, int32_t(f));
     renderer.end_frame(f + 1 == frames ? fold_band : nullptr, &crc);
     total += renderer.stats();
   }
