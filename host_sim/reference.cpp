@@ -423,6 +423,35 @@ int segment_level(const Sampler& sampler, const FanTriangle& fan, const CoveredP
   return sampler.level(at, next > start ? (to.st - at.st) / double(next - start) : dvec2(0));
 }
 
+// The level of a triangle the rasterizer draws affine (raster.cpp's affine_texels(), its rule in doubles), or −1
+// when it draws it in segments: affine when its texel coordinates' perspective bend, at most U/2 · (s_max − s_min) /
+// s_min (U their range across the vertices, s = 1/w), is within texture_affine_error of a texel of the level its
+// coordinates' screen gradients choose, by a segment's rule; never when a range reaches 16,384 texels or, clamped, a
+// vertex lies that far out.
+int affine_level(const Sampler& sampler, const FanTriangle& fan) {
+  const dvec2 size(1 << sampler.texture->width_bits(0), 1 << sampler.texture->height_bits(0));
+  constexpr double limit = 16384;
+  dvec2 low(std::numeric_limits<double>::infinity()), high = -low, d_dx(0), d_dy(0);
+  double s_min = std::numeric_limits<double>::infinity(), s_max = 0;
+  for (size_t i = 0; i < 3; ++i) {
+    const dvec2 texels = fan.v[i]->st * size;
+    if (sampler.how.wrap == TextureWrap::clamp && (std::abs(texels.x) >= limit || std::abs(texels.y) >= limit))
+      return -1;
+    low = glm::min(low, texels);
+    high = glm::max(high, texels);
+    d_dx += fan.gradient[i].x * texels;
+    d_dy += fan.gradient[i].y * texels;
+    const double s = 1 / fan.v[i]->clip.w;
+    s_min = std::min(s_min, s);
+    s_max = std::max(s_max, s);
+  }
+  const dvec2 range = high - low;
+  if (!(range.x < limit && range.y < limit)) return -1;
+  const int level = sampler.level(TexturePoint{dvec2(0), dvec2(0), d_dy / size}, d_dx / size);
+  const double bend = std::max(range.x, range.y) / 2 * (s_max - s_min) / s_min;
+  return bend <= std::ldexp(texture_affine_error / 65536.0, level) ? level : -1;
+}
+
 // How an object's pixels get their colour (docs/pipeline.md "Shading" and "Texturing").
 struct Painter {
   platform::Shading shading;
@@ -520,6 +549,7 @@ void draw_object(const platform::Scene& scene, const platform::SceneObject& obje
       fan.gradient = barycentric_gradients({screen[0], screen[k], screen[k + 1]});
       const std::vector<CoveredPixel> covered =
           reference_covered_pixels({screen[0], screen[k], screen[k + 1]}, width, height);
+      const int triangle_level = painter.sampler.texture ? affine_level(painter.sampler, fan) : -1;
       size_t row = 0, row_end = 0;  // the covered pixels of the current row (in order, contiguous in x)
       for (size_t q = 0; q < covered.size(); ++q) {
         const CoveredPixel& pixel = covered[q];
@@ -534,9 +564,10 @@ void draw_object(const platform::Scene& scene, const platform::SceneObject& obje
         if (!(w <= camera.far)) continue;  // beyond far: not drawn
         const size_t index = static_cast<size_t>(pixel.y) * static_cast<size_t>(width) + static_cast<size_t>(pixel.x);
         if (!(w < frame.w[index])) continue;  // depth test LESS: on a tie the triangle drawn first stays
-        const int level = painter.sampler.texture
-                              ? segment_level(painter.sampler, fan, covered[row], covered[row_end - 1].x + 1, pixel.x)
-                              : 0;
+        const int level =
+            triangle_level >= 0 || !painter.sampler.texture
+                ? std::max(triangle_level, 0)
+                : segment_level(painter.sampler, fan, covered[row], covered[row_end - 1].x + 1, pixel.x);
         canvas.colour[index] = painter.colour(fan, pixel, inverse_w, level);
         frame.w[index] = w;
         frame.covered[index] = 1;

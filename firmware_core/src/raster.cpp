@@ -197,6 +197,8 @@ struct TriangleCounts {
   uint32_t tested = 0, rejected = 0;
 };
 
+struct LevelAddress;
+
 // What a span loop reads besides its start values. The depth parameters stay behind a pointer (their table is
 // 160 bytes): the loops read s_far and the table through it, one memory operand each, with no copy per triangle.
 struct SpanConstants {
@@ -204,7 +206,8 @@ struct SpanConstants {
   const int32_t* flat;
   const ShadeContext* shade;
   const TextureSampler* texture;
-  const int32_t* row_gradient;  // textured spans: each value's change per row, in whole units (walk_rows)
+  const int32_t* row_gradient;  // perspective textured spans: each value's change per row, in whole units (walk_rows)
+  const LevelAddress* level;    // affine textured spans: the triangle's mipmap level
 };
 
 // The span loops. Each interpolates exactly what its mode needs (TinyGL's one-loop-per-attribute-set), with the
@@ -219,6 +222,7 @@ struct ColorSpan {
   static constexpr int attribute_count = Interpolated ? 3 : 0;
   static constexpr bool phong_layout = false;
   static constexpr bool row_gradients = false;
+  static constexpr bool affine_texels = false;
   static constexpr uint32_t start_bias(int i) { return i == 0 ? 0 : Rounding<Dither>::at_start; }
   FIXEL_INLINE static void fill(uint8_t* crow, uint16_t* zrow, int32_t x0, int32_t x1, int32_t row,
                                 const uint32_t* start, const uint32_t* step, const SpanConstants& k,
@@ -281,6 +285,7 @@ struct PhongSpan {
   static constexpr int attribute_count = Colors ? 8 : 5;
   static constexpr bool phong_layout = true;
   static constexpr bool row_gradients = false;
+  static constexpr bool affine_texels = false;
   static constexpr uint32_t start_bias(int) { return 0; }
   FIXEL_INLINE static void fill(uint8_t* crow, uint16_t* zrow, int32_t x0, int32_t x1, int32_t row,
                                 const uint32_t* start, const uint32_t* step, const SpanConstants& k,
@@ -369,9 +374,12 @@ struct SamplePoint {
 // Scaled units to Q16.16 texels of a side of 2^bits: times 2^(bits − uv_shift). Repeat keeps the result modulo
 // 2^32 (2^16 texels, which every side divides, so the texel it names is exact); clamp saturates it just inside
 // ±2^30 texel units, beyond any texture's edge, so that the difference of two fits int32.
-FIXEL_INLINE int32_t to_texels(int32_t scaled, int side_bits, const TextureSampler& t) {
+FIXEL_INLINE int64_t unwrapped_texels(int32_t scaled, int side_bits, const TextureSampler& t) {
   const int up = side_bits - t.uv_shift;
-  const int64_t v = up >= 0 ? int64_t{scaled} * (int64_t{1} << up) : int64_t{scaled} >> -up;
+  return up >= 0 ? int64_t{scaled} * (int64_t{1} << up) : int64_t{scaled} >> -up;  // below 2^41
+}
+FIXEL_INLINE int32_t to_texels(int32_t scaled, int side_bits, const TextureSampler& t) {
+  const int64_t v = unwrapped_texels(scaled, side_bits, t);
   if (t.clamp) {
     constexpr int64_t edge = (int64_t{1} << 30) - 1;
     return int32_t(v > edge ? edge : v < -edge ? -edge : v);
@@ -458,15 +466,18 @@ FIXEL_INLINE uint64_t spread_565(const uint8_t* p) {
 }
 #endif
 
-// The texel value at a point, channels with 16 fraction bits (below 2^24).
+// Where sample() takes a point: in Q16.16 texels of its level, less half a texel for bilinear, whose four texels are
+// then those from the point's whole part on.
+template <Texel Filter>
+constexpr uint32_t sample_origin = Filter == Texel::bilinear ? 32768u : 0u;
+
+// The texel value at a point (x, y) from sample_origin, channels with 16 fraction bits (below 2^24).
 template <Texel Filter, bool Clamp>
-FIXEL_INLINE TexelValue sample(const LevelAddress& a, bool rgb565, int32_t u, int32_t v) {
+FIXEL_INLINE TexelValue sample(const LevelAddress& a, bool rgb565, int32_t x, int32_t y) {
   if constexpr (Filter == Texel::nearest) {
-    const TexelValue t = fetch(a, rgb565, address<Clamp>(u >> (16 + a.level), a.u_max),
-                               address<Clamp>(v >> (16 + a.level), a.v_max));
+    const TexelValue t = fetch(a, rgb565, address<Clamp>(x >> 16, a.u_max), address<Clamp>(y >> 16, a.v_max));
     return {t.r << 16, t.g << 16, t.b << 16};
-  } else {  // from the texel centres: half a texel back, then the four around the point, weights summing to 2^16
-    const auto x = int32_t(uint32_t(u >> a.level) - 32768u), y = int32_t(uint32_t(v >> a.level) - 32768u);
+  } else {  // the four texels around the point, weights summing to 2^16
     const uint32_t fx = uint32_t(x >> 8) & 255, fy = uint32_t(y >> 8) & 255;
     const int32_t i0 = address<Clamp>(x >> 16, a.u_max), i1 = address<Clamp>((x >> 16) + 1, a.u_max);
     const int32_t j0 = address<Clamp>(y >> 16, a.v_max), j1 = address<Clamp>((y >> 16) + 1, a.v_max);
@@ -502,14 +513,18 @@ FIXEL_INLINE uint32_t modulate(uint32_t level, uint32_t fraction) {
 
 // One span loop per shading mode and filter, as the untextured ones: flat holds the triangle's colour, Gouraud steps
 // its colour, Phong lights each pixel with the texel as its tint; each multiplies by the texel. Values after s: the
-// colours (Gouraud: 3; Phong: N·s and p/w, 5), then u·near/w and v·near/w.
-template <PixelFormat F, bool Dither, Shading Mode, Texel Filter>
+// colours (Gouraud: 3; Phong: N·s and p/w, 5), then the texture coordinates: u·near/w and v·near/w in perspective,
+// or, affine, the texel coordinates themselves in the triangle's level from sample_origin (affine_texels()).
+template <PixelFormat F, bool Dither, Shading Mode, Texel Filter, bool Affine>
 struct TexturedSpan {
   static constexpr int color_count = Mode == Shading::gouraud ? 3 : Mode == Shading::phong ? 5 : 0;
   static constexpr int attribute_count = color_count + 2;
   static constexpr bool phong_layout = Mode == Shading::phong;
-  static constexpr bool row_gradients = true;
+  static constexpr bool row_gradients = !Affine;
+  static constexpr bool affine_texels = Affine;
+  static constexpr Texel filter = Filter;
   static constexpr uint32_t start_bias(int) { return 0; }
+  using AffineForm = TexturedSpan<F, Dither, Mode, Filter, true>;
 
   FIXEL_INLINE static void fill(uint8_t* crow, uint16_t* zrow, int32_t x0, int32_t x1, int32_t row,
                                 const uint32_t* start, const uint32_t* step, const SpanConstants& k,
@@ -520,61 +535,103 @@ struct TexturedSpan {
       fill_wrapped<false>(crow, zrow, x0, x1, row, start, step, k, counts);
   }
 
+  // The span state both forms step per pixel: s, the colours, and the texel coordinates.
+  struct Values {
+    uint32_t s, a[color_count + 1], u, v;
+  };
+  FIXEL_INLINE static Values values(const uint32_t* v) {
+    Values out{v[0], {}, v[1 + color_count], v[2 + color_count]};
+    FIXEL_UNROLL
+    for (int i = 0; i < color_count; ++i) out.a[i] = v[1 + i];
+    return out;
+  }
+
   template <bool Clamp>
   FIXEL_INLINE static void fill_wrapped(uint8_t* crow, uint16_t* zrow, int32_t x0, int32_t x1, int32_t row,
                                         const uint32_t* start, const uint32_t* step, const SpanConstants& k,
                                         TriangleCounts& counts) {
-    const TextureSampler& tex = *k.texture;
-    const DepthParams& depth = *k.depth;
-    const bool rgb565 = tex.view->format() == TexelFormat::rgb565;
-    uint32_t s = start[0], a[color_count + 1], da[color_count + 1];
-    const uint32_t ds = step[0];
-    FIXEL_UNROLL
-    for (int i = 0; i < color_count; ++i) {
-      a[i] = start[1 + i];
-      da[i] = step[1 + i];
-    }
-    uint32_t ua = start[1 + color_count], va = start[2 + color_count];
-    const uint32_t dua = step[1 + color_count], dva = step[2 + color_count];
     counts.tested += uint32_t(x1 - x0);
-    SamplePoint at = sample_point(tex, s, ua, va);
+    Values at = values(start);
+    const Values d = values(step);
+    if constexpr (Affine) {
+      const LevelAddress level = *k.level;  // a copy: the colour stores may alias what a pointer reaches
+      const bool rgb565 = level_is_rgb565(k);
+      for (int32_t x = x0; x < x1; ++x) pixel<Clamp, 0>(crow, zrow, x, row, at, d, level, rgb565, k, counts);
+    } else {
+      fill_segments<Clamp>(crow, zrow, x0, x1, row, at, d, k, counts);
+    }
+  }
+  FIXEL_INLINE static bool level_is_rgb565(const SpanConstants& k) {
+    return k.texture->view->format() == TexelFormat::rgb565;
+  }
+
+  // Perspective: the texel coordinates at sample points (level 0), stepped linearly between them, each segment's
+  // level from its first point and chord.
+  template <bool Clamp>
+  FIXEL_INLINE static void fill_segments(uint8_t* crow, uint16_t* zrow, int32_t x0, int32_t x1, int32_t row,
+                                         Values at, Values d, const SpanConstants& k, TriangleCounts& counts) {
+    const TextureSampler& tex = *k.texture;
+    const bool rgb565 = level_is_rgb565(k);
+    uint32_t ua = at.u, va = at.v;
+    SamplePoint point = sample_point(tex, at.s, ua, va);
     for (int32_t x = x0; x < x1;) {
       // The next point: segment_pixels on, or the span's last pixel, which then ends this segment.
       const bool last = x1 - 1 - x <= segment_pixels;
-      const int32_t d = last ? x1 - 1 - x : segment_pixels;
-      ua += uint32_t(d) * dua;
-      va += uint32_t(d) * dva;
-      const SamplePoint next = d > 0 ? sample_point(tex, s + uint32_t(d) * ds, ua, va) : at;
+      const int32_t n = last ? x1 - 1 - x : segment_pixels;
+      ua += uint32_t(n) * d.u;
+      va += uint32_t(n) * d.v;
+      const SamplePoint next = n > 0 ? sample_point(tex, at.s + uint32_t(n) * d.s, ua, va) : point;
       // Differences and steps modulo 2^32 (unsigned, so that wrapping is defined): repeat keeps the coordinates so
       // (to_texels); clamped ones, within ±2^30, never wrap.
-      const int32_t du = step_over(int32_t(uint32_t(next.u) - uint32_t(at.u)), d);
-      const int32_t dv = step_over(int32_t(uint32_t(next.v) - uint32_t(at.v)), d);
-      const int level = tex.level_count > 1 ? segment_level(tex, at, du, dv, k.row_gradient) : 0;
+      Values segment = d;
+      segment.u = uint32_t(step_over(int32_t(uint32_t(next.u) - uint32_t(point.u)), n));
+      segment.v = uint32_t(step_over(int32_t(uint32_t(next.v) - uint32_t(point.v)), n));
+      const int level = tex.level_count > 1 ? segment_level(tex, point, int32_t(segment.u), int32_t(segment.v),
+                                                            k.row_gradient)
+                                            : 0;
       const LevelAddress address_of = level_address(tex, level);
-      uint32_t u = uint32_t(at.u), v = uint32_t(at.v);
-      for (const int32_t end = last ? x1 : x + d; x < end; ++x, s += ds, u += uint32_t(du), v += uint32_t(dv)) {
-        if (s >= depth.s_far) {
-          const uint32_t code = depth_code(depth, s);
-          if (code < zrow[x]) {
-            zrow[x] = static_cast<uint16_t>(code);
-            put(crow, x, row, a, k, sample<Filter, Clamp>(address_of, rgb565, int32_t(u), int32_t(v)), s);
-          } else {
-            ++counts.rejected;
-          }
-        } else {
-          ++counts.rejected;
-        }
-        FIXEL_UNROLL
-        for (int i = 0; i < color_count; ++i) a[i] += da[i];
-      }
-      at = next;
+      at.u = uint32_t(point.u);
+      at.v = uint32_t(point.v);
+      for (const int32_t end = last ? x1 : x + n; x < end; ++x)
+        pixel<Clamp, 1>(crow, zrow, x, row, at, segment, address_of, rgb565, k, counts);
+      point = next;
     }
   }
 
-  // (next − at) / d per pixel, from a reciprocal of d in Q.24 (exact for powers of two, within 2^-25 of a step
+  // (next − at) / n per pixel, from a reciprocal of n in Q.24 (exact for powers of two, within 2^-25 of a step
   // otherwise); the difference modulo 2^32, as repeat keeps the coordinates.
-  FIXEL_INLINE static int32_t step_over(int32_t difference, int32_t d) {
-    return int32_t((int64_t{difference} * segment_inverses.q24[d]) >> 24);
+  FIXEL_INLINE static int32_t step_over(int32_t difference, int32_t n) {
+    return int32_t((int64_t{difference} * segment_inverses.q24[n]) >> 24);
+  }
+
+  // One pixel: the depth test, the texel and the colour, then every value a step on. In perspective the texel
+  // coordinates are level 0's, taken to the segment's level here (Level0 = 1).
+  template <bool Clamp, int Level0>
+  FIXEL_INLINE static void pixel(uint8_t* crow, uint16_t* zrow, int32_t x, int32_t row, Values& at, const Values& d,
+                                 const LevelAddress& level, bool rgb565, const SpanConstants& k,
+                                 TriangleCounts& counts) {
+    const DepthParams& depth = *k.depth;
+    if (at.s >= depth.s_far) {
+      const uint32_t code = depth_code(depth, at.s);
+      if (code < zrow[x]) {
+        zrow[x] = static_cast<uint16_t>(code);
+        int32_t tu = int32_t(at.u), tv = int32_t(at.v);
+        if constexpr (Level0 != 0) {
+          tu = int32_t(uint32_t(tu >> level.level) - sample_origin<Filter>);
+          tv = int32_t(uint32_t(tv >> level.level) - sample_origin<Filter>);
+        }
+        put(crow, x, row, at.a, k, sample<Filter, Clamp>(level, rgb565, tu, tv), at.s);
+      } else {
+        ++counts.rejected;
+      }
+    } else {
+      ++counts.rejected;
+    }
+    at.s += d.s;
+    at.u += d.u;
+    at.v += d.v;
+    FIXEL_UNROLL
+    for (int i = 0; i < color_count; ++i) at.a[i] += d.a[i];
   }
 
   FIXEL_INLINE static void put(uint8_t* crow, int32_t x, int32_t row, const uint32_t* a, const SpanConstants& k,
@@ -596,11 +653,24 @@ struct TexturedSpan {
   }
 };
 
-// Value i of a vertex for the span loop: s, then the attributes the span interpolates. Phong's p/w sit in the
-// vertex's clip x and y, its colours after its N·s (raster.h's FrameVertex).
+// A triangle sorted by y (a on top), with what both forms of its planes and the row walk need.
+struct SortedTriangle {
+  const FrameVertex *va, *vb, *vc;
+  ScreenPos a, b, c;
+  int64_t area2;
+  narrow_int e1x, e1y, e2x, e2y;  // b − a and c − a: below 2^22 within the guard band
+  const int64_t (*texels)[2];     // affine textured spans: each vertex's texel coordinates (affine_texels())
+};
+
+// Value i of vertex k (0, 1, 2: a, b, c) for the span loop: s, then the attributes the span interpolates. Phong's
+// p/w sit in the vertex's clip x and y, its colours after its N·s (raster.h's FrameVertex); an affine textured span's
+// texel coordinates are the triangle's.
 template <class Span>
-FIXEL_INLINE int64_t vertex_value(const FrameVertex* v, int i) {
+FIXEL_INLINE int64_t vertex_value(const SortedTriangle& t, int k, int i) {
+  const FrameVertex* v = k == 0 ? t.va : k == 1 ? t.vb : t.vc;
   if (i == 0) return v->screen.s;
+  if constexpr (Span::affine_texels)
+    if (i > Span::color_count) return t.texels[k][i - 1 - Span::color_count];
   if constexpr (Span::phong_layout) {
     if (i == 4) return v->v.clip.x.raw;
     if (i == 5) return v->v.clip.y.raw;
@@ -609,19 +679,11 @@ FIXEL_INLINE int64_t vertex_value(const FrameVertex* v, int i) {
   return v->v.attr[i - 1];
 }
 
-// A triangle sorted by y (a on top), with what both forms of its planes and the row walk need.
-struct SortedTriangle {
-  const FrameVertex *va, *vb, *vc;
-  ScreenPos a, b, c;
-  int64_t area2;
-  narrow_int e1x, e1y, e2x, e2y;  // b − a and c − a: below 2^22 within the guard band
-};
-
 // The constant an attribute takes when its gradient is beyond range (either form of the planes): the mean of its
 // vertex values.
 template <class Span>
 FIXEL_INLINE int64_t vertex_mean(const SortedTriangle& t, int i) {
-  return (vertex_value<Span>(t.va, i) + vertex_value<Span>(t.vb, i) + vertex_value<Span>(t.vc, i)) / 3;
+  return (vertex_value<Span>(t, 0, i) + vertex_value<Span>(t, 1, i) + vertex_value<Span>(t, 2, i)) / 3;
 }
 
 // The attribute planes in today's exact form, for any triangle in the guard band: gradients per pixel with 8 extra
@@ -652,9 +714,9 @@ FIXEL_INLINE void WidePlanes<Span>::set_up(const SortedTriangle& t, int32_t row_
     int64_t db[n], dc[n];
     FIXEL_UNROLL
     for (int i = 0; i < n; ++i) {
-      value_a[i] = vertex_value<Span>(t.va, i);
-      db[i] = vertex_value<Span>(t.vb, i) - value_a[i];
-      dc[i] = vertex_value<Span>(t.vc, i) - value_a[i];
+      value_a[i] = vertex_value<Span>(t, 0, i);
+      db[i] = vertex_value<Span>(t, 1, i) - value_a[i];
+      dc[i] = vertex_value<Span>(t, 2, i) - value_a[i];
     }
     const InverseArea inverse = inverse_area(t.area2);
     if (inverse.inverse != 0) {
@@ -737,8 +799,8 @@ FIXEL_INLINE bool SmallPlanes<Span>::fits(const SortedTriangle& t) {
   if (!small(t.e1x) || !small(t.e2x) || !small(t.e2y) || !small(narrow_int{t.c.x} - t.b.x)) return false;
   if constexpr (Span::phong_layout)  // Phong: p/w (attributes 4 and 5 here) may differ by 2^32
     for (int i = 4; i <= 5; ++i) {
-      const int64_t va = vertex_value<Span>(t.va, i), vb = vertex_value<Span>(t.vb, i);
-      const int64_t vc = vertex_value<Span>(t.vc, i);
+      const int64_t va = vertex_value<Span>(t, 0, i), vb = vertex_value<Span>(t, 1, i);
+      const int64_t vc = vertex_value<Span>(t, 2, i);
       const int64_t low = va < vb ? (va < vc ? va : vc) : (vb < vc ? vb : vc);
       const int64_t high = va > vb ? (va > vc ? va : vc) : (vb > vc ? vb : vc);
       if (high - low > int64_t{int32_max}) return false;
@@ -783,9 +845,9 @@ FIXEL_INLINE void SmallPlanes<Span>::set_up(const SortedTriangle& t, int32_t row
   const narrow_int ox = 128 - narrow_int{t.a.x}, oy = narrow_int{row_begin} * 256 + 128 - t.a.y;
   FIXEL_UNROLL
   for (int i = 0; i < n; ++i) {
-    const int64_t va = vertex_value<Span>(t.va, i);  // s reaches 2^31
-    const auto db = static_cast<narrow_int>(vertex_value<Span>(t.vb, i) - va);
-    const auto dc = static_cast<narrow_int>(vertex_value<Span>(t.vc, i) - va);
+    const int64_t va = vertex_value<Span>(t, 0, i);  // s reaches 2^31
+    const auto db = static_cast<narrow_int>(vertex_value<Span>(t, 1, i) - va);
+    const auto dc = static_cast<narrow_int>(vertex_value<Span>(t, 2, i) - va);
     uint32_t gx, gy;
     int64_t at_origin;
     if (gradient32(int64_t{db} * t.e2y - int64_t{dc} * t.e1y, area, gx) &&
@@ -884,6 +946,87 @@ FIXEL_INLINE void walk_rows(const SortedTriangle& t, int32_t row_begin, int32_t 
   }
 }
 
+// Affine texturing. Inside a triangle the texel coordinate is u = Σ bᵢ sᵢ uᵢ / Σ bᵢ sᵢ (b the screen barycentrics, s
+// = near/w, linear on the screen); the affine Σ bᵢ uᵢ differs from it by Σ bᵢ (uᵢ − ū)(sᵢ − s) / s for any ū, so by
+// at most U/2 · (s_max − s_min) / s_min, U the vertices' range of u. Where that is within texture_affine_error of a
+// texel of the triangle's level for both coordinates, the triangle is drawn affine: each vertex's texel coordinates
+// (one reciprocal of s each, as a sample point's) become two more planes, and the level is chosen once, by a
+// segment's rule, from those planes' gradients. Most triangles of a mesh seen whole pass (the textured benchmark's
+// icosphere: about 1,400 of its 1,700); a floor to the horizon or a close-up does not, and keeps its segments.
+struct AffineTexture {
+  int64_t texels[3][2];  // Q16.16 texels of the level from sample_origin; repeat: modulo 2^32
+  LevelAddress level;
+};
+
+// ρ·√2 ≥ 2^(16 + L) for ρ = 256·X / area (Q16.16 texels a pixel, X the largest gradient numerator, below 2^54):
+// the largest such L, at least 0 and at most the last level.
+FIXEL_INLINE int affine_level(uint64_t x, uint64_t area, int level_count) {
+  const uint64_t y = (x >> 15) * 46341u + (((x & 32767u) * 46341u) >> 15);  // x·√2, below 2^54
+  int level = (64 - std::countl_zero(y)) - (64 - std::countl_zero(area)) - 8;
+  if (level > 0 && (y >> (8 + level)) < area) --level;
+  return level < 0 ? 0 : level >= level_count ? level_count - 1 : level;
+}
+
+template <class Span>
+FIXEL_INLINE bool affine_texels(const SortedTriangle& t, const TextureSampler& tex, AffineTexture& out) {
+  constexpr int n = 1 + Span::attribute_count;
+  constexpr int64_t limit = int64_t{1} << 30;  // 16,384 texels: differences fit int32, clamp stays unsaturated
+  int64_t u[3], v[3];
+  uint32_t s_min = ~0u, s_max = 0;
+  for (int k = 0; k < 3; ++k) {
+    const auto s = uint32_t(vertex_value<Span>(t, k, 0));
+    const SpanReciprocal r = reciprocal_of_s(s);
+    u[k] = unwrapped_texels(divide_by_s(int32_t(vertex_value<Span>(t, k, n - 2)), r), tex.view->width_bits(0), tex);
+    v[k] = unwrapped_texels(divide_by_s(int32_t(vertex_value<Span>(t, k, n - 1)), r), tex.view->height_bits(0), tex);
+    s_min = s < s_min ? s : s_min;
+    s_max = s > s_max ? s : s_max;
+  }
+  auto range = [](const int64_t* c) {
+    const int64_t low = c[0] < c[1] ? (c[0] < c[2] ? c[0] : c[2]) : (c[1] < c[2] ? c[1] : c[2]);
+    const int64_t high = c[0] > c[1] ? (c[0] > c[2] ? c[0] : c[2]) : (c[1] > c[2] ? c[1] : c[2]);
+    return high - low;
+  };
+  const int64_t range_u = range(u), range_v = range(v);
+  if (range_u >= limit || range_v >= limit) return false;
+  if (tex.clamp) {
+    for (int k = 0; k < 3; ++k)
+      if (u[k] <= -limit || u[k] >= limit || v[k] <= -limit || v[k] >= limit) return false;
+  }
+  // The gradients' numerators (raster.h's plane rule: 256·num / area2 a pixel), below 2^53.
+  const auto ub = narrow_int(u[1] - u[0]), uc = narrow_int(u[2] - u[0]);
+  const auto vb = narrow_int(v[1] - v[0]), vc = narrow_int(v[2] - v[0]);
+  auto magnitude = [](int64_t g) { return g < 0 ? uint64_t(-g) : uint64_t(g); };
+  uint64_t x = magnitude(int64_t{ub} * t.e2y - int64_t{uc} * t.e1y);
+  const uint64_t gradients[3] = {magnitude(int64_t{uc} * t.e1x - int64_t{ub} * t.e2x),
+                                 magnitude(int64_t{vb} * t.e2y - int64_t{vc} * t.e1y),
+                                 magnitude(int64_t{vc} * t.e1x - int64_t{vb} * t.e2x)};
+  for (const uint64_t g : gradients) x = g > x ? g : x;
+  const int level = tex.level_count > 1 ? affine_level(x, uint64_t(t.area2 < 0 ? -t.area2 : t.area2), tex.level_count) : 0;
+  // U/2 · (s_max − s_min) / s_min ≤ texture_affine_error · 2^level, in integers (below 2^61 and 2^53).
+  const auto widest = uint32_t(range_u > range_v ? range_u : range_v);
+  if (uint64_t{widest} * (s_max - s_min) > (uint64_t{s_min} * texture_affine_error << (level + 1))) return false;
+  // Repeat: whole multiples of 2^32 (2^16 texels of level 0, which every level's side divides) dropped.
+  const int64_t base_u = tex.clamp ? 0 : u[0] - int32_t(uint32_t(uint64_t(u[0])));
+  const int64_t base_v = tex.clamp ? 0 : v[0] - int32_t(uint32_t(uint64_t(v[0])));
+  for (int k = 0; k < 3; ++k) {
+    out.texels[k][0] = ((u[k] - base_u) >> level) - int64_t{sample_origin<Span::filter>};
+    out.texels[k][1] = ((v[k] - base_v) >> level) - int64_t{sample_origin<Span::filter>};
+  }
+  out.level = level_address(tex, level);
+  return true;
+}
+
+// A triangle's rows in one band, with the planes that fit it: 32-bit for a small triangle, else exact in 64 bits.
+template <class Span>
+FIXEL_INLINE void walk_triangle(const SortedTriangle& t, int32_t row_begin, int32_t row_end,
+                                const SpanConstants& constants, const BandBuffers& band, TriangleCounts& counts,
+                                const WalkState* from, WalkState* to) {
+  if (SmallPlanes<Span>::fits(t))
+    walk_rows<Span, SmallPlanes<Span>>(t, row_begin, row_end, constants, band, counts, from, to);
+  else
+    walk_rows<Span, WidePlanes<Span>>(t, row_begin, row_end, constants, band, counts, from, to);
+}
+
 // One triangle into one band: the planes (32-bit for a small triangle, else exact in 64 bits), then the rows.
 template <class Span>
 FIXEL_SCALAR bool rasterize(const FrameVertex* const in[3], const int32_t flat[3], const RasterState& st,
@@ -899,7 +1042,7 @@ FIXEL_SCALAR bool rasterize(const FrameVertex* const in[3], const int32_t flat[3
   if (vb->screen.y < va->screen.y) swap(va, vb);
   if (vc->screen.y < va->screen.y) swap(va, vc);
   if (vc->screen.y < vb->screen.y) swap(vb, vc);
-  SortedTriangle t{va, vb, vc, va->screen, vb->screen, vc->screen, 0, 0, 0, 0, 0};
+  SortedTriangle t{va, vb, vc, va->screen, vb->screen, vc->screen, 0, 0, 0, 0, 0, nullptr};
   t.area2 = screen_area2(t.a.x, t.a.y, t.b.x, t.b.y, t.c.x, t.c.y);
   if (t.area2 == 0) return false;
 
@@ -910,16 +1053,24 @@ FIXEL_SCALAR bool rasterize(const FrameVertex* const in[3], const int32_t flat[3
   t.e1x = narrow_int{t.b.x} - t.a.x, t.e1y = narrow_int{t.b.y} - t.a.y;
   t.e2x = narrow_int{t.c.x} - t.a.x, t.e2y = narrow_int{t.c.y} - t.a.y;
 
-  const SpanConstants constants{&st.depth, flat, st.shade, &st.texture, nullptr};
+  SpanConstants constants{&st.depth, flat, st.shade, &st.texture, nullptr, nullptr};
   TriangleCounts counts;
   // One form of the walk serves both: a form of its own for a walk that is saved cost the Cortex-M4 79 KB of
-  // flash for no fewer instructions (measured), and the 64-bit cores keep no walks (raster.h).
+  // flash for no fewer instructions (measured), and the 64-bit cores keep no walks (raster.h). A textured triangle
+  // takes the same form in every band (affine_texels() depends on the triangle only), so a saved walk goes on in it.
   if (row_end >= end_row) to = nullptr;  // the triangle ends in this band
   const bool saved = walks_kept && to != nullptr;
-  if (SmallPlanes<Span>::fits(t))
-    walk_rows<Span, SmallPlanes<Span>>(t, row_begin, row_end, constants, band, counts, from, to);
-  else
-    walk_rows<Span, WidePlanes<Span>>(t, row_begin, row_end, constants, band, counts, from, to);
+  bool drawn = false;
+  if constexpr (Span::row_gradients) {  // a perspective textured span: the triangle may be drawn affine
+    AffineTexture affine;
+    if (affine_texels<Span>(t, st.texture, affine)) {
+      t.texels = affine.texels;
+      constants.level = &affine.level;
+      walk_triangle<typename Span::AffineForm>(t, row_begin, row_end, constants, band, counts, from, to);
+      drawn = true;
+    }
+  }
+  if (!drawn) walk_triangle<Span>(t, row_begin, row_end, constants, band, counts, from, to);
   counters.tested += counts.tested;
   counters.written += counts.tested - counts.rejected;
   counters.rows += uint64_t(row_end - row_begin);
@@ -929,9 +1080,9 @@ FIXEL_SCALAR bool rasterize(const FrameVertex* const in[3], const int32_t flat[3
 template <PixelFormat F, bool Dither, Texel Filter>
 TriangleRasterizer textured(Shading shading) {
   switch (shading) {
-    case Shading::flat: return &rasterize<TexturedSpan<F, Dither, Shading::flat, Filter>>;
-    case Shading::gouraud: return &rasterize<TexturedSpan<F, Dither, Shading::gouraud, Filter>>;
-    case Shading::phong: return &rasterize<TexturedSpan<F, Dither, Shading::phong, Filter>>;
+    case Shading::flat: return &rasterize<TexturedSpan<F, Dither, Shading::flat, Filter, false>>;
+    case Shading::gouraud: return &rasterize<TexturedSpan<F, Dither, Shading::gouraud, Filter, false>>;
+    case Shading::phong: return &rasterize<TexturedSpan<F, Dither, Shading::phong, Filter, false>>;
   }
   return nullptr;
 }

@@ -49,6 +49,13 @@ inline constexpr int subpixel_bits = 8;
 // texel coordinates linearly in between (raster.cpp). 8, measured on scenes/closeup.toml against exact: 16 gives
 // 35.6 dB, 8 46.5 dB, 4 57.3 dB (docs/pipeline.md, "Textures").
 inline constexpr int texture_segment_pixels = 8;
+// A textured triangle whose perspective bends its texel coordinates by at most this much, in Q16.16 texels of the
+// level it samples (1/16 texel), is drawn affine: its coordinates interpolated linearly across the screen, its
+// mipmap level chosen once (raster.cpp's affine_texels(), docs/pipeline.md "Textures"). Measured on the textured
+// benchmark and tests/precision/textured-phong-point.toml: 1/64 takes 264 of the icosphere's 1,698 triangles and
+// leaves the scene's bits, 1/16 about 1,400 (7.55 M instructions a frame on x86-64, from 8.84 M) for −0.07 dB,
+// 1/8 7.06 M for −0.52 dB.
+inline constexpr int32_t texture_affine_error = 1 << 12;
 inline constexpr int color_fraction_bits = 20;  // Gouraud colours: channel levels (0..max) in Q.20
 
 // ceil((y − 128) / 256): the first pixel row whose centre is at or below y (1/256 pixel). Binning (renderer.cpp)

@@ -85,7 +85,8 @@ TextureError validate_texture(const void* data, size_t size, TextureView* out);
 //   bilinear  the four texels whose centres surround it, weighted by the point's distance from them in 1/256 texel.
 // Addressing, for points outside 0..1: repeat takes s and t modulo 1; clamp holds them to the edge texels' centres.
 // Mipmaps (when the texture has levels and `mipmaps` is set): the level is chosen per span segment (raster.cpp) from
-// the largest of the sample point's texel steps per pixel, across and down the screen, rounded to the nearest level.
+// the largest of the sample point's texel steps per pixel, across and down the screen, rounded to the nearest level;
+// a triangle drawn affine (raster.h's texture_affine_error) chooses it once, by the same rule, from its gradients.
 enum class TextureFilter : uint8_t { nearest, bilinear };
 enum class TextureWrap : uint8_t { repeat, clamp };
 
