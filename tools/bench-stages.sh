@@ -30,9 +30,14 @@ setups=$(callgrind_annotate --tree=calling "$out" 2>/dev/null | grep -F '=> ' | 
   sed -n 's/.*(\([0-9,]*\)x).*/\1/p' | tr -d , | awk '{ s += $1 } END { print int(s / '"$frames"') }')
 
 raster=firmware_core/src/raster.cpp
-line_of() { grep -n -m1 -F "$1" "$raster" | cut -d: -f1; }
+line_of() {  # the first line holding $1; a marker gone from the source is an error, not an empty range
+  local n
+  n=$(grep -n -m1 -F "$1" "$raster" | cut -d: -f1)
+  [ -n "$n" ] || { echo "tools/bench-stages.sh: '$1' not found in $raster: update the marker" >&2; exit 1; }
+  echo "$n"
+}
 pixel_begin=$(line_of 'struct ColorSpan {')
-pixel_end=$(line_of '// Which FrameVertex attribute')
+pixel_end=$(line_of '// A triangle sorted by y')
 row_begin=$(line_of 'for (int32_t row = row_begin; row < row_end;)')
 row_end=$(awk -v from="$row_begin" 'NR > from && /^}/ { print NR; exit }' "$raster")
 # The per-row methods (EdgeWalk::next_row, each planes' span_start and next_row): "first-last" line ranges.

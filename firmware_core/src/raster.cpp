@@ -514,17 +514,18 @@ FIXEL_INLINE uint32_t modulate(uint32_t level, uint32_t fraction) {
 // One span loop per shading mode and filter, as the untextured ones: flat holds the triangle's colour, Gouraud steps
 // its colour, Phong lights each pixel with the texel as its tint; each multiplies by the texel. Values after s: the
 // colours (Gouraud: 3; Phong: N·s and p/w, 5), then the texture coordinates: u·near/w and v·near/w in perspective,
-// or, affine, the texel coordinates themselves in the triangle's level from sample_origin (affine_texels()).
-template <PixelFormat F, bool Dither, Shading Mode, Texel Filter, bool Affine>
+// or, for a triangle drawn affine (k.level set), the texel coordinates themselves in its level from sample_origin
+// (affine_texels()). One span type serves both forms, so that each textured rasterizer walks its rows in one copy
+// of the row loop: a span type per form doubled the textured code (Cortex-M4 firmware text 656,540 → 887,908 bytes).
+template <PixelFormat F, bool Dither, Shading Mode, Texel Filter>
 struct TexturedSpan {
   static constexpr int color_count = Mode == Shading::gouraud ? 3 : Mode == Shading::phong ? 5 : 0;
   static constexpr int attribute_count = color_count + 2;
   static constexpr bool phong_layout = Mode == Shading::phong;
-  static constexpr bool row_gradients = !Affine;
-  static constexpr bool affine_texels = Affine;
+  static constexpr bool row_gradients = true;
+  static constexpr bool affine_texels = true;
   static constexpr Texel filter = Filter;
   static constexpr uint32_t start_bias(int) { return 0; }
-  using AffineForm = TexturedSpan<F, Dither, Mode, Filter, true>;
 
   FIXEL_INLINE static void fill(uint8_t* crow, uint16_t* zrow, int32_t x0, int32_t x1, int32_t row,
                                 const uint32_t* start, const uint32_t* step, const SpanConstants& k,
@@ -553,7 +554,7 @@ struct TexturedSpan {
     counts.tested += uint32_t(x1 - x0);
     Values at = values(start);
     const Values d = values(step);
-    if constexpr (Affine) {
+    if (k.level != nullptr) {
       const LevelAddress level = *k.level;  // a copy: the colour stores may alias what a pointer reaches
       const bool rgb565 = level_is_rgb565(k);
       for (int32_t x = x0; x < x1; ++x) pixel<Clamp, 0>(crow, zrow, x, row, at, d, level, rgb565, k, counts);
@@ -659,18 +660,18 @@ struct SortedTriangle {
   ScreenPos a, b, c;
   int64_t area2;
   narrow_int e1x, e1y, e2x, e2y;  // b − a and c − a: below 2^22 within the guard band
-  const int64_t (*texels)[2];     // affine textured spans: each vertex's texel coordinates (affine_texels())
+  const int64_t (*texels)[2];     // a textured triangle drawn affine: each vertex's texel coordinates, else nullptr
 };
 
 // Value i of vertex k (0, 1, 2: a, b, c) for the span loop: s, then the attributes the span interpolates. Phong's
-// p/w sit in the vertex's clip x and y, its colours after its N·s (raster.h's FrameVertex); an affine textured span's
-// texel coordinates are the triangle's.
+// p/w sit in the vertex's clip x and y, its colours after its N·s (raster.h's FrameVertex); a textured triangle drawn
+// affine has its texel coordinates in place of the texture coordinates.
 template <class Span>
 FIXEL_INLINE int64_t vertex_value(const SortedTriangle& t, int k, int i) {
   const FrameVertex* v = k == 0 ? t.va : k == 1 ? t.vb : t.vc;
   if (i == 0) return v->screen.s;
   if constexpr (Span::affine_texels)
-    if (i > Span::color_count) return t.texels[k][i - 1 - Span::color_count];
+    if (t.texels != nullptr && i > Span::color_count) return t.texels[k][i - 1 - Span::color_count];
   if constexpr (Span::phong_layout) {
     if (i == 4) return v->v.clip.x.raw;
     if (i == 5) return v->v.clip.y.raw;
@@ -1016,17 +1017,6 @@ FIXEL_INLINE bool affine_texels(const SortedTriangle& t, const TextureSampler& t
   return true;
 }
 
-// A triangle's rows in one band, with the planes that fit it: 32-bit for a small triangle, else exact in 64 bits.
-template <class Span>
-FIXEL_INLINE void walk_triangle(const SortedTriangle& t, int32_t row_begin, int32_t row_end,
-                                const SpanConstants& constants, const BandBuffers& band, TriangleCounts& counts,
-                                const WalkState* from, WalkState* to) {
-  if (SmallPlanes<Span>::fits(t))
-    walk_rows<Span, SmallPlanes<Span>>(t, row_begin, row_end, constants, band, counts, from, to);
-  else
-    walk_rows<Span, WidePlanes<Span>>(t, row_begin, row_end, constants, band, counts, from, to);
-}
-
 // One triangle into one band: the planes (32-bit for a small triangle, else exact in 64 bits), then the rows.
 template <class Span>
 FIXEL_SCALAR bool rasterize(const FrameVertex* const in[3], const int32_t flat[3], const RasterState& st,
@@ -1060,17 +1050,17 @@ FIXEL_SCALAR bool rasterize(const FrameVertex* const in[3], const int32_t flat[3
   // takes the same form in every band (affine_texels() depends on the triangle only), so a saved walk goes on in it.
   if (row_end >= end_row) to = nullptr;  // the triangle ends in this band
   const bool saved = walks_kept && to != nullptr;
-  bool drawn = false;
-  if constexpr (Span::row_gradients) {  // a perspective textured span: the triangle may be drawn affine
-    AffineTexture affine;
+  [[maybe_unused]] AffineTexture affine;  // the planes and spans read it through t and constants
+  if constexpr (Span::affine_texels) {  // textured: the triangle may be drawn affine
     if (affine_texels<Span>(t, st.texture, affine)) {
       t.texels = affine.texels;
       constants.level = &affine.level;
-      walk_triangle<typename Span::AffineForm>(t, row_begin, row_end, constants, band, counts, from, to);
-      drawn = true;
     }
   }
-  if (!drawn) walk_triangle<Span>(t, row_begin, row_end, constants, band, counts, from, to);
+  if (SmallPlanes<Span>::fits(t))
+    walk_rows<Span, SmallPlanes<Span>>(t, row_begin, row_end, constants, band, counts, from, to);
+  else
+    walk_rows<Span, WidePlanes<Span>>(t, row_begin, row_end, constants, band, counts, from, to);
   counters.tested += counts.tested;
   counters.written += counts.tested - counts.rejected;
   counters.rows += uint64_t(row_end - row_begin);
@@ -1080,9 +1070,9 @@ FIXEL_SCALAR bool rasterize(const FrameVertex* const in[3], const int32_t flat[3
 template <PixelFormat F, bool Dither, Texel Filter>
 TriangleRasterizer textured(Shading shading) {
   switch (shading) {
-    case Shading::flat: return &rasterize<TexturedSpan<F, Dither, Shading::flat, Filter, false>>;
-    case Shading::gouraud: return &rasterize<TexturedSpan<F, Dither, Shading::gouraud, Filter, false>>;
-    case Shading::phong: return &rasterize<TexturedSpan<F, Dither, Shading::phong, Filter, false>>;
+    case Shading::flat: return &rasterize<TexturedSpan<F, Dither, Shading::flat, Filter>>;
+    case Shading::gouraud: return &rasterize<TexturedSpan<F, Dither, Shading::gouraud, Filter>>;
+    case Shading::phong: return &rasterize<TexturedSpan<F, Dither, Shading::phong, Filter>>;
   }
   return nullptr;
 }
