@@ -53,8 +53,8 @@ inline constexpr int texture_segment_pixels = 8;
 // level it samples (1/16 texel), is drawn affine: its coordinates interpolated linearly across the screen, its
 // mipmap level chosen once (raster.cpp's affine_texels(), docs/pipeline.md "Textures"). Measured on the textured
 // benchmark and tests/precision/textured-phong-point.toml: 1/64 takes 264 of the icosphere's 1,698 triangles and
-// leaves the scene's bits, 1/16 about 1,400 (7.55 M instructions a frame on x86-64, from 8.84 M) for −0.07 dB,
-// 1/8 7.06 M for −0.52 dB.
+// leaves the scene's bits, 1/16 about 1,400 (the frame 1.29 M instructions fewer on x86-64) for −0.07 dB, 1/8
+// 0.49 M fewer still for −0.52 dB (docs/pipeline.md, "Textures").
 inline constexpr int32_t texture_affine_error = 1 << 12;
 inline constexpr int color_fraction_bits = 20;  // Gouraud colours: channel levels (0..max) in Q.20
 
