@@ -564,10 +564,11 @@ void draw_object(const platform::Scene& scene, const platform::SceneObject& obje
         if (!(w <= camera.far)) continue;  // beyond far: not drawn
         const size_t index = static_cast<size_t>(pixel.y) * static_cast<size_t>(width) + static_cast<size_t>(pixel.x);
         if (!(w < frame.w[index])) continue;  // depth test LESS: on a tie the triangle drawn first stays
-        const int level =
-            triangle_level >= 0 || !painter.sampler.texture
-                ? std::max(triangle_level, 0)
-                : segment_level(painter.sampler, fan, covered[row], covered[row_end - 1].x + 1, pixel.x);
+        int level = triangle_level;  // an affine triangle's, else its segment's
+        if (level < 0)
+          level = painter.sampler.texture
+                      ? segment_level(painter.sampler, fan, covered[row], covered[row_end - 1].x + 1, pixel.x)
+                      : 0;
         canvas.colour[index] = painter.colour(fan, pixel, inverse_w, level);
         frame.w[index] = w;
         frame.covered[index] = 1;

@@ -206,8 +206,8 @@ struct SpanConstants {
   const int32_t* flat;
   const ShadeContext* shade;
   const TextureSampler* texture;
-  const int32_t* row_gradient;  // perspective textured spans: each value's change per row, in whole units (walk_rows)
-  const LevelAddress* level;    // affine textured spans: the triangle's mipmap level
+  const int32_t* row_gradient;  // textured spans: each value's change per row, in whole units (walk_rows)
+  const LevelAddress* level;    // a textured triangle drawn affine: its mipmap level; nullptr: in segments
 };
 
 // The span loops. Each interpolates exactly what its mode needs (TinyGL's one-loop-per-attribute-set), with the
@@ -221,8 +221,7 @@ template <PixelFormat F, bool Dither, bool Interpolated>
 struct ColorSpan {
   static constexpr int attribute_count = Interpolated ? 3 : 0;
   static constexpr bool phong_layout = false;
-  static constexpr bool row_gradients = false;
-  static constexpr bool affine_texels = false;
+  static constexpr bool textured = false;
   static constexpr uint32_t start_bias(int i) { return i == 0 ? 0 : Rounding<Dither>::at_start; }
   FIXEL_INLINE static void fill(uint8_t* crow, uint16_t* zrow, int32_t x0, int32_t x1, int32_t row,
                                 const uint32_t* start, const uint32_t* step, const SpanConstants& k,
@@ -284,8 +283,7 @@ struct PhongSpan {
   // attributes 3..5).
   static constexpr int attribute_count = Colors ? 8 : 5;
   static constexpr bool phong_layout = true;
-  static constexpr bool row_gradients = false;
-  static constexpr bool affine_texels = false;
+  static constexpr bool textured = false;
   static constexpr uint32_t start_bias(int) { return 0; }
   FIXEL_INLINE static void fill(uint8_t* crow, uint16_t* zrow, int32_t x0, int32_t x1, int32_t row,
                                 const uint32_t* start, const uint32_t* step, const SpanConstants& k,
@@ -516,14 +514,14 @@ FIXEL_INLINE uint32_t modulate(uint32_t level, uint32_t fraction) {
 // colours (Gouraud: 3; Phong: N·s and p/w, 5), then the texture coordinates: u·near/w and v·near/w in perspective,
 // or, for a triangle drawn affine (k.level set), the texel coordinates themselves in its level from sample_origin
 // (affine_texels()). One span type serves both forms, so that each textured rasterizer walks its rows in one copy
-// of the row loop: a span type per form doubled the textured code (Cortex-M4 firmware text 656,540 → 887,908 bytes).
+// of the row loop: a span type per form doubled the textured code (docs/pipeline.md, "Textures": the Cortex-M4 bench
+// firmware's text 690,476 bytes with two, 569,900 with one).
 template <PixelFormat F, bool Dither, Shading Mode, Texel Filter>
 struct TexturedSpan {
   static constexpr int color_count = Mode == Shading::gouraud ? 3 : Mode == Shading::phong ? 5 : 0;
   static constexpr int attribute_count = color_count + 2;
   static constexpr bool phong_layout = Mode == Shading::phong;
-  static constexpr bool row_gradients = true;
-  static constexpr bool affine_texels = true;
+  static constexpr bool textured = true;  // row gradients for its segments' levels; its triangles may be affine
   static constexpr Texel filter = Filter;
   static constexpr uint32_t start_bias(int) { return 0; }
 
@@ -557,7 +555,7 @@ struct TexturedSpan {
     if (k.level != nullptr) {
       const LevelAddress level = *k.level;  // a copy: the colour stores may alias what a pointer reaches
       const bool rgb565 = level_is_rgb565(k);
-      for (int32_t x = x0; x < x1; ++x) pixel<Clamp, 0>(crow, zrow, x, row, at, d, level, rgb565, k, counts);
+      for (int32_t x = x0; x < x1; ++x) pixel<Clamp, false>(crow, zrow, x, row, at, d, level, rgb565, k, counts);
     } else {
       fill_segments<Clamp>(crow, zrow, x0, x1, row, at, d, k, counts);
     }
@@ -594,7 +592,7 @@ struct TexturedSpan {
       at.u = uint32_t(point.u);
       at.v = uint32_t(point.v);
       for (const int32_t end = last ? x1 : x + n; x < end; ++x)
-        pixel<Clamp, 1>(crow, zrow, x, row, at, segment, address_of, rgb565, k, counts);
+        pixel<Clamp, true>(crow, zrow, x, row, at, segment, address_of, rgb565, k, counts);
       point = next;
     }
   }
@@ -606,8 +604,8 @@ struct TexturedSpan {
   }
 
   // One pixel: the depth test, the texel and the colour, then every value a step on. In perspective the texel
-  // coordinates are level 0's, taken to the segment's level here (Level0 = 1).
-  template <bool Clamp, int Level0>
+  // coordinates are level 0's, taken to the segment's level here (FromLevel0).
+  template <bool Clamp, bool FromLevel0>
   FIXEL_INLINE static void pixel(uint8_t* crow, uint16_t* zrow, int32_t x, int32_t row, Values& at, const Values& d,
                                  const LevelAddress& level, bool rgb565, const SpanConstants& k,
                                  TriangleCounts& counts) {
@@ -617,7 +615,7 @@ struct TexturedSpan {
       if (code < zrow[x]) {
         zrow[x] = static_cast<uint16_t>(code);
         int32_t tu = int32_t(at.u), tv = int32_t(at.v);
-        if constexpr (Level0 != 0) {
+        if constexpr (FromLevel0) {
           tu = int32_t(uint32_t(tu >> level.level) - sample_origin<Filter>);
           tv = int32_t(uint32_t(tv >> level.level) - sample_origin<Filter>);
         }
@@ -670,7 +668,7 @@ template <class Span>
 FIXEL_INLINE int64_t vertex_value(const SortedTriangle& t, int k, int i) {
   const FrameVertex* v = k == 0 ? t.va : k == 1 ? t.vb : t.vc;
   if (i == 0) return v->screen.s;
-  if constexpr (Span::affine_texels)
+  if constexpr (Span::textured)
     if (t.texels != nullptr && i > Span::color_count) return t.texels[k][i - 1 - Span::color_count];
   if constexpr (Span::phong_layout) {
     if (i == 4) return v->v.clip.x.raw;
@@ -678,6 +676,13 @@ FIXEL_INLINE int64_t vertex_value(const SortedTriangle& t, int k, int i) {
     if (i > 5) return v->v.attr[i - 3];
   }
   return v->v.attr[i - 1];
+}
+
+// The largest of three values less the smallest.
+FIXEL_INLINE int64_t range_of(int64_t a, int64_t b, int64_t c) {
+  const int64_t low = a < b ? (a < c ? a : c) : (b < c ? b : c);
+  const int64_t high = a > b ? (a > c ? a : c) : (b > c ? b : c);
+  return high - low;
 }
 
 // The constant an attribute takes when its gradient is beyond range (either form of the planes): the mean of its
@@ -800,11 +805,9 @@ FIXEL_INLINE bool SmallPlanes<Span>::fits(const SortedTriangle& t) {
   if (!small(t.e1x) || !small(t.e2x) || !small(t.e2y) || !small(narrow_int{t.c.x} - t.b.x)) return false;
   if constexpr (Span::phong_layout)  // Phong: p/w (attributes 4 and 5 here) may differ by 2^32
     for (int i = 4; i <= 5; ++i) {
-      const int64_t va = vertex_value<Span>(t, 0, i), vb = vertex_value<Span>(t, 1, i);
-      const int64_t vc = vertex_value<Span>(t, 2, i);
-      const int64_t low = va < vb ? (va < vc ? va : vc) : (vb < vc ? vb : vc);
-      const int64_t high = va > vb ? (va > vc ? va : vc) : (vb > vc ? vb : vc);
-      if (high - low > int64_t{int32_max}) return false;
+      if (range_of(vertex_value<Span>(t, 0, i), vertex_value<Span>(t, 1, i), vertex_value<Span>(t, 2, i)) >
+          int64_t{int32_max})
+        return false;
     }
   return true;
 }
@@ -904,7 +907,7 @@ FIXEL_INLINE void walk_rows(const SortedTriangle& t, int32_t row_begin, int32_t 
   // A textured span's level needs s and the texture coordinates' change per row (the last two values).
   int32_t row_gradient[3] = {};
   SpanConstants span_constants = constants;
-  if constexpr (Span::row_gradients) {
+  if constexpr (Span::textured) {
     row_gradient[0] = planes.row_gradient(0);
     row_gradient[1] = planes.row_gradient(n - 2);
     row_gradient[2] = planes.row_gradient(n - 1);
@@ -982,12 +985,7 @@ FIXEL_INLINE bool affine_texels(const SortedTriangle& t, const TextureSampler& t
     s_min = s < s_min ? s : s_min;
     s_max = s > s_max ? s : s_max;
   }
-  auto range = [](const int64_t* c) {
-    const int64_t low = c[0] < c[1] ? (c[0] < c[2] ? c[0] : c[2]) : (c[1] < c[2] ? c[1] : c[2]);
-    const int64_t high = c[0] > c[1] ? (c[0] > c[2] ? c[0] : c[2]) : (c[1] > c[2] ? c[1] : c[2]);
-    return high - low;
-  };
-  const int64_t range_u = range(u), range_v = range(v);
+  const int64_t range_u = range_of(u[0], u[1], u[2]), range_v = range_of(v[0], v[1], v[2]);
   if (range_u >= limit || range_v >= limit) return false;
   if (tex.clamp) {
     for (int k = 0; k < 3; ++k)
@@ -1051,7 +1049,7 @@ FIXEL_SCALAR bool rasterize(const FrameVertex* const in[3], const int32_t flat[3
   if (row_end >= end_row) to = nullptr;  // the triangle ends in this band
   const bool saved = walks_kept && to != nullptr;
   [[maybe_unused]] AffineTexture affine;  // the planes and spans read it through t and constants
-  if constexpr (Span::affine_texels) {  // textured: the triangle may be drawn affine
+  if constexpr (Span::textured) {  // the triangle may be drawn affine
     if (affine_texels<Span>(t, st.texture, affine)) {
       t.texels = affine.texels;
       constants.level = &affine.level;
