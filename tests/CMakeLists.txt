@@ -88,8 +88,9 @@ add_test(NAME core_format_subset COMMAND core_format_subset)
 find_program(FIXEL_ARM_CXX arm-none-eabi-g++)
 find_program(FIXEL_ARM_NM arm-none-eabi-nm)
 find_program(FIXEL_QEMU_ARM qemu-system-arm)
-if(CMAKE_CROSSCOMPILING)
-  # The firmware's frames are compared with the native host's; a cross build has nothing to add.
+if(CMAKE_CROSSCOMPILING OR FIXEL_SANITIZE)
+  # The firmware's frames are compared with the native host's plain build; a cross or sanitized build of the host
+  # would build the same firmware again and add nothing (CI builds each).
 elseif(NOT FIXEL_ARM_CXX OR NOT FIXEL_ARM_NM)
   message(STATUS "arm-none-eabi-g++ not found: no bare-metal tests "
                  "(apt-get install gcc-arm-none-eabi libstdc++-arm-none-eabi-newlib qemu-system-arm)")

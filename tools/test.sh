@@ -18,9 +18,17 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs=$(nproc)
-run() {  # PRESET [CMAKE-ARGS...]: configure, build and test with CMakePresets.json's presets of that name
+# Ninja for every tree made here (the presets, the benchmarks' cross trees, the tests' own sub-builds): Make starts
+# no object of a target before the libraries it links are built, so while one core compiled raster.cpp (eleven
+# minutes under ASan, two at -O2) the other sat idle; Ninja orders only the links.
+export CMAKE_GENERATOR=Ninja
+fresh() {  # DIR: a build tree made by another generator (or, for sanitize, another compiler) is made afresh
+  [ ! -f "$1/CMakeCache.txt" ] || grep -qs '^CMAKE_GENERATOR:INTERNAL=Ninja$' "$1/CMakeCache.txt" || rm -rf "$1"
+}
+run() {  # PRESET DIR [CMAKE-ARGS...]: configure, build and test with CMakePresets.json's presets of that name
   local preset=$1
-  shift
+  fresh "$2"
+  shift 2
   cmake --preset "$preset" -DFIXEL_WERROR=ON "$@" >/dev/null
   cmake --build --preset "$preset" -j"$jobs"
   ctest --preset "$preset" -j"$jobs"
@@ -29,15 +37,17 @@ builds=("$@")
 [ ${#builds[@]} -gt 0 ] || builds=(native sanitize armhf arm64 tidy bench)
 for v in "${builds[@]}"; do
   case $v in
-    native) run default ;;
+    native) run default build ;;
     sanitize)  # clang, for libFuzzer; a build tree configured with another compiler is made afresh
       grep -qs 'CMAKE_CXX_COMPILER:.*clang' build-sanitize/CMakeCache.txt || rm -rf build-sanitize
-      run fuzz -DFIXEL_FUZZ_SECONDS="${FIXEL_FUZZ_SECONDS:-60}" ;;
+      run fuzz build-sanitize -DFIXEL_FUZZ_SECONDS="${FIXEL_FUZZ_SECONDS:-60}" ;;
     armhf | arm64)
       tools/cross/sysroot.sh "$v" "build-sysroot/$v"
-      run "$v" ;;
-    tidy) tools/tidy.sh build ;;
-    bench) tools/bench.sh --target all build ;;
+      run "$v" "build-$v" ;;
+    tidy) fresh build; tools/tidy.sh build ;;
+    bench)
+      for v in arm64 armhf m4; do fresh "build-bench-$v"; done
+      tools/bench.sh --target all build ;;
     *) echo "tools/test.sh: unknown build '$v' (native, sanitize, armhf, arm64, tidy or bench)" >&2; exit 2 ;;
   esac
 done

@@ -39,14 +39,16 @@ set_tests_properties(package_find_package package_pkg_config PROPERTIES FIXTURES
 consumer_test(package_add_subdirectory add_subdirectory OPTIONS ${host_compiler}
               RUN ${package_dir}/package_add_subdirectory/consumer)
 
-# The Cortex-M4: firmware_core alone with the board's toolchain, installed into a prefix of its own. The toolchain
+# The Cortex-M4: firmware_core alone with the board's toolchain and the README example's one pixel format (as a
+# firmware for one display builds it, target.h; all seven cost this test four minutes of compiling), installed into
+# a prefix of its own; the consumer takes the format from the package. The toolchain
 # searches packages only under its sysroot, so the consumer is pointed at the package by Fixel_DIR.
 if(FIXEL_ARM_CXX AND FIXEL_QEMU_ARM)
   set(m4_toolchain -DCMAKE_TOOLCHAIN_FILE=${PROJECT_SOURCE_DIR}/cmake/toolchains/cortex-m4.cmake)
   set(m4_prefix ${package_dir}/prefix-cortex-m4)
   add_test(NAME package_cortex_m4_install
            COMMAND ${CMAKE_COMMAND} -DSOURCE=${PROJECT_SOURCE_DIR}/firmware_core -DBUILD=${package_dir}/core-cortex-m4
-                   -DPREFIX=${m4_prefix} "-DOPTIONS=${m4_toolchain}" -DCLEAN=${package_dir}/package_cortex_m4
+                   -DPREFIX=${m4_prefix} "-DOPTIONS=${m4_toolchain} -DFIXEL_PIXEL_FORMATS=0x2" -DCLEAN=${package_dir}/package_cortex_m4
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/install_fresh.cmake)
   set_tests_properties(package_cortex_m4_install PROPERTIES FIXTURES_SETUP package_m4 LABELS "package;bare-metal")
   consumer_test(package_cortex_m4 find_package OPTIONS ${m4_toolchain} -DFixel_DIR=${m4_prefix}/lib/cmake/Fixel
