@@ -6,6 +6,8 @@ find_package(Threads REQUIRED)  # band_threads.cpp
 # Raspberry Pi OS), chosen after the version pkg-config reports; the test gpio_libgpiod2_build builds the other one.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBGPIOD REQUIRED IMPORTED_TARGET libgpiod)
+# DRM/KMS displays (drm.cpp): libdrm's KMS calls; its types are in drm.h's interface, so the headers go with it.
+pkg_check_modules(LIBDRM REQUIRED IMPORTED_TARGET libdrm)
 if(LIBGPIOD_VERSION VERSION_GREATER_EQUAL 2)
   set(FIXEL_GPIO_BINDING gpio_v2.cpp)
 else()
@@ -18,7 +20,8 @@ list(REMOVE_ITEM FIXEL_PLATFORM_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/fixel_run.cp
 list(APPEND FIXEL_PLATFORM_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/${FIXEL_GPIO_BINDING})
 add_library(fixel_platform STATIC ${FIXEL_PLATFORM_SOURCES})
 target_include_directories(fixel_platform PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(fixel_platform PUBLIC fixel_core tomlplusplus::tomlplusplus Threads::Threads PRIVATE PkgConfig::LIBGPIOD)
+target_link_libraries(fixel_platform PUBLIC fixel_core tomlplusplus::tomlplusplus Threads::Threads PkgConfig::LIBDRM
+                      PRIVATE PkgConfig::LIBGPIOD)
 target_compile_options(fixel_platform PRIVATE ${FIXEL_WARNINGS})
 
 # fixel-run: the on-board program. Its default scene draws the compiled-in icosphere of meshes/.

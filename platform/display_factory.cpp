@@ -7,6 +7,7 @@
 #include <cstdio>
 
 #include "console.h"
+#include "drm.h"
 #include "framebuffer.h"
 #include "panel.h"
 
@@ -14,29 +15,30 @@ namespace fixel::platform {
 
 namespace {
 
-// The framebuffer with the console kept in graphics mode for as long as it is shown.
-class ConsoleFramebuffer final : public Display {
+// A display that takes the Linux console's screen (the framebuffer, KMS), with the console kept in graphics mode for
+// as long as it is shown.
+class ConsoleDisplay final : public Display {
  public:
-  ConsoleFramebuffer(const DisplayOptions& o, FramebufferDevice& framebuffer, ConsoleDevice& console)
-      : fb_(o.fb, {}, framebuffer) {
+  ConsoleDisplay(std::unique_ptr<Display> display, const DisplayOptions& o, ConsoleDevice& console)
+      : display_(std::move(display)) {
     if (!o.keep_console) {
       console_ = std::make_unique<ConsoleGraphicsMode>(o.tty, console);
       if (!console_->active())
         std::fprintf(stderr, "fixel-run: %s (the text console may draw over the frame)\n", console_->warning().c_str());
     }
   }
-  int32_t width() const override { return fb_.width(); }
-  int32_t height() const override { return fb_.height(); }
-  PixelFormat format() const override { return fb_.format(); }
-  std::optional<Target> direct_target() override { return fb_.direct_target(); }
-  void begin_frame() override { fb_.begin_frame(); }
-  void band(const Band& band) override { fb_.band(band); }
-  void end_frame() override { fb_.end_frame(); }
-  std::string report() const override { return fb_.report(); }
+  int32_t width() const override { return display_->width(); }
+  int32_t height() const override { return display_->height(); }
+  PixelFormat format() const override { return display_->format(); }
+  std::optional<Target> direct_target() override { return display_->direct_target(); }
+  void begin_frame() override { display_->begin_frame(); }
+  void band(const Band& band) override { display_->band(band); }
+  void end_frame() override { display_->end_frame(); }
+  std::string report() const override { return display_->report(); }
 
  private:
-  FramebufferDisplay fb_;
-  std::unique_ptr<ConsoleGraphicsMode> console_;  // destroyed first: the console comes back before the fb closes
+  std::unique_ptr<Display> display_;
+  std::unique_ptr<ConsoleGraphicsMode> console_;  // destroyed first: the console comes back before the display closes
 };
 
 std::string panel_names() {
@@ -48,7 +50,20 @@ std::string panel_names() {
 }  // namespace
 
 void add_display_options(CLI::App& app, DisplayOptions& o) {
-  auto* g = app.add_option_group("Display", "Where the frames go: --fb DEVICE or --panel TYPE");
+  auto* g = app.add_option_group("Display", "Where the frames go: --drm [DEVICE], --fb DEVICE or --panel TYPE");
+  auto* drm = g->add_option("--drm", o.drm, "DRM/KMS card, page-flipped")
+                  ->expected(0, 1)
+                  ->default_str("/dev/dri/card0");
+  g->add_option("--connector", o.connector, "DRM connector, e.g. HDMI-A-1 (default: the first connected)")
+      ->needs(drm);
+  g->add_option("--mode", o.mode, "DRM mode WxH or WxH@Hz (default: the connector's preferred)")
+      ->needs(drm)
+      ->check(CLI::Validator(
+          [](std::string& m) {
+            DrmModeRequest r;
+            return parse_drm_mode(m, r) ? std::string() : "'" + m + "' is not WxH or WxH@Hz, e.g. 1280x720@60";
+          },
+          "WxH[@Hz]"));
   auto* fb = g->add_option("--fb", o.fb, "Linux framebuffer device, e.g. /dev/fb0");
   g->add_option("--tty", o.tty, "Console switched to graphics mode while drawing (default /dev/tty0)");
   g->add_flag("--no-console-switch", o.keep_console, "Leave the console's mode alone");
@@ -68,16 +83,24 @@ void add_display_options(CLI::App& app, DisplayOptions& o) {
   g->add_flag("--full-frames", o.full_frames, "Send every frame whole instead of only what changed");
   g->add_flag("--blank-on-exit", o.blank_on_exit, "Blank the panel and switch its backlight off on exit");
   fb->excludes(panel);
+  drm->excludes(fb)->excludes(panel);
 }
 
 std::unique_ptr<Display> open_framebuffer(const DisplayOptions& o, FramebufferDevice& framebuffer,
                                           ConsoleDevice& console) {
-  return std::make_unique<ConsoleFramebuffer>(o, framebuffer, console);
+  return std::make_unique<ConsoleDisplay>(std::make_unique<FramebufferDisplay>(o.fb, FramebufferOptions{}, framebuffer),
+                                          o, console);
+}
+
+std::unique_ptr<Display> open_drm(const DisplayOptions& o, DrmDevice& drm, ConsoleDevice& console) {
+  return std::make_unique<ConsoleDisplay>(std::make_unique<DrmDisplay>(o.drm, DrmOptions{o.connector, o.mode}, drm), o,
+                                          console);
 }
 
 std::unique_ptr<Display> open_display(const DisplayOptions& o) {
-  if (o.fb.empty() && o.panel.empty())
-    throw DisplayError("no display: give --fb /dev/fbN or --panel TYPE (see --help)");
+  if (o.fb.empty() && o.drm.empty() && o.panel.empty())
+    throw DisplayError("no display: give --drm [/dev/dri/cardN], --fb /dev/fbN or --panel TYPE (see --help)");
+  if (!o.drm.empty()) return open_drm(o, system_drm_device(), system_console_device());
   if (!o.fb.empty()) return open_framebuffer(o, system_framebuffer_device(), system_console_device());
   const PanelType* type = find_panel_type(o.panel);
   if (!type) throw DisplayError(o.panel + ": unknown panel type; known: " + panel_names());

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// fixel-run's display options, and the display they name: the Linux framebuffer or an SPI panel.
+// fixel-run's display options, and the display they name: DRM/KMS, the Linux framebuffer or an SPI panel.
 #pragma once
 #include <memory>
 #include <optional>
@@ -14,9 +14,13 @@ class App;
 namespace fixel::platform {
 
 class ConsoleDevice;
+class DrmDevice;
 class FramebufferDevice;
 
 struct DisplayOptions {
+  std::string drm;             // --drm /dev/dri/card0
+  std::string connector;       // --connector HDMI-A-1
+  std::string mode;            // --mode 1280x720@60
   std::string fb;              // --fb /dev/fb0
   std::string tty = "/dev/tty0";  // console switched to graphics mode while drawing on the framebuffer
   bool keep_console = false;   // --no-console-switch
@@ -37,7 +41,7 @@ struct DisplayOptions {
 
 void add_display_options(CLI::App& app, DisplayOptions& options);
 
-// Opens what the options name (exactly one of --fb and --panel); throws DisplayError.
+// Opens what the options name (exactly one of --drm, --fb and --panel); throws DisplayError.
 std::unique_ptr<Display> open_display(const DisplayOptions& options);
 
 // The framebuffer options.fb with the console options.tty in graphics mode while it is open (unless keep_console),
@@ -45,5 +49,8 @@ std::unique_ptr<Display> open_display(const DisplayOptions& options);
 // cannot be used leaves the console as it was.
 std::unique_ptr<Display> open_framebuffer(const DisplayOptions& options, FramebufferDevice& framebuffer,
                                           ConsoleDevice& console);
+
+// The DRM/KMS card options.drm, with the console in graphics mode as for the framebuffer; the card is opened first.
+std::unique_ptr<Display> open_drm(const DisplayOptions& options, DrmDevice& drm, ConsoleDevice& console);
 
 }  // namespace fixel::platform

@@ -1,13 +1,14 @@
 // SPDX-License-Identifier: MIT
-// fixel-run: a scene on the board's display, the Linux framebuffer or an SPI panel, until stopped.
+// fixel-run: a scene on the board's display, DRM/KMS, the Linux framebuffer or an SPI panel, until stopped.
 //
+//   fixel-run SCENE --drm [/dev/dri/card0] [--connector HDMI-A-1] [--mode 1280x720@60]
 //   fixel-run SCENE --fb /dev/fb0
 //   fixel-run SCENE --panel ili9341 --spi /dev/spidev0.0 --spi-hz 62500000 --gpiochip gpiochip0 --dc 24 --reset 25
 //             --backlight 18 --rotate 90
 //
 // Every option can also come from a config file (--config FILE, TOML keys named as the long options). SIGINT,
-// SIGTERM, SIGHUP and SIGQUIT finish the frame, restore the console, release the lines and (with --blank-on-exit)
-// blank the panel.
+// SIGTERM, SIGHUP and SIGQUIT finish the frame, restore what the screen showed and the console, release the lines
+// and (with --blank-on-exit) blank the panel.
 #include <CLI/CLI.hpp>
 
 #include <charconv>
@@ -112,7 +113,7 @@ const CLI::Validator frame_rate_cap(
 
 int main(int argc, char** argv) {
   try {
-    CLI::App app{"fixel-run: render a scene with firmware_core on the Linux framebuffer or an SPI panel"};
+    CLI::App app{"fixel-run: render a scene with firmware_core on a KMS display, the Linux framebuffer or an SPI panel"};
     add_toml_config(app, "--config", "Read options from a TOML file (keys are the long option names)");
     std::string scene_path;
     DisplayOptions display_options;
@@ -148,9 +149,11 @@ int main(int argc, char** argv) {
     SceneRenderer renderer(scene, views(meshes), texture_views(textures), name, true, threads);
     if (!quiet) run.report = stderr;
     const RunResult r = run_scene(renderer, *display, run);
-    if (!quiet)
-      std::fprintf(stderr, "%ld frames in %.1f s (%.1f fps)\n", r.frames, r.seconds,
-                   r.seconds > 0 ? double(r.frames) / r.seconds : 0.0);
+    if (!quiet) {
+      const std::string shown = display->report();  // the display's own count: a KMS display's flips
+      std::fprintf(stderr, "%ld frames in %.1f s (%.1f fps)%s%s\n", r.frames, r.seconds,
+                   r.seconds > 0 ? double(r.frames) / r.seconds : 0.0, shown.empty() ? "" : "; ", shown.c_str());
+    }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "fixel-run: %s\n", e.what());
     return 1;

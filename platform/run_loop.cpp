@@ -15,6 +15,7 @@
 #include <system_error>
 
 #include "console.h"
+#include "drm.h"
 #include "scene_file.h"
 
 namespace fixel::platform {
@@ -34,7 +35,7 @@ volatile std::sig_atomic_t signalled = 0;
 // signals must stay deliverable during the frame, for the second-signal way out of a stuck driver call.
 int wake_pipe[2] = {-1, -1};
 
-// Async-signal-safe calls only: write, restore_now, sigaction, raise.
+// Async-signal-safe calls only: write, the restore_now()s (an ioctl each), sigaction, raise.
 void on_signal(int sig) {
   stop_flag = 1;
   if (!signalled) {
@@ -44,6 +45,7 @@ void on_signal(int sig) {
     errno = saved;
     return;
   }
+  DrmDisplay::restore_now();  // what the screen showed, then the console's mode
   ConsoleGraphicsMode::restore_now();
   struct sigaction fallback {};
   fallback.sa_handler = SIG_DFL;

@@ -154,10 +154,10 @@ if(NOT postinst_ok)
   fail("fixel: no executable postinst (it makes the user fixel)")
 endif()
 
-# Depends: the packages of the libraries the tools link (libc, libstdc++, libgcc_s, libpng, libgpiod, toml++, and
+# Depends: the packages of the libraries the tools link (libc, libstdc++, libgcc_s, libpng, libgpiod, libdrm, toml++, and
 # natively OpenMesh), the same natively and in a cross build, and adduser for the postinst. A cross build links
 # OpenMesh statically (tools/cross/sysroot.sh: bookworm has no armhf libopenmesh1), so its packages must not name it.
-set(required libc6 libstdc++6 libgcc-s1 libpng16-16 libgpiod2 libtomlplusplus3 adduser)
+set(required libc6 libstdc++6 libgcc-s1 libpng16-16 libgpiod2 libdrm2 libtomlplusplus3 adduser)
 if(NOT CROSS)
   list(APPEND required libopenmesh1)
 elseif(field_Depends MATCHES "libopenmesh")

@@ -17,8 +17,8 @@
 # Used by tools/setup.sh and .ci/run (dev).
 set -euo pipefail
 set_name=${1:-dev}
-board=(build-essential cmake pkg-config libgpiod-dev libtomlplusplus-dev libcli11-dev nlohmann-json3-dev libpng-dev
-  libopenmesh-dev libglm-dev)
+board=(build-essential cmake pkg-config libgpiod-dev libdrm-dev libtomlplusplus-dev libcli11-dev nlohmann-json3-dev
+  libpng-dev libopenmesh-dev libglm-dev)
 tests=(catch2 assimp-testmodels)
 dev=(
   ninja-build  # tools/test.sh's generator

@@ -20,8 +20,8 @@ case $arch in
   *) echo "sysroot.sh: unknown architecture '$arch' (armhf or arm64)" >&2; exit 2 ;;
 esac
 here=$(cd "$(dirname "$0")" && pwd)
-# Older sysroots lack DEBIAN, or hold OpenMesh as shared libraries: made again.
-[ -f "$dir/.complete" ] && [ -f "$dir/runtime/DEBIAN/symbols" ] &&
+# Older sysroots lack DEBIAN or libdrm, or hold OpenMesh as shared libraries: made again.
+[ -f "$dir/.complete" ] && [ -f "$dir/runtime/DEBIAN/symbols" ] && [ -f "$dir/usr/include/xf86drmMode.h" ] &&
   ! ls "$dir/usr/lib/$triple"/libOpenMeshCore*.so* >/dev/null 2>&1 && exit 0
 rm -rf "$dir" "$dir.work"
 mkdir -p "$dir.work/debs" "$dir.work/apt/lists" "$dir.work/apt/cache/archives/partial"
@@ -37,7 +37,8 @@ unpack() {  # DEB ROOT: DEB's files into ROOT, its shlibs and symbols files appe
 }
 cd "$dir.work/debs"
 apt-get download -q \
-  libgpiod-dev:$arch libgpiod2:$arch libpng-dev:$arch libpng16-16:$arch zlib1g-dev:$arch zlib1g:$arch \
+  libgpiod-dev:$arch libgpiod2:$arch libdrm-dev:$arch libdrm2:$arch libpng-dev:$arch libpng16-16:$arch \
+  zlib1g-dev:$arch zlib1g:$arch \
   libtomlplusplus-dev:$arch libtomlplusplus3:$arch catch2:$arch libglm-dev libcli11-dev nlohmann-json3-dev
 for deb in *.deb; do unpack "$deb" "$dir.work/root"; done
 mkdir "$dir.work/runtime-debs"
