@@ -11,9 +11,9 @@
 #include <xf86drm.h>
 
 #include <algorithm>
-#include <charconv>
 #include <atomic>
 #include <cerrno>
+#include <charconv>
 #include <chrono>
 #include <cstring>
 
@@ -45,13 +45,16 @@ std::string open_problem(int error) {
   switch (error) {
     case ENOENT:
     case ENODEV:
-    case ENXIO: return "no such device: is the GPU's KMS driver loaded? ls /dev/dri";
+    case ENXIO:
+      return "no such device: is the GPU's KMS driver loaded? ls /dev/dri";
     case EACCES:
     case EPERM:
       return "permission denied; add your user to the 'video' group (sudo usermod -aG video $USER, then log in "
              "again)";
-    case EISDIR: return "not a DRM device (a directory); give a card such as /dev/dri/card0";
-    default: return std::string("cannot open: ") + std::strerror(error);
+    case EISDIR:
+      return "not a DRM device (a directory); give a card such as /dev/dri/card0";
+    default:
+      return std::string("cannot open: ") + std::strerror(error);
   }
 }
 
@@ -183,8 +186,8 @@ int SystemDrmDevice::add_framebuffer(int handle, uint32_t width, uint32_t height
 
 void SystemDrmDevice::remove_framebuffer(int handle, uint32_t id) { drmModeRmFB(handle, id); }
 
-int SystemDrmDevice::set_crtc(int handle, uint32_t crtc, uint32_t buffer_id, uint32_t x, uint32_t y,
-                              uint32_t connector, const drmModeModeInfo* mode) {
+int SystemDrmDevice::set_crtc(int handle, uint32_t crtc, uint32_t buffer_id, uint32_t x, uint32_t y, uint32_t connector,
+                              const drmModeModeInfo* mode) {
   drmModeModeInfo copy{};  // the call's argument is not const
   if (mode) copy = *mode;
   return result(drmModeSetCrtc(handle, crtc, buffer_id, x, y, connector ? &connector : nullptr, connector ? 1 : 0,
@@ -276,8 +279,9 @@ void DrmDisplay::open_device() {
          "); give a card such as /dev/dri/card0");
   std::vector<uint32_t> crtcs, connectors;
   if (device_.resources(handle_, crtcs, connectors) != 0 || crtcs.empty() || connectors.empty() || !dumb)
-    fail("not a KMS display device (no CRTCs, connectors or dumb buffers: a render node or a GPU without "
-         "display); give the card of a display, such as /dev/dri/card0");
+    fail(
+        "not a KMS display device (no CRTCs, connectors or dumb buffers: a render node or a GPU without "
+        "display); give the card of a display, such as /dev/dri/card0");
   if (const int r = device_.become_master(handle_); r != 0)
     fail("another process holds DRM master (" + std::string(std::strerror(-r)) +
          "), most likely a desktop or compositor; run from a text console, or stop the compositor (e.g. sudo "
@@ -296,7 +300,8 @@ void DrmDisplay::open_device() {
 
 void DrmDisplay::choose_connector(const std::vector<DrmConnector>& all) {
   std::string names;
-  for (const DrmConnector& c : all) names += (names.empty() ? "" : ", ") + c.name + (c.connected ? "" : " (disconnected)");
+  for (const DrmConnector& c : all)
+    names += (names.empty() ? "" : ", ") + c.name + (c.connected ? "" : " (disconnected)");
   const bool by_name = !options_.connector.empty();
   const auto it = std::find_if(all.begin(), all.end(), [&](const DrmConnector& c) {
     return by_name ? c.name == options_.connector : c.connected;
@@ -304,7 +309,8 @@ void DrmDisplay::choose_connector(const std::vector<DrmConnector>& all) {
   if (it == all.end())
     fail(by_name ? "no connector " + options_.connector + " (it has " + names + ")"
                  : "no connected connector (" + names + "); plug a display in");
-  if (!it->connected) fail("connector " + it->name + " is not connected; plug a display in, or give another (" + names + ")");
+  if (!it->connected)
+    fail("connector " + it->name + " is not connected; plug a display in, or give another (" + names + ")");
   if (it->modes.empty()) fail("connector " + it->name + " lists no modes");
   connector_ = *it;
 }

@@ -28,7 +28,7 @@ struct DrmConnector {
   std::vector<uint32_t> encoders;
 };
 struct DrmEncoder {
-  uint32_t crtc_id = 0;        // the CRTC in use, or 0
+  uint32_t crtc_id = 0;         // the CRTC in use, or 0
   uint32_t possible_crtcs = 0;  // bit i: the resources' CRTC i
 };
 struct DrmCrtc {
@@ -46,9 +46,9 @@ struct DrmDumbBuffer {
 class DrmDevice {
  public:
   virtual ~DrmDevice() = default;
-  virtual int open(const std::string& path) = 0;                           // a handle >= 0
-  virtual int dumb_buffers(int handle, uint64_t& supported) = 0;            // DRM_CAP_DUMB_BUFFER
-  virtual int become_master(int handle) = 0;                                // DRM_IOCTL_SET_MASTER
+  virtual int open(const std::string& path) = 0;                  // a handle >= 0
+  virtual int dumb_buffers(int handle, uint64_t& supported) = 0;  // DRM_CAP_DUMB_BUFFER
+  virtual int become_master(int handle) = 0;                      // DRM_IOCTL_SET_MASTER
   virtual int resources(int handle, std::vector<uint32_t>& crtcs, std::vector<uint32_t>& connectors) = 0;
   virtual int connector(int handle, uint32_t id, DrmConnector& out) = 0;
   virtual int encoder(int handle, uint32_t id, DrmEncoder& out) = 0;
@@ -59,8 +59,8 @@ class DrmDevice {
   virtual int map_dumb(int handle, const DrmDumbBuffer& buffer, uint8_t*& memory) = 0;  // buffer.size bytes
   virtual void unmap(uint8_t* memory, size_t length) = 0;
   virtual void destroy_dumb(int handle, uint32_t buffer) = 0;
-  virtual int add_framebuffer(int handle, uint32_t width, uint32_t height, uint32_t fourcc,
-                              const DrmDumbBuffer& buffer, uint32_t& id) = 0;  // drmModeAddFB2
+  virtual int add_framebuffer(int handle, uint32_t width, uint32_t height, uint32_t fourcc, const DrmDumbBuffer& buffer,
+                              uint32_t& id) = 0;  // drmModeAddFB2
   virtual void remove_framebuffer(int handle, uint32_t id) = 0;
   // Shows framebuffer `buffer_id` at (x, y) on the CRTC in `mode` to `connector`; buffer 0 and no mode: off.
   virtual int set_crtc(int handle, uint32_t crtc, uint32_t buffer_id, uint32_t x, uint32_t y, uint32_t connector,
@@ -112,8 +112,7 @@ struct DrmOptions {
 // is missing, not KMS, without a connected connector or the mode asked for, or whose DRM master another process holds.
 class DrmDisplay final : public Display {
  public:
-  explicit DrmDisplay(const std::string& path, const DrmOptions& options = {},
-                      DrmDevice& device = system_drm_device());
+  explicit DrmDisplay(const std::string& path, const DrmOptions& options = {}, DrmDevice& device = system_drm_device());
   ~DrmDisplay() override;
   DrmDisplay(const DrmDisplay&) = delete;
   DrmDisplay& operator=(const DrmDisplay&) = delete;
@@ -122,9 +121,9 @@ class DrmDisplay final : public Display {
   int32_t height() const override { return int32_t(mode_.vdisplay); }
   PixelFormat format() const override { return format_; }
   std::optional<Target> direct_target() override;  // the hidden buffer
-  void band(const Band& band) override;             // copied into the hidden buffer
-  void end_frame() override;                        // the first frame sets the mode, the others flip
-  std::string report() const override;              // "HDMI-A-1 1920x1080@60, N flips"
+  void band(const Band& band) override;            // copied into the hidden buffer
+  void end_frame() override;                       // the first frame sets the mode, the others flip
+  std::string report() const override;             // "HDMI-A-1 1920x1080@60, N flips"
 
   const std::string& connector_name() const { return connector_.name; }
   long flips() const { return flips_; }
@@ -159,7 +158,7 @@ class DrmDisplay final : public Display {
     uint32_t framebuffer = 0;
   };
   Buffer buffers_[2];
-  int hidden_ = 0;      // the buffer being drawn
+  int hidden_ = 0;  // the buffer being drawn
   bool mode_set_ = false;
   long flips_ = 0;
 };

@@ -3,11 +3,10 @@
 // the hidden dumb buffer and page-flipped, each flip awaited; the connector, mode, CRTC and format chosen as drm.h
 // says; what the CRTC showed restored on exit and by restore_now(); bad devices refused before anything changes on
 // screen. The real kernel's side is the emulated board's (tools/board-vm).
-#include <catch2/catch.hpp>
-
 #include <drm_fourcc.h>
 #include <linux/kd.h>
 
+#include <catch2/catch.hpp>
 #include <cerrno>
 #include <cstring>
 #include <map>
@@ -48,8 +47,12 @@ struct FakeDrm : platform::DrmDevice {
   std::vector<uint32_t> crtcs{40, 41};
   std::vector<DrmConnector> connectors{
       {60, "DSI-1", false, {}, 0, {50}},
-      {61, "HDMI-A-1", true, {mode(1280, 720, 60), mode(320, 240, 75), mode(320, 240, 60, true), mode(320, 240, 50)},
-       51, {51}}};
+      {61,
+       "HDMI-A-1",
+       true,
+       {mode(1280, 720, 60), mode(320, 240, 75), mode(320, 240, 60, true), mode(320, 240, 50)},
+       51,
+       {51}}};
   std::map<uint32_t, DrmEncoder> encoders{{50, {0, 0b01}}, {51, {41, 0b11}}};
   std::vector<uint32_t> formats{DRM_FORMAT_XRGB8888, DRM_FORMAT_ARGB8888};
   DrmCrtc shown{7, 0, 0, true, mode(1280, 720, 60)};  // fbcon's framebuffer, say
@@ -60,9 +63,9 @@ struct FakeDrm : platform::DrmDevice {
     std::vector<uint8_t> memory;
     uint32_t pitch = 0;
   };
-  std::map<uint32_t, Dumb> dumbs;                // by handle
-  std::map<uint32_t, uint32_t> framebuffers;     // id → dumb handle
-  std::map<uint32_t, uint32_t> fourccs;          // id → format
+  std::map<uint32_t, Dumb> dumbs;             // by handle
+  std::map<uint32_t, uint32_t> framebuffers;  // id → dumb handle
+  std::map<uint32_t, uint32_t> fourccs;       // id → format
   uint32_t next_id = 100;
   int open_handles = 0, mappings = 0;
   std::vector<std::string> log;  // set_crtc and page_flip calls
@@ -125,9 +128,11 @@ struct FakeDrm : platform::DrmDevice {
   void remove_framebuffer(int, uint32_t id) override { REQUIRE(framebuffers.erase(id) == 1); }
   int set_crtc(int, uint32_t c, uint32_t fb, uint32_t, uint32_t, uint32_t connector,
                const drmModeModeInfo* m) override {
-    log.push_back("set_crtc " + std::to_string(c) + " fb " + std::to_string(fb) + " connector " +
-                  std::to_string(connector) + " mode " + (m ? std::to_string(m->hdisplay) + "x" +
-                  std::to_string(m->vdisplay) + "@" + std::to_string(m->vrefresh) : "none"));
+    log.push_back(
+        "set_crtc " + std::to_string(c) + " fb " + std::to_string(fb) + " connector " + std::to_string(connector) +
+        " mode " +
+        (m ? std::to_string(m->hdisplay) + "x" + std::to_string(m->vdisplay) + "@" + std::to_string(m->vrefresh)
+           : "none"));
     if (set_crtc_error) return set_crtc_error;
     shown_crtc = c;
     shown = {fb, 0, 0, m != nullptr, m ? *m : drmModeModeInfo{}};
@@ -226,7 +231,8 @@ TEST_CASE("drm: each frame is rendered into the hidden buffer and shown by a pag
     CHECK(d.log[3] == "page_flip 41 fb " + std::to_string(buffers[1]));
     CHECK(buffers[0] != buffers[1]);
     CHECK(display.flips() == 3);
-    CHECK(display.report() == std::string("HDMI-A-1 320x240@60 ") + (rgb565 ? "RGB565" : "XRGB8888") + ", 3 page flips");
+    CHECK(display.report() ==
+          std::string("HDMI-A-1 320x240@60 ") + (rgb565 ? "RGB565" : "XRGB8888") + ", 3 page flips");
   }
   // Closed: fbcon's framebuffer and mode back on the CRTC, and nothing of the display's left.
   CHECK(d.log.back() == "set_crtc 41 fb 7 connector 61 mode 1280x720@60");
@@ -246,8 +252,8 @@ TEST_CASE("drm: bands are copied into the hidden buffer, at the driver's pitch")
   FrameImage expected;
   REQUIRE(banded.render(2, expected) == Status::ok);
   display.begin_frame();
-  REQUIRE(banded.render(2, [](void* user, const Band& b) { static_cast<DrmDisplay*>(user)->band(b); }, &display) ==
-          Status::ok);
+  REQUIRE(banded.render(
+              2, [](void* user, const Band& b) { static_cast<DrmDisplay*>(user)->band(b); }, &display) == Status::ok);
   display.end_frame();
   CHECK(d.scanout(320, 240, 4) == packed(expected));
   const Target wrong{expected.pixels.data(), 100, 16, expected.stride, PixelFormat::xrgb8888};
@@ -329,7 +335,8 @@ TEST_CASE("drm: bad devices give one line naming the device and what to do, and 
     CHECK_THAT(error_of(d), Catch::Contains("no connected connector (DSI-1 (disconnected), HDMI-A-1 (disconnected))"));
   }
   SECTION("no such connector") {
-    CHECK_THAT(error_of(d, {"HDMI-A-2", ""}), Catch::Contains("no connector HDMI-A-2 (it has DSI-1 (disconnected), HDMI-A-1)"));
+    CHECK_THAT(error_of(d, {"HDMI-A-2", ""}),
+               Catch::Contains("no connector HDMI-A-2 (it has DSI-1 (disconnected), HDMI-A-1)"));
   }
   SECTION("a disconnected connector") {
     CHECK_THAT(error_of(d, {"DSI-1", ""}), Catch::Contains("connector DSI-1 is not connected"));
@@ -349,7 +356,8 @@ TEST_CASE("drm: bad devices give one line naming the device and what to do, and 
   }
 }
 
-TEST_CASE("drm: a refused mode set leaves the screen as it was, and a flip that never completes is an error, not a hang") {
+TEST_CASE(
+    "drm: a refused mode set leaves the screen as it was, and a flip that never completes is an error, not a hang") {
   FakeDrm d;
   DrmDisplay display("/dev/dri/card3", {}, d);
   SECTION("mode set refused") {
@@ -362,7 +370,8 @@ TEST_CASE("drm: a refused mode set leaves the screen as it was, and a flip that 
   SECTION("flip stuck") {
     display.end_frame();
     d.wait_error = -ETIMEDOUT;
-    CHECK_THROWS_WITH(display.end_frame(), Catch::Contains("/dev/dri/card3: a page flip did not complete within a second"));
+    CHECK_THROWS_WITH(display.end_frame(),
+                      Catch::Contains("/dev/dri/card3: a page flip did not complete within a second"));
   }
 }
 

@@ -8,6 +8,8 @@
 #   2. fixel-run without a frame limit, stopped with SIGTERM after its first report; the console mode is read
 #      before, during and after (TEXT, GRAPHICS, TEXT when fixel-run switches and restores it). Then the same with
 #      the installed fixel-run.service's command, run as systemd would (there is no systemd here).
+# Then KMS: fixel-run --drm refused for a missing card, /dev/null, a render node, a connector or mode the card lacks
+# and DRM master held; drawing until SIGTERM, the screen before and after it the console's (see below).
 # Then an SPI panel on the wires fixel_board_sim.ko simulates (board_sim.c), through the kernel's spidev and GPIO
 # character device:
 #   3. fixel-run --panel --frames N, with the wires recorded; the record goes to the raw disk /dev/vda for the host
@@ -20,7 +22,7 @@
 #   6. As a user who is not root: permission denied for spidev, then for the GPIO chip, until the user is in
 #      groups spi and gpio; then fixel-run draws.
 # Settings come from /board-vm.conf (FRAMES, ACK_TIMEOUT, PANEL, ROTATE, SPI_HZ, and SCENE: the scene file, which
-# run.sh put in /board with the files it names).
+# run.sh put in /board with the files it names, and STILL beside it).
 
 # No /dev/console node in an image built without root: mount devtmpfs first, then take the console as stdio.
 /bin/busybox mount -t devtmpfs dev /dev
@@ -37,6 +39,11 @@ fail() {
 }
 # Each line of a fixel-run log, prefixed, so the host can tell it from kernel messages.
 show_log() { sed "s/^/BOARD_VM $1: /" "$2"; }
+host_says() {  # WHAT: says WHAT, then waits for the host's line
+  say "$1"
+  read -r -t "$ACK_TIMEOUT" reply || fail "no word from the host $ACK_TIMEOUT s after $1"
+  say host "$reply"
+}
 # Stops the fixel-run of PID with SIGTERM, shows its log (/tmp/NAME.log) and says "NAME exit STATUS".
 sigterm() {
   kill -TERM "$2"
@@ -89,9 +96,7 @@ show_log run1 /tmp/run1.log
 say run1 exit $status
 # fbdev emulation flushes mmap writes to the host's display by deferred I/O (50 ms); give it ample time.
 sleep 1
-say frame_shown
-read -r -t "$ACK_TIMEOUT" reply || fail "no word from the host $ACK_TIMEOUT s after frame_shown"
-say host "$reply"
+host_says frame_shown
 kdmode text || fail "cannot switch /dev/tty0 back to text mode"
 
 # 2: SIGTERM in the middle of an endless run: "NAME mode_before|mode_during|mode_after MODE" and "NAME exit STATUS".
@@ -121,6 +126,36 @@ printf 'fixel:x:999:\nvideo:x:44:fixel\nspi:x:990:fixel\ngpio:x:991:fixel\n' >/e
 chgrp video /dev/fb0 && chmod 660 /dev/fb0 && chown fixel /dev/tty1 || fail "cannot give /dev/fb0 and /dev/tty1 away"
 as_service() { exec setsid -c su -s /bin/sh fixel -c "exec $service_command" </dev/tty1; }
 sigterm_run service as_service
+
+# KMS on the same screen, the fbdev emulation's console behind it: refusals on the real kernel ("drm_refuse NAME
+# STATUS LINES MESSAGE"), then the still scene (STILL: SCENE without spin, so every frame is the same) drawn by
+# fixel-run --drm until SIGTERM, while a second one finds DRM master held; the host takes a screendump of the
+# console before (drm_before), of the drawing (drm_shown) and of the console after (drm_after).
+drm=/dev/dri/card0
+[ -c $drm ] || fail "no $drm: virtio-gpu gave no KMS device"
+render_node=$(ls /dev/dri/renderD* 2>/dev/null | head -n 1)
+[ -n "$render_node" ] || fail "no /dev/dri/renderD*: virtio-gpu gave no render node"
+drm_refuse() {  # NAME ARGS...
+  name=$1
+  shift
+  /usr/bin/fixel-run "$STILL" --frames 1 "$@" 2>/tmp/drm-refuse.log
+  status=$?
+  say drm_refuse "$name" $status "$(wc -l </tmp/drm-refuse.log)" "$(tr '\n' ' ' </tmp/drm-refuse.log)"
+}
+drm_refuse missing --drm /dev/dri/card9
+drm_refuse not_drm --drm /dev/null
+drm_refuse render_node --drm "$render_node"
+drm_refuse no_connector --drm $drm --connector HDMI-A-9
+drm_refuse no_mode --drm $drm --mode 123x45
+host_says drm_before
+/usr/bin/fixel-run "$STILL" --drm $drm 2>/tmp/drm.log &
+pid=$!
+first_report $pid /tmp/drm.log
+drm_refuse master_held --drm $drm
+host_says drm_shown
+sigterm drm $pid
+sleep 1  # the console's redraw, flushed by the fbdev emulation's deferred I/O
+host_says drm_after
 
 # The panel's wires: bind the simulated controller's device to spidev (as spidev.rst says, by driver_override).
 mount -t debugfs debugfs /sys/kernel/debug || fail "cannot mount debugfs"

@@ -4,7 +4,9 @@
 # virtio-gpu display, the cross-built `fixel` package installed with dpkg, its fixel-run drawing a scene on /dev/fb0
 # through the kernel's DRM fbdev emulation, a screendump through the QEMU monitor compared pixel for pixel with
 # fixel-sim's render of the same frame, and a second run stopped with SIGTERM after which the console must be back
-# in text mode, and so must it after the installed fixel-run.service's command; then an SPI panel on simulated
+# in text mode, and so must it after the installed fixel-run.service's command; then fixel-run --drm on the same
+# card through KMS: its screendump equal to fixel-sim's frame of the scene made still, a page flip a frame, the
+# console's screen back after SIGTERM, and the refusals of a real kernel; then an SPI panel on simulated
 # wires (board_sim.c, a kernel module built here against Debian's headers for that kernel) through the kernel's own
 # spidev and GPIO character device: the recorded bytes replayed into the panel emulator must show fixel-sim's frame,
 # busy lines and refused SPI settings must give fixel-run's messages (init.sh says what the guest does).
@@ -161,8 +163,10 @@ cp "$busybox/bin/busybox" "$root/bin/"
 ln -s busybox "$root/bin/sh"  # for /init's #!; init.sh installs the other applets
 cp "$here/init.sh" "$root/init"
 chmod 755 "$root/init"
-printf 'FRAMES=%s\nACK_TIMEOUT=120\nPANEL=%s\nROTATE=%s\nSPI_HZ=%s\nSCENE=%s\n' "$frames" $panel $rotate $spi_hz \
-  "$guest_scene" >"$root/board-vm.conf"
+# The still scene beside it: every spin_y 0, so that each frame of an endless run is frame 0 (KMS's screendump).
+guest_still=${guest_scene%.*}-still.toml
+printf 'FRAMES=%s\nACK_TIMEOUT=120\nPANEL=%s\nROTATE=%s\nSPI_HZ=%s\nSCENE=%s\nSTILL=%s\n' "$frames" $panel $rotate \
+  $spi_hz "$guest_scene" "$guest_still" >"$root/board-vm.conf"
 ${cross}gcc -static -O2 -Wall -Wextra -Werror -o "$root/bin/kdmode" "$here/kdmode.c" || die "cannot build kdmode.c"
 cp "$fixel_deb" "$root/fixel.deb"
 dpkg-deb -x "$fixel_deb" "$run/package" || die "$fixel_deb: not a Debian package"
@@ -173,6 +177,8 @@ for path in "$scene" "${scene_files[@]}"; do
   mkdir -p "$(dirname "$root$(guest_path "$path")")"
   cp "$path" "$root$(guest_path "$path")"
 done
+
+sed -E 's/^([[:space:]]*spin_y[[:space:]]*=)[^#]*/\1 0.0 /' "$root$guest_scene" >"$root$guest_still"
 
 find_lib() {  # NAME -> its path in the first --lib-path folder that has it
   local dir
@@ -226,7 +232,9 @@ image_mb=$(du -m "$run/initramfs.cpio" | cut -f1)
   "${sim[@]}" render "$root$guest_scene" --width $width --height $height --pixel-format xrgb8888 \
     --frames "$frames" -o "$run/ref.png" &&
     "${sim[@]}" render "$root$guest_scene" --width $panel_width --height $panel_height --pixel-format rgb565 \
-      --frames "$frames" -o "$run/panel-ref.png"
+      --frames "$frames" -o "$run/panel-ref.png" &&
+    "${sim[@]}" render "$root$guest_still" --width $width --height $height --pixel-format xrgb8888 --frames 1 \
+      -o "$run/still-ref.png"
 } >"$run/sim.log" 2>&1 &
 sim_pid=$!
 frame_png() {  # NAME FRAME: fixel-sim's output file of that frame
@@ -301,15 +309,21 @@ run1_log=$(serial | sed -n 's/^BOARD_VM run1: //p')
 [ "$status" = 0 ] || die "fixel-run --frames $frames exited with status $status: $run1_log"
 wait_for frame_shown 30
 
-# --- The screendump, once the monitor has answered the command after it (commands run in order).
-printf 'screendump %s -f png\ninfo status\n' "$run/screen.png" >&8
-deadline=$((SECONDS + 30))
-until grep -q 'VM status' "$run/monitor.log"; do
-  [ $SECONDS -lt $deadline ] || die "the monitor did not answer within 30 s: $(tail -c 300 "$run/monitor.log")"
-  sleep 0.05
-done
-[ -s "$run/screen.png" ] || die "screendump wrote nothing: $(tail -c 300 "$run/monitor.log")"
-printf 'screendump taken\n' >&7
+# --- A screendump, once the monitor has answered the command after it (commands run in order); then the guest
+# is told, and goes on.
+screendump() {  # FILE
+  local answers
+  answers=$(grep -c 'VM status' "$run/monitor.log") || true
+  printf 'screendump %s -f png\ninfo status\n' "$1" >&8
+  deadline=$((SECONDS + 30))
+  until [ "$(grep -c 'VM status' "$run/monitor.log")" -gt "$answers" ]; do
+    [ $SECONDS -lt $deadline ] || die "the monitor did not answer within 30 s: $(tail -c 300 "$run/monitor.log")"
+    sleep 0.05
+  done
+  [ -s "$1" ] || die "screendump wrote nothing: $(tail -c 300 "$run/monitor.log")"
+  printf 'screendump taken\n' >&7
+}
+screendump "$run/screen.png"
 
 # --- Runs stopped by SIGTERM (in the guest meanwhile, init.sh's sigterm_run): fixel-run, then the installed unit's
 # command as its user. The console in text mode before, in graphics mode while drawing, back in text mode after;
@@ -340,6 +354,24 @@ wait_for "service command" 30
 service_command=$found
 check_sigterm_run service "fixel-run.service's command ($service_command) as user fixel"
 summary_service=$summary modes_service=$sigterm_modes
+
+# --- KMS (in the guest meanwhile): the refusals, the console's screen, fixel-run --drm's, the console's again.
+declare -A drm_refused
+for name in missing not_drm render_node no_connector no_mode; do
+  wait_for "drm_refuse $name" 120
+  drm_refused[$name]=$found
+done
+wait_for drm_before 30
+screendump "$run/drm-before.png"
+wait_for "drm_refuse master_held" 120
+drm_refused[master_held]=$found
+wait_for drm_shown 30
+screendump "$run/drm-screen.png"
+wait_for "drm exit" 60
+drm_status=$found
+wait_for drm_after 30
+screendump "$run/drm-after.png"
+drm_summary=$(serial | sed -n 's/^BOARD_VM drm: //p' | grep ' frames in ' | tail -n 1) || true
 
 # --- The panel (in the guest meanwhile): the recorded run, the busy lines and SIGTERM, the refusals.
 wait_for panel 30
@@ -447,6 +479,30 @@ check_refusal "a user in neither group spi nor gpio" "${user[no_groups]}" \
 check_refusal "a user in group spi only" "${user[spi_only]}" ": permission denied — add the user to group gpio"
 [[ ${user[spi_gpio]} == "0 "* ]] || die "fixel-run as a user in groups spi and gpio failed: ${user[spi_gpio]}"
 
+# KMS: the still frame on the screen pixel for pixel, each frame after the first shown by a page flip (the first by
+# the mode set), the console's screen back after SIGTERM; the refusals one line each, naming the card.
+[ "$drm_status" = 0 ] || die "fixel-run --drm exited with status $drm_status after SIGTERM: $drm_summary"
+"${sim[@]}" compare "$run/still-ref.png" "$run/drm-screen.png" --max-error 0 >"$run/drm.compare.txt" 2>&1 ||
+  die "fixel-run --drm's screen differs from fixel-sim's frame of the still scene: $(cat "$run/drm.compare.txt")"
+! "${sim[@]}" compare "$run/drm-before.png" "$run/drm-screen.png" --max-error 0 >/dev/null 2>&1 ||
+  die "the console's screen passes as fixel-run --drm's too: the KMS check could not tell them apart"
+"${sim[@]}" compare "$run/drm-before.png" "$run/drm-after.png" --max-error 0 >"$run/drm-restore.txt" 2>&1 ||
+  die "after fixel-run --drm's SIGTERM the screen is not the console's as before: $(cat "$run/drm-restore.txt")"
+drm_frames=$(echo "$drm_summary" | sed -n 's/^\([0-9]*\) frames in .*/\1/p')
+drm_flips=$(echo "$drm_summary" | sed -n 's/.*, \([0-9]*\) page flips$/\1/p')
+[ -n "$drm_frames" ] && [ -n "$drm_flips" ] && [ "$drm_flips" -eq $((drm_frames - 1)) ] ||
+  die "fixel-run --drm showed its frames otherwise than by one mode set and a page flip each: '$drm_summary'"
+check_refusal "a missing card" "${drm_refused[missing]}" "/dev/dri/card9: no such device"
+check_refusal "/dev/null as a card" "${drm_refused[not_drm]}" "/dev/null: not a DRM device"
+check_refusal "a render node" "${drm_refused[render_node]}" ": not a KMS display device"
+check_refusal "a connector the card lacks" "${drm_refused[no_connector]}" \
+  "/dev/dri/card0: no connector HDMI-A-9 (it has Virtual-1"
+check_refusal "a mode the connector lacks" "${drm_refused[no_mode]}" \
+  "/dev/dri/card0: connector Virtual-1 lists no mode 123x45"
+[[ ${drm_refused[no_mode]} == *"(its modes: "*"${width}x$height@"* ]] ||
+  die "fixel-run's message for a mode the connector lacks does not list ${width}x$height: ${drm_refused[no_mode]}"
+check_refusal "DRM master held" "${drm_refused[master_held]}" "/dev/dri/card0: another process holds DRM master"
+
 # First frame done: run 1's exit, less the loop time fixel-run reports for its N frames, plus one frame of it.
 loop=$(echo "$run1_log" | sed -n 's/.* frames in \([0-9.]*\) s.*/\1/p' | tail -n 1)
 t_first=$(awk -v e="$t_exit1" -v l="${loop:-0}" -v n="$frames" 'BEGIN { printf "%.1f", e - l + l / n }')
@@ -457,6 +513,9 @@ say "boot: /init at $t_init s after qemu started, fixel-run started at $t_run1 s
 say "$match"
 say "SIGTERM: console $modes2, exit status 0, \"$summary2\""
 say "fixel-run.service's command as user fixel, SIGTERM: console $modes_service, \"$summary_service\""
+say "KMS: fixel-run --drm's screen equals fixel-sim's still frame, \"$drm_summary\"; after SIGTERM the console's" \
+  "screen is back; a missing card, /dev/null, a render node, a connector and a mode the card lacks and DRM master" \
+  "held refused with one message each"
 say "panel: $panel_wiring; $(head -n 1 "$run/replay.txt" | sed 's|^.*/panel.wire: ||')"
 say "$panel_match"
 say "panel lines: held 3 while drawing, backlight off after SIGTERM; busy lines, SPI mode 3, a 500 kHz clock," \
