@@ -57,7 +57,7 @@ struct FakeDrm : platform::DrmDevice {
   std::vector<uint32_t> formats{DRM_FORMAT_XRGB8888, DRM_FORMAT_ARGB8888};
   DrmCrtc shown{7, 0, 0, true, mode(1280, 720, 60)};  // fbcon's framebuffer, say
   uint32_t shown_crtc = 41;
-  static constexpr uint32_t pitch_padding = 64;
+  static constexpr int32_t pitch_padding = 64;
 
   struct Dumb {
     std::vector<uint8_t> memory;
@@ -106,7 +106,7 @@ struct FakeDrm : platform::DrmDevice {
     return formats_error;
   }
   int create_dumb(int, uint32_t width, uint32_t height, uint32_t bpp, DrmDumbBuffer& out) override {
-    const uint32_t pitch = width * bpp / 8 + pitch_padding;
+    const uint32_t pitch = width * bpp / 8 + uint32_t{pitch_padding};
     out = {next_id++, pitch, uint64_t{pitch} * height};
     dumbs[out.handle] = {std::vector<uint8_t>(size_t(out.size), 0xAB), pitch};
     return 0;
@@ -157,11 +157,13 @@ struct FakeDrm : platform::DrmDevice {
   void close(int) override { --open_handles; }
 
   // The rows the CRTC scans out now, packed (no pitch padding).
-  std::vector<uint8_t> scanout(int32_t width, int32_t height, int bytes) const {
+  std::vector<uint8_t> scanout(uint32_t width, uint32_t height, uint32_t bytes) const {
     const Dumb& d = dumbs.at(framebuffers.at(shown.buffer_id));
     std::vector<uint8_t> rows;
-    for (int32_t y = 0; y < height; ++y)
-      rows.insert(rows.end(), d.memory.begin() + y * d.pitch, d.memory.begin() + y * d.pitch + width * bytes);
+    for (uint32_t y = 0; y < height; ++y) {
+      const uint8_t* row = d.memory.data() + size_t{y} * d.pitch;
+      rows.insert(rows.end(), row, row + size_t{width} * bytes);
+    }
     return rows;
   }
 };
@@ -184,8 +186,10 @@ std::string error_of(FakeDrm& d, const platform::DrmOptions& options = {}) {
 std::vector<uint8_t> packed(const FrameImage& image) {
   std::vector<uint8_t> rows;
   const size_t row = size_t(image.width) * size_t(bytes_per_pixel(image.format));
-  for (int32_t y = 0; y < image.height; ++y)
-    rows.insert(rows.end(), image.pixels.begin() + y * image.stride, image.pixels.begin() + y * image.stride + row);
+  for (int32_t y = 0; y < image.height; ++y) {
+    const uint8_t* start = image.pixels.data() + size_t(y) * size_t(image.stride);
+    rows.insert(rows.end(), start, start + row);
+  }
   return rows;
 }
 
@@ -214,13 +218,13 @@ TEST_CASE("drm: each frame is rendered into the hidden buffer and shown by a pag
       display.begin_frame();
       const std::optional<Target> into = display.direct_target();
       REQUIRE(into);
-      REQUIRE(into->stride == int32_t(320 * bytes_per_pixel(display.format()) + FakeDrm::pitch_padding));
+      REQUIRE(into->stride == 320 * bytes_per_pixel(display.format()) + FakeDrm::pitch_padding);
       REQUIRE(direct.render(frame, *into) == Status::ok);
       display.end_frame();
       buffers.push_back(d.shown.buffer_id);
       FrameImage expected;
       REQUIRE(banded.render(frame, expected) == Status::ok);
-      CHECK(d.scanout(320, 240, bytes_per_pixel(display.format())) == packed(expected));
+      CHECK(d.scanout(320, 240, uint32_t(bytes_per_pixel(display.format()))) == packed(expected));
       CHECK(d.fourccs.at(d.shown.buffer_id) == (rgb565 ? DRM_FORMAT_RGB565 : DRM_FORMAT_XRGB8888));
     }
     // The first frame sets the mode; the others flip, alternating between the two buffers.
