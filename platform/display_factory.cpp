@@ -15,8 +15,9 @@ namespace fixel::platform {
 
 namespace {
 
-// A display that takes the Linux console's screen (the framebuffer, KMS), with the console kept in graphics mode for
-// as long as it is shown.
+// A display that shares the Linux console's screen memory (the framebuffer), with the console kept in graphics mode
+// for as long as it is shown. A KMS display needs none: the console draws into a framebuffer of its own, which is not
+// shown while the display's are, and comes back when the display restores the CRTC.
 class ConsoleDisplay final : public Display {
  public:
   ConsoleDisplay(std::unique_ptr<Display> display, const DisplayOptions& o, ConsoleDevice& console)
@@ -92,15 +93,14 @@ std::unique_ptr<Display> open_framebuffer(const DisplayOptions& o, FramebufferDe
                                           o, console);
 }
 
-std::unique_ptr<Display> open_drm(const DisplayOptions& o, DrmDevice& drm, ConsoleDevice& console) {
-  return std::make_unique<ConsoleDisplay>(std::make_unique<DrmDisplay>(o.drm, DrmOptions{o.connector, o.mode}, drm), o,
-                                          console);
+std::unique_ptr<Display> open_drm(const DisplayOptions& o, DrmDevice& drm) {
+  return std::make_unique<DrmDisplay>(o.drm, DrmOptions{o.connector, o.mode}, drm);
 }
 
 std::unique_ptr<Display> open_display(const DisplayOptions& o) {
   if (o.fb.empty() && o.drm.empty() && o.panel.empty())
     throw DisplayError("no display: give --drm [/dev/dri/cardN], --fb /dev/fbN or --panel TYPE (see --help)");
-  if (!o.drm.empty()) return open_drm(o, system_drm_device(), system_console_device());
+  if (!o.drm.empty()) return open_drm(o, system_drm_device());
   if (!o.fb.empty()) return open_framebuffer(o, system_framebuffer_device(), system_console_device());
   const PanelType* type = find_panel_type(o.panel);
   if (!type) throw DisplayError(o.panel + ": unknown panel type; known: " + panel_names());

@@ -50,7 +50,7 @@ std::unique_ptr<Display> open_display(const DisplayOptions& options);
 std::unique_ptr<Display> open_framebuffer(const DisplayOptions& options, FramebufferDevice& framebuffer,
                                           ConsoleDevice& console);
 
-// The DRM/KMS card options.drm, with the console in graphics mode as for the framebuffer; the card is opened first.
-std::unique_ptr<Display> open_drm(const DisplayOptions& options, DrmDevice& drm, ConsoleDevice& console);
+// The DRM/KMS card options.drm (the console's mode is left alone: see ConsoleDisplay), on this device.
+std::unique_ptr<Display> open_drm(const DisplayOptions& options, DrmDevice& drm);
 
 }  // namespace fixel::platform

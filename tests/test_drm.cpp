@@ -4,7 +4,6 @@
 // says; what the CRTC showed restored on exit and by restore_now(); bad devices refused before anything changes on
 // screen. The real kernel's side is the emulated board's (tools/board-vm).
 #include <drm_fourcc.h>
-#include <linux/kd.h>
 
 #include <catch2/catch.hpp>
 #include <cerrno>
@@ -404,22 +403,16 @@ TEST_CASE("drm: modes are WxH or WxH@Hz") {
     CHECK_FALSE(platform::parse_drm_mode(bad, r));
 }
 
-TEST_CASE("fixel-run's DRM display: the console in graphics mode while it is open, back before the card closes") {
+TEST_CASE("fixel-run's DRM display: the options' card, connector and mode") {
   FakeDrm d;
-  test::FakeConsole console;
   platform::DisplayOptions o;
   o.drm = "/dev/dri/card3";
+  o.mode = "320x240@50";
   {
-    std::unique_ptr<platform::Display> display = platform::open_drm(o, d, console);
-    CHECK(console.mode == KD_GRAPHICS);
+    std::unique_ptr<platform::Display> display = platform::open_drm(o, d);
     display->end_frame();
+    CHECK(d.log.back().ends_with("connector 61 mode 320x240@50"));
   }
-  CHECK(console.mode == KD_TEXT);
-  CHECK(d.open_handles == 0);
-  SECTION("a card that cannot be used leaves the console alone") {
-    const size_t entries = console.log.size();
-    d.master_error = -EBUSY;
-    CHECK_THROWS_AS(platform::open_drm(o, d, console), DisplayError);
-    CHECK(console.log.size() == entries);
-  }
+  o.connector = "DSI-1";
+  CHECK_THROWS_WITH(platform::open_drm(o, d), Catch::Contains("connector DSI-1 is not connected"));
 }
