@@ -74,13 +74,17 @@ add_executable(panel-replay panel_replay.cpp)
 target_link_libraries(panel-replay PRIVATE fixel_host)
 target_compile_options(panel-replay PRIVATE ${FIXEL_WARNINGS})
 
-# firmware_core with one pixel format compiled in, as the bare-metal firmware builds it.
-get_target_property(core_sources fixel_core SOURCES)
-add_executable(core_format_subset core_format_subset.cpp ${core_sources})
-target_include_directories(core_format_subset PRIVATE ${PROJECT_SOURCE_DIR}/firmware_core/include)
-target_compile_definitions(core_format_subset PRIVATE FIXEL_PIXEL_FORMATS=0x2)
-target_compile_options(core_format_subset PRIVATE ${FIXEL_WARNINGS} -fno-exceptions -fno-rtti)
-add_test(NAME core_format_subset COMMAND core_format_subset)
+# firmware_core with one pixel format compiled in, as the bare-metal firmware builds it. In the plain native build
+# only: the format choice is the preprocessor's, the same under a sanitizer or another core (the bare-metal builds
+# compile subsets for ARM), and a second copy of the core cost the sanitize build two minutes.
+if(NOT CMAKE_CROSSCOMPILING AND NOT FIXEL_SANITIZE)
+  get_target_property(core_sources fixel_core SOURCES)
+  add_executable(core_format_subset core_format_subset.cpp ${core_sources})
+  target_include_directories(core_format_subset PRIVATE ${PROJECT_SOURCE_DIR}/firmware_core/include)
+  target_compile_definitions(core_format_subset PRIVATE FIXEL_PIXEL_FORMATS=0x2)
+  target_compile_options(core_format_subset PRIVATE ${FIXEL_WARNINGS} -fno-exceptions -fno-rtti)
+  add_test(NAME core_format_subset COMMAND core_format_subset)
+endif()
 
 # Bare metal (firmware_core/boards/cortex_m4): firmware_core built with arm-none-eabi-g++ for a Cortex-M4F in a
 # build tree of its own, its link checked for heap and exception support, run under QEMU, and its frames compared

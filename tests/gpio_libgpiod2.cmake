@@ -18,8 +18,8 @@ run(${SOURCE_DIR}/tools/gpiod2/build.sh ${GPIOD_DIR})
 string(STRIP "${run_out}" prefix)
 run(${CMAKE_COMMAND} -E env PKG_CONFIG_PATH=${prefix}/lib/pkgconfig
     ${CMAKE_COMMAND} -S ${SOURCE_DIR} -B ${TREE} -G ${GENERATOR} -DCMAKE_CXX_COMPILER=${CXX} -DFIXEL_WERROR=${WERROR}
-    -DFIXEL_PIXEL_FORMATS=0x1)  # one pixel format: the binding is what this tree is for, and the rasterizer's
-    # seven formats cost it two minutes of compiling
+    -DFIXEL_PIXEL_FORMATS=0x1 -DCMAKE_BUILD_TYPE=Debug)  # one pixel format, unoptimized: the binding is what this
+    # tree is for, and the rasterizer's seven formats at -O2 cost it two minutes of compiling
 if(NOT run_out MATCHES "libgpiod 2[.][0-9.]*: GPIO through platform/gpio_v2.cpp")
   message(FATAL_ERROR "configured against ${prefix}, CMake did not choose gpio_v2.cpp:\n${run_out}")
 endif()
