@@ -37,4 +37,15 @@ struct DisplayError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// A finished band copied into its rows of `to`, the whole frame a display draws (Display::band for displays that
+// keep the frame in memory). Throws DisplayError ("DEVICE: ...") for a band of another format or width than `to`, or
+// rows outside it.
+void copy_band(const Band& band, const Target& to, const std::string& device);
+
+// What to say when open(2) of a display's device node failed with `error`: no such device, then `missing` (what to
+// check); permission denied, with the 'video' group that owns such nodes; a directory, "not a KIND device", then
+// `example`; else the error's text.
+std::string video_device_open_problem(int error, const std::string& missing, const std::string& kind,
+                                      const std::string& example);
+
 }  // namespace fixel::platform

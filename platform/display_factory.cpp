@@ -15,31 +15,29 @@ namespace fixel::platform {
 
 namespace {
 
-// A display that shares the Linux console's screen memory (the framebuffer), with the console kept in graphics mode
-// for as long as it is shown. A KMS display needs none: the console draws into a framebuffer of its own, which is not
-// shown while the display's are, and comes back when the display restores the CRTC.
-class ConsoleDisplay final : public Display {
+// The framebuffer with the console kept in graphics mode for as long as it is shown.
+class ConsoleFramebuffer final : public Display {
  public:
-  ConsoleDisplay(std::unique_ptr<Display> display, const DisplayOptions& o, ConsoleDevice& console)
-      : display_(std::move(display)) {
+  ConsoleFramebuffer(const DisplayOptions& o, FramebufferDevice& framebuffer, ConsoleDevice& console)
+      : fb_(o.fb, {}, framebuffer) {
     if (!o.keep_console) {
       console_ = std::make_unique<ConsoleGraphicsMode>(o.tty, console);
       if (!console_->active())
         std::fprintf(stderr, "fixel-run: %s (the text console may draw over the frame)\n", console_->warning().c_str());
     }
   }
-  int32_t width() const override { return display_->width(); }
-  int32_t height() const override { return display_->height(); }
-  PixelFormat format() const override { return display_->format(); }
-  std::optional<Target> direct_target() override { return display_->direct_target(); }
-  void begin_frame() override { display_->begin_frame(); }
-  void band(const Band& band) override { display_->band(band); }
-  void end_frame() override { display_->end_frame(); }
-  std::string report() const override { return display_->report(); }
+  int32_t width() const override { return fb_.width(); }
+  int32_t height() const override { return fb_.height(); }
+  PixelFormat format() const override { return fb_.format(); }
+  std::optional<Target> direct_target() override { return fb_.direct_target(); }
+  void begin_frame() override { fb_.begin_frame(); }
+  void band(const Band& band) override { fb_.band(band); }
+  void end_frame() override { fb_.end_frame(); }
+  std::string report() const override { return fb_.report(); }
 
  private:
-  std::unique_ptr<Display> display_;
-  std::unique_ptr<ConsoleGraphicsMode> console_;  // destroyed first: the console comes back before the display closes
+  FramebufferDisplay fb_;
+  std::unique_ptr<ConsoleGraphicsMode> console_;  // destroyed first: the console comes back before the fb closes
 };
 
 std::string panel_names() {
@@ -89,8 +87,7 @@ void add_display_options(CLI::App& app, DisplayOptions& o) {
 
 std::unique_ptr<Display> open_framebuffer(const DisplayOptions& o, FramebufferDevice& framebuffer,
                                           ConsoleDevice& console) {
-  return std::make_unique<ConsoleDisplay>(std::make_unique<FramebufferDisplay>(o.fb, FramebufferOptions{}, framebuffer),
-                                          o, console);
+  return std::make_unique<ConsoleFramebuffer>(o, framebuffer, console);
 }
 
 std::unique_ptr<Display> open_drm(const DisplayOptions& o, DrmDevice& drm) {

@@ -50,7 +50,8 @@ std::unique_ptr<Display> open_display(const DisplayOptions& options);
 std::unique_ptr<Display> open_framebuffer(const DisplayOptions& options, FramebufferDevice& framebuffer,
                                           ConsoleDevice& console);
 
-// The DRM/KMS card options.drm (the console's mode is left alone: see ConsoleDisplay), on this device.
+// The DRM/KMS card options.drm on this device. The console's mode is left alone: the console draws into a
+// framebuffer of its own, not shown while the card's are, and comes back when the display restores the CRTC.
 std::unique_ptr<Display> open_drm(const DisplayOptions& options, DrmDevice& drm);
 
 }  // namespace fixel::platform

@@ -36,26 +36,11 @@ static_assert(std::atomic<bool>::is_always_lock_free, "restore_now() must not ta
 constexpr int flip_timeout_ms = 1000;  // a flip waits a frame (17 ms at 60 Hz); a second means the driver is stuck
 
 int result(int r) { return r < 0 ? -errno : r; }
+// libdrm's getters return null with errno from their ioctl, or none when allocation failed.
+int lookup_failed() { return errno ? -errno : -ENODEV; }
 
 std::string mode_name(const drmModeModeInfo& m) {
   return std::to_string(m.hdisplay) + "x" + std::to_string(m.vdisplay) + "@" + std::to_string(m.vrefresh);
-}
-
-std::string open_problem(int error) {
-  switch (error) {
-    case ENOENT:
-    case ENODEV:
-    case ENXIO:
-      return "no such device: is the GPU's KMS driver loaded? ls /dev/dri";
-    case EACCES:
-    case EPERM:
-      return "permission denied; add your user to the 'video' group (sudo usermod -aG video $USER, then log in "
-             "again)";
-    case EISDIR:
-      return "not a DRM device (a directory); give a card such as /dev/dri/card0";
-    default:
-      return std::string("cannot open: ") + std::strerror(error);
-  }
 }
 
 }  // namespace
@@ -87,7 +72,7 @@ int SystemDrmDevice::become_master(int handle) { return result(drmSetMaster(hand
 
 int SystemDrmDevice::resources(int handle, std::vector<uint32_t>& crtcs, std::vector<uint32_t>& connectors) {
   drmModeRes* r = drmModeGetResources(handle);
-  if (!r) return errno ? -errno : -ENODEV;
+  if (!r) return lookup_failed();
   crtcs.assign(r->crtcs, r->crtcs + r->count_crtcs);
   connectors.assign(r->connectors, r->connectors + r->count_connectors);
   drmModeFreeResources(r);
@@ -96,7 +81,7 @@ int SystemDrmDevice::resources(int handle, std::vector<uint32_t>& crtcs, std::ve
 
 int SystemDrmDevice::connector(int handle, uint32_t id, DrmConnector& out) {
   drmModeConnector* c = drmModeGetConnector(handle, id);
-  if (!c) return errno ? -errno : -ENODEV;
+  if (!c) return lookup_failed();
   const char* type = drmModeGetConnectorTypeName(c->connector_type);
   out.id = id;
   out.name = std::string(type ? type : "Unknown") + "-" + std::to_string(c->connector_type_id);
@@ -110,7 +95,7 @@ int SystemDrmDevice::connector(int handle, uint32_t id, DrmConnector& out) {
 
 int SystemDrmDevice::encoder(int handle, uint32_t id, DrmEncoder& out) {
   drmModeEncoder* e = drmModeGetEncoder(handle, id);
-  if (!e) return errno ? -errno : -ENODEV;
+  if (!e) return lookup_failed();
   out = {e->crtc_id, e->possible_crtcs};
   drmModeFreeEncoder(e);
   return 0;
@@ -118,7 +103,7 @@ int SystemDrmDevice::encoder(int handle, uint32_t id, DrmEncoder& out) {
 
 int SystemDrmDevice::crtc(int handle, uint32_t id, DrmCrtc& out) {
   drmModeCrtc* c = drmModeGetCrtc(handle, id);
-  if (!c) return errno ? -errno : -ENODEV;
+  if (!c) return lookup_failed();
   out.buffer_id = c->buffer_id;
   out.x = c->x, out.y = c->y;
   out.mode_valid = c->mode_valid != 0;
@@ -147,7 +132,7 @@ bool is_primary(int handle, uint32_t plane) {
 int SystemDrmDevice::primary_formats(int handle, uint32_t crtc_index, std::vector<uint32_t>& formats) {
   if (drmSetClientCap(handle, DRM_CLIENT_CAP_UNIVERSAL_PLANES, 1) != 0) return -errno;
   drmModePlaneRes* planes = drmModeGetPlaneResources(handle);
-  if (!planes) return errno ? -errno : -ENODEV;
+  if (!planes) return lookup_failed();
   int r = -ENOENT;
   for (uint32_t i = 0; i < planes->count_planes && r != 0; ++i) {
     drmModePlane* p = drmModeGetPlane(handle, planes->planes[i]);
@@ -271,7 +256,9 @@ void DrmDisplay::release() {
 
 void DrmDisplay::open_device() {
   const int handle = device_.open(path_);
-  if (handle < 0) fail(open_problem(-handle));
+  if (handle < 0)
+    fail(video_device_open_problem(-handle, "is the GPU's KMS driver loaded? ls /dev/dri", "DRM",
+                                   "give a card such as /dev/dri/card0"));
   handle_ = handle;
   uint64_t dumb = 0;
   if (const int r = device_.dumb_buffers(handle_, dumb); r != 0)
@@ -385,17 +372,7 @@ Target DrmDisplay::target(int buffer) const {
 
 std::optional<Target> DrmDisplay::direct_target() { return target(hidden_); }
 
-void DrmDisplay::band(const Band& band) {
-  const Target& from = *band.color;
-  if (from.format != format_ || from.width != width() || band.y_begin < 0 || band.y_begin > band.y_end ||
-      band.y_end > height())
-    fail("a band of another format, width or height than the display's; render at " + mode_name(mode_));
-  const Target to = target(hidden_);
-  const size_t row = size_t(width()) * size_t(bytes_per_pixel(format_));
-  for (int32_t y = band.y_begin; y < band.y_end; ++y)
-    std::memcpy(to.pixels + size_t(y) * size_t(to.stride), from.pixels + size_t(y - band.y_begin) * size_t(from.stride),
-                row);
-}
+void DrmDisplay::band(const Band& band) { copy_band(band, target(hidden_), path_); }
 
 // The first frame sets the mode (what was shown is saved first, for restore_now()); each later one is flipped to,
 // and shown, before the buffer it replaced is drawn into.

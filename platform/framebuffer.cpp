@@ -67,20 +67,6 @@ std::string unsupported_text(const fb_var_screeninfo& var, const fb_fix_screenin
          " is not supported; use an RGB565, BGR565, RGB888, BGR888, XRGB8888 or XBGR8888 mode (fbset -depth 16)";
 }
 
-std::string open_problem(int error) {
-  switch (error) {
-    case ENOENT:
-    case ENODEV:
-    case ENXIO: return "no such device: is the framebuffer driver loaded? ls /dev/fb*";
-    case EACCES:
-    case EPERM:
-      return "permission denied; add your user to the 'video' group (sudo usermod -aG video $USER, then log in "
-             "again)";
-    case EISDIR: return "not a framebuffer device (a directory); give one such as /dev/fb0";
-    default: return std::string("cannot open: ") + std::strerror(error);
-  }
-}
-
 }  // namespace
 
 int SystemFramebufferDevice::open(const std::string& path) { return result(::open(path.c_str(), O_RDWR | O_CLOEXEC)); }
@@ -144,7 +130,9 @@ void FramebufferDisplay::release() {
 
 void FramebufferDisplay::open_device() {
   const int handle = device_.open(path_);
-  if (handle < 0) fail(open_problem(-handle));
+  if (handle < 0)
+    fail(video_device_open_problem(-handle, "is the framebuffer driver loaded? ls /dev/fb*", "framebuffer",
+                                   "give one such as /dev/fb0"));
   handle_ = handle;
 
   fb_fix_screeninfo fix{};
@@ -210,17 +198,7 @@ Target FramebufferDisplay::draw_target() {
 
 std::optional<Target> FramebufferDisplay::direct_target() { return draw_target(); }
 
-void FramebufferDisplay::band(const Band& band) {
-  const Target& from = *band.color;
-  if (from.format != format_ || from.width != width_ || band.y_begin < 0 || band.y_begin > band.y_end ||
-      band.y_end > height_)
-    throw DisplayError(path_ + ": a band of another format, width or height than the display's; render at " +
-                       std::to_string(width_) + "x" + std::to_string(height_));
-  const Target to = draw_target();
-  for (int32_t y = band.y_begin; y < band.y_end; ++y)
-    std::memcpy(to.pixels + size_t(y) * size_t(to.stride), from.pixels + size_t(y - band.y_begin) * size_t(from.stride),
-                size_t(row_bytes_));
-}
+void FramebufferDisplay::band(const Band& band) { copy_band(band, draw_target(), path_); }
 
 void FramebufferDisplay::end_frame() {
   if (flipping_) {
