@@ -22,7 +22,7 @@ jobs=$(nproc)
 # no object of a target before the libraries it links are built, so while one core compiled raster.cpp (eleven
 # minutes under ASan, two at -O2) the other sat idle; Ninja orders only the links.
 export CMAKE_GENERATOR=Ninja
-fresh() {  # DIR: a build tree made by another generator (or, for sanitize, another compiler) is made afresh
+fresh() {  # DIR: a build tree made by another generator is made afresh
   [ ! -f "$1/CMakeCache.txt" ] || grep -qs '^CMAKE_GENERATOR:INTERNAL=Ninja$' "$1/CMakeCache.txt" || rm -rf "$1"
 }
 run() {  # PRESET DIR [CMAKE-ARGS...]: configure, build and test with CMakePresets.json's presets of that name
@@ -46,7 +46,7 @@ for v in "${builds[@]}"; do
       run "$v" "build-$v" ;;
     tidy) fresh build; tools/tidy.sh build ;;
     bench)
-      for v in arm64 armhf m4; do fresh "build-bench-$v"; done
+      for tree in build-bench-arm64 build-bench-armhf build-bench-m4; do fresh "$tree"; done
       tools/bench.sh --target all build ;;
     *) echo "tools/test.sh: unknown build '$v' (native, sanitize, armhf, arm64, tidy or bench)" >&2; exit 2 ;;
   esac
