@@ -90,6 +90,8 @@ struct Scene {
   std::string pixel_format = "rgb565";  // rgb565 rgb565_be bgr565 rgb888 bgr888 xrgb8888 xbgr8888
   bool dither = false;                  // ordered dithering when reducing to 565
   int band_height = 0;                  // 0: render the whole frame at once
+  double render_scale = 1;              // 0.5..1: rendered at this fraction of width and height, then upscaled
+  std::string upscale_filter = "edge";  // nearest | bilinear | edge (fixel/upscale.h)
   int scratch = 0;  // bytes: the geometry streamed through this much (Geometry::streamed); 0: stored, as it needs
   int frames = 1;                       // animation length
 };

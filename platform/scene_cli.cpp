@@ -168,6 +168,18 @@ void add_scene_options(CLI::App& cmd, SceneOverrides& o) {
   g.add_option("--band-height", o.band_height,
                help("Rows rendered per band, 0..height; 0 renders the whole frame at once", "band_height",
                     shown(d.band_height, b.band_height)));
+  g.add_option("--render-scale", o.render_scale,
+               help("Render the 3D frame at this fraction of width and height, 0.5..1, and upscale it to the frame "
+                    "(texts drawn after, at full size; one thread)",
+                    "render_scale", shown(d.render_scale, b.render_scale)));
+  add_parsed<std::string>(
+      g, "--upscale-filter", o.upscale_filter,
+      [](std::string_view t) {
+        return enum_from_name<int>(upscale_filter_names, t) ? std::optional<std::string>(t) : std::nullopt;
+      },
+      "NAME", help("Upscaler with a render scale below 1: " + name_list(upscale_filter_names), "upscale_filter",
+                   shown(d.upscale_filter, b.upscale_filter)),
+      "one of " + name_list(upscale_filter_names));
   g.add_option("--scratch", o.scratch,
                help("Bytes of geometry memory: 0 stores the frame's geometry (as much as the mesh needs), " +
                         std::to_string(fixel::min_streamed_scratch_bytes) +
@@ -242,6 +254,8 @@ Scene apply_overrides(Scene s, const SceneOverrides& o) {
   set(s.pixel_format, o.pixel_format);
   set(s.dither, o.dither);
   set(s.band_height, o.band_height);
+  set(s.render_scale, o.render_scale);
+  set(s.upscale_filter, o.upscale_filter);
   set(s.scratch, o.scratch);
   set(s.frames, o.frames);
   set(s.camera.eye, o.eye);

@@ -29,6 +29,8 @@ struct SceneOverrides {
   std::optional<std::string> pixel_format;
   std::optional<bool> dither;
   std::optional<int> band_height;
+  std::optional<double> render_scale;
+  std::optional<std::string> upscale_filter;
   std::optional<int> scratch;
   std::optional<int> frames;
   std::optional<double> spin_y_degrees;

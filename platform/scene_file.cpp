@@ -468,6 +468,11 @@ void validate_scene(const Scene& s, const std::string& name) {
     fail(name, "pixel_format must be one of " + name_list(pixel_format_names) + " (got \"" + printable(s.pixel_format) +
                    "\")");
   v.int_range("band_height", s.band_height, 0, s.height);
+  if (!(s.render_scale >= 0.5 && s.render_scale <= 1))
+    fail(name, "render_scale must be in [0.5, 1] (got " + format_number(s.render_scale) + ")");
+  if (!enum_from_name<int>(upscale_filter_names, s.upscale_filter))
+    fail(name, "upscale_filter must be one of " + name_list(upscale_filter_names) + " (got \"" +
+                   printable(s.upscale_filter) + "\")");
   if (s.scratch != 0) v.int_range("scratch", s.scratch, int(min_streamed_scratch_bytes), 1 << 30);
 }
 
@@ -505,6 +510,8 @@ Scene parse_scene(std::string_view text, const std::string& name, const std::str
   top.text("pixel_format", s.pixel_format);
   top.boolean("dither", s.dither);
   top.integer("band_height", s.band_height);
+  top.number("render_scale", s.render_scale);
+  top.text("upscale_filter", s.upscale_filter);
   top.integer("scratch", s.scratch);
   top.integer("frames", s.frames);
   read_camera(top, s.camera, name);

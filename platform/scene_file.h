@@ -18,6 +18,9 @@
 //   pixel_format = "rgb565"             # rgb565 | rgb565_be | bgr565 | rgb888 | bgr888 | xrgb8888 | xbgr8888
 //   dither = false                      # ordered dithering when reducing to 565
 //   band_height = 0                     # rows per band, 0..height; 0 renders the whole frame at once
+//   render_scale = 1.0                  # 0.5..1: the 3D frame is rendered at round(scale · width) × round(scale ·
+//                                       # height) and upscaled to the frame (fixel/upscale.h); texts at full size
+//   upscale_filter = "edge"             # nearest | bilinear | edge
 //   scratch = 0                         # bytes of geometry memory, 0 or 1952..2^30: 0 stores the frame's geometry
 //                                       # (as much as the mesh needs), else it is streamed through a vertex cache
 //   frames = 1                          # animation length, 1..100000
@@ -106,6 +109,8 @@ inline constexpr std::array<std::string_view, 3> culling_names{"back", "front", 
 inline constexpr std::array<std::string_view, 2> light_kind_names{"directional", "point"};
 inline constexpr std::array<std::string_view, 2> texture_filter_names{"nearest", "bilinear"};
 inline constexpr std::array<std::string_view, 2> texture_wrap_names{"repeat", "clamp"};
+// In fixel::UpscaleFilter order.
+inline constexpr std::array<std::string_view, 3> upscale_filter_names{"nearest", "bilinear", "edge"};
 // In fixel::PixelFormat order, so the index converts directly.
 inline constexpr std::array<std::string_view, 7> pixel_format_names{"rgb565",  "rgb565_be", "bgr565",  "rgb888",
                                                                     "bgr888", "xrgb8888",  "xbgr8888"};

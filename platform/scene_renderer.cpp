@@ -44,6 +44,7 @@ void copy_band(void* user, const Band& band) {
   FrameImage& out = *static_cast<FrameImage*>(user);
   copy_color(band, out.target());
   const size_t row = size_t(out.width);
+  if (band.depth == nullptr) return;  // upscaled: the depth codes stay at the render size, and the frame has none
   std::memcpy(out.depth.data() + size_t(band.y_begin) * row, band.depth,
               size_t(band.y_end - band.y_begin) * row * sizeof(uint16_t));
 }
@@ -72,17 +73,25 @@ SceneRenderer::SceneRenderer(const Scene& scene, std::vector<MeshView> meshes,
     throw SceneError(name + ": " + std::to_string(threads) + " threads, expected 1.." +
                      std::to_string(max_band_threads));
   setup_.frame.lights = setup_.lights;
-  const int32_t w = scene.width, h = scene.height, band = setup_.band_height;
+  // The 3D frame at its render size; when that is below the scene's, the upscaler's buffers beside it.
+  const int32_t w = setup_.render_width, h = setup_.render_height, band = setup_.render_band_height;
   const int bpp = bytes_per_pixel(setup_.format);
   const size_t color_bytes = size_t(w) * size_t(band) * size_t(bpp);
-  const size_t depth_count = size_t(w) * size_t(direct ? h : band);
+  const size_t depth_count = size_t(w) * size_t(direct && !setup_.upscaled ? h : band);
+  const size_t upscale_band_bytes =
+      setup_.upscaled ? size_t(scene.width) * size_t(setup_.band_height) * size_t(bpp) : 0;
   try {
     color_.resize(color_bytes);
     depth_.resize(depth_count);
     draws_.resize(meshes_.size());
+    if (setup_.upscaled) {
+      upscale_rows_.resize(upscale_row_words(w));
+      upscale_luma_.resize(upscale_luma_entries(w));
+      upscale_band_.resize(upscale_band_bytes);
+    }
   } catch (const std::bad_alloc&) {
     throw out_of_memory(color_bytes + depth_count * sizeof(uint16_t) + meshes_.size() * sizeof(DrawRecord) +
-                        scratch_size(clip_budget_));
+                        upscale_band_bytes + scratch_size(clip_budget_));
   }
   allocate_scratch();
   RendererConfig cfg;
@@ -101,10 +110,31 @@ SceneRenderer::SceneRenderer(const Scene& scene, std::vector<MeshView> meshes,
   const Status s = renderer_.init(cfg);
   if (s != Status::ok) throw SceneError(name + ": " + status_text(s));
   banded_ = cfg;
-  if (threads > 1) pool_ = std::make_unique<BandThreads>(threads);
+  if (threads > 1 && !setup_.upscaled) pool_ = std::make_unique<BandThreads>(threads);  // the upscaler takes bands in order
   overlay_items_.resize(scene.texts.size() + hud_items);
   overlay_ = Overlay(overlay_items_.data(), uint32_t(overlay_items_.size()));
-  setup_.frame.overlay = &overlay_;
+  setup_.frame.overlay = setup_.upscaled ? nullptr : &overlay_;  // upscaled: drawn after, at the frame's size
+}
+
+// The upscaler over the frame's rows `color` (band_height of them, `stride` bytes apart) and the sink they go to.
+Status SceneRenderer::start_upscale(uint8_t* color, int32_t stride, int32_t band_height, BandSink sink, void* user) {
+  UpscaleConfig c;
+  c.in_width = setup_.render_width;
+  c.in_height = setup_.render_height;
+  c.out_width = scene_.width;
+  c.out_height = scene_.height;
+  c.format = setup_.format;
+  c.filter = setup_.upscale_filter;
+  c.rows = upscale_rows_.data();
+  c.luma = upscale_luma_.data();
+  c.band_height = band_height;
+  c.color = color;
+  c.color_stride = stride;
+  c.sink = sink;
+  c.user = user;
+  const Status s = upscaler_.init(c);
+  if (s == Status::ok) upscaler_.begin_frame(&overlay_);
+  return s;
 }
 
 // Each object's texture into its material, once it is known to be the one the scene names, for a mesh that can take
@@ -143,12 +173,14 @@ void SceneRenderer::queue_overlay() {
 
 size_t SceneRenderer::memory_bytes() const {
   return color_.size() + depth_.size() * sizeof(uint16_t) + scratch_.size() * sizeof(uint64_t) +
-         draws_.size() * sizeof(DrawRecord) + (pool_ ? pool_->memory_bytes() : 0);
+         draws_.size() * sizeof(DrawRecord) + (pool_ ? pool_->memory_bytes() : 0) +
+         upscale_rows_.size() * sizeof(uint32_t) + upscale_luma_.size() * sizeof(uint16_t) + upscale_band_.size();
 }
 
 size_t SceneRenderer::scratch_size(uint32_t clip_budget) const {
   if (scene_.scratch > 0) return size_t(scene_.scratch) / sizeof(uint64_t) * sizeof(uint64_t);  // streamed
-  return scratch_bytes(vertices_, triangles_, clip_budget, band_count(scene_.height, setup_.band_height));
+  return scratch_bytes(vertices_, triangles_, clip_budget,
+                       band_count(setup_.render_height, setup_.render_band_height));
 }
 
 SceneError SceneRenderer::out_of_memory(size_t bytes) const {
@@ -169,12 +201,25 @@ void SceneRenderer::allocate_scratch() {
   }
 }
 
-Status SceneRenderer::render(int frame, BandSink sink, void* user) { return draw_frame(frame, banded_, sink, user); }
+Status SceneRenderer::render(int frame, BandSink sink, void* user) {
+  if (!setup_.upscaled) return draw_frame(frame, banded_, sink, user);
+  const Status s = start_upscale(upscale_band_.data(), scene_.width * bytes_per_pixel(setup_.format),
+                                 setup_.band_height, sink, user);
+  return s == Status::ok ? draw_frame(frame, banded_, Upscaler::take_band, &upscaler_) : s;
+}
+
+namespace {
+void rows_in_place(void*, const Band&) {}  // the upscaler wrote them where they go
+}  // namespace
 
 Status SceneRenderer::render(int frame, const Target& into) {
-  if (into.width != banded_.width || into.height != banded_.height || into.format != banded_.format ||
-      depth_.size() < size_t(into.width) * size_t(into.height))
+  if (into.width != scene_.width || into.height != scene_.height || into.format != banded_.format)
     return Status::bad_config;
+  if (setup_.upscaled) {
+    const Status s = start_upscale(into.pixels, into.stride, into.height, rows_in_place, nullptr);
+    return s == Status::ok ? draw_frame(frame, banded_, Upscaler::take_band, &upscaler_) : s;
+  }
+  if (depth_.size() < size_t(into.width) * size_t(into.height)) return Status::bad_config;
   if (threaded()) {
     Target to = into;
     return draw_frame(frame, banded_, copy_to_target, &to);
@@ -199,7 +244,10 @@ Status SceneRenderer::draw_frame(int frame, RendererConfig cfg, BandSink sink, v
       const ObjectSetup& o = setup_.objects[i];
       s = renderer_.draw(meshes_[i], model_matrix(scene_.objects[i], frame), o.material, o.shading, o.culling);
     }
-    if (s == Status::ok) return finish_frame(cfg, sink, user);
+    if (s == Status::ok) {
+      s = finish_frame(cfg, sink, user);
+      return s == Status::ok && setup_.upscaled && !upscaler_.frame_complete() ? Status::bad_config : s;
+    }
     if (s != Status::scratch_full || clip_budget_ == triangles_) return s;
     clip_budget_ = uint32_t(std::min(uint64_t{triangles_}, uint64_t{clip_budget_} * 2));
     allocate_scratch();

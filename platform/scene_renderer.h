@@ -13,6 +13,7 @@
 // whole-frame band would leave the other threads nothing to draw.
 #pragma once
 #include <fixel/renderer.h>
+#include <fixel/upscale.h>
 
 #include <memory>
 #include <string>
@@ -81,6 +82,7 @@ class SceneRenderer {
 
  private:
   Status draw_frame(int frame, RendererConfig config, BandSink sink, void* user);
+  Status start_upscale(uint8_t* color, int32_t stride, int32_t band_height, BandSink sink, void* user);
   void queue_overlay();
   Status finish_frame(const RendererConfig& config, BandSink sink, void* user);
   bool threaded() const { return pool_ && banded_.band_height < banded_.height; }
@@ -105,6 +107,11 @@ class SceneRenderer {
   std::string hud_;
   Renderer renderer_;
   std::unique_ptr<BandThreads> pool_;  // more than one thread only
+  // With a render scale below 1: the upscaler's four input rows and its band of the frame's rows.
+  Upscaler upscaler_;
+  std::vector<uint32_t> upscale_rows_;
+  std::vector<uint16_t> upscale_luma_;
+  std::vector<uint8_t> upscale_band_;
 };
 
 }  // namespace fixel::platform

@@ -84,6 +84,17 @@ SceneSetup make_scene_setup(const Scene& scene, const std::string& name) {
   for (const SceneText& t : scene.texts) s.text_colors.push_back(to_rgb_rounding_up(t.color));
   s.frame.dither = scene.dither;
   s.band_height = scene.band_height > 0 ? scene.band_height : scene.height;
+  // The render size rounded to nearest, so that a scale of at least 0.5 leaves each side at least half the frame's.
+  s.render_width = std::max(1, int(std::lround(scene.width * scene.render_scale)));
+  s.render_height = std::max(1, int(std::lround(scene.height * scene.render_scale)));
+  s.upscaled = s.render_width < scene.width || s.render_height < scene.height;
+  // Render bands cover the frame's bands' share of the render (the whole render when the frame is one band).
+  s.render_band_height = s.band_height == scene.height
+                             ? s.render_height
+                             : std::max(1, int((int64_t{s.band_height} * s.render_height + scene.height - 1) /
+                                               scene.height));
+  s.upscale_filter =
+      enum_from_name<fixel::UpscaleFilter>(upscale_filter_names, scene.upscale_filter).value_or(UpscaleFilter::edge);
   return s;
 }
 

@@ -5,6 +5,7 @@
 // nearest (Q15.16 positions, Q1.30 colours, angles in 2^-32 turns); anything beyond the formats' range is a
 // SceneError naming the value.
 #pragma once
+#include <fixel/upscale.h>
 #include <fixel/renderer.h>
 
 #include <vector>
@@ -27,6 +28,11 @@ struct SceneSetup {
   fixel::Light lights[fixel::max_lights];
   std::vector<fixel::Rgb> text_colors;  // one per scene text, rounded to levels as the background is
   int band_height = 0;         // effective: the frame's height when the scene says 0
+  // The 3D frame's size (the scene's, or scaled by render_scale) and its bands; upscaled to the scene's size when
+  // smaller, with `upscale_filter`.
+  int render_width = 0, render_height = 0, render_band_height = 0;
+  fixel::UpscaleFilter upscale_filter = fixel::UpscaleFilter::edge;
+  bool upscaled = false;
 };
 
 // `name` is used in messages ("scene.toml: camera.eye is beyond the fixed-point range").
