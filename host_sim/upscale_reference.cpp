@@ -37,7 +37,7 @@ bool equal(Levels a, Levels b) { return a.r == b.r && a.g == b.g && a.b == b.b; 
 Rgb bilinear(const Source& s, int32_t x, int32_t y, double fx, double fy) {
   const Rgb a = rgb(s.at(x, y)), b = rgb(s.at(x + 1, y)), c = rgb(s.at(x, y + 1)), d = rgb(s.at(x + 1, y + 1));
   Rgb out{};
-  for (int k = 0; k < 3; ++k) out[k] = (a[k] * (1 - fx) + b[k] * fx) * (1 - fy) + (c[k] * (1 - fx) + d[k] * fx) * fy;
+  for (size_t k = 0; k < 3; ++k) out[k] = (a[k] * (1 - fx) + b[k] * fx) * (1 - fy) + (c[k] * (1 - fx) + d[k] * fx) * fy;
   return out;
 }
 
@@ -58,15 +58,15 @@ Rgb edge_kernel(const Source& s, int32_t x, int32_t y, double fx, double fy, int
     const double across = dx * c + dy * sn, along = (dy * c - dx * sn) / stretch;
     const double w = lanczos2(std::sqrt(across * across + along * along));
     const Rgb v = rgb(s.at(x + t[0], y + t[1]));
-    for (int k = 0; k < 3; ++k) sum[k] += w * v[k];
+    for (size_t k = 0; k < 3; ++k) sum[k] += w * v[k];
     weights += w;
   }
   const Levels corners[4] = {s.at(x, y), s.at(x + 1, y), s.at(x, y + 1), s.at(x + 1, y + 1)};
   Rgb out{};
-  for (int k = 0; k < 3; ++k) {
+  for (size_t k = 0; k < 3; ++k) {
     double lo = 1e9, hi = -1e9;
-    for (const Levels& l : corners) lo = std::min(lo, rgb(l)[size_t(k)]), hi = std::max(hi, rgb(l)[size_t(k)]);
-    out[size_t(k)] = std::clamp(sum[size_t(k)] / weights, lo, hi);
+    for (const Levels& l : corners) lo = std::min(lo, rgb(l)[k]), hi = std::max(hi, rgb(l)[k]);
+    out[k] = std::clamp(sum[k] / weights, lo, hi);
   }
   return out;
 }

@@ -11,6 +11,8 @@
 #include <vector>
 
 #include "fixel/upscale.h"
+#include "scene_fixture.h"
+#include "scene_renderer.h"
 #include "upscale_reference.h"
 
 using namespace fixel;
@@ -268,4 +270,41 @@ TEST_CASE("the upscaler refuses sizes, scales and memory that cannot work") {
   CHECK_FALSE(u.frame_complete());
   CHECK(out.bands == 0);
   CHECK_THROWS(host::upscale_reference(t, 21, 16, UpscaleFilter::edge));
+}
+
+// A scene rendered at render_scale 0.5 is the scene rendered at half size, then upscaled, its texts drawn after at
+// the frame's size; the same in bands, and straight into a target.
+TEST_CASE("SceneRenderer with a render scale renders at the scaled size and upscales") {
+  platform::Scene scene = test::standard_scene();
+  scene.width = 96;
+  scene.height = 72;
+  scene.pixel_format = "rgb888";
+  scene.texts = {platform::SceneText{"Hi", {2, 2}, {1, 1, 1}, 1}};
+  const platform::BakedMeshFile mesh = test::baked(host::make_icosphere(3, 1.0));
+  platform::Scene half = scene;
+  half.width = 48;
+  half.height = 36;
+  half.texts.clear();
+  platform::SceneRenderer small(half, mesh.view(), "half");
+  platform::FrameImage rendered;
+  REQUIRE(small.render(0, rendered) == Status::ok);
+  OverlayItem items[1];
+  Overlay texts(items, 1);
+  REQUIRE(texts.text(2, 2, "Hi", Rgb{q30::one(), q30::one(), q30::one()}));
+  Frame in(48, 36, PixelFormat::rgb888);
+  in.pixels = rendered.pixels;
+  const Output expected = upscale(in, 96, 72, UpscaleFilter::edge, 36, 72, &texts);
+
+  scene.render_scale = 0.5;
+  for (int band : {0, 10}) {
+    scene.band_height = band;
+    platform::SceneRenderer upscaled(scene, mesh.view(), "upscaled", true);
+    platform::FrameImage frame;
+    REQUIRE(upscaled.render(0, frame) == Status::ok);
+    CHECK(frame.width == 96);
+    CHECK(frame.pixels == expected.frame.pixels);
+    std::vector<uint8_t> direct(frame.pixels.size());
+    REQUIRE(upscaled.render(0, Target{direct.data(), 96, 72, 96 * 3, PixelFormat::rgb888}) == Status::ok);
+    CHECK(direct == expected.frame.pixels);
+  }
 }

@@ -13,7 +13,7 @@
 // its edge ones. The filters:
 //   nearest   the input pixel nearest p (f >= 1/2 rounds up)
 //   bilinear  the four input pixels around p, weighted by f
-//   edge      edge-adaptive (docs/upscale.md): with a, b, c, d the four pixels around p and luma
+//   edge      edge-adaptive, with a, b, c, d the four pixels around p and luma
 //             Y = R8 + 2·G8 + B8 (each channel widened to 8 bits by bit replication; 0..1020),
 //               1. where a, b, c, d are equal, that colour;
 //               2. where their luma range is below upscale_edge_contrast, bilinear (a smooth region: the sharper
@@ -47,8 +47,8 @@ enum class UpscaleFilter : uint8_t { nearest, bilinear, edge };
 // of 255, above the steps of smooth shading between neighbouring pixels and below a silhouette's.
 inline constexpr int32_t upscale_edge_contrast = 48;
 // Along the edge, distances count upscale_stretch_den / upscale_stretch_num of what they are (the kernel twice as
-// long as it is wide): on the precision scenes at 0.5 (docs/upscale.md) 2, 2.5 and 3 gain alike over bilinear on
-// average (+1.26, +1.27, +1.24 dB), and 2 loses least where the edge filter loses (fine texture).
+// long as it is wide): on the precision scenes at 0.5, 2, 2.5 and 3 gain alike over bilinear on average, and 2
+// loses least where the edge filter loses to it (fine texture near the horizon).
 inline constexpr int32_t upscale_stretch_num = 2, upscale_stretch_den = 1;
 inline constexpr int upscale_directions = 16;  // over half a turn: an edge and its reverse are one direction
 
