@@ -25,13 +25,24 @@ export CMAKE_GENERATOR=Ninja
 fresh() {  # DIR: a build tree made by another generator is made afresh
   [ ! -f "$1/CMakeCache.txt" ] || grep -qs '^CMAKE_GENERATOR:INTERNAL=Ninja$' "$1/CMakeCache.txt" || rm -rf "$1"
 }
+failure_report() {  # DIR: what a failed suite left, printed last, where the end of a CI log shows it
+  local input
+  for input in "$1"/tests/fuzz/*/crashes/*; do
+    [ -f "$input" ] || continue
+    echo "fuzz input that failed, $input ($(stat -c %s "$input") bytes), base64:"
+    base64 -w 0 "$input" | head -c 6000
+    echo
+  done
+  grep -E 'ERROR: |SUMMARY: |check failed|runtime error|Test unit written|FAILED:' "$1/Testing/Temporary/LastTest.log" |
+    tail -n 25 || true
+}
 run() {  # PRESET DIR [CMAKE-ARGS...]: configure, build and test with CMakePresets.json's presets of that name
-  local preset=$1
-  fresh "$2"
+  local preset=$1 dir=$2
+  fresh "$dir"
   shift 2
   cmake --preset "$preset" -DFIXEL_WERROR=ON "$@" >/dev/null
   cmake --build --preset "$preset" -j"$jobs"
-  ctest --preset "$preset" -j"$jobs"
+  ctest --preset "$preset" -j"$jobs" || { failure_report "$dir"; return 1; }
 }
 builds=("$@")
 [ ${#builds[@]} -gt 0 ] || builds=(native sanitize armhf arm64 tidy bench)
