@@ -51,6 +51,8 @@ struct Bench {
   Shading shading;
   OverlayItem text_item{};
   Overlay overlay{&text_item, 1};  // the scene case's text line; empty otherwise
+  bool upscaled = false;  // a case rendered below its size: the bands go through the upscaler
+  Upscaler upscaler;
 };
 
 // The frame's geometry, on one thread whatever the pool: vertices, lighting, triangle set-up and culling.
@@ -65,6 +67,11 @@ void draw_geometry(Bench& b, int frame) {
 // bands after this thread has drawn the geometry.
 __attribute__((noinline)) void render_frame(Bench& b, int frame, platform::BandThreads* pool) {
   draw_geometry(b, frame);
+  if (b.upscaled) {
+    b.upscaler.begin_frame(nullptr);
+    b.renderer.end_frame(Upscaler::take_band, &b.upscaler);
+    return;
+  }
   if (!pool) {
     b.renderer.end_frame(nullptr, nullptr);
     return;
@@ -155,21 +162,33 @@ std::vector<MeshView> case_meshes(const bench::Case& c, std::vector<std::vector<
   return meshes;
 }
 
-// A case's rows per band at the benchmark's size: a full-frame case stays full frame; --band-height replaces both.
+// A case of the standard size at the benchmark's size and band height (--size, --band-height; a full-frame case
+// stays full frame); a case of a size of its own as bench_scene.h has it.
+bool own_size(const bench::Case& c) { return c.width != bench::frame_width || c.height != bench::frame_height; }
 int32_t case_band_height(const bench::Case& c, const Options& o) {
+  if (own_size(c)) return bench::render_band_height(c);
   if (o.band_height > 0) return o.band_height;
   return c.band_height == bench::frame_height ? o.height : std::min(c.band_height, o.height);
 }
+
+void no_sink(void*, const Band&) {}  // the upscaled bands are counted, not kept
 
 // The renderer over buffers of its own for case `c` at the benchmark's size.
 struct Buffers {
   std::vector<uint8_t> color;
   std::vector<uint16_t> depth;
   std::vector<uint64_t> scratch;
+  std::vector<uint32_t> upscale_rows;  // an upscaled case's
+  std::vector<uint16_t> upscale_luma;
+  std::vector<uint8_t> upscale_band;
+  size_t upscale_bytes() const {
+    return upscale_rows.size() * sizeof(uint32_t) + upscale_luma.size() * sizeof(uint16_t) + upscale_band.size();
+  }
 };
 
 void init_bench(Bench& b, Buffers& buf, const bench::Case& c, const Options& o) {
-  const int32_t w = o.width, h = o.height, band = case_band_height(c, o);
+  const int32_t w = own_size(c) ? bench::render_width(c) : o.width;
+  const int32_t h = own_size(c) ? bench::render_height(c) : o.height, band = case_band_height(c, o);
   buf.color.resize(size_t(w) * size_t(band) * size_t(bytes_per_pixel(c.format)));
   buf.depth.resize(size_t(w) * size_t(band));
   uint32_t vertices = 0, triangles = 0;
@@ -196,6 +215,15 @@ void init_bench(Bench& b, Buffers& buf, const bench::Case& c, const Options& o) 
     cfg.max_draws = int32_t(b.draws.size());
   }
   if (b.renderer.init(cfg) != Status::ok) throw std::runtime_error("renderer init failed");
+  b.upscaled = c.render_divisor > 1;
+  if (b.upscaled) {
+    buf.upscale_rows.resize(upscale_row_words(w));
+    buf.upscale_luma.resize(upscale_luma_entries(w));
+    buf.upscale_band.resize(size_t(c.width) * size_t(c.band_height) * size_t(bytes_per_pixel(c.format)));
+    if (bench::init_upscaler(b.upscaler, c, buf.upscale_rows.data(), buf.upscale_luma.data(),
+                             buf.upscale_band.data(), no_sink, nullptr) != Status::ok)
+      throw std::runtime_error("upscaler init failed");
+  }
   b.shading = c.shading;
   b.drawn = c.meshes;
   b.overlay.clear();
@@ -247,7 +275,7 @@ void run(const bench::Case& c, const Options& o) {
   Buffers buffers;
   init_bench(b, buffers, c, o);
   std::unique_ptr<platform::BandThreads> pool;
-  if (o.threads > 1) pool = std::make_unique<platform::BandThreads>(o.threads);
+  if (o.threads > 1 && !b.upscaled) pool = std::make_unique<platform::BandThreads>(o.threads);  // bands in order
   Bench pair[2];  // the pipeline's two renderers
   Buffers pair_buffers[2];
   for (int k = 0; k < 2 && pool; ++k) {
@@ -269,8 +297,9 @@ void run(const bench::Case& c, const Options& o) {
     time_pipelined(pair, f, *pool, pipelined);
     geometry.push_back(time_geometry(b, f));
   }
-  const size_t ram = b.config.scratch_bytes + band_bytes(o.width, b.config.band_height, c.format) + sizeof(Renderer) +
-                     b.draws.size() * sizeof(DrawRecord);
+  const size_t ram = b.config.scratch_bytes + band_bytes(b.config.width, b.config.band_height, c.format) +
+                     sizeof(Renderer) + b.draws.size() * sizeof(DrawRecord) +
+                     (b.upscaled ? buffers.upscale_bytes() + sizeof(Upscaler) : 0);
   print_times(c.name, one, ram);
   print_stats(one.total, unsigned(o.frames));
   if (!pool) return;
@@ -311,10 +340,12 @@ int main(int argc, char** argv) {
            [&o](const std::string& text) {
              if (!parse_size(text, o)) throw CLI::ValidationError("--size", "expected WxH, each 1.." + std::to_string(max_target_size) + ", got " + text);
            },
-           "Frame size WxH (default 320x240; the camera's vertical field of view stays 60 degrees)")
+           "Frame size WxH of the 320x240 cases (the others keep theirs; the camera's vertical field of view "
+           "stays 60 degrees)")
         ->type_name("WxH");
     app.add_option("--band-height", o.band_height,
-                   "Rows per band for every case, 1..height (default: the case's, full frame for all but bands16)")
+                   "Rows per band for every 320x240 case, 1..height (default: the case's, full frame for all but "
+                   "bands16)")
         ->check(CLI::Range(1, max_target_size));
     if (const auto status = fixel::platform::parse_command_line(app, argc, argv, "fixel-bench")) return *status;
     if (o.band_height > o.height) {

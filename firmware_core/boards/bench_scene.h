@@ -12,6 +12,7 @@
 #include <iterator>
 
 #include <fixel/renderer.h>
+#include <fixel/upscale.h>
 
 #include "text.h"
 
@@ -38,6 +39,10 @@ struct Case {
   int32_t band_height;
   CaseMeshes meshes;
   uint32_t streamed_scratch = 0;  // bytes of scratch for Geometry::streamed; 0: stored, scratch for the frame
+  // The frame (band_height counts its rows), and 1, or 2 for a frame rendered at half its width and height (in
+  // bands of half as many rows) and upscaled to it by upscale.h's edge filter.
+  int32_t width = frame_width, height = frame_height;
+  int32_t render_divisor = 1;
 };
 
 inline constexpr Case cases[] = {
@@ -59,7 +64,37 @@ inline constexpr Case cases[] = {
      240, CaseMeshes::objects},
     {"textured", "standard with a 256x256 texture, Gouraud-modulated, bilinear, mipmaps", Shading::gouraud,
      PixelFormat::rgb565, 240, CaseMeshes::textured},
+    // In bands, so that a Cortex-M4's RAM holds them: 640 × 16 RGB565 and depth are 40 KB.
+    {"native640", "standard at 640x480, in 16-line bands", Shading::gouraud, PixelFormat::rgb565, 16,
+     CaseMeshes::icosphere, 0, 640, 480},
+    {"upscale640", "native640 rendered at 320x240 in 8-line bands and upscaled (edge)", Shading::gouraud,
+     PixelFormat::rgb565, 16, CaseMeshes::icosphere, 0, 640, 480, 2},
 };
+
+// The size and bands a case renders at, and the upscaler of a case that upscales, over the caller's memory:
+// upscale_row_words(render_width(c)) rows, upscale_luma_entries(render_width(c)) luma, and c.band_height rows of
+// c.width pixels for the output band, which go to the sink.
+constexpr int32_t render_width(const Case& c) { return c.width / c.render_divisor; }
+constexpr int32_t render_height(const Case& c) { return c.height / c.render_divisor; }
+constexpr int32_t render_band_height(const Case& c) { return c.band_height / c.render_divisor; }
+inline Status init_upscaler(Upscaler& u, const Case& c, uint32_t* rows, uint16_t* luma, uint8_t* band, BandSink sink,
+                            void* user) {
+  UpscaleConfig config;
+  config.in_width = render_width(c);
+  config.in_height = render_height(c);
+  config.out_width = c.width;
+  config.out_height = c.height;
+  config.format = c.format;
+  config.filter = UpscaleFilter::edge;
+  config.rows = rows;
+  config.luma = luma;
+  config.band_height = c.band_height;
+  config.color = band;
+  config.color_stride = c.width * bytes_per_pixel(c.format);
+  config.sink = sink;
+  config.user = user;
+  return u.init(config);
+}
 
 // d ≥ 0 degrees, rounded to the nearest Angle step, in 32-bit arithmetic (2^32 = 360 · 11930464 + 256) so that the
 // benchmark's own per-frame work adds no 64-bit division on 32-bit targets.

@@ -19,26 +19,15 @@ void fill_rows(const Target& t, Levels c) {
 }  // namespace
 
 Levels load_pixel(const Target& t, int32_t x, int32_t y) {
-  const uint8_t* p = t.pixels + y * t.stride + x * bytes_per_pixel(t.format);
-  const bool big = std::endian::native == std::endian::big;
+  const uint8_t* row = t.pixels + y * t.stride;
   switch (t.format) {
-    case PixelFormat::rgb565:
-    case PixelFormat::rgb565_be:
-    case PixelFormat::bgr565: {
-      const bool be = t.format == PixelFormat::rgb565_be || big;
-      const uint32_t word = be ? (uint32_t{p[0]} << 8) | p[1] : (uint32_t{p[1]} << 8) | p[0];
-      const uint32_t hi = word >> 11, mid = (word >> 5) & 63u, lo = word & 31u;
-      return t.format == PixelFormat::bgr565 ? Levels{lo, mid, hi} : Levels{hi, mid, lo};
-    }
-    case PixelFormat::rgb888: return {p[0], p[1], p[2]};
-    case PixelFormat::bgr888: return {p[2], p[1], p[0]};
-    case PixelFormat::xrgb8888:
-    case PixelFormat::xbgr8888: {
-      uint32_t word = 0;
-      for (int i = 0; i < 4; ++i) word |= uint32_t{p[big ? 3 - i : i]} << (8 * i);
-      const uint32_t hi = (word >> 16) & 255u, mid = (word >> 8) & 255u, lo = word & 255u;
-      return t.format == PixelFormat::xrgb8888 ? Levels{hi, mid, lo} : Levels{lo, mid, hi};
-    }
+    case PixelFormat::rgb565: return load_pixel<PixelFormat::rgb565>(row, x);
+    case PixelFormat::rgb565_be: return load_pixel<PixelFormat::rgb565_be>(row, x);
+    case PixelFormat::bgr565: return load_pixel<PixelFormat::bgr565>(row, x);
+    case PixelFormat::rgb888: return load_pixel<PixelFormat::rgb888>(row, x);
+    case PixelFormat::bgr888: return load_pixel<PixelFormat::bgr888>(row, x);
+    case PixelFormat::xrgb8888: return load_pixel<PixelFormat::xrgb8888>(row, x);
+    case PixelFormat::xbgr8888: return load_pixel<PixelFormat::xbgr8888>(row, x);
   }
   return {0, 0, 0};
 }

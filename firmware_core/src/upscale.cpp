@@ -4,6 +4,7 @@
 #include "fixel/upscale.h"
 
 #include <cstddef>
+#include <type_traits>
 
 #include "fixel/fixed.h"
 
@@ -81,68 +82,44 @@ struct RowSource {
   UpscaleFilter filter;
 };
 
-// The 4×4 input pixels around p: rows j − 1..j + 2 and columns i − 1..i + 2, clamped to the input; a, b, c, d
-// (the four around p) are (1, 1), (2, 1), (1, 2), (2, 2) as (column, row).
+// The 4×4 input pixels around a cell: rows j − 1..j + 2 and columns i − 1..i + 2, clamped to the input; a, b, c,
+// d (the cell's corners, the four pixels around each p in it) are (1, 1), (2, 1), (1, 2), (2, 2) as (column, row).
 struct Cell {
   const RowSource& src;
   int32_t column[4];
-  int32_t fx, fy;  // Q16
   uint32_t px(int col, int row) const { return src.px[row][column[col]]; }
   int32_t luma(int col, int row) const { return src.luma[row][column[col]]; }
 };
 
+// What the filter does in a cell, decided once for every output pixel of the row that samples in it (two at a
+// scale of 0.5): the cell's row position fy is the row's, only fx differs.
+enum class CellKind : uint8_t { nearest, bilinear, edge };
+struct CellPlan {
+  CellKind kind;
+  uint32_t left, right;          // nearest: the pixels of the nearer row
+  uint32_t down_left[3], down_right[3];  // bilinear: each channel blended down the cell's columns, Q12 weights
+  int32_t cos_q14, sin_q14;      // edge: the direction's unit vector
+  int32_t low[3], high[3];       // edge: each channel's range over a, b, c, d
+};
+
 constexpr Levels unpack(uint32_t v) { return {uint32_t(channel(v, 0)), uint32_t(channel(v, 1)), uint32_t(channel(v, 2))}; }
 
-Levels bilinear(const Cell& n) {
-  // Weights in Q12: four levels of at most 255 weighted to a total of 2^24 stay below 2^32.
-  const uint32_t wx = uint32_t(n.fx) >> 4, wy = uint32_t(n.fy) >> 4;
+// Weights in Q12: four levels of at most 255 weighted to a total of 2^24 stay below 2^32, whichever way the
+// weights are applied first.
+void plan_bilinear(const Cell& n, int32_t fy, CellPlan& plan) {
+  const uint32_t wy = uint32_t(fy) >> 4;
   const uint32_t a = n.px(1, 1), b = n.px(2, 1), c = n.px(1, 2), d = n.px(2, 2);
-  uint32_t out[3];
   for (int k = 0; k < 3; ++k) {
-    const uint32_t top = uint32_t(channel(a, k)) * (4096 - wx) + uint32_t(channel(b, k)) * wx;
-    const uint32_t bottom = uint32_t(channel(c, k)) * (4096 - wx) + uint32_t(channel(d, k)) * wx;
-    out[k] = (top * (4096 - wy) + bottom * wy + (1u << 23)) >> 24;
+    plan.down_left[k] = uint32_t(channel(a, k)) * (4096 - wy) + uint32_t(channel(c, k)) * wy;
+    plan.down_right[k] = uint32_t(channel(b, k)) * (4096 - wy) + uint32_t(channel(d, k)) * wy;
   }
-  return {out[0], out[1], out[2]};
+  plan.kind = CellKind::bilinear;
 }
 
-// L(r) for q = r² in Q24.
-int32_t lanczos_weight(int32_t q_q24) {
-  if (q_q24 >= (4 << 24)) return 0;
-  const int32_t k = q_q24 >> 18, frac = (q_q24 >> 6) & 4095;  // 1/64 steps, and where q is within one, in Q12
-  return lanczos.q14[k] + (((lanczos.q14[k + 1] - lanczos.q14[k]) * frac) >> 12);
-}
-
-// Step 3 of the edge filter (upscale.h), for a cell whose gradient (gx, gy) is not zero.
-Levels edge_kernel(const Cell& n, int32_t gx, int32_t gy) {
-  constexpr int taps[12][2] = {{1, 0}, {2, 0}, {0, 1}, {1, 1}, {2, 1}, {3, 1},
-                               {0, 2}, {1, 2}, {2, 2}, {3, 2}, {1, 3}, {2, 3}};  // (column, row) in the 4×4
-  constexpr int32_t along_scale_q16 = (upscale_stretch_den << 16) / upscale_stretch_num;
-  const int bin = upscale_direction(gx, gy);
-  const int32_t c = directions.cos_q14[bin], s = directions.sin_q14[bin];
-  const int32_t fx = n.fx >> 4, fy = n.fy >> 4;  // Q12
-  int32_t weights = 0, sum[3] = {0, 0, 0};
-  for (const auto& t : taps) {
-    // Offsets within ±2 in Q12, turned by a Q14 unit vector: products below 2^28, squares below 2^28.
-    const int32_t dx = (t[0] - 1) * 4096 - fx, dy = (t[1] - 1) * 4096 - fy;
-    const int32_t across = (dx * c + dy * s + (1 << 13)) >> 14;
-    const int32_t along = (((dy * c - dx * s + (1 << 13)) >> 14) * along_scale_q16) >> 16;
-    const int32_t w = lanczos_weight(across * across + along * along);
-    const uint32_t v = n.px(t[0], t[1]);
-    weights += w;
-    for (int k = 0; k < 3; ++k) sum[k] += w * channel(v, k);
-  }
-  // The four nearest taps alone weigh more than 1/2 (tests/test_core_upscale.cpp): the sum is positive, 2^30 / it
-  // below 2^17, and each channel's sum (below 2^26) times it fits 64 bits with room.
-  const int64_t inverse = (int64_t{1} << 30) / weights;
-  const uint32_t a = n.px(1, 1), b = n.px(2, 1), cc = n.px(1, 2), d = n.px(2, 2);
+Levels bilinear_pixel(const CellPlan& plan, int32_t fx) {
+  const uint32_t wx = uint32_t(fx) >> 4;
   uint32_t out[3];
-  for (int k = 0; k < 3; ++k) {
-    const int32_t lo = min32(min32(channel(a, k), channel(b, k)), min32(channel(cc, k), channel(d, k)));
-    const int32_t hi = max32(max32(channel(a, k), channel(b, k)), max32(channel(cc, k), channel(d, k)));
-    const int32_t v = int32_t((sum[k] * inverse + (int64_t{1} << 29)) >> 30);
-    out[k] = uint32_t(min32(max32(v, lo), hi));
-  }
+  for (int k = 0; k < 3; ++k) out[k] = (plan.down_left[k] * (4096 - wx) + plan.down_right[k] * wx + (1u << 23)) >> 24;
   return {out[0], out[1], out[2]};
 }
 
@@ -156,51 +133,158 @@ void cell_gradient(const Cell& n, int32_t& gx, int32_t& gy) {
     }
 }
 
-Levels edge_adaptive(const Cell& n) {
-  const uint32_t a = n.px(1, 1);
-  if (a == n.px(2, 1) && a == n.px(1, 2) && a == n.px(2, 2)) return unpack(a);
+// Steps 2 and 3 of the edge filter (upscale.h), for a cell of more than one colour: bilinear, or the edge kernel
+// along a direction.
+void plan_edge(const Cell& n, int32_t fy, CellPlan& plan) {
+  const uint32_t a = n.px(1, 1), b = n.px(2, 1), c = n.px(1, 2), d = n.px(2, 2);
   const int32_t ya = n.luma(1, 1), yb = n.luma(2, 1), yc = n.luma(1, 2), yd = n.luma(2, 2);
   const int32_t range = max32(max32(ya, yb), max32(yc, yd)) - min32(min32(ya, yb), min32(yc, yd));
-  if (range < upscale_edge_contrast) return bilinear(n);
   int32_t gx = 0, gy = 0;
-  cell_gradient(n, gx, gy);
-  return gx == 0 && gy == 0 ? bilinear(n) : edge_kernel(n, gx, gy);
+  if (range >= upscale_edge_contrast) cell_gradient(n, gx, gy);
+  if (gx == 0 && gy == 0) return plan_bilinear(n, fy, plan);
+  const int bin = upscale_direction(gx, gy);
+  plan.kind = CellKind::edge;
+  plan.cos_q14 = directions.cos_q14[bin];
+  plan.sin_q14 = directions.sin_q14[bin];
+  for (int k = 0; k < 3; ++k) {
+    plan.low[k] = min32(min32(channel(a, k), channel(b, k)), min32(channel(c, k), channel(d, k)));
+    plan.high[k] = max32(max32(channel(a, k), channel(b, k)), max32(channel(c, k), channel(d, k)));
+  }
 }
 
-Levels nearest(const Cell& n) { return unpack(n.px(n.fx >= 32768 ? 2 : 1, n.fy >= 32768 ? 2 : 1)); }
+// A cell of more than one colour (write_row_in takes the others).
+void plan_cell(const Cell& n, UpscaleFilter filter, int32_t fy, CellPlan& plan) {
+  if (filter == UpscaleFilter::edge) {
+    plan_edge(n, fy, plan);
+  } else if (filter == UpscaleFilter::bilinear) {
+    plan_bilinear(n, fy, plan);
+  } else {
+    const int row = fy >= 32768 ? 2 : 1;
+    plan.kind = CellKind::nearest;
+    plan.left = n.px(1, row);
+    plan.right = n.px(2, row);
+  }
+}
 
-// One output row in format F. Column x samples at ((2x + 1) · in − out) / (2 · out) input pixels: i whole and f in
-// Q16 (floor), carried from column to column with f's remainder, so no division per pixel. Every term is below
-// 2 · out · 2^16 <= 2^29.
-template <PixelFormat F>
-void write_row_in(const RowSource& src, uint8_t* out) {
-  const int32_t in = src.in_width, out_w = src.out_width, denominator = 2 * out_w;
-  const int32_t numerator = in - out_w;  // column 0: in [-out, 0]
-  int32_t i = numerator < 0 ? -1 : 0;
-  const int32_t rest = numerator - i * denominator;
-  int32_t fx = (rest << 16) / denominator, fx_rest = (rest << 16) % denominator;
-  const int32_t step = 2 * in;  // <= 2 · out: i moves at most one a column
-  const int32_t fx_step = (step << 16) / denominator, fx_step_rest = (step << 16) % denominator;
-  Cell n{src, {}, 0, src.fy};
-  for (int32_t x = 0; x < out_w; ++x) {
-    for (int col = 0; col < 4; ++col) n.column[col] = min32(max32(i - 1 + col, 0), in - 1);
-    n.fx = fx;
-    const Levels l = src.filter == UpscaleFilter::nearest    ? nearest(n)
-                     : src.filter == UpscaleFilter::bilinear ? bilinear(n)
-                                                             : edge_adaptive(n);
-    store_pixel<F>(out, x, l.r, l.g, l.b);
+// L(r) for q = r² in Q24.
+int32_t lanczos_weight(int32_t q_q24) {
+  if (q_q24 >= (4 << 24)) return 0;
+  const int32_t k = q_q24 >> 18, frac = (q_q24 >> 6) & 4095;  // 1/64 steps, and where q is within one, in Q12
+  return lanczos.q14[k] + (((lanczos.q14[k + 1] - lanczos.q14[k]) * frac) >> 12);
+}
+
+// Step 3's kernel at one output pixel: twelve taps weighted by Lanczos-2 of their distance to p, the distance
+// along the edge divided by the stretch; the weighted mean clamped to the cell's range.
+Levels edge_pixel(const Cell& n, const CellPlan& plan, int32_t fx_q16, int32_t fy_q16) {
+  constexpr int taps[12][2] = {{1, 0}, {2, 0}, {0, 1}, {1, 1}, {2, 1}, {3, 1},
+                               {0, 2}, {1, 2}, {2, 2}, {3, 2}, {1, 3}, {2, 3}};  // (column, row) in the 4×4
+  constexpr int32_t along_scale_q16 = (upscale_stretch_den << 16) / upscale_stretch_num;
+  const int32_t c = plan.cos_q14, s = plan.sin_q14;
+  const int32_t fx = fx_q16 >> 4, fy = fy_q16 >> 4;  // Q12
+  int32_t weights = 0, sum[3] = {0, 0, 0};
+  for (const auto& t : taps) {
+    // Offsets within ±2 in Q12, turned by a Q14 unit vector: products below 2^28, squares below 2^28.
+    const int32_t dx = (t[0] - 1) * 4096 - fx, dy = (t[1] - 1) * 4096 - fy;
+    const int32_t across = (dx * c + dy * s + (1 << 13)) >> 14;
+    const int32_t along = (((dy * c - dx * s + (1 << 13)) >> 14) * along_scale_q16) >> 16;
+    const int32_t w = lanczos_weight(across * across + along * along);
+    const uint32_t v = n.px(t[0], t[1]);
+    weights += w;
+    for (int k = 0; k < 3; ++k) sum[k] += w * channel(v, k);
+  }
+  // The four nearest taps alone weigh more than 1/2 (tests/test_upscale.cpp): the sum is positive, 2^30 / it below
+  // 2^17, and each channel's sum (below 2^26) times it fits 64 bits with room.
+  const int64_t inverse = (int64_t{1} << 30) / weights;
+  uint32_t out[3];
+  for (int k = 0; k < 3; ++k) {
+    const int32_t v = int32_t((sum[k] * inverse + (int64_t{1} << 29)) >> 30);
+    out[k] = uint32_t(min32(max32(v, plan.low[k]), plan.high[k]));
+  }
+  return {out[0], out[1], out[2]};
+}
+
+// Inlined into the row loop: a call per pixel cost more than the bilinear pixel itself (x86-64 callgrind).
+[[gnu::always_inline]] inline Levels cell_pixel(const Cell& n, const CellPlan& plan, int32_t fx, int32_t fy) {
+  switch (plan.kind) {
+    case CellKind::nearest: return unpack(fx >= 32768 ? plan.right : plan.left);
+    case CellKind::bilinear: return bilinear_pixel(plan, fx);
+    case CellKind::edge: break;
+  }
+  return edge_pixel(n, plan, fx, fy);
+}
+
+// Where an output column samples, stepped along a row: column x at ((2x + 1) · in − out) / (2 · out) input pixels,
+// i whole and f in Q16 (floor), carried from column to column with f's remainder, so no division per pixel. Every
+// term is below 2 · out · 2^16 <= 2^29.
+struct ColumnStep {
+  int32_t in, out, denominator;
+  int32_t fx_step, fx_step_rest;
+  int32_t x = 0, i = 0, fx = 0, fx_rest = 0;
+  ColumnStep(int32_t in_width, int32_t out_width)
+      : in(in_width), out(out_width), denominator(2 * out_width), fx_step((2 * in_width << 16) / denominator),
+        fx_step_rest((2 * in_width << 16) % denominator) {}
+  void seek(int32_t column) {  // three divisions
+    x = column;
+    const int32_t numerator = (2 * x + 1) * in - out;  // >= -out: i is never below -1
+    i = numerator < 0 ? -1 : numerator / denominator;
+    const int32_t rest = numerator - i * denominator;
+    fx = (rest << 16) / denominator;
+    fx_rest = (rest << 16) % denominator;
+  }
+  void next() {  // 2 · in <= 2 · out: i moves at most one a column
+    ++x;
     fx += fx_step;
     fx_rest += fx_step_rest;
     if (fx_rest >= denominator) fx_rest -= denominator, ++fx;
     if (fx >= 65536) fx -= 65536, ++i;
   }
+  // The first column whose cell is `cell` or further right.
+  int32_t first_column_of(int32_t cell) const {
+    const int32_t numerator = (2 * cell + 1) * out + in, two_in = 2 * in;  // (2x + 1) · in − out >= 2 · cell · out
+    return min32((numerator + two_in - 1) / two_in - 1, out);
+  }
+};
+
+// One output row in format F, cell by cell. A cell of one colour is that colour under every filter; where the
+// two rows hold one colour over several columns (the background, mostly), every cell between is filled at once.
+template <PixelFormat F>
+void write_row_in(const RowSource& src, uint8_t* out) {
+  const int32_t in = src.in_width, out_w = src.out_width;
+  if (in < 1 || out_w < in) return;  // never: init() refuses such sizes (and the divisions below need in >= 1)
+  ColumnStep c(in, out_w);
+  c.seek(0);
+  Cell n{src, {}};
+  CellPlan plan{};
+  const uint32_t *top = src.px[1], *bottom = src.px[2];  // the cell's rows
+  while (c.x < out_w) {
+    const int32_t cell = c.i, left = max32(cell, 0), right = min32(cell + 1, in - 1);
+    const uint32_t a = top[left];
+    if (a == top[right] && a == bottom[left] && a == bottom[right]) {
+      int32_t k = right + 1;  // columns left..k − 1 hold a in both rows: cells up to k − 2 are a alone
+      while (k < in && top[k] == a && bottom[k] == a) ++k;
+      const int32_t end = k == in ? out_w : c.first_column_of(k - 1);
+      const Levels l = unpack(a);
+      for (int32_t x = c.x; x < end; ++x) store_pixel<F>(out, x, l.r, l.g, l.b);
+      c.seek(end);
+      continue;
+    }
+    for (int col = 0; col < 4; ++col) n.column[col] = min32(max32(cell - 1 + col, 0), in - 1);
+    plan_cell(n, src.filter, src.fy, plan);
+    do {
+      const Levels l = cell_pixel(n, plan, c.fx, src.fy);
+      store_pixel<F>(out, c.x, l.r, l.g, l.b);
+      c.next();
+    } while (c.x < out_w && c.i == cell);
+  }
 }
 
-void write_row_as(PixelFormat format, const RowSource& src, uint8_t* out) {
+// fn(std::integral_constant<PixelFormat, F>) for the format F of `format`, if compiled in (target.h).
+template <class Fn>
+void for_format(PixelFormat format, Fn&& fn) {
   switch (format) {
-#define FIXEL_UPSCALE_FORMAT(F) \
-  case PixelFormat::F:          \
-    if constexpr (pixel_format_compiled(PixelFormat::F)) write_row_in<PixelFormat::F>(src, out); \
+#define FIXEL_UPSCALE_FORMAT(F)                                    \
+  case PixelFormat::F:                                             \
+    if constexpr (pixel_format_compiled(PixelFormat::F)) fn(std::integral_constant<PixelFormat, PixelFormat::F>{}); \
     return;
     FIXEL_UPSCALE_FORMAT(rgb565)
     FIXEL_UPSCALE_FORMAT(rgb565_be)
@@ -210,6 +294,17 @@ void write_row_as(PixelFormat format, const RowSource& src, uint8_t* out) {
     FIXEL_UPSCALE_FORMAT(xrgb8888)
     FIXEL_UPSCALE_FORMAT(xbgr8888)
 #undef FIXEL_UPSCALE_FORMAT
+  }
+}
+
+// An input row decoded: each pixel's levels packed, and its luma.
+template <PixelFormat F>
+void decode_row(const uint8_t* row, int32_t width, uint32_t* px, uint16_t* luma) {
+  constexpr ChannelMax m = channel_max(F);
+  for (int32_t x = 0; x < width; ++x) {
+    const Levels l = load_pixel<F>(row, x);
+    px[x] = pack(l);
+    luma[x] = uint16_t(widen(l.r, m.r) + 2 * widen(l.g, m.g) + widen(l.b, m.b));
   }
 }
 
@@ -268,12 +363,8 @@ void Upscaler::push_row(const Target& band, int32_t y) {
   const int32_t w = config_.in_width, slot = next_in_ % 4;
   uint32_t* px = config_.rows + size_t(slot) * size_t(w);
   uint16_t* luma = config_.luma + size_t(slot) * size_t(w);
-  const ChannelMax m = channel_max(config_.format);
-  for (int32_t x = 0; x < w; ++x) {
-    const Levels l = load_pixel(band, x, y);
-    px[x] = pack(l);
-    luma[x] = uint16_t(widen(l.r, m.r) + 2 * widen(l.g, m.g) + widen(l.b, m.b));
-  }
+  const uint8_t* row = band.pixels + ptrdiff_t{y} * band.stride;
+  for_format(config_.format, [&](auto f) { decode_row<decltype(f)::value>(row, w, px, luma); });
 }
 
 // Every output row whose input rows j − 1..j + 2 (clamped) are in the ring: the ring holds the last four.
@@ -300,7 +391,8 @@ void Upscaler::write_row(int32_t y) {
   src.out_width = config_.out_width;
   src.fy = s.f;
   src.filter = config_.filter;
-  write_row_as(config_.format, src, config_.color + ptrdiff_t{y - band_begin_} * config_.color_stride);
+  uint8_t* out = config_.color + ptrdiff_t{y - band_begin_} * config_.color_stride;
+  for_format(config_.format, [&](auto f) { write_row_in<decltype(f)::value>(src, out); });
 }
 
 void Upscaler::finish_band() {

@@ -55,26 +55,44 @@ constexpr size_t max_over_cases(size_t (*size)(const bench::Case&)) {
     if (on_board(c) && size(c) > m) m = size(c);
   return m;
 }
+// The render's band (at the render size), and an upscaled case's output band and input rows.
 constexpr size_t color_size(const bench::Case& c) {
-  return size_t(bench::frame_width * c.band_height * bytes_per_pixel(c.format));
+  return size_t(bench::render_width(c) * bench::render_band_height(c) * bytes_per_pixel(c.format));
 }
-constexpr size_t depth_size(const bench::Case& c) { return size_t(bench::frame_width * c.band_height); }
+constexpr size_t depth_size(const bench::Case& c) {
+  return size_t(bench::render_width(c) * bench::render_band_height(c));
+}
+constexpr bool upscaled(const bench::Case& c) { return c.render_divisor > 1; }
+constexpr size_t output_band_size(const bench::Case& c) {
+  return upscaled(c) ? size_t(c.width * c.band_height * bytes_per_pixel(c.format)) : 0;
+}
+constexpr size_t row_words(const bench::Case& c) { return upscaled(c) ? upscale_row_words(bench::render_width(c)) : 0; }
+constexpr size_t luma_entries(const bench::Case& c) {
+  return upscaled(c) ? upscale_luma_entries(bench::render_width(c)) : 0;
+}
 constexpr size_t scratch_size(const bench::Case& c) {
   uint32_t vertices = 0, triangles = 0;
   for (size_t i = 0; i < mesh_count(c); ++i) {
     vertices += baked_vertex_count(case_mesh(c, i).data);
     triangles += baked_triangle_count(case_mesh(c, i).data);
   }
-  return scratch_bytes(vertices, triangles, clip_reserve, band_count(bench::frame_height, c.band_height));
+  return scratch_bytes(vertices, triangles, clip_reserve,
+                       band_count(bench::render_height(c), bench::render_band_height(c)));
 }
 
 alignas(4) uint8_t color[max_over_cases(color_size)];
 uint16_t depth[max_over_cases(depth_size)];
 alignas(8) uint8_t scratch[max_over_cases(scratch_size)];
+alignas(4) uint8_t output_band[max_over_cases(output_band_size)];
+uint32_t upscale_rows[max_over_cases(row_words)];
+uint16_t upscale_luma[max_over_cases(luma_entries)];
+Upscaler upscaler;
 DrawRecord draws[max_meshes];
 Renderer renderer;
 OverlayItem text_item;
 Overlay overlay{&text_item, 1};  // the scene case's text line; empty otherwise
+
+void no_band(void*, const Band&) {}  // frames before the last: counted, not folded
 
 bool fail(const char* what) {
   char line[160];
@@ -104,12 +122,12 @@ bool parse_command_line(const bench::Case** found, uint32_t* frames) {
 
 Status init(const bench::Case& c) {
   RendererConfig config;
-  config.width = bench::frame_width;
-  config.height = bench::frame_height;
+  config.width = bench::render_width(c);
+  config.height = bench::render_height(c);
   config.format = c.format;
-  config.band_height = c.band_height;
+  config.band_height = bench::render_band_height(c);
   config.color = color;
-  config.color_stride = bench::frame_width * bytes_per_pixel(c.format);
+  config.color_stride = bench::render_width(c) * bytes_per_pixel(c.format);
   config.depth = depth;
   config.scratch = scratch;
   config.scratch_bytes = c.streamed_scratch ? c.streamed_scratch : sizeof scratch;
@@ -156,9 +174,17 @@ bool run() {
   FrameStats total{};
   uint32_t crc = ~0u;
   for (uint32_t f = 0; f < frames; ++f) {
+    const BandSink sink = f + 1 == frames ? fold_band : nullptr;
     renderer.begin_frame(setup);
     bench::draw_case(renderer, c->meshes, c->shading, meshes, material, int32_t(f));
-    renderer.end_frame(f + 1 == frames ? fold_band : nullptr, &crc);
+    if (upscaled(*c)) {  // the upscaler's bands, not the render's, go to the sink
+      if (bench::init_upscaler(upscaler, *c, upscale_rows, upscale_luma, output_band, sink ? sink : no_band, &crc) !=
+          Status::ok)
+        return fail("upscaler: bad configuration");
+      renderer.end_frame(Upscaler::take_band, &upscaler);
+    } else {
+      renderer.end_frame(sink, &crc);
+    }
     total += renderer.stats();
   }
   report(*c, total, frames, ~crc);

@@ -85,6 +85,26 @@ inline void store_pixel(uint8_t* row, int32_t x, uint32_t r, uint32_t g, uint32_
   }
 }
 
+// The levels of the pixel at column x of a row in format F, whatever the CPU's byte order (store_pixel's inverse).
+template <PixelFormat F>
+inline Levels load_pixel(const uint8_t* row, int32_t x) {
+  constexpr bool big = std::endian::native == std::endian::big;
+  if constexpr (bytes_per_pixel(F) == 2) {
+    const uint8_t* p = row + 2 * x;
+    const uint32_t word = F == PixelFormat::rgb565_be || big ? (uint32_t{p[0]} << 8) | p[1] : (uint32_t{p[1]} << 8) | p[0];
+    const uint32_t hi = word >> 11, mid = (word >> 5) & 63u, lo = word & 31u;
+    return F == PixelFormat::bgr565 ? Levels{lo, mid, hi} : Levels{hi, mid, lo};
+  } else if constexpr (bytes_per_pixel(F) == 3) {
+    const uint8_t* p = row + 3 * x;
+    return F == PixelFormat::rgb888 ? Levels{p[0], p[1], p[2]} : Levels{p[2], p[1], p[0]};
+  } else {
+    uint32_t word = 0;
+    __builtin_memcpy(&word, row + 4 * x, 4);
+    const uint32_t hi = (word >> 16) & 255u, mid = (word >> 8) & 255u, lo = word & 255u;
+    return F == PixelFormat::xrgb8888 ? Levels{hi, mid, lo} : Levels{lo, mid, hi};
+  }
+}
+
 // The levels of the pixel at (x, y): what host tools and display backends convert from.
 Levels load_pixel(const Target& t, int32_t x, int32_t y);
 
