@@ -16,5 +16,6 @@ void add_texture_command(CLI::App& app);    // texture_command.cpp: bake a PNG i
 void add_generate_command(CLI::App& app);   // mesh_gen.cpp: the project's own procedural meshes
 void add_precision_command(CLI::App& app);  // precision.cpp: the precision regression suite
 void add_depth_resolution_command(CLI::App& app);  // depth_resolution.cpp: measured z-buffer resolution
+void add_upscale_quality_command(CLI::App& app);  // upscale_quality.cpp: the upscalers against native rendering
 
 }  // namespace fixel::host

@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
     fixel::host::add_generate_command(app);
     fixel::host::add_precision_command(app);
     fixel::host::add_depth_resolution_command(app);
+    fixel::host::add_upscale_quality_command(app);
     if (const auto status = fixel::platform::parse_command_line(app, argc, argv, "fixel-sim")) return *status;
   } catch (const std::exception& e) {  // ToolError's message names the file and the problem
     std::fprintf(stderr, "fixel-sim: %s\n", e.what());
