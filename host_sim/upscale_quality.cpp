@@ -74,7 +74,7 @@ struct SceneQuality {
   double at_edges[3] = {};  // PSNR over the edge pixels
 };
 
-Image render(platform::Scene scene, const std::string& path) {
+Image render(const platform::Scene& scene, const std::string& path) {
   const std::vector<SceneMesh> meshes = load_scene_meshes(scene);
   const std::vector<SceneTexture> textures = load_scene_textures(scene, meshes, path);
   platform::SceneRenderer renderer(scene, baked_views(meshes), platform::texture_views(textures), path);
