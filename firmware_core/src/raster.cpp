@@ -504,6 +504,11 @@ FIXEL_INLINE TexelValue sample(const LevelAddress& a, bool rgb565, int32_t x, in
 FIXEL_INLINE uint32_t texel_fraction(uint32_t channel, uint32_t unit) {
   return uint32_t((uint64_t{channel} * unit) >> 16);
 }
+// A Gouraud colour beside a vertex of level 0 may be a hair below 0 (the set-up's error, this file's first comment),
+// which as unsigned wraps to near 2^32: the untextured loops' rounding offset brings it back, a product with the
+// texel would not (fuzz regression textured-gouraud-colour-below-zero). Levels stay below 2^28, so the sign is
+// the wrap.
+FIXEL_INLINE uint32_t texel_colour(uint32_t level) { return int32_t(level) < 0 ? 0 : level; }
 // c · texel for a Q.20 level c: one 32 × 32 → 64-bit multiply.
 FIXEL_INLINE uint32_t modulate(uint32_t level, uint32_t fraction) {
   return uint32_t((uint64_t{level} * fraction) >> 32);
@@ -646,7 +651,7 @@ struct TexturedSpan {
       const uint32_t o = Rounding<Dither>::at_pixel(x, row) + half_level * !Dither;
       uint32_t c[3];
       FIXEL_UNROLL
-      for (int i = 0; i < 3; ++i) c[i] = (modulate(Mode == Shading::gouraud ? a[i] : uint32_t(k.flat[i]), fraction[i]) + o) >> color_fraction_bits;
+      for (int i = 0; i < 3; ++i) c[i] = (modulate(texel_colour(Mode == Shading::gouraud ? a[i] : uint32_t(k.flat[i])), fraction[i]) + o) >> color_fraction_bits;
       store_pixel<F>(crow, x, c[0], c[1], c[2]);
     }
   }
