@@ -192,9 +192,10 @@ Levels edge_pixel(const Cell& n, const CellPlan& plan, int32_t fx_q16, int32_t f
     weights += w;
     for (int k = 0; k < 3; ++k) sum[k] += w * channel(v, k);
   }
-  // The four nearest taps alone weigh more than 1/2 (tests/test_upscale.cpp): the sum is positive, 2^30 / it below
-  // 2^17, and each channel's sum (below 2^26) times it fits 64 bits with room.
-  const int64_t inverse = (int64_t{1} << 30) / weights;
+  // The four nearest taps alone weigh more than 1/2 (tests/test_upscale.cpp): the sum is positive and below 2^18,
+  // 2^30 / it below 2^17 (a 32-bit division: no libgcc 64-bit one on 32-bit cores), and each channel's sum (below
+  // 2^26) times it fits 64 bits with room.
+  const int64_t inverse = int64_t{(uint32_t{1} << 30) / uint32_t(weights)};
   uint32_t out[3];
   for (int k = 0; k < 3; ++k) {
     const int32_t v = int32_t((sum[k] * inverse + (int64_t{1} << 29)) >> 30);
