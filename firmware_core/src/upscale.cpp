@@ -214,9 +214,21 @@ Levels edge_pixel(const Cell& n, const CellPlan& plan, int32_t fx_q16, int32_t f
   return edge_pixel(n, plan, fx, fy);
 }
 
-// Where an output column samples, stepped along a row: column x at ((2x + 1) · in − out) / (2 · out) input pixels,
-// i whole and f in Q16 (floor), carried from column to column with f's remainder, so no division per pixel. Every
-// term is below 2 · out · 2^16 <= 2^29.
+// Where output row or column n samples on an axis of `in` input and `out` output pixels: at ((2n + 1) · in − out) /
+// (2 · out) input pixels, i whole and f in Q16 (floor), with f's remainder over 2 · out. Every term is below
+// 2 · out · 2^16 <= 2^29; three divisions.
+struct Sample {
+  int32_t i, f, f_rest;
+};
+Sample sample_at(int32_t n, int32_t in, int32_t out) {
+  const int32_t numerator = (2 * n + 1) * in - out, denominator = 2 * out;
+  const int32_t i = numerator < 0 ? -1 : numerator / denominator;  // numerator >= -out: never below -1
+  const int32_t rest = numerator - i * denominator;
+  return {i, (rest << 16) / denominator, (rest << 16) % denominator};
+}
+
+// Where an output column samples (sample_at), stepped along a row: carried from column to column with f's remainder,
+// so no division per pixel.
 struct ColumnStep {
   int32_t in, out, denominator;
   int32_t fx_step, fx_step_rest;
@@ -224,13 +236,10 @@ struct ColumnStep {
   ColumnStep(int32_t in_width, int32_t out_width)
       : in(in_width), out(out_width), denominator(2 * out_width), fx_step((2 * in_width << 16) / denominator),
         fx_step_rest((2 * in_width << 16) % denominator) {}
-  void seek(int32_t column) {  // three divisions
+  void seek(int32_t column) {
     x = column;
-    const int32_t numerator = (2 * x + 1) * in - out;  // >= -out: i is never below -1
-    i = numerator < 0 ? -1 : numerator / denominator;
-    const int32_t rest = numerator - i * denominator;
-    fx = (rest << 16) / denominator;
-    fx_rest = (rest << 16) % denominator;
+    const Sample s = sample_at(column, in, out);
+    i = s.i, fx = s.f, fx_rest = s.f_rest;
   }
   void next() {  // 2 · in <= 2 · out: i moves at most one a column
     ++x;
@@ -323,13 +332,6 @@ int upscale_direction(int32_t gx, int32_t gy) {
   return gx < 0 ? (16 - from_x) % 16 : from_x;
 }
 
-Upscaler::Sample Upscaler::sample(int32_t n, int32_t in, int32_t out) {
-  const int32_t numerator = (2 * n + 1) * in - out, denominator = 2 * out;
-  const int32_t i = numerator < 0 ? -1 : numerator / denominator;  // numerator >= -out: never below -1
-  const int32_t rest = numerator - i * denominator;
-  return {i, (rest << 16) / denominator};  // rest < 2 · out <= 2^13
-}
-
 Status Upscaler::init(const UpscaleConfig& c) {
   const bool sizes = c.in_width >= 1 && c.in_height >= 1 && c.out_width <= max_target_size &&
                      c.out_height <= max_target_size && c.in_width <= c.out_width && c.in_height <= c.out_height &&
@@ -371,26 +373,25 @@ void Upscaler::push_row(const Target& band, int32_t y) {
 // Every output row whose input rows j − 1..j + 2 (clamped) are in the ring: the ring holds the last four.
 void Upscaler::emit_ready_rows() {
   while (next_out_ < config_.out_height) {
-    const Sample s = sample(next_out_, config_.in_height, config_.out_height);
+    const Sample s = sample_at(next_out_, config_.in_height, config_.out_height);
     if (min32(s.i + 2, config_.in_height - 1) >= next_in_) return;
-    write_row(next_out_);
+    write_row(next_out_, s.i, s.f);
     ++next_out_;
     if (next_out_ - band_begin_ == config_.band_height || next_out_ == config_.out_height) finish_band();
   }
 }
 
-void Upscaler::write_row(int32_t y) {
-  const Sample s = sample(y, config_.in_height, config_.out_height);
+void Upscaler::write_row(int32_t y, int32_t input_row, int32_t fy) {
   const int32_t w = config_.in_width;
   RowSource src{};
   for (int k = 0; k < 4; ++k) {
-    const int32_t row = min32(max32(s.i - 1 + k, 0), config_.in_height - 1), slot = row % 4;
+    const int32_t row = min32(max32(input_row - 1 + k, 0), config_.in_height - 1), slot = row % 4;
     src.px[k] = config_.rows + size_t(slot) * size_t(w);
     src.luma[k] = config_.luma + size_t(slot) * size_t(w);
   }
   src.in_width = w;
   src.out_width = config_.out_width;
-  src.fy = s.f;
+  src.fy = fy;
   src.filter = config_.filter;
   uint8_t* out = config_.color + ptrdiff_t{y - band_begin_} * config_.color_stride;
   for_format(config_.format, [&](auto f) { write_row_in<decltype(f)::value>(src, out); });

@@ -88,14 +88,9 @@ class Upscaler {
   bool frame_complete() const { return next_in_ == config_.in_height && next_out_ == config_.out_height; }
 
  private:
-  // Where output row or column n samples, on an axis of `in` input and `out` output pixels: i and f in Q16.
-  struct Sample {
-    int32_t i, f;
-  };
-  static Sample sample(int32_t n, int32_t in, int32_t out);
   void push_row(const Target& band, int32_t y);
   void emit_ready_rows();
-  void write_row(int32_t y);
+  void write_row(int32_t y, int32_t input_row, int32_t fy);  // output row y samples at input row i + fy (Q16)
   void finish_band();
 
   UpscaleConfig config_{};
